@@ -1,0 +1,259 @@
+"""The PPTC law (24)-(26) for a system (1) of any order n.
+
+Given t, the plant state x and the estimates Theta_hat, the law computes, step by step:
+
+    eta_i = xi_i S_i                       (16)   xi_1 = e_1 = x_1 - y_d, xi_i = x_i
+    Hm_i  = 1 - (eta_i / B_i)^{2m}         (17)-(18), B_i = L_i (eta <= 0) or H_i (eta > 0)
+    chi_i = xi_i / Hm_i                    (19)
+    mu_i  = (Hm_i + 2m eta_i^{2m}/B_i^{2m}) / Hm_i^2                       (22)
+    z_1 = chi_1,  z_i = chi_i - alpha_{i-1}
+    kbar_i  = c_i + kappa_dot/kappa                                        (25)
+    Psi_i   = sqrt(1 + That_i^2 ||Pi_i(Z_i)||^2) / (4 a_i) + a_i            (29), (35)
+    phi_i   = [(P_i - 1) Psi_i/(p+1)]^{(p+1)/(P_i-1)} [p_i/((P_i-1) delta_i)]^{p_i/(P_i-1)}
+    Gl_i    = mu_i g_lower Hm_{i+1}^{p_i}  (i < n),  Gl_n = mu_n g_lower
+    Lambda_i = [(sigma_i kbar_i / P_i + phi_i) / Gl_i]^{1/p_i}             (25)
+    alpha_i = -Lambda_i z_i,  u = alpha_n                                  (24)
+    dThat_i/dt = r_i/(4 a_i) |z_i|^{P_i-1} ||Pi_i||^2 - kbar_i That_i        (26)
+
+with p = max p_i, P_i = p - p_i + 2 and the Lemma 4 constant
+sigma_i = ((p_i-1)/(P_i nu_i))^{(p_i-1)/P_i} (P_i/(p+1))^{(p+1)/P_i} (sigma_i = 1 when p_i = 1).
+The fuzzy input is Z_i = [x_1, ..., x_i, y_d, dy_d/dt] (Z_1 as printed below (28); for i >= 2
+the paper leaves Z_i open: our choice).
+
+The unknowns F_i of (28)-(40) are never computed: the law needs only the quantities above.
+This module evaluates them in plain-Python scalar arithmetic (fast for the ODE right-hand side);
+:mod:`pptc.functions` holds the vectorised reference versions and the tests compare the two.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, asdict
+from typing import Sequence
+
+import numpy as np
+
+from .constraints import StateConstraint, unconstrained
+from .functions import odd_exponent
+from .fuzzy import FuzzyBasis
+from .systems import HighOrderSystem, Reference
+
+__all__ = ["PPTCParams", "PPTC", "lemma4_sigma", "design_constants"]
+
+
+def _as_tuple(name, v, n, positive=True):
+    t = tuple(float(a) for a in (v if isinstance(v, (tuple, list, np.ndarray)) else (v,) * n))
+    if len(t) != n:
+        raise ValueError(f"`{name}` must be one number or {n} numbers; got {name}={v!r}.")
+    for a in t:
+        if not math.isfinite(a) or (positive and a <= 0):
+            raise ValueError(f"`{name}` must be {'positive and ' if positive else ''}finite; got {name}={v!r}.")
+    return t
+
+
+@dataclass(frozen=True)
+class PPTCParams:
+    """Every design parameter of the PPTC law. Scalars apply to every step i.
+
+    Printed in Section IV: T, eps, c_i, a_i, r_i, Theta_hat_i(0). Not printed (our choices,
+    each stated in the scenarios and measured by :mod:`pptc.sensitivity`): m, delta_i, nu_i,
+    g_lower, the fuzzy basis, and the exponent h of (6) (printed there as n, the order).
+    """
+
+    T: float = 4.0  # prescribed time T of (6)
+    eps: float = 1e-4  # epsilon of (6), 0 < eps << 1
+    c: float | tuple = 25.0  # c_i of kbar_i (25)
+    a: float | tuple = 1.0  # a_i of (26), (29)
+    r: float | tuple = 50.0  # r_i of (26), (27)
+    delta: float | tuple = 1.0  # delta_i of (29), (35): NOT PRINTED, chosen
+    nu: float | tuple = 1.0  # nu_i of Lemma 4 / sigma_i: NOT PRINTED, chosen
+    m: int | None = None  # NMF exponent 2m > n of (17): NOT PRINTED; None -> smallest, n//2 + 1
+    g_lower: float = 1.0  # lower bound of g_i in (25), Assumption 2: NOT PRINTED, chosen
+    theta0: float | tuple = 0.1  # Theta_hat_i(0)
+    h: int | None = None  # exponent of (6), printed n; None -> the system order
+    fuzzy: FuzzyBasis = field(default_factory=FuzzyBasis)  # Lemma 2 basis: NOT PRINTED, chosen
+
+    def __post_init__(self):
+        if not (isinstance(self.T, (int, float)) and math.isfinite(self.T) and self.T > 0):
+            raise ValueError(f"`T` must be positive; got T={self.T!r}.")
+        if not (isinstance(self.eps, (int, float)) and 0 < self.eps < 1):
+            raise ValueError(f"`eps` must lie in (0, 1); got eps={self.eps!r}.")
+        if not (isinstance(self.g_lower, (int, float)) and math.isfinite(self.g_lower) and self.g_lower > 0):
+            raise ValueError(f"`g_lower` must be positive; got g_lower={self.g_lower!r}.")
+        if self.m is not None and (isinstance(self.m, bool) or int(self.m) != self.m or self.m < 1):
+            raise ValueError(f"`m` must be a positive integer; got m={self.m!r}.")
+        if self.h is not None and (isinstance(self.h, bool) or int(self.h) != self.h or self.h < 1):
+            raise ValueError(f"`h` must be a positive integer; got h={self.h!r}.")
+        for k in ("c", "a", "r", "delta", "nu"):
+            v = getattr(self, k)
+            vals = v if isinstance(v, (tuple, list)) else (v,)
+            for x in vals:
+                if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
+                    raise ValueError(f"`{k}` must be positive and finite; got {k}={v!r}.")
+        th = self.theta0 if isinstance(self.theta0, (tuple, list)) else (self.theta0,)
+        for x in th:
+            if not (isinstance(x, (int, float)) and math.isfinite(x)):
+                raise ValueError(f"`theta0` must be finite; got theta0={self.theta0!r}.")
+        if not isinstance(self.fuzzy, FuzzyBasis):
+            raise ValueError(f"`fuzzy` must be a FuzzyBasis; got fuzzy={self.fuzzy!r}.")
+
+    def as_dict(self, n: int | None = None) -> dict:
+        d = {k: (list(v) if isinstance(v, tuple) else v) for k, v in asdict(self).items() if k != "fuzzy"}
+        if n is not None:
+            d["m"] = self.resolved_m(n)
+            d["h"] = self.h if self.h is not None else n
+        d["fuzzy"] = self.fuzzy.as_dict()
+        return d
+
+    def resolved_m(self, n: int) -> int:
+        return int(self.m) if self.m is not None else n // 2 + 1
+
+
+def lemma4_sigma(p_i, p, nu_i) -> float:
+    """sigma_i of (25) from Lemma 4: z^{P_i} <= nu_i + sigma_i z^{p+1}; 1 when p_i = 1."""
+    p_i, p = float(p_i), float(p)
+    P = p - p_i + 2.0
+    g = (p + 1.0) / P
+    if p_i == 1.0:
+        return 1.0
+    return ((p_i - 1.0) / (P * nu_i)) ** ((p_i - 1.0) / P) * (P / (p + 1.0)) ** ((p + 1.0) / P) if g > 1 else 1.0
+
+
+def design_constants(p_tuple: Sequence, params: PPTCParams) -> dict:
+    """The constants of (25)-(26) that do not depend on the state: p, P_i, sigma_i, Xi_i, ..."""
+    ps = [float(odd_exponent(v, f"p[{i}]")) for i, v in enumerate(p_tuple)]
+    n = len(ps)
+    p = max(ps)
+    delta = _as_tuple("delta", params.delta, n)
+    nu = _as_tuple("nu", params.nu, n)
+    P = [p - pi + 2.0 for pi in ps]
+    return {
+        "p": p,
+        "P": P,
+        "sigma": [lemma4_sigma(pi, p, nu[i]) for i, pi in enumerate(ps)],
+        "Xi": [pi * (2.0 ** (pi - 2.0) + 2.0) for pi in ps],  # Lemma 3 (13)
+        "phi_exp": [(p + 1.0) / (P[i] - 1.0) for i in range(n)],
+        "phi_coef": [(ps[i] / ((P[i] - 1.0) * delta[i])) ** (ps[i] / (P[i] - 1.0)) for i in range(n)],
+    }
+
+
+class PPTC:
+    """The proposed controller for a given system, constraints and reference.
+
+    ``law(t, x, theta)`` returns ``(u, dtheta/dt)``; ``signals(t, x, theta)`` returns every
+    intermediate quantity as a dict. Both raise nothing: outside a constraint the mapping's
+    ``Hm_i <= 0`` is reported by ``margins`` (the simulator's terminal event).
+    """
+
+    name = "pptc"
+
+    def __init__(self, system: HighOrderSystem, params: PPTCParams, constraints=None, reference: Reference = None):
+        n = system.n
+        if constraints is None:
+            constraints = [unconstrained(q=n) for _ in range(n)]
+        constraints = list(constraints)
+        if len(constraints) != n:
+            raise ValueError(f"`constraints` must hold one StateConstraint per state ({n}); got {len(constraints)}.")
+        for i, c in enumerate(constraints):
+            if not isinstance(c, StateConstraint):
+                raise ValueError(f"`constraints[{i}]` must be a StateConstraint; got {c!r}.")
+        if reference is None:
+            raise ValueError("`reference` (y_d with its derivative) is required.")
+        self.system, self.params, self.constraints, self.reference = system, params, constraints, reference
+        self.n = n
+        self.m = params.resolved_m(n)
+        if 2 * self.m <= n:
+            raise ValueError(f"`m` must satisfy 2m > n (17); got m={self.m} for n={n}.")
+        self.h = params.h if params.h is not None else n
+        k = design_constants(system.p, params)
+        self.p, self.P, self.sig = k["p"], k["P"], k["sigma"]
+        self._phi_exp, self._phi_coef = k["phi_exp"], k["phi_coef"]
+        self.pf = system.p_float
+        self._inv_p = [1.0 / v for v in self.pf]
+        self.c = _as_tuple("c", params.c, n)
+        self.a = _as_tuple("a", params.a, n)
+        self.r = _as_tuple("r", params.r, n)
+        self.theta0 = _as_tuple("theta0", params.theta0, n, positive=False)
+        self._fz = params.fuzzy
+        self._T, self._eps = float(params.T), float(params.eps)
+
+    # ---- pieces shared by law, signals and margins
+    def kappa_terms(self, t: float) -> tuple[float, float]:
+        """(kappa(t), kappa_dot/kappa) of (6)."""
+        s = 1.0 - t / self._T
+        if s <= 0.0:
+            return 1.0 / self._eps, 0.0
+        sh = s**self.h
+        return 1.0 / (self._eps + sh), self.h * s ** (self.h - 1) / (self._T * (self._eps + sh))
+
+    def _map(self, t, x, yd):
+        """eta, Hm, mu, chi, S, B per state at time t; Hm <= 0 outside the stretched bounds."""
+        twom = 2 * self.m
+        Hm, mu, chi, S, eta = [], [], [], [], []
+        for i, con in enumerate(self.constraints):
+            xi = x[0] - yd if i == 0 else x[i]
+            s, _ = con.S(t)
+            if s == 0.0:
+                Hm.append(1.0), mu.append(1.0), chi.append(xi), S.append(0.0), eta.append(0.0)
+                continue
+            e = xi * s
+            L, _, H, _ = con.bounds(t)
+            B = L if e <= 0.0 else H
+            w = (e / B) ** twom if B > 0 else math.inf
+            hm = 1.0 - w
+            Hm.append(hm), S.append(s), eta.append(e)
+            if hm <= 0.0:
+                mu.append(math.inf), chi.append(math.copysign(math.inf, xi))
+            else:
+                mu.append((hm + twom * w) / (hm * hm)), chi.append(xi / hm)
+        return eta, Hm, mu, chi, S
+
+    def margins(self, t: float, x) -> list[float]:
+        """Hm_i = 1 - (eta_i/B_i)^{2m} per state: 1 when unconstrained, 0 on the boundary."""
+        yd, _ = self.reference(t)
+        return self._map(t, x, yd)[1]
+
+    def law(self, t: float, x, theta, full: bool = False):
+        """The control u = alpha_n of (24) and dTheta_hat/dt of (26)."""
+        yd, ydd = self.reference(t)
+        eta, Hm, mu, chi, S = self._map(t, x, yd)
+        _, lr = self.kappa_terms(t)
+        n, fz, gl = self.n, self._fz, self.params.g_lower
+        alpha_prev = 0.0
+        dth = [0.0] * n
+        z_l, alpha_l, Lam_l = [], [], []
+        Z = []
+        for i in range(n):
+            Z.append(x[i])
+            zi = chi[i] - alpha_prev
+            n2 = fz.norm2(Z + [yd, ydd])
+            th = theta[i]
+            ai = self.a[i]
+            Psi = math.sqrt(1.0 + th * th * n2) / (4.0 * ai) + ai
+            Pm1 = self.P[i] - 1.0
+            phi = ((Pm1 * Psi / (self.p + 1.0)) ** self._phi_exp[i]) * self._phi_coef[i]
+            kbar = self.c[i] + lr
+            Gl = mu[i] * gl * (Hm[i + 1] ** self.pf[i] if i + 1 < n else 1.0)
+            if not (Gl > 0.0) or math.isinf(Gl):
+                Lam = math.inf
+            else:
+                Lam = ((self.sig[i] * kbar / self.P[i] + phi) / Gl) ** self._inv_p[i]
+            alpha = -Lam * zi
+            dth[i] = self.r[i] / (4.0 * ai) * abs(zi) ** Pm1 * n2 - kbar * th
+            alpha_prev = alpha
+            if full:
+                z_l.append(zi), alpha_l.append(alpha), Lam_l.append(Lam)
+        u = alpha_prev
+        if not full:
+            return u, dth
+        return {
+            "u": u, "dtheta": dth, "z": z_l, "alpha": alpha_l, "Lambda": Lam_l, "chi": chi,
+            "eta": eta, "Hm": Hm, "mu": mu, "S": S, "yd": yd, "yd_dot": ydd,
+            "kappa": self.kappa_terms(t)[0],
+        }
+
+    def describe(self) -> dict:
+        return {
+            "controller": self.name,
+            "design": self.params.as_dict(self.n),
+            "constants": {"p": self.p, "P": self.P, "sigma_lemma4": self.sig},
+        }

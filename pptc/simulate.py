@@ -1,0 +1,263 @@
+"""The closed-loop simulator: the only caller of the ODE solver.
+
+State vector: ``[x_1, ..., x_n, Theta_hat_1, ..., Theta_hat_n]``. The solve is split at T
+(where kappa has a kink), at every end of every constraint interval and at every kink of the
+reference; a terminal event stops the run when a state reaches its stretched boundary
+(``Hm_i`` of the mapping falls to ``boundary_tol``). Every signal is recomputed afterwards
+from the solution by the controller's own law (never logged from inside the right-hand side).
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+__all__ = ["SimulationResult", "simulate", "check_initial_state", "STATUSES"]
+
+STATUSES = ("ok", "boundary", "infeasible", "failed")
+
+
+@dataclass
+class SimulationResult:
+    """A closed-loop run: arrays are (samples,) or (n, samples)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    theta: np.ndarray
+    u: np.ndarray
+    yd: np.ndarray
+    e1: np.ndarray
+    z: np.ndarray
+    alpha: np.ndarray
+    chi: np.ndarray
+    S: np.ndarray
+    lo: np.ndarray  # effective lower bound of xi_i: -L_i/S_i (-inf where S_i = 0 or unconstrained)
+    hi: np.ndarray  # effective upper bound H_i/S_i
+    L: np.ndarray  # raw boundaries L_i(t) (nan where the state has no constraint)
+    H: np.ndarray
+    Hm: np.ndarray  # script-H_i = 1 - (eta/B)^{2m}: 1 free, 0 on the boundary
+    kappa: np.ndarray
+    status: str = "ok"
+    message: str = ""
+    nfev: int = 0
+    wall_time: float = 0.0
+    t_final: float = 0.0
+    controller: str = "pptc"
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def success(self) -> bool:
+        return self.status == "ok"
+
+    @property
+    def n(self) -> int:
+        return self.x.shape[0]
+
+    def plot(self, axes=None, **kw):
+        """Paper-style panels (y with y_d; the constrained state with its bounds; u)."""
+        from .plotting import plot_result
+
+        return plot_result(self, axes=axes, **kw)
+
+    def metrics(self, tol: float = 0.05):
+        from .metrics import compute_metrics
+
+        return compute_metrics(self, tol=tol)
+
+
+def check_initial_state(controller, x0) -> tuple[str, str]:
+    """('ok', '') or ('infeasible', why) for x0 against every constraint active at t = 0."""
+    yd, _ = controller.reference(0.0)
+    for i, con in enumerate(controller.constraints):
+        s, _ = con.S(0.0)
+        if s == 0.0:
+            continue
+        L, _, H, _ = con.bounds(0.0)
+        xi = x0[0] - yd if i == 0 else x0[i]
+        label = "e_1(0) = x_1(0) - y_d(0)" if i == 0 else f"x_{i + 1}(0)"
+        if L <= 0 or H <= 0:
+            bad = "L" if L <= 0 else "H"
+            val = L if L <= 0 else H
+            return "infeasible", (
+                f"state {i + 1}: the boundary {bad}_{i + 1}(0) = {val:.6g} is not positive while its "
+                f"constraint is active (S_{i + 1}(0) = {s:.3g}), so no {label} satisfies "
+                f"-L_{i + 1}(0) < {label} S_{i + 1}(0) < H_{i + 1}(0); {label} = {xi:.6g}."
+            )
+        eta = xi * s
+        if not (-L < eta < H):
+            side, by = ("above H", eta - H) if eta >= H else ("below -L", -L - eta)
+            return "infeasible", (
+                f"state {i + 1}: {label} S_{i + 1}(0) = {eta:.6g} lies {side} "
+                f"(-L_{i + 1}(0) = {-L:.6g}, H_{i + 1}(0) = {H:.6g}) by {by:.6g}."
+            )
+    return "ok", ""
+
+
+def _breakpoints(controller, t_final):
+    pts = {0.0, t_final}
+    if controller.params.T < t_final:
+        pts.add(float(controller.params.T))
+    for con in controller.constraints:
+        pts.update(v for v in con.ends() if 0 < v < t_final)
+    pts.update(b for b in getattr(controller.reference, "breaks", ()) if 0 < b < t_final)
+    return sorted(pts)
+
+
+def simulate(
+    controller,
+    x0,
+    t_final: float,
+    *,
+    dt: float = 0.01,
+    method: str = "LSODA",
+    rtol: float = 1e-6,
+    atol: float = 1e-8,
+    boundary_tol: float = 1e-9,
+    max_step: float = math.inf,
+) -> SimulationResult:
+    """Simulate the closed loop of ``controller`` (plant + law) from x0 on [0, t_final].
+
+    Returns a :class:`SimulationResult` whose ``status`` is ``ok``, ``boundary`` (a state reached
+    its stretched boundary: which, when), ``infeasible`` (x0 outside an active constraint: which,
+    by how much; nothing is integrated) or ``failed`` (the solver's message).
+
+    Raises
+    ------
+    ValueError
+        for an x0 of the wrong length or with non-finite entries, or a bad t_final / dt.
+    """
+    n = controller.n
+    x0 = np.asarray(x0, dtype=float).ravel()
+    if x0.shape != (n,):
+        raise ValueError(f"`x0` must have {n} entries (one per state); got x0={x0.tolist()!r}.")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"`x0` must be finite; got x0={x0.tolist()!r}.")
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
+    if not (dt > 0 and dt <= 0.01 + 1e-15):
+        raise ValueError(f"`dt` (output spacing) must lie in (0, 0.01]; got dt={dt!r}.")
+
+    start = time.perf_counter()
+    status, message = check_initial_state(controller, x0)
+    if status != "ok":
+        return _empty_result(controller, x0, status, message, time.perf_counter() - start)
+
+    system, law = controller.system, controller.law
+    nfev = [0]
+
+    def rhs(t, y):
+        nfev[0] += 1
+        x = y[:n]
+        u, dth = law(t, x, y[n:])
+        if not math.isfinite(u):
+            return np.full(2 * n, np.nan)
+        return np.array(system.rhs(x, u) + dth)
+
+    margins = controller.margins
+
+    def boundary_event(t, y):
+        return min(margins(t, y[:n])) - boundary_tol
+
+    boundary_event.terminal = True
+    boundary_event.direction = -1
+
+    y0 = np.concatenate([x0, controller.theta0])
+    grid_n = int(math.ceil(t_final / dt - 1e-9))
+    grid = np.linspace(0.0, t_final, grid_n + 1)
+    bps = _breakpoints(controller, t_final)
+    ts, ys = [], []
+    fallbacks = []
+    t_end = t_final
+    for a, b in zip(bps[:-1], bps[1:]):
+        te = grid[(grid >= a) & (grid <= b)]
+        if not ts or te.size == 0 or te[0] > a:
+            te = np.unique(np.concatenate([[a], te]))
+        with np.errstate(all="ignore"):
+            sol = solve_ivp(rhs, (a, b), y0, method=method, t_eval=te, events=boundary_event,
+                            rtol=rtol, atol=atol, max_step=max_step)
+            if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
+                # LSODA steps past a barrier return non-finite values instead of locating the
+                # event; redo this segment with Radau, which stops on the event.
+                fallbacks.append(f"[{a:.6g}, {b:.6g}]")
+                sol = solve_ivp(rhs, (a, b), y0, method="Radau", t_eval=te, events=boundary_event,
+                                rtol=rtol, atol=atol, max_step=max_step)
+        keep = slice(1, None) if ts and te[0] == a else slice(None)
+        tt, yy = sol.t[keep], sol.y[:, keep]
+        if sol.status == 1 and sol.t_events[0].size:  # boundary reached
+            te_hit = float(sol.t_events[0][0])
+            yh = sol.y_events[0][0]
+            tt = np.append(tt[tt < te_hit], te_hit)
+            yy = np.column_stack([yy[:, : tt.size - 1], yh])
+            ts.append(tt), ys.append(yy)
+            hm = controller.margins(te_hit, yh[:n])
+            i = int(np.argmin(hm))
+            name = "e_1" if i == 0 else f"x_{i + 1}"
+            status = "boundary"
+            message = (f"state {i + 1} ({name}) reached its stretched boundary at t = {te_hit:.6g} s "
+                       f"(mapping margin Hm_{i + 1} = {hm[i]:.3g}).")
+            t_end = te_hit
+            break
+        if not sol.success or not np.all(np.isfinite(sol.y)):
+            ts.append(tt[np.all(np.isfinite(yy), axis=0)]), ys.append(yy[:, np.all(np.isfinite(yy), axis=0)])
+            status = "failed"
+            message = f"solver failed on [{a:.6g}, {b:.6g}] at t = {sol.t[-1]:.6g}: {sol.message}"
+            t_end = float(sol.t[-1])
+            break
+        ts.append(tt), ys.append(yy)
+        y0 = sol.y[:, -1]
+    t = np.concatenate(ts)
+    Y = np.concatenate(ys, axis=1)
+    res = _signals(controller, t, Y)
+    res.status, res.message, res.nfev = status, message or "ok", nfev[0]
+    res.t_final = t_end
+    res.meta["radau_fallback_segments"] = fallbacks
+    res.wall_time = time.perf_counter() - start
+    return res
+
+
+def _signals(controller, t, Y) -> SimulationResult:
+    """Recompute every signal from the solution by the controller's own law."""
+    n = controller.n
+    N = t.size
+    keys = ("u", "yd", "kappa")
+    sc = {k: np.empty(N) for k in keys}
+    vec = {k: np.empty((n, N)) for k in ("z", "alpha", "chi", "S", "Hm", "lo", "hi", "L", "H")}
+    for k in range(N):
+        tk = float(t[k])
+        s = controller.law(tk, Y[:n, k], Y[n:, k], full=True)
+        for key in keys:
+            sc[key][k] = s[key]
+        for key in ("z", "alpha", "chi", "S", "Hm"):
+            vec[key][:, k] = s[key]
+        for i, con in enumerate(controller.constraints):
+            if con.active:
+                L, _, H, _ = con.bounds(tk)
+                Si = s["S"][i]
+                vec["L"][i, k], vec["H"][i, k] = L, H
+                vec["lo"][i, k] = -L / Si if Si > 0 else -np.inf
+                vec["hi"][i, k] = H / Si if Si > 0 else np.inf
+            else:
+                vec["L"][i, k] = vec["H"][i, k] = np.nan
+                vec["lo"][i, k], vec["hi"][i, k] = -np.inf, np.inf
+    x = Y[:n]
+    return SimulationResult(
+        t=t, x=x, theta=Y[n:], u=sc["u"], yd=sc["yd"], e1=x[0] - sc["yd"], kappa=sc["kappa"],
+        controller=getattr(controller, "name", "pptc"), **{k: vec[k] for k in vec},
+    )
+
+
+def _empty_result(controller, x0, status, message, wall):
+    n = controller.n
+    Y = np.concatenate([x0, controller.theta0])[:, None]
+    try:
+        res = _signals(controller, np.array([0.0]), Y)
+    except (ValueError, ZeroDivisionError, OverflowError):
+        z = np.full((n, 1), np.nan)
+        res = SimulationResult(t=np.array([0.0]), x=x0[:, None], theta=Y[n:], u=np.array([np.nan]),
+                               yd=np.array([np.nan]), e1=np.array([np.nan]), z=z, alpha=z, chi=z, S=z,
+                               lo=z, hi=z, L=z, H=z, Hm=z, kappa=np.array([np.nan]))
+    res.status, res.message, res.wall_time, res.t_final = status, message, wall, 0.0
+    return res
