@@ -7,7 +7,11 @@ printed); a variant lists each change against its as-printed twin in ``changes``
 Choices common to all runs (the paper gives none of them; :mod:`pptc.sensitivity` measures them):
 
 * NMF exponent m = n//2 + 1 (the smallest with 2m > n): m = 2 for n = 2 and n = 3;
-* delta_i = 1, nu_i = 1, g_lower = 1 (Assumption 2's bound; the true inf g_i is 1 in both examples);
+* delta_i = 1, nu_i = 1;
+* g_lower of (25): the largest value on the ladder 1, 0.5, 0.2, 0.1, 0.05 for which the example's
+  unconstrained run ends ok with max |e_1| after T at most 5% of max |y_d| (the rule is
+  :func:`pptc.sensitivity.choose_g_lower`; a test re-derives it): 0.1 for Example 1, 0.5 for
+  Example 2. Any value in (0, inf g_i] = (0, 1] satisfies Assumption 2; smaller is more gain;
 * the fuzzy basis: 7 rules with centres at -3..3 on the diagonal, spreads 2, input
   Z_i = [x_1..x_i, y_d, dy_d/dt];
 * the exponent of (6) and the half-exponent q of (15) are the order n, as printed;
@@ -37,7 +41,8 @@ SIGMA = 0.01  # stretching sigma of (15): chosen
 COMMON_CHOICES = (
     "m = n//2 + 1 (smallest integer with 2m > n; not printed)",
     "delta_i = 1 and nu_i = 1 (not printed)",
-    "g_lower = 1 in (25) (not printed; the true inf of every g_i is 1 in Examples 1 and 2)",
+    "g_lower in (25) by the rule of pptc.sensitivity.choose_g_lower: 0.1 (Example 1), 0.5 (Example 2) (not printed)",
+    "settling tolerance 5% of max |y_d| (not printed)",
     "fuzzy basis: 7 rules, centres -3..3 on the diagonal, spreads 2; Z_i = [x_1..x_i, y_d, dy_d/dt] (not printed)",
     "exponent of (6) and half-exponent of (15) equal to the order n (printed as n)",
     "stretching sigma_j = 0.01 for every gap (not printed for Figs. 3-12)",
@@ -153,17 +158,35 @@ class Figure:
 # --------------------------------------------------------------------------- Example 1 data (Section IV)
 EX1 = example1()
 EX1_LIN = example1(1, 1)  # Fig. 4: p_1 = p_2 = 1
-PAR1 = PPTCParams(T=4.0, eps=1e-4, c=25.0, a=1.0, r=50.0, theta0=0.1)
+G_LOWER_EX1 = 0.1  # g_lower: see COMMON_CHOICES
+PAR1 = PPTCParams(T=4.0, eps=1e-4, c=25.0, a=1.0, r=50.0, theta0=0.1, g_lower=G_LOWER_EX1)
 L1_INT, H1_INT = Sinusoid(1.25, -0.1), Sinusoid(1.25, 0.1)  # L_1 = 1.25 - 0.1 sin t, H_1 = 1.25 + 0.1 sin t
 L2, H2 = Sinusoid(1.0, 0.2, 1.0, 5.0), ExpApproach(1.0, 1.0, 2.0, 0.3)  # L_2 = 1 + 0.2 sin(5+t), H_2 = 1 - 2^{-0.3t}
-K_BOX = 8.0  # variant scale of the x_2 box (see fig3-variant)
-L2_BIG, H2_BIG = Sinusoid(K_BOX, 0.2 * K_BOX, 1.0, 5.0), ExpApproach(K_BOX, K_BOX, 2.0, 0.3)
 L1_FS, H1_FS = Sinusoid(2.5, -0.1), Sinusoid(2.5, 0.1)  # Fig. 5: 2.5 -/+ 0.1 sin t
 FUNNEL = Hyperbolic(0.15, 3.5, 1.0)  # Fig. 7: 0.15 + 3.5/(t+1)
 YD_FIG4 = SumOfSines((0.5,), (1.0,))  # Fig. 4: y_d = 0.5 sin t
 
-X2_BOX_CHANGE = (f"L_2, H_2 multiplied by {K_BOX:g} (L_2 = {K_BOX:g}(1 + 0.2 sin(5+t)), H_2 = {K_BOX:g}(1 - 2^(-0.3t))): "
-                 "as printed, tracking y_d needs x_2 = dy_d/dt - y_d e^(-0.5 y_d) up to 6.46 while H_2 <= 1")
+
+def x2_box(k: float, amp: float = 1.0):
+    """Variant boundaries of x_2: L_2 = k(1 + 0.2 sin(5+t)), H_2 = k(1 - amp 2^(-0.3t)).
+
+    k = 1, amp = 1 is the printed pair. Each variant uses the smallest k on the ladder
+    1, 1.5, 2, 4, 6, 8, 10, 12, 15, 20, 25, 30, 40 with which its run ends ok (measured by
+    ``scripts/variant_search.py``; the tests check the chosen k works and the rung below fails).
+    """
+    return Sinusoid(k, 0.2 * k, 1.0, 5.0), ExpApproach(k, amp * k, 2.0, 0.3)
+
+
+def _box_change(k, amp=1.0):
+    h = f"{k:g}(1 - {amp:g}*2^(-0.3t))" if amp != 1 else f"{k:g}(1 - 2^(-0.3t))"
+    return f"L_2 = {k:g}(1 + 0.2 sin(5+t)), H_2 = {h}"
+
+
+EXACT_X2 = ("as printed, tracking y_d exactly needs x_2 = dy_d/dt - y_d e^(-0.5 y_d) up to 6.46 while H_2 <= 1, "
+            "and x_1 escapes downwards below -0.70 whenever x_2 < 1 (pptc.feasibility)")
+H2_ZERO = "as printed H_2(0) = 0 while x_2 is constrained at t = 0, which no x_2(0) >= 0 satisfies"
+K_FIG3, K_FIG4, K_FIG5, K_FIG6_2 = 8.0, 1.5, 40.0, 8.0  # smallest working rung, see x2_box
+AMP_VAR = 0.9  # H_2(0) = 0.1 k > 0 in the variants that need it
 
 fig3_printed = Run(
     "fig3", "fig3", "proposed (as printed)", EX1, EXAMPLE1_REFERENCE,
@@ -172,9 +195,9 @@ fig3_printed = Run(
     choices=("horizon 50 s (not printed)",),
 )
 fig3_variant = replace(
-    fig3_printed, name="fig3-variant", label=f"proposed, x_2 box x{K_BOX:g}", as_printed=False,
-    constraints=(fig3_printed.constraints[0], intermittent(L2_BIG, H2_BIG, [(8, INF)], SIGMA, 2)),
-    changes=(X2_BOX_CHANGE,), printed_twin="fig3",
+    fig3_printed, name="fig3-variant", label=f"proposed, x_2 box x{K_FIG3:g}", as_printed=False,
+    constraints=(fig3_printed.constraints[0], intermittent(*x2_box(K_FIG3), [(8, INF)], SIGMA, 2)),
+    changes=(f"{_box_change(K_FIG3)}: {EXACT_X2}",), printed_twin="fig3",
 )
 
 # Fig. 4: p1 = p2 = 1, x1 on [1, inf), x2 on [0, inf) (t_s,k^2 = 0), y_d = 0.5 sin t, L1 = H1 = 0.1, x0 = [1, 1.2].
@@ -183,10 +206,13 @@ _fig4_cons = (intermittent(Constant(0.1), Constant(0.1), [(1, INF)], SIGMA, 2), 
 fig4_printed = Run("fig4", "fig4", "proposed (as printed)", EX1_LIN, YD_FIG4, _fig4_cons, PAR1, (1.0, 1.2), 20.0,
                    choices=("L_2, H_2 of Example 1 (not restated for Fig. 4)", "horizon 20 s (not printed)"))
 fig4_variant = replace(
-    fig4_printed, name="fig4-variant", label="proposed, x_2 constrained from t = 1", as_printed=False,
-    constraints=(_fig4_cons[0], intermittent(L2, H2, [(1, INF)], SIGMA, 2)),
+    fig4_printed, name="fig4-variant", label="proposed, x_2 from t = 1, box changed", as_printed=False,
+    constraints=(_fig4_cons[0], intermittent(*x2_box(K_FIG4, AMP_VAR), [(1, INF)], SIGMA, 2)),
     changes=("x_2 constrained on [1, inf) instead of [0, inf) (deferred start, Remark 9(3)): "
-             "x_2(0) = 1.2 exceeds H_2(t) < 1 for every t, and H_2(0) = 0",), printed_twin="fig4",
+             "x_2(0) = 1.2 exceeds H_2(t) < 1 for every t",
+             f"{_box_change(K_FIG4, AMP_VAR)}: {H2_ZERO} (S_2(0) = e^-100 > 0 even when deferred), and as printed "
+             "tracking y_d exactly needs x_2 = 0.636 > H_2 = 0.62 near t = 4.7"),
+    printed_twin="fig4",
 )
 fig4_ref47 = replace(fig4_printed, name="fig4-ref47", label="[47]", controller="ref47",
                      constraints=(unconstrained(2), unconstrained(2)),
@@ -196,12 +222,11 @@ fig4_ref47 = replace(fig4_printed, name="fig4-ref47", label="[47]", controller="
 _fig5_cons = (full_state(L1_FS, H1_FS, SIGMA, 2), full_state(L2, H2, SIGMA, 2))
 fig5_printed = Run("fig5", "fig5", "proposed (as printed)", EX1, EXAMPLE1_REFERENCE, _fig5_cons, PAR1, (0.5, 0.4), 50.0,
                    choices=("x0 = [0.5, 0.4] (Fig. 6 case 1; not printed for Fig. 5)", "horizon 50 s (not printed)"))
-H2_FS_VAR = ExpApproach(K_BOX, 0.9 * K_BOX, 2.0, 0.3)
-_fig5_var_cons = (_fig5_cons[0], full_state(L2_BIG, H2_FS_VAR, SIGMA, 2))
-_FIG5_CHANGES = (X2_BOX_CHANGE,
-                 f"H_2 = {K_BOX:g}(1 - 0.9*2^(-0.3t)) so that H_2(0) = {0.1 * K_BOX:g} > 0: as printed H_2(0) = 0, and "
-                 "x_2's constraint is active at t = 0")
-fig5_variant = replace(fig5_printed, name="fig5-variant", label="proposed, x_2 box changed", as_printed=False,
+_fig5_var_cons = (_fig5_cons[0], full_state(*x2_box(K_FIG5, AMP_VAR), SIGMA, 2))
+_FIG5_CHANGES = (f"{_box_change(K_FIG5, AMP_VAR)}: {H2_ZERO}; {EXACT_X2}; and at t = 0 the virtual control asks for "
+                 "x_2 near -(kbar_1/4 + phi_1) z_1/(mu_1 g_lower) = -37, which a smaller box cannot hold (x_2 then "
+                 "reaches -L_2 within microseconds)",)
+fig5_variant = replace(fig5_printed, name="fig5-variant", label=f"proposed, x_2 box x{K_FIG5:g}", as_printed=False,
                        constraints=_fig5_var_cons, changes=_FIG5_CHANGES, printed_twin="fig5")
 
 # Fig. 6: against [20]; case 1 x0 = [0.5, 0.4], case 2 x0 = [1.4, 1.2]; Fig. 5's constraints.
@@ -211,15 +236,16 @@ for case, x0 in ((1, (0.5, 0.4)), (2, (1.4, 1.2))):
              PAR1, x0, 50.0, choices=("Fig. 5's constraints", "horizon 50 s (not printed)"))
     fig6_runs.append(pr)
     if case == 1:
-        fig6_runs.append(replace(pr, name="fig6-case1-variant", label="proposed, case 1, x_2 box changed",
+        fig6_runs.append(replace(pr, name="fig6-case1-variant", label=f"proposed, case 1, x_2 box x{K_FIG5:g}",
                                  as_printed=False, constraints=_fig5_var_cons, changes=_FIG5_CHANGES,
                                  printed_twin=pr.name))
     else:
         fig6_runs.append(replace(
             pr, name="fig6-case2-variant", label="proposed, case 2, deferred start t0 = 1", as_printed=False,
-            constraints=(deferred(L1_FS, H1_FS, 1.0, SIGMA, 2), deferred(L2_BIG, H2_FS_VAR, 1.0, SIGMA, 2)),
-            changes=_FIG5_CHANGES + ("both constraints deferred to [1, inf) (Remark 9(3)): the only setting of the "
-                                     "scheme that admits an initial state outside the constraints",),
+            constraints=(deferred(L1_FS, H1_FS, 1.0, SIGMA, 2), deferred(*x2_box(K_FIG6_2, AMP_VAR), 1.0, SIGMA, 2)),
+            changes=("both constraints deferred to [1, inf) (Remark 9(3)): the only setting of the scheme that admits an "
+                     "initial state outside the constraints; x_2(0) = 1.2 exceeds H_2(t) < 1 for every t",
+                     f"{_box_change(K_FIG6_2, AMP_VAR)}: {H2_ZERO}; {EXACT_X2}"),
             printed_twin=pr.name))
     fig6_runs.append(replace(pr, name=f"fig6-case{case}-ref20", label=f"[20], case {case}", controller="ref20"))
 
@@ -237,14 +263,18 @@ fig7_cases = tuple(
 
 # --------------------------------------------------------------------------- Example 2 data
 EX2 = example2()
-PAR2 = PPTCParams(T=3.0, eps=1e-4, c=25.0, a=1.0, r=50.0, theta0=0.1)
+G_LOWER_EX2 = 0.5  # g_lower: see COMMON_CHOICES
+PAR2 = PPTCParams(T=3.0, eps=1e-4, c=25.0, a=1.0, r=50.0, theta0=0.1, g_lower=G_LOWER_EX2)
 X0_EX2 = (1.1, 1.2, 1.1)
 TW = (2 * math.pi, 6 * math.pi)
 # Example 2 prints no boundary at all: chosen, constant, wide enough for tracking y_d (see feasibility).
-EX2_INT_BOUNDS = ((0.2, 0.2), (1.0, 1.0), (8.0, 8.0))
-EX2_FS_BOUNDS = ((1.5, 1.5), (3.0, 3.0), (20.0, 20.0))
-_ex2_choice_int = "boundaries not printed for Example 2: L_i = H_i = 0.2, 1, 8 for e_1, x_2, x_3 (chosen)"
-_ex2_choice_fs = "boundaries not printed for Example 2: L_i = H_i = 1.5, 3, 20 for e_1, x_2, x_3 (chosen; contain x0)"
+# On [2 pi, 6 pi], y_d = 0.5 sin t; at 6 pi it switches to sin t, so x_2 ~ dy_d/dt reaches 1 and x_3 needs
+# a jump there: the x_2 and x_3 bounds leave room for that. The full-state x_3 bound holds the initial
+# transient (x_3 bound 100 is reached within 2 ms with g_lower = 0.5; 300 is not).
+EX2_INT_BOUNDS = ((0.5, 0.5), (1.5, 1.5), (20.0, 20.0))
+EX2_FS_BOUNDS = ((1.5, 1.5), (3.0, 3.0), (300.0, 300.0))
+_ex2_choice_int = "boundaries not printed for Example 2: L_i = H_i = 0.5, 1.5, 20 for e_1, x_2, x_3 (chosen)"
+_ex2_choice_fs = "boundaries not printed for Example 2: L_i = H_i = 1.5, 3, 300 for e_1, x_2, x_3 (chosen; contain x0)"
 _ex2_int = tuple(intermittent(Constant(lo), Constant(hi), [TW], SIGMA, 3) for lo, hi in EX2_INT_BOUNDS)
 _ex2_fs = tuple(full_state(Constant(lo), Constant(hi), SIGMA, 3) for lo, hi in EX2_FS_BOUNDS)
 

@@ -18,6 +18,7 @@ from scipy.integrate import solve_ivp
 __all__ = ["SimulationResult", "simulate", "check_initial_state", "STATUSES"]
 
 STATUSES = ("ok", "boundary", "infeasible", "failed")
+_OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bounds
 
 
 @dataclass
@@ -77,7 +78,7 @@ def check_initial_state(controller, x0) -> tuple[str, str]:
             continue
         L, _, H, _ = con.bounds(0.0)
         xi = x0[0] - yd if i == 0 else x0[i]
-        label = "e_1(0) = x_1(0) - y_d(0)" if i == 0 else f"x_{i + 1}(0)"
+        label = "e_1(0)" if i == 0 else f"x_{i + 1}(0)"
         if L <= 0 or H <= 0:
             bad = "L" if L <= 0 else "H"
             val = L if L <= 0 else H
@@ -90,7 +91,7 @@ def check_initial_state(controller, x0) -> tuple[str, str]:
         if not (-L < eta < H):
             side, by = ("above H", eta - H) if eta >= H else ("below -L", -L - eta)
             return "infeasible", (
-                f"state {i + 1}: {label} S_{i + 1}(0) = {eta:.6g} lies {side} "
+                f"state {i + 1}: eta_{i + 1}(0) = {label} S_{i + 1}(0) = {xi:.6g} * {s:.3g} = {eta:.6g} lies {side} "
                 f"(-L_{i + 1}(0) = {-L:.6g}, H_{i + 1}(0) = {H:.6g}) by {by:.6g}."
             )
     return "ok", ""
@@ -117,6 +118,7 @@ def simulate(
     atol: float = 1e-8,
     boundary_tol: float = 1e-9,
     max_step: float = math.inf,
+    near_boundary: float = 1e-6,
 ) -> SimulationResult:
     """Simulate the closed loop of ``controller`` (plant + law) from x0 on [0, t_final].
 
@@ -151,10 +153,17 @@ def simulate(
     def rhs(t, y):
         nfev[0] += 1
         x = y[:n]
-        u, dth = law(t, x, y[n:])
+        try:
+            u, dth = law(t, x, y[n:])
+        except OverflowError:
+            u = math.inf
         if not math.isfinite(u):
-            return np.full(2 * n, np.nan)
-        return np.array(system.rhs(x, u) + dth)
+            # Outside the stretched bounds the law is undefined. A NaN here poisons the
+            # solvers' step-size control; a huge finite derivative makes them reject the
+            # trial step and shorten it instead.
+            return np.full(2 * n, _OUTSIDE)
+        d = system.rhs(x, u) + dth
+        return np.array(d) if all(map(math.isfinite, d)) else np.full(2 * n, _OUTSIDE)
 
     margins = controller.margins
 
@@ -175,15 +184,12 @@ def simulate(
         te = grid[(grid >= a) & (grid <= b)]
         if not ts or te.size == 0 or te[0] > a:
             te = np.unique(np.concatenate([[a], te]))
-        with np.errstate(all="ignore"):
-            sol = solve_ivp(rhs, (a, b), y0, method=method, t_eval=te, events=boundary_event,
-                            rtol=rtol, atol=atol, max_step=max_step)
-            if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
-                # LSODA steps past a barrier return non-finite values instead of locating the
-                # event; redo this segment with Radau, which stops on the event.
-                fallbacks.append(f"[{a:.6g}, {b:.6g}]")
-                sol = solve_ivp(rhs, (a, b), y0, method="Radau", t_eval=te, events=boundary_event,
-                                rtol=rtol, atol=atol, max_step=max_step)
+        sol = _solve(rhs, (a, b), y0, method, te, boundary_event, rtol, atol, max_step)
+        if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
+            # LSODA steps past a barrier return non-finite values instead of locating the
+            # event; redo this segment with Radau, which stops on the event.
+            fallbacks.append(f"[{a:.6g}, {b:.6g}]")
+            sol = _solve(rhs, (a, b), y0, "Radau", te, boundary_event, rtol, atol, max_step)
         keep = slice(1, None) if ts and te[0] == a else slice(None)
         tt, yy = sol.t[keep], sol.y[:, keep]
         if sol.status == 1 and sol.t_events[0].size:  # boundary reached
@@ -201,10 +207,21 @@ def simulate(
             t_end = te_hit
             break
         if not sol.success or not np.all(np.isfinite(sol.y)):
-            ts.append(tt[np.all(np.isfinite(yy), axis=0)]), ys.append(yy[:, np.all(np.isfinite(yy), axis=0)])
-            status = "failed"
-            message = f"solver failed on [{a:.6g}, {b:.6g}] at t = {sol.t[-1]:.6g}: {sol.message}"
+            ok = np.all(np.isfinite(yy), axis=0)
+            ts.append(tt[ok]), ys.append(yy[:, ok])
             t_end = float(sol.t[-1])
+            y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
+            hm = controller.margins(t_end, y_last[:n])
+            i = int(np.argmin(hm))
+            where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
+                     f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
+            if hm[i] < near_boundary:
+                status = "boundary"
+                message = (f"state {i + 1} reached its stretched boundary: the solver could not continue past "
+                           f"t = {t_end:.6g} s with Hm_{i + 1} = {hm[i]:.3g} ({sol.message}); {where}.")
+            else:
+                status = "failed"
+                message = f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}."
             break
         ts.append(tt), ys.append(yy)
         y0 = sol.y[:, -1]
@@ -216,6 +233,25 @@ def simulate(
     res.meta["radau_fallback_segments"] = fallbacks
     res.wall_time = time.perf_counter() - start
     return res
+
+
+class _Failed:
+    """What solve_ivp would return, for a solver that raised (e.g. a non-finite Jacobian)."""
+
+    def __init__(self, t0, y0, exc):
+        self.t, self.y = np.array([t0]), np.asarray(y0, float)[:, None]
+        self.status, self.success = -1, False
+        self.message = f"{type(exc).__name__}: {exc}"
+        self.t_events = [np.array([])]
+
+
+def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
+    with np.errstate(all="ignore"):
+        try:
+            return solve_ivp(rhs, span, y0, method=method, t_eval=t_eval, events=event,
+                             rtol=rtol, atol=atol, max_step=max_step)
+        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+            return _Failed(span[0], y0, exc)
 
 
 def _signals(controller, t, Y) -> SimulationResult:
