@@ -48,11 +48,13 @@ def _energy(t, u):
     return float(np.sum(0.5 * (u[1:] ** 2 + u[:-1] ** 2) * np.diff(t)))
 
 
-def compute_metrics(result, tol: float = 0.05, T: float | None = None) -> dict:
+def compute_metrics(result, tol: float | None = None, T: float | None = None) -> dict:
     """settling_time (to ``tol``), max |e_1| on [T, end], min margins, peak |u| (all, [0, 0.1]),
     |u(0)|, energy = int u^2 dt, wall time, right-hand-side evaluations."""
     if T is None:
         T = result.meta.get("T")
+    if tol is None:  # the scenario's own tolerance (5% of max |y_d|), else 0.05
+        tol = result.meta.get("tolerance", 0.05)
     t, e1, u = result.t, result.e1, result.u
     finite = t.size > 1 and np.all(np.isfinite(u)) and np.all(np.isfinite(e1))
     after = t >= (T if T is not None else 0.0) - 1e-12

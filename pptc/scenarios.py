@@ -37,6 +37,7 @@ __all__ = ["Run", "Figure", "FIGURES", "RUNS", "get_run", "COMMON_CHOICES", "CON
 
 INF = math.inf
 SIGMA = 0.01  # stretching sigma of (15): chosen
+REL_TOL = 0.05  # settling tolerance and tracking criterion: 5% of max |y_d|
 
 COMMON_CHOICES = (
     "m = n//2 + 1 (smallest integer with 2m > n; not printed)",
@@ -97,6 +98,13 @@ class Run:
         if not self.as_printed and not self.changes:
             raise ValueError(f"run {self.name!r} is a variant and must list its `changes`.")
 
+    @property
+    def tolerance(self) -> float:
+        """Settling tolerance: 5% of max |y_d| on the horizon (sampled every 0.01 s)."""
+        t = np.arange(0.0, self.t_final + 0.005, 0.01)
+        yd, _ = self.reference.values(t)
+        return REL_TOL * float(np.max(np.abs(yd)))
+
     def build(self):
         """The controller object for this run."""
         return CONTROLLERS[self.controller](self)
@@ -108,7 +116,7 @@ class Run:
         except NotImplementedError as exc:
             return _not_available(self, str(exc))
         res = simulate(ctrl, self.x0, self.t_final, **kw)
-        res.meta.update({"T": self.params.T, "run": self.name})
+        res.meta.update({"T": self.params.T, "run": self.name, "tolerance": self.tolerance})
         return res
 
     def parameters(self) -> dict:
@@ -140,7 +148,8 @@ def _not_available(run, message):
     return SimulationResult(t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=np.array([np.nan]),
                             yd=np.array([np.nan]), e1=np.array([np.nan]), z=z, alpha=z, chi=z, S=z, lo=z, hi=z,
                             L=z, H=z, Hm=z, kappa=np.array([np.nan]), status="failed", message=message,
-                            controller=run.controller, meta={"T": run.params.T, "run": run.name})
+                            controller=run.controller,
+                            meta={"T": run.params.T, "run": run.name, "tolerance": run.tolerance})
 
 
 @dataclass(frozen=True)

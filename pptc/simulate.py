@@ -63,7 +63,7 @@ class SimulationResult:
 
         return plot_result(self, axes=axes, **kw)
 
-    def metrics(self, tol: float = 0.05):
+    def metrics(self, tol: float | None = None):
         from .metrics import compute_metrics
 
         return compute_metrics(self, tol=tol)
