@@ -119,7 +119,8 @@ def kappa_dot(t, T: float, eps: float, h: int = 2):
     _check_T_eps(T, eps)
     t = np.asarray(t, dtype=float)
     s = np.clip(1.0 - t / T, 0.0, None)
-    return h * s ** (h - 1) / (T * (eps + s**h) ** 2)
+    # s**(h-1) is 0**0 = 1 after T when h = 1; kappa is constant there, so the rate is 0
+    return np.where(t < T, h * s ** (h - 1) / (T * (eps + s**h) ** 2), 0.0)
 
 
 def kappa_log_rate(t, T: float, eps: float, h: int = 2):
@@ -127,7 +128,7 @@ def kappa_log_rate(t, T: float, eps: float, h: int = 2):
     _check_T_eps(T, eps)
     t = np.asarray(t, dtype=float)
     s = np.clip(1.0 - t / T, 0.0, None)
-    return h * s ** (h - 1) / (T * (eps + s**h))
+    return np.where(t < T, h * s ** (h - 1) / (T * (eps + s**h)), 0.0)
 
 
 # --------------------------------------------------------------------------- NMF (16)-(19), (22)

@@ -289,8 +289,8 @@ _ex2_fs = tuple(full_state(Constant(lo), Constant(hi), SIGMA, 3) for lo, hi in E
 
 fig8 = Run("fig8", "fig8", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_int, PAR2, X0_EX2, 25.0,
            choices=(_ex2_choice_int, "horizon 25 s (y_d is printed on [0, 25])"))
-fig9 = replace(fig8, name="fig9", label="proposed", choices=fig8.choices + ("Fig. 8's constraints for the proposed scheme",))
-fig9_ref47 = replace(fig8, name="fig9-ref47", label="[47]", controller="ref47",
+fig9 = replace(fig8, name="fig9", figure="fig9", label="proposed", choices=fig8.choices + ("Fig. 8's constraints for the proposed scheme",))
+fig9_ref47 = replace(fig8, name="fig9-ref47", figure="fig9", label="[47]", controller="ref47",
                      constraints=tuple(unconstrained(3) for _ in range(3)),
                      choices=fig8.choices + ("[47] is unconstrained, as in [47]",))
 fig10 = Run("fig10", "fig10", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_fs, PAR2, X0_EX2, 25.0,

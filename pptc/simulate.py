@@ -231,6 +231,7 @@ def simulate(
     res.status, res.message, res.nfev = status, message or "ok", nfev[0]
     res.t_final = t_end
     res.meta["radau_fallback_segments"] = fallbacks
+    res.meta["T"] = float(controller.params.T)
     res.wall_time = time.perf_counter() - start
     return res
 

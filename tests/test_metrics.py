@@ -1,0 +1,134 @@
+"""pptc.metrics on synthetic results with known answers, and on a real run."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from pptc.metrics import METRIC_KEYS, compute_metrics, constraint_margins, settling_time
+from pptc.simulate import SimulationResult
+
+
+def synthetic(t, e1, u=None, S=None, L=None, H=None, x2=None, T=None):
+    """A two-state SimulationResult with the given e_1 (y_d = 0), u, S, L, H."""
+    t = np.asarray(t, float)
+    N = t.size
+    e1 = np.asarray(e1, float)
+    u = np.zeros(N) if u is None else np.asarray(u, float)
+    x = np.vstack([e1, np.zeros(N) if x2 is None else x2])
+    S = np.zeros((2, N)) if S is None else np.asarray(S, float)
+    L = np.full((2, N), np.nan) if L is None else np.asarray(L, float)
+    H = np.full((2, N), np.nan) if H is None else np.asarray(H, float)
+    z = np.zeros((2, N))
+    return SimulationResult(t=t, x=x, theta=z, u=u, yd=np.zeros(N), e1=e1, z=z, alpha=z, chi=x.copy(), S=S,
+                            lo=-np.full((2, N), np.inf), hi=np.full((2, N), np.inf), L=L, H=H, Hm=np.ones((2, N)),
+                            kappa=np.ones(N), t_final=float(t[-1]), meta={} if T is None else {"T": T})
+
+
+# --------------------------------------------------------------------------- settling time
+def test_settling_time_exponential():
+    t = np.linspace(0, 10, 1001)
+    # |e| = 2 e^{-t} <= 0.05 from t = ln 40 = 3.6889 on: the first sample after is 3.69
+    assert settling_time(t, 2 * np.exp(-t), 0.05) == pytest.approx(3.69, abs=1e-12)
+    assert settling_time(t, -2 * np.exp(-t), 0.05) == pytest.approx(3.69, abs=1e-12)
+
+
+def test_settling_time_counts_the_last_excursion():
+    t = np.linspace(0, 10, 1001)
+    e = np.where(t < 1, 1.0, 0.0)
+    e[(t > 4.995) & (t < 5.205)] = 0.2  # a late bump on [5.00, 5.20]
+    assert settling_time(t, e, 0.05) == pytest.approx(5.21, abs=1e-12)
+
+
+def test_settling_time_edge_cases():
+    t = np.linspace(0, 5, 501)
+    assert settling_time(t, 0.01 * np.ones_like(t), 0.05) == 0.0  # always inside
+    assert settling_time(t, np.sin(t) + 2, 0.05) is None  # never inside
+    e = np.zeros_like(t)
+    e[-1] = 1.0
+    assert settling_time(t, e, 0.05) is None  # leaves at the last sample
+    e = np.zeros_like(t)
+    e[3] = np.nan
+    assert settling_time(t, e, 0.05) is None
+    assert settling_time(np.array([]), np.array([]), 0.05) is None
+
+
+# --------------------------------------------------------------------------- energy
+def test_energy_of_known_inputs():
+    t = np.linspace(0, 2, 201)
+    m = compute_metrics(synthetic(t, np.zeros_like(t), u=np.ones_like(t)))
+    assert m["energy"] == pytest.approx(2.0, rel=1e-14)  # int_0^2 1 dt
+    t = np.linspace(0, 1, 1001)
+    m = compute_metrics(synthetic(t, np.zeros_like(t), u=t))
+    # int_0^1 t^2 dt = 1/3; trapezoid error (b-a) h^2 max|f''| / 12 = 1.7e-7
+    assert m["energy"] == pytest.approx(1 / 3, abs=2e-7)
+    t = np.linspace(0, math.pi, 2001)
+    m = compute_metrics(synthetic(t, np.zeros_like(t), u=3 * np.sin(t)))
+    assert m["energy"] == pytest.approx(9 * math.pi / 2, rel=1e-6)
+
+
+def test_peak_and_initial_input_and_keys():
+    t = np.linspace(0, 3, 301)
+    u = np.where(t <= 0.05, -7.0, 1.0)
+    u[200] = 4.0
+    e = np.exp(-t)
+    m = compute_metrics(synthetic(t, e, u=u, T=1.0), tol=0.1)
+    assert set(m) == set(METRIC_KEYS)
+    assert m["peak_abs_u"] == 7.0 and m["abs_u0"] == 7.0 and m["peak_abs_u_0_01"] == 7.0
+    assert m["max_abs_e1_after_T"] == pytest.approx(math.exp(-1.0), rel=1e-12)
+    assert m["settling_time"] == pytest.approx(2.31, abs=1e-12)  # e^{-t} <= 0.1 from ln 10 = 2.3026
+    assert m["tolerance"] == 0.1
+
+
+def test_non_finite_input_gives_none():
+    t = np.linspace(0, 1, 11)
+    u = np.ones_like(t)
+    u[4] = np.inf
+    m = compute_metrics(synthetic(t, np.zeros_like(t), u=u))
+    assert m["energy"] is None and m["peak_abs_u"] is None and m["settling_time"] is None
+    assert m["min_margin"] == [None, None]
+
+
+# --------------------------------------------------------------------------- constraint margins
+def test_constraint_margins_negative_on_violation_and_none_when_never_constrained():
+    t = np.linspace(0, 4, 401)
+    inside = (t >= 1) & (t < 3)
+    S = np.vstack([np.where(inside, 1.0, 0.3), np.zeros_like(t)])
+    L = np.vstack([np.full_like(t, 0.5), np.full_like(t, np.nan)])
+    H = np.vstack([np.full_like(t, 1.0), np.full_like(t, np.nan)])
+    e1 = 0.2 * np.ones_like(t)
+    e1[(t > 1.995) & (t < 2.005)] = 1.2  # 0.2 above H at t = 2, inside the interval
+    e1[t < 0.5] = 9.0  # far outside, but before the interval: does not count
+    m = constraint_margins(synthetic(t, e1, S=S, L=L, H=H))
+    assert m[0] == pytest.approx(-0.2, rel=1e-12)
+    assert m[1] is None
+    # below -L
+    e1[(t > 1.995) & (t < 2.005)] = -0.8
+    assert constraint_margins(synthetic(t, e1, S=S, L=L, H=H))[0] == pytest.approx(-0.3, rel=1e-12)
+    # satisfied: the smallest distance to either bound
+    e1[(t > 1.995) & (t < 2.005)] = 0.9
+    assert constraint_margins(synthetic(t, e1, S=S, L=L, H=H))[0] == pytest.approx(0.1, rel=1e-12)
+
+
+def test_constraint_margins_none_when_interval_not_reached():
+    t = np.linspace(0, 1, 101)
+    S = np.vstack([np.exp(-((t - 2) ** 4) / 0.01), np.zeros_like(t)])  # S < 1 throughout
+    L = H = np.vstack([np.ones_like(t), np.full_like(t, np.nan)])
+    assert constraint_margins(synthetic(t, np.zeros_like(t), S=S, L=L, H=H)) == [None, None]
+
+
+def test_metrics_of_real_run(ex1_run):
+    """An 'ok' run keeps every constraint (positive margins), and the metrics agree with the arrays."""
+    m = compute_metrics(ex1_run, tol=0.1, T=4.0)
+    assert all(v is not None and v > 0 for v in m["min_margin"])
+    xi2 = ex1_run.x[1]
+    inside = ex1_run.S[1] == 1.0
+    assert m["min_margin"][1] == pytest.approx(
+        np.min(np.minimum(ex1_run.H[1][inside] - xi2[inside], xi2[inside] + ex1_run.L[1][inside])), rel=1e-15)
+    assert m["abs_u0"] == abs(ex1_run.u[0]) and m["t_final"] == 12.0
+    assert m["energy"] == pytest.approx(np.trapezoid(ex1_run.u**2, ex1_run.t) if hasattr(np, "trapezoid")
+                                        else np.trapz(ex1_run.u**2, ex1_run.t), rel=1e-12)
+    st = m["settling_time"]
+    assert st is not None and np.all(np.abs(ex1_run.e1[ex1_run.t >= st]) <= 0.1)
+    assert np.abs(ex1_run.e1[ex1_run.t < st][-1]) > 0.1
