@@ -2,6 +2,8 @@
 
     python -m pptc list [fig3 ...] [--no-run]
     python -m pptc reproduce [fig1 ... fig12 | all] --out DIR
+    python -m pptc check [fig3 ...]                 can each run work as printed? (no simulation)
+    python -m pptc sensitivity --out DIR            the unprinted values, measured
 
 ``reproduce`` writes, per figure, ``DIR/figN.png``, ``DIR/figN.pdf``, ``DIR/figN.json`` and one
 CSV per run (see :mod:`pptc.records`), and prints one summary line per figure. Runs that end
@@ -237,6 +239,56 @@ def cmd_list(args) -> int:
     return 0
 
 
+def cmd_check(args) -> int:
+    """Feasibility of every run's data against its own constraints (pptc.feasibility)."""
+    from .feasibility import check_run
+
+    names, err = _resolve(args.figures)
+    if err:
+        print(f"pptc check: {err}", file=sys.stderr)
+        return 2
+    figs = _figures()
+    for name in names:
+        for run in figs[name].runs:
+            f = check_run(run)
+            print(f"{run.name:<24} {'can run' if f.ok else 'CANNOT run as given'}")
+            for s in f.issues:
+                print(f"    issue: {s}")
+            for s in f.notes:
+                print(f"    note:  {s}")
+    return 0
+
+
+def cmd_sensitivity(args) -> int:
+    """The plan of pptc.sensitivity on Example 1 and Example 2, as JSON and a Markdown table."""
+    import json
+
+    from .records import sanitize  # strict JSON (null for non-finite)
+    from .scenarios import RUNS
+    from .sensitivity import PLAN, choose_g_lower, run_sensitivity
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    runs = [RUNS[n] for n in args.runs]
+    start = time.perf_counter()
+    rows = run_sensitivity(runs, PLAN)
+    rules = {r.name: choose_g_lower(r) for r in runs}
+    doc = {"plan": {k: list(v) for k, v in PLAN.items()}, "rows": rows,
+           "g_lower_rule": {k: {"chosen": v, "rows": rr} for k, (v, rr) in rules.items()}}
+    (out / "sensitivity.json").write_text(json.dumps(sanitize(doc), indent=1, allow_nan=False))
+    lines = ["| run | parameter | value | status | max abs e1 after T | abs u(0) | energy | min margin |",
+             "|---|---|---|---|---|---|---|---|"]
+    fmt = (lambda v: "-" if v is None else f"{v:.4g}")
+    for r in rows:
+        mm = ", ".join("-" if v is None else f"{v:.3g}" for v in r["min_margin"])
+        lines.append(f"| {r['run']} | {r['parameter']} | {r['value']} | {r['status']} | "
+                     f"{fmt(r['max_abs_e1_after_T'])} | {fmt(r['abs_u0'])} | {fmt(r['energy'])} | {mm} |")
+    (out / "sensitivity.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    print(f"{len(rows)} runs in {time.perf_counter() - start:.1f} s; written {out}/sensitivity.json and .md")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="pptc", description="Practical prescribed-time control: the paper's figures.")
     sub = p.add_subparsers(dest="cmd")
@@ -251,6 +303,13 @@ def build_parser() -> argparse.ArgumentParser:
     pr.add_argument("--dpi", type=int, default=150, help="resolution of the PNGs (default: 150)")
     pr.add_argument("--no-progress", action="store_true", help="no progress bar")
     pr.set_defaults(func=cmd_reproduce)
+    pc = sub.add_parser("check", help="can each run work as printed? feasibility with numbers, no simulation")
+    pc.add_argument("figures", nargs="*", help="figure names (default: all)")
+    pc.set_defaults(func=cmd_check)
+    ps = sub.add_parser("sensitivity", help="measure how much each unprinted design value matters")
+    ps.add_argument("--out", default="out", help="output directory (default: ./out)")
+    ps.add_argument("--runs", nargs="+", default=["fig3-variant", "fig8"], help="base runs (default: fig3-variant fig8)")
+    ps.set_defaults(func=cmd_sensitivity)
     return p
 
 

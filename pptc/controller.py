@@ -198,7 +198,10 @@ class PPTC:
             e = xi * s
             L, _, H, _ = con.bounds(t)
             B = L if e <= 0.0 else H
-            w = (e / B) ** twom if B > 0 else math.inf
+            try:
+                w = (e / B) ** twom if B > 0 else math.inf
+            except OverflowError:  # |eta/B| far beyond 1: far outside the bounds
+                w = math.inf
             hm = 1.0 - w
             Hm.append(hm), S.append(s), eta.append(e)
             if hm <= 0.0:

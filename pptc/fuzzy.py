@@ -72,15 +72,18 @@ class FuzzyBasis:
         return np.repeat(np.asarray(self.levels)[:, None], d, axis=1)
 
     def norm2(self, Z) -> float:
-        """``||Pi(Z)||^2`` for one input vector (fast scalar path of the right-hand side)."""
+        """``||Pi(Z)||^2`` for one input vector (fast scalar path of the right-hand side).
+
+        The centres lie on the diagonal, c_j = l_j (1, ..., 1), so
+        |Z - c_j|^2 = |Z|^2 - 2 l_j sum(Z) + d l_j^2 and the common |Z|^2 cancels in the
+        normalisation: only sum(Z) and d enter. (The tests compare with :func:`basis_norm2`.)
+        """
+        d = len(Z)
+        sz = 0.0
+        for z in Z:
+            sz += z
         iw2 = 1.0 / (self.width * self.width)
-        a = []
-        for lv in self.levels:
-            s = 0.0
-            for z in Z:
-                d = z - lv
-                s += d * d
-            a.append(-s * iw2)
+        a = [(2.0 * lv * sz - d * lv * lv) * iw2 for lv in self.levels]
         amax = max(a)
         num = 0.0
         den = 0.0

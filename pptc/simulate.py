@@ -13,7 +13,7 @@ import time
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import odeint, solve_ivp
 
 __all__ = ["SimulationResult", "simulate", "check_initial_state", "STATUSES"]
 
@@ -119,12 +119,19 @@ def simulate(
     boundary_tol: float = 1e-9,
     max_step: float = math.inf,
     near_boundary: float = 1e-6,
+    escape_limit: float = 1e6,
+    max_nfev: int = 2_000_000,
+    stall_nfev: int = 50_000,
 ) -> SimulationResult:
     """Simulate the closed loop of ``controller`` (plant + law) from x0 on [0, t_final].
 
     Returns a :class:`SimulationResult` whose ``status`` is ``ok``, ``boundary`` (a state reached
     its stretched boundary: which, when), ``infeasible`` (x0 outside an active constraint: which,
     by how much; nothing is integrated) or ``failed`` (the solver's message).
+
+    A state reaching ``escape_limit`` in magnitude (a finite escape) stops the run with status
+    ``failed``; so does a run that needs more than ``max_nfev`` right-hand-side evaluations, or
+    whose solver makes ``stall_nfev`` evaluations without advancing in time.
 
     Raises
     ------
@@ -150,11 +157,22 @@ def simulate(
     system, law = controller.system, controller.law
     nfev = [0]
 
+    progress = [-math.inf, 0]  # furthest t reached, evaluation count when it was reached
+
     def rhs(t, y):
         nfev[0] += 1
-        x = y[:n]
+        if t > progress[0] + 1e-9:
+            progress[0], progress[1] = t, nfev[0]
+        elif nfev[0] - progress[1] > stall_nfev:
+            raise _Budget(f"the solver stalled near t = {progress[0]:.6g} s ({stall_nfev} evaluations "
+                          f"without advancing; x = {np.array2string(y[:n], precision=4)}): a finite escape "
+                          "or an extremely stiff transient")
+        if nfev[0] > max_nfev:
+            raise _Budget(f"more than max_nfev = {max_nfev} right-hand-side evaluations")
+        yl = y.tolist()  # Python floats: the scalar law runs ~30% faster than on np.float64
+        x = yl[:n]
         try:
-            u, dth = law(t, x, y[n:])
+            u, dth = law(t, x, yl[n:])
         except OverflowError:
             u = math.inf
         if not math.isfinite(u):
@@ -168,10 +186,17 @@ def simulate(
     margins = controller.margins
 
     def boundary_event(t, y):
-        return min(margins(t, y[:n])) - boundary_tol
+        return min(margins(t, y[:n].tolist())) - boundary_tol
 
     boundary_event.terminal = True
     boundary_event.direction = -1
+
+    def escape_event(t, y):
+        return escape_limit - max(abs(v) for v in y[:n].tolist())
+
+    escape_event.terminal = True
+    escape_event.direction = -1
+    events = [boundary_event, escape_event]
 
     y0 = np.concatenate([x0, controller.theta0])
     grid_n = int(math.ceil(t_final / dt - 1e-9))
@@ -184,14 +209,32 @@ def simulate(
         te = grid[(grid >= a) & (grid <= b)]
         if not ts or te.size == 0 or te[0] > a:
             te = np.unique(np.concatenate([[a], te]))
-        sol = _solve(rhs, (a, b), y0, method, te, boundary_event, rtol, atol, max_step)
+        sol = None
+        progress[0], progress[1] = -math.inf, nfev[0]
+        if method == "LSODA" and math.isinf(max_step):
+            sol = _odeint(rhs, te, y0, rtol, atol, controller, n, boundary_tol, escape_limit)
+        if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
+            sol = _solve(rhs, (a, b), y0, method, te, events, rtol, atol, max_step)
         if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
             # LSODA steps past a barrier return non-finite values instead of locating the
             # event; redo this segment with Radau, which stops on the event.
             fallbacks.append(f"[{a:.6g}, {b:.6g}]")
-            sol = _solve(rhs, (a, b), y0, "Radau", te, boundary_event, rtol, atol, max_step)
+            progress[0], progress[1] = -math.inf, nfev[0]
+            sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
         keep = slice(1, None) if ts and te[0] == a else slice(None)
         tt, yy = sol.t[keep], sol.y[:, keep]
+        if sol.status == 1 and sol.t_events[1].size:  # finite escape
+            te_hit = float(sol.t_events[1][0])
+            yh = sol.y_events[1][0]
+            tt = np.append(tt[tt < te_hit], te_hit)
+            yy = np.column_stack([yy[:, : tt.size - 1], yh])
+            ts.append(tt), ys.append(yy)
+            i = int(np.argmax(np.abs(yh[:n])))
+            status = "failed"
+            message = (f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = {escape_limit:g} at "
+                       f"t = {te_hit:.6g} s (a finite escape of the closed loop).")
+            t_end = te_hit
+            break
         if sol.status == 1 and sol.t_events[0].size:  # boundary reached
             te_hit = float(sol.t_events[0][0])
             yh = sol.y_events[0][0]
@@ -236,6 +279,10 @@ def simulate(
     return res
 
 
+class _Budget(Exception):
+    """Raised from the right-hand side when the evaluation budget is spent."""
+
+
 class _Failed:
     """What solve_ivp would return, for a solver that raised (e.g. a non-finite Jacobian)."""
 
@@ -243,7 +290,43 @@ class _Failed:
         self.t, self.y = np.array([t0]), np.asarray(y0, float)[:, None]
         self.status, self.success = -1, False
         self.message = f"{type(exc).__name__}: {exc}"
-        self.t_events = [np.array([])]
+        self.t_events = [np.array([]), np.array([])]
+
+
+class _Solved:
+    """The part of solve_ivp's result that simulate() reads, for the odeint fast path."""
+
+    status, success, message = 0, True, "odeint: integration successful."
+
+    def __init__(self, t, y):
+        self.t, self.y = t, y
+        self.t_events = [np.array([]), np.array([])]
+
+
+def _odeint(rhs, t_eval, y0, rtol, atol, controller, n, boundary_tol, escape_limit):
+    """LSODA through odeint (far less per-step overhead than solve_ivp), or None.
+
+    None when the solve failed, produced a non-finite value, or a sample lies within
+    ``boundary_tol`` of a boundary: the caller then redoes the segment with solve_ivp and the
+    terminal event, which locates the crossing. Samples are 0.01 s apart at most.
+    """
+    if t_eval.size < 2:
+        return None
+    with np.errstate(all="ignore"):
+        try:
+            Y, info = odeint(rhs, y0, t_eval, rtol=rtol, atol=atol, tfirst=True, full_output=True,
+                             mxstep=20000)
+        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget):
+            return None
+    if info.get("message") != "Integration successful." or not np.all(np.isfinite(Y)):
+        return None
+    if np.max(np.abs(Y[:, :n])) >= escape_limit:
+        return None
+    margins = controller.margins
+    for k in range(t_eval.size):
+        if min(margins(float(t_eval[k]), Y[k, :n].tolist())) <= boundary_tol:
+            return None
+    return _Solved(t_eval, Y.T)
 
 
 def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
@@ -251,7 +334,7 @@ def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
         try:
             return solve_ivp(rhs, span, y0, method=method, t_eval=t_eval, events=event,
                              rtol=rtol, atol=atol, max_step=max_step)
-        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget) as exc:
             return _Failed(span[0], y0, exc)
 
 
@@ -264,7 +347,8 @@ def _signals(controller, t, Y) -> SimulationResult:
     vec = {k: np.empty((n, N)) for k in ("z", "alpha", "chi", "S", "Hm", "lo", "hi", "L", "H")}
     for k in range(N):
         tk = float(t[k])
-        s = controller.law(tk, Y[:n, k], Y[n:, k], full=True)
+        yk = Y[:, k].tolist()
+        s = controller.law(tk, yk[:n], yk[n:], full=True)
         for key in keys:
             sc[key][k] = s[key]
         for key in ("z", "alpha", "chi", "S", "Hm"):
