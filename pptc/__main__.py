@@ -145,6 +145,19 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150) -> dict:
                 bar.update(1)
         h = plot_figure(figure, results)
         rec = records.figure_record(figure, run_recs)
+        from .comparisons import COMPARISON_FIGURES, comparison_table, table_markdown, verdicts
+
+        if name in COMPARISON_FIGURES:  # the metrics table and the claims, measured
+            rows = comparison_table(figure, results)
+            rec["comparison_table"] = rows
+            rec["verdicts"] = verdicts(name, results)
+            table = out / f"{name}_table.md"
+            lines = [table_markdown(rows), ""]
+            for v in rec["verdicts"]:
+                lines.append(f"- {v['claim']}" + (f" (against {v['against']})" if "against" in v else "")
+                             + f": **{v['holds']}**; {v['numbers']}")
+            table.write_text("\n".join(lines) + "\n")
+            files.append(table)
     if figure.kind != "simulation" and bar is not None:
         bar.update(1)
     files = _save(h["figure"], out, name, dpi) + files

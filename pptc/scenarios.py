@@ -89,6 +89,7 @@ class Run:
     changes: tuple = ()  # each change against the as-printed run (variants only)
     choices: tuple = ()  # values the paper leaves out, chosen here (besides COMMON_CHOICES)
     printed_twin: str | None = None  # name of the as-printed run a variant modifies
+    baseline: tuple = ()  # (name, value) design values of a comparison controller, e.g. (("c", 1.0),)
 
     def __post_init__(self):
         if self.controller not in CONTROLLERS:
@@ -139,6 +140,7 @@ class Run:
             "intervals": [c.as_dict()["intervals"] for c in self.constraints],
             "constraints": [c.as_dict() for c in self.constraints],
             "choices": list(COMMON_CHOICES) + list(self.choices),
+            "baseline": dict(self.baseline),
         }
 
 
@@ -176,25 +178,28 @@ FUNNEL = Hyperbolic(0.15, 3.5, 1.0)  # Fig. 7: 0.15 + 3.5/(t+1)
 YD_FIG4 = SumOfSines((0.5,), (1.0,))  # Fig. 4: y_d = 0.5 sin t
 
 
-def x2_box(k: float, amp: float = 1.0):
-    """Variant boundaries of x_2: L_2 = k(1 + 0.2 sin(5+t)), H_2 = k(1 - amp 2^(-0.3t)).
+def x2_box(k: float, amp: float = 1.0, k_upper: float | None = None):
+    """Variant boundaries of x_2: L_2 = k(1 + 0.2 sin(5+t)), H_2 = k_u(1 - amp 2^(-0.3t)).
 
-    k = 1, amp = 1 is the printed pair. Each variant uses the smallest k on the ladder
-    1, 1.5, 2, 4, 6, 8, 10, 12, 15, 20, 25, 30, 40 with which its run ends ok (measured by
-    ``scripts/variant_search.py``; the tests check the chosen k works and the rung below fails).
+    k = k_u = 1, amp = 1 is the printed pair; k_u defaults to k. Each variant uses the
+    smallest k on :data:`pptc.sensitivity.BOX_LADDER` with which its run ends ok
+    (:func:`pptc.sensitivity.box_ladder` measures it; the tests check that the chosen rung works
+    and the rung below does not).
     """
-    return Sinusoid(k, 0.2 * k, 1.0, 5.0), ExpApproach(k, amp * k, 2.0, 0.3)
+    ku = k if k_upper is None else k_upper
+    return Sinusoid(k, 0.2 * k, 1.0, 5.0), ExpApproach(ku, amp * ku, 2.0, 0.3)
 
 
-def _box_change(k, amp=1.0):
-    h = f"{k:g}(1 - {amp:g}*2^(-0.3t))" if amp != 1 else f"{k:g}(1 - 2^(-0.3t))"
+def _box_change(k, amp=1.0, k_upper=None):
+    ku = k if k_upper is None else k_upper
+    h = f"{ku:g}(1 - {amp:g}*2^(-0.3t))" if amp != 1 else f"{ku:g}(1 - 2^(-0.3t))"
     return f"L_2 = {k:g}(1 + 0.2 sin(5+t)), H_2 = {h}"
 
 
 EXACT_X2 = ("as printed, tracking y_d exactly needs x_2 = dy_d/dt - y_d e^(-0.5 y_d) up to 6.46 while H_2 <= 1, "
             "and x_1 escapes downwards below -0.70 whenever x_2 < 1 (pptc.feasibility)")
 H2_ZERO = "as printed H_2(0) = 0 while x_2 is constrained at t = 0, which no x_2(0) >= 0 satisfies"
-K_FIG3, K_FIG4, K_FIG5, K_FIG6_2 = 8.0, 1.5, 40.0, 8.0  # smallest working rung, see x2_box
+K_FIG3, K_FIG4, K_FIG5 = 8.0, 1.5, 40.0  # smallest working rung of each variant, see x2_box
 AMP_VAR = 0.9  # H_2(0) = 0.1 k > 0 in the variants that need it
 
 fig3_printed = Run(
@@ -223,40 +228,68 @@ fig4_variant = replace(
              "tracking y_d exactly needs x_2 = 0.636 > H_2 = 0.62 near t = 4.7"),
     printed_twin="fig4",
 )
-fig4_ref47 = replace(fig4_printed, name="fig4-ref47", label="[47]", controller="ref47",
-                     constraints=(unconstrained(2), unconstrained(2)),
-                     choices=fig4_printed.choices + ("[47] is unconstrained, as in [47]",))
+fig4_free = replace(fig4_printed, name="fig4-unconstrained", label="proposed, unconstrained", as_printed=False,
+                    constraints=(unconstrained(2), unconstrained(2)), printed_twin="fig4",
+                    changes=("no constraint on either state, so that the comparison with the unconstrained [47] "
+                             "isolates the control laws",))
+# [47]'s design values are not printed either. Two tunings, both stated: (a) the PPTC's own g_lower
+# with the smallest gain c on 1, 2, 3, 4, 5, 6, 8 that tracks within 5% of max |y_d| after T;
+# (b) g_lower = 1 (the true inf g_i) with the smallest c that does so on both examples (c = 6).
+REF47_CHOICE = ("[47] is unconstrained, as in [47]; r = 0.5, gamma_i = 50, a_i = 1, Theta_hat_i(0) = 0.1, "
+                "leakages at the minimum of the proof (pptc.baselines.ref47)")
+fig4_ref47 = replace(fig4_printed, name="fig4-ref47", label="[47], g_lower = 0.1, c = 1", controller="ref47",
+                     constraints=(unconstrained(2), unconstrained(2)), baseline=(("c", 1.0),),
+                     choices=fig4_printed.choices + (REF47_CHOICE, "[47]: g_lower = 0.1 (the PPTC's), c = 1 (smallest "
+                                                     "that tracks within 5% of max |y_d|)"))
+fig4_ref47_g1 = replace(fig4_ref47, name="fig4-ref47-g1", label="[47], g_lower = 1, c = 6",
+                        baseline=(("c", 6.0), ("g_lower", 1.0)),
+                        choices=fig4_printed.choices + (REF47_CHOICE, "[47]: g_lower = 1, c = 6"))
 
 # Fig. 5: full-state constraints; x0 not printed: Fig. 6 case 1, which the text calls inside the constraints.
 _fig5_cons = (full_state(L1_FS, H1_FS, SIGMA, 2), full_state(L2, H2, SIGMA, 2))
 fig5_printed = Run("fig5", "fig5", "proposed (as printed)", EX1, EXAMPLE1_REFERENCE, _fig5_cons, PAR1, (0.5, 0.4), 50.0,
                    choices=("x0 = [0.5, 0.4] (Fig. 6 case 1; not printed for Fig. 5)", "horizon 50 s (not printed)"))
-_fig5_var_cons = (_fig5_cons[0], full_state(*x2_box(K_FIG5, AMP_VAR), SIGMA, 2))
-_FIG5_CHANGES = (f"{_box_change(K_FIG5, AMP_VAR)}: {H2_ZERO}; {EXACT_X2}; and at t = 0 the virtual control asks for "
-                 "x_2 near -(kbar_1/4 + phi_1) z_1/(mu_1 g_lower) = -37, which a smaller box cannot hold (x_2 then "
-                 "reaches -L_2 within microseconds)",)
+# Variant boxes of Figs. 5-6. Box A holds the initial transient of a full-state run (lower side:
+# alpha_1 asks for x_2 near -37 at t = 0; upper side: x_2 overshoots to about +20 and later tracks
+# y_d, which needs up to 6.46), so it needs k = 40; it contains both cases' x_2(0) (H_2(0) = 4).
+# Box B is Fig. 3's variant box (k = 8) with H_2(0) = 0.8, between case 1's x_2(0) = 0.4 and
+# case 2's 1.2: case 2 starts outside it, as the text says of the printed constraints.
+_box_a = full_state(*x2_box(K_FIG5, AMP_VAR), SIGMA, 2)
+_box_b = x2_box(K_FIG3, AMP_VAR)
+_fig5_var_cons = (_fig5_cons[0], _box_a)
+_BOX_A_CHANGE = (f"{_box_change(K_FIG5, AMP_VAR)} (box A): {H2_ZERO}; {EXACT_X2}; and at t = 0 the virtual "
+                 "control asks for x_2 near -(kbar_1/4 + phi_1) z_1/(mu_1 g_lower) = -37 for case 1, which a "
+                 "smaller box cannot hold (x_2 then reaches -L_2 within microseconds)")
+_BOX_B_CHANGE = (f"{_box_change(K_FIG3, AMP_VAR)} (box B): {H2_ZERO}; {EXACT_X2}; H_2(0) = 0.8 keeps case 2's "
+                 "x_2(0) = 1.2 outside, as the printed H_2 < 1 does")
+_FIG5_CHANGES = (_BOX_A_CHANGE,)
 fig5_variant = replace(fig5_printed, name="fig5-variant", label=f"proposed, x_2 box x{K_FIG5:g}", as_printed=False,
                        constraints=_fig5_var_cons, changes=_FIG5_CHANGES, printed_twin="fig5")
 
 # Fig. 6: against [20]; case 1 x0 = [0.5, 0.4], case 2 x0 = [1.4, 1.2]; Fig. 5's constraints.
 fig6_runs = []
+_DEFER = ("both constraints deferred to [1, inf) (Remark 9(3)): the setting of the scheme that admits an initial "
+          "state outside the constraints; the paper does not say which setting its Fig. 6 case 2 used")
 for case, x0 in ((1, (0.5, 0.4)), (2, (1.4, 1.2))):
     pr = Run(f"fig6-case{case}", "fig6", f"proposed, case {case} (as printed)", EX1, EXAMPLE1_REFERENCE, _fig5_cons,
              PAR1, x0, 50.0, choices=("Fig. 5's constraints", "horizon 50 s (not printed)"))
-    fig6_runs.append(pr)
-    if case == 1:
-        fig6_runs.append(replace(pr, name="fig6-case1-variant", label=f"proposed, case 1, x_2 box x{K_FIG5:g}",
-                                 as_printed=False, constraints=_fig5_var_cons, changes=_FIG5_CHANGES,
-                                 printed_twin=pr.name))
-    else:
+    ref = replace(pr, name=f"fig6-case{case}-ref20", label=f"[20], case {case} (as printed)", controller="ref20")
+    fig6_runs += [pr, ref]
+    for who, twin in (("pptc", pr), ("ref20", ref)):
+        tag = "" if who == "pptc" else "-ref20"
+        lab = "proposed" if who == "pptc" else "[20]"
+        fig6_runs.append(replace(twin, name=f"fig6-case{case}{tag}-boxA", label=f"{lab}, case {case}, box A",
+                                 as_printed=False, constraints=_fig5_var_cons, changes=(_BOX_A_CHANGE,),
+                                 printed_twin=twin.name))
+    fig6_runs.append(replace(pr, name="fig6-case2-ref20-boxB" if case == 2 else "fig6-case1-ref20-boxB",
+                             label=f"[20], case {case}, box B", controller="ref20", as_printed=False,
+                             constraints=(_fig5_cons[0], full_state(*_box_b, SIGMA, 2)), changes=(_BOX_B_CHANGE,),
+                             printed_twin=ref.name))
+    if case == 2:
         fig6_runs.append(replace(
-            pr, name="fig6-case2-variant", label="proposed, case 2, deferred start t0 = 1", as_printed=False,
-            constraints=(deferred(L1_FS, H1_FS, 1.0, SIGMA, 2), deferred(*x2_box(K_FIG6_2, AMP_VAR), 1.0, SIGMA, 2)),
-            changes=("both constraints deferred to [1, inf) (Remark 9(3)): the only setting of the scheme that admits an "
-                     "initial state outside the constraints; x_2(0) = 1.2 exceeds H_2(t) < 1 for every t",
-                     f"{_box_change(K_FIG6_2, AMP_VAR)}: {H2_ZERO}; {EXACT_X2}"),
-            printed_twin=pr.name))
-    fig6_runs.append(replace(pr, name=f"fig6-case{case}-ref20", label=f"[20], case {case}", controller="ref20"))
+            pr, name="fig6-case2-deferred-boxB", label="proposed, case 2, box B, deferred start t0 = 1",
+            as_printed=False, constraints=(deferred(L1_FS, H1_FS, 1.0, SIGMA, 2), deferred(*_box_b, 1.0, SIGMA, 2)),
+            changes=(_BOX_B_CHANGE, _DEFER), printed_twin=pr.name))
 
 # Fig. 7: funnel on e_1 from t = 0 (upper) and from t = 2 with four initial states (lower); x_2 free (t_e^2 = 0).
 _fun0 = (funnel(FUNNEL, FUNNEL, 0.0, SIGMA, 2), unconstrained(2))
@@ -290,9 +323,17 @@ _ex2_fs = tuple(full_state(Constant(lo), Constant(hi), SIGMA, 3) for lo, hi in E
 fig8 = Run("fig8", "fig8", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_int, PAR2, X0_EX2, 25.0,
            choices=(_ex2_choice_int, "horizon 25 s (y_d is printed on [0, 25])"))
 fig9 = replace(fig8, name="fig9", figure="fig9", label="proposed", choices=fig8.choices + ("Fig. 8's constraints for the proposed scheme",))
-fig9_ref47 = replace(fig8, name="fig9-ref47", figure="fig9", label="[47]", controller="ref47",
-                     constraints=tuple(unconstrained(3) for _ in range(3)),
-                     choices=fig8.choices + ("[47] is unconstrained, as in [47]",))
+fig9_free = replace(fig8, name="fig9-unconstrained", figure="fig9", label="proposed, unconstrained",
+                    as_printed=False, constraints=tuple(unconstrained(3) for _ in range(3)), printed_twin="fig9",
+                    changes=("no constraint on any state, so that the comparison with the unconstrained [47] "
+                             "isolates the control laws",))
+fig9_ref47 = replace(fig8, name="fig9-ref47", figure="fig9", label="[47], g_lower = 0.5, c = 3", controller="ref47",
+                     constraints=tuple(unconstrained(3) for _ in range(3)), baseline=(("c", 3.0),),
+                     choices=fig8.choices + (REF47_CHOICE, "[47]: g_lower = 0.5 (the PPTC's), c = 3 (smallest that "
+                                             "tracks within 5% of max |y_d|)"))
+fig9_ref47_g1 = replace(fig9_ref47, name="fig9-ref47-g1", label="[47], g_lower = 1, c = 6",
+                        baseline=(("c", 6.0), ("g_lower", 1.0)),
+                        choices=fig8.choices + (REF47_CHOICE, "[47]: g_lower = 1, c = 6"))
 fig10 = Run("fig10", "fig10", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_fs, PAR2, X0_EX2, 25.0,
             choices=(_ex2_choice_fs, "horizon 25 s"))
 X0_EX2_OUT = (1.8, 1.2, 1.1)  # e_1(0) = 1.8 > H_1 = 1.5
@@ -319,12 +360,12 @@ FIGURES = {
                    kind="stretching", notes=("q = 2 (exponent 2n = 4, n = 2): not printed for Fig. 1",)),
     "fig2": Figure("fig2", "Fig. 2: block diagram of the proposed algorithm", kind="diagram"),
     "fig3": Figure("fig3", "Fig. 3: Example 1 under intermittent state constraints", (fig3_printed, fig3_variant)),
-    "fig4": Figure("fig4", "Fig. 4: Example 1 (p1 = p2 = 1) compared with [47]", (fig4_printed, fig4_variant, fig4_ref47)),
+    "fig4": Figure("fig4", "Fig. 4: Example 1 (p1 = p2 = 1) compared with [47]", (fig4_printed, fig4_variant, fig4_free, fig4_ref47, fig4_ref47_g1)),
     "fig5": Figure("fig5", "Fig. 5: Example 1 under full-state constraints", (fig5_printed, fig5_variant)),
     "fig6": Figure("fig6", "Fig. 6: Example 1 compared with [20], two initial states", tuple(fig6_runs)),
     "fig7": Figure("fig7", "Fig. 7: Example 1 under funnel constraints", (fig7_upper,) + fig7_cases, panel_state=1),
     "fig8": Figure("fig8", "Fig. 8: Example 2 under intermittent state constraints", (fig8,)),
-    "fig9": Figure("fig9", "Fig. 9: Example 2 compared with [47]", (fig9, fig9_ref47)),
+    "fig9": Figure("fig9", "Fig. 9: Example 2 compared with [47]", (fig9, fig9_free, fig9_ref47, fig9_ref47_g1)),
     "fig10": Figure("fig10", "Fig. 10: Example 2 under full-state constraints", (fig10,)),
     "fig11": Figure("fig11", "Fig. 11: Example 2 compared with [20]", fig11_runs),
     "fig12": Figure("fig12", "Fig. 12: Example 2 under funnel constraints", (fig12,), panel_state=1),

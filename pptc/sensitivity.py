@@ -85,19 +85,22 @@ def choose_g_lower(run, ladder=G_LADDER):
     return None, rows
 
 
-def box_ladder(run, ladder=BOX_LADDER, stop_at_first: bool = False) -> list[dict]:
+def box_ladder(run, ladder=BOX_LADDER, stop_at_first: bool = False, side: str = "both") -> list[dict]:
     """Rebuild the x_2 constraint of a Figs. 3-6 variant with each box scale k on ``ladder``.
 
     The variant's x_2 boundaries must be those of :func:`pptc.scenarios.x2_box`; its intervals
-    and H_2 amplitude are kept. One metrics row per k (``value`` = k).
+    and H_2 amplitude are kept. ``side="both"`` scales L_2 and H_2 by k, ``side="lower"`` only
+    L_2 (H_2 as in the variant). One metrics row per k (``value`` = k).
     """
     from .scenarios import x2_box
 
+    if side not in ("both", "lower"):
+        raise ValueError(f"`side` must be 'both' or 'lower'; got side={side!r}.")
     c2 = run.constraints[1]
     amp = c2.upper.amp / c2.upper.offset
     rows = []
     for k in ladder:
-        lo, hi = x2_box(k, amp)
+        lo, hi = x2_box(k, amp, c2.upper.offset if side == "lower" else None)
         r = replace(run, constraints=(run.constraints[0], replace(c2, lower=lo, upper=hi)))
         rows.append(_row(run, "x2_box", k, r.simulate()))
         if stop_at_first and rows[-1]["status"] == "ok":

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -312,7 +313,8 @@ def _odeint(rhs, t_eval, y0, rtol, atol, controller, n, boundary_tol, escape_lim
     """
     if t_eval.size < 2:
         return None
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a failed fast path is handled below: the caller redoes it
         try:
             Y, info = odeint(rhs, y0, t_eval, rtol=rtol, atol=atol, tfirst=True, full_output=True,
                              mxstep=20000)

@@ -108,7 +108,7 @@ def test_full_state_runs_as_printed_are_infeasible(results, name):
     assert "state 2" in results[name].message
 
 
-@pytest.mark.parametrize("name", ["fig5-variant", "fig6-case1-variant", "fig6-case2-variant"])
+@pytest.mark.parametrize("name", ["fig5-variant", "fig6-case1-boxA", "fig6-case2-deferred-boxB"])
 def test_full_state_variants_track_and_keep_constraints(results, name):
     m = _m(results, name)
     assert results[name].status == "ok"
@@ -122,14 +122,14 @@ def test_fig6_case2_starts_outside_and_the_deferred_start_handles_it(results):
     printed = RUNS["fig6-case2"]
     status, msg = check_initial_state(printed.build(), printed.x0)
     assert status == "infeasible"
-    res = results["fig6-case2-variant"]
+    res = results["fig6-case2-deferred-boxB"]
     # from t0 = 1 on both states are inside their (unstretched) bounds
     inside = res.t >= 1.0
     assert np.all(res.x[1][inside] < res.H[1][inside]) and np.all(res.x[1][inside] > -res.L[1][inside])
 
 
 def test_fig5_variant_box_is_the_smallest_that_works():
-    rows = box_ladder(RUNS["fig5-variant"], ladder=(30.0, 40.0))
+    rows = box_ladder(RUNS["fig5-variant"], ladder=(30.0, 40.0), side="lower")
     assert [r["status"] for r in rows] == ["boundary", "ok"]
 
 

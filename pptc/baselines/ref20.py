@@ -1,0 +1,44 @@
+"""A controller of the [20] class: the nonlinear-mapping scheme for full-state constraints.
+
+The paper (Section IV, after Fig. 5) says that under full-state constraints its own scheme
+"degenerates to the results in [20]"; the two differences it names are that [20] has no
+prescribed-time scaling (its settling time depends on the control parameters) and that it
+needs the initial state inside the constraints. We build [20] exactly as that degenerate case,
+and say so: it is the PPTC law (24)-(26) with
+
+* no stretching: every constrained state is constrained on [0, inf), S_i = 1 (Remark 9(1));
+* no scaling: kappa = 1, kappa_dot/kappa = 0, so kbar_i = c_i in (25)-(26);
+* the same NMF (17)-(19), fuzzy basis, adaptive law and design constants otherwise.
+
+It is not [20]'s stochastic fixed-time design in full (the paper does not restate it); it is
+the comparison the paper itself draws. An initial state outside the constraints gives status
+``infeasible`` from the simulator's initial check, as for any run.
+"""
+from __future__ import annotations
+
+import math
+
+from ..constraints import StateConstraint, full_state
+from ..controller import PPTC
+
+__all__ = ["Ref20"]
+
+
+class Ref20(PPTC):
+    """[20] as the degenerate PPTC: full-state constraints, no prescribed-time scaling."""
+
+    name = "ref20"
+
+    def __init__(self, system, params, constraints, reference):
+        cons = [c if not c.active else full_state(c.lower, c.upper, c.sigma, c.q) for c in constraints]
+        super().__init__(system, params, cons, reference)
+
+    def kappa_terms(self, t: float) -> tuple[float, float]:
+        """No scaling function: kappa = 1 and kappa_dot/kappa = 0, so kbar_i = c_i."""
+        return 1.0, 0.0
+
+    def describe(self) -> dict:
+        d = super().describe()
+        d["controller"] = self.name
+        d["note"] = "PPTC law with S_i = 1 on [0, inf) and kbar_i = c_i (no kappa): the paper's degenerate case"
+        return d

@@ -1,0 +1,124 @@
+"""The comparison figures (4, 6, 9, 11): a metrics table each, and the paper's claims as verdicts.
+
+Results in, rows and verdicts out; nothing here solves anything. Every run of a comparison
+shares the plant, the reference, the initial state and the solver settings of its figure.
+
+The claims (Section IV):
+
+* Fig. 4: the proposed scheme "can achieve the same practical prescribed-time tracking
+  performance as in [47], while the initial control input ... is much smaller";
+* Fig. 9: "the same control performance as ... [47] with smaller control energy consumption";
+* Figs. 6, 11: "[20] requires that the initial states ... be within the constraint boundaries,
+  while the proposed method is applicable to any bounded initial states".
+"""
+from __future__ import annotations
+
+from .metrics import compute_metrics
+
+__all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "verdicts"]
+
+COMPARISON_FIGURES = ("fig4", "fig6", "fig9", "fig11")
+TABLE_KEYS = ("status", "settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01", "energy", "min_margin")
+
+
+def comparison_table(figure, results) -> list[dict]:
+    """One row per run of ``figure``: controller, as printed or not, status and the metrics."""
+    rows = []
+    for run in figure.runs:
+        res = results[run.name]
+        m = compute_metrics(res)
+        rows.append({"run": run.name, "label": run.label, "controller": run.controller,
+                     "as_printed": run.as_printed, "status": res.status,
+                     **{k: m[k] for k in TABLE_KEYS if k != "status"}, "tolerance": m["tolerance"]})
+    return rows
+
+
+def _fmt(v):
+    if v is None:
+        return "-"
+    if isinstance(v, list):
+        return ", ".join(_fmt(x) for x in v)
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
+def table_markdown(rows) -> str:
+    """The table as Markdown (for the command line and the book)."""
+    head = ["run", "controller", "status", "settling time (s)", "max abs e1 after T", "abs u(0)",
+            "peak abs u on [0, 0.1]", "energy (int u^2)", "min margin per state"]
+    keys = ["run", "controller", "status", "settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01",
+            "energy", "min_margin"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        lines.append("| " + " | ".join(_fmt(r[k]) for k in keys) + " |")
+    return "\n".join(lines)
+
+
+def _get(results, name, key):
+    return compute_metrics(results[name])[key]
+
+
+def _ratio(a, b):
+    return None if a is None or b in (None, 0) else a / b
+
+
+def verdicts(name: str, results) -> list[dict]:
+    """Each claim of comparison figure ``name`` with the numbers that decide it.
+
+    ``holds`` is True, False, or a string when the claim holds only in a stated setting.
+    """
+    out = []
+    if name in ("fig4", "fig9"):
+        ours = f"{name}-unconstrained"
+        tol = compute_metrics(results[ours])["tolerance"]
+        for ref in (f"{name}-ref47", f"{name}-ref47-g1"):
+            e_ours, e_ref = _get(results, ours, "max_abs_e1_after_T"), _get(results, ref, "max_abs_e1_after_T")
+            both = results[ours].status == "ok" and results[ref].status == "ok"
+            out.append({"claim": "same practical prescribed-time tracking as [47]", "against": ref,
+                        "numbers": {"max_abs_e1_after_T": {"proposed": e_ours, "ref47": e_ref}, "tolerance": tol},
+                        "holds": bool(both and e_ours <= tol and e_ref <= tol)})
+            u_ours, u_ref = _get(results, ours, "abs_u0"), _get(results, ref, "abs_u0")
+            out.append({"claim": "the proposed initial control input is much smaller than [47]'s", "against": ref,
+                        "numbers": {"abs_u0": {"proposed": u_ours, "ref47": u_ref},
+                                    "ratio_proposed_over_ref47": _ratio(u_ours, u_ref)},
+                        "holds": bool(both and u_ours < u_ref)})
+            en_ours, en_ref = _get(results, ours, "energy"), _get(results, ref, "energy")
+            out.append({"claim": "the proposed scheme uses less control energy than [47]", "against": ref,
+                        "numbers": {"energy": {"proposed": en_ours, "ref47": en_ref},
+                                    "ratio_proposed_over_ref47": _ratio(en_ours, en_ref)},
+                        "holds": bool(both and en_ours < en_ref)})
+    elif name == "fig6":
+        st = {k: results[k].status for k in results if k.startswith("fig6")}
+        out.append({"claim": "[20] works when the initial state is inside the constraints (case 1)",
+                    "numbers": {"fig6-case1-ref20-boxA": st["fig6-case1-ref20-boxA"],
+                                "fig6-case1-ref20 (as printed)": st["fig6-case1-ref20"]},
+                    "holds": st["fig6-case1-ref20-boxA"] == "ok"})
+        out.append({"claim": "[20] does not work when the initial state is outside the constraints (case 2)",
+                    "numbers": {"fig6-case2-ref20-boxB": st["fig6-case2-ref20-boxB"]},
+                    "holds": st["fig6-case2-ref20-boxB"] == "infeasible"})
+        full, dfr = st["fig6-case2-boxA"], st["fig6-case2-deferred-boxB"]
+        holds = (True if full == "ok" and dfr == "ok" else
+                 "only with a deferred start of the constraints (Remark 9(3))" if dfr == "ok" else False)
+        out.append({"claim": "the proposed scheme works from case 2 as well",
+                    "numbers": {"fig6-case2-boxA (constraints from t = 0)": full,
+                                "fig6-case2-deferred-boxB (constraints from t = 1)": dfr},
+                    "holds": holds})
+    elif name == "fig11":
+        st = {k: results[k].status for k in results if k.startswith("fig11")}
+        out.append({"claim": "[20] works from an initial state inside the constraints",
+                    "numbers": {"fig11-inside-ref20": st["fig11-inside-ref20"]},
+                    "holds": st["fig11-inside-ref20"] == "ok"})
+        out.append({"claim": "[20] does not work from an initial state outside the constraints",
+                    "numbers": {"fig11-outside-ref20": st["fig11-outside-ref20"]},
+                    "holds": st["fig11-outside-ref20"] == "infeasible"})
+        full, dfr = st["fig11-outside"], st["fig11-outside-variant"]
+        holds = (True if full == "ok" and dfr == "ok" else
+                 "only with a deferred start of the constraints (Remark 9(3))" if dfr == "ok" else False)
+        out.append({"claim": "the proposed scheme works from the outside initial state",
+                    "numbers": {"fig11-outside (constraints from t = 0)": full,
+                                "fig11-outside-variant (constraints from t = 1)": dfr},
+                    "holds": holds})
+    else:
+        raise ValueError(f"`name` must be one of {COMPARISON_FIGURES}; got name={name!r}.")
+    return out
