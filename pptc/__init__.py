@@ -3,8 +3,8 @@
 Flow, one way: functions (pure math) -> fuzzy, systems, constraints -> controller -> simulate
 -> metrics, scenarios -> plotting, command line. Equation numbers refer to the paper.
 """
-from .functions import (MISPRINTS, kappa, kappa_dot, kappa_log_rate, nmf, nmf_inverse,
-                        nmf_mu_upsilon, nmf_product, odd_exponent, spow, stretch)
+from .functions import (MISPRINTS, Psi, adaptive_rate, gain_Lambda, kappa, kappa_dot, kappa_log_rate, nmf,
+                        nmf_inverse, nmf_mu_upsilon, nmf_product, odd_exponent, phi, spow, stretch, xi_lemma3)
 from .fuzzy import FuzzyBasis, basis, basis_norm2
 from .systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, HighOrderSystem, PiecewiseReference,
                       Reference, SumOfSines, example1, example2)

@@ -26,6 +26,13 @@ __all__ = [
     "nmf",
     "nmf_inverse",
     "nmf_mu_upsilon",
+    "nmf_product",
+    "stretch",
+    "Psi",
+    "phi",
+    "xi_lemma3",
+    "gain_Lambda",
+    "adaptive_rate",
     "MISPRINTS",
 ]
 
@@ -281,3 +288,36 @@ def stretch(t, intervals, sigma=0.01, q: int = 2, derivative: bool = False):
     if derivative:
         return S, S * dgam
     return S
+
+
+# --------------------------------------------------------------------------- constants of (25)-(26)
+def Psi(theta_hat, pi_norm2, a):
+    """Psi_i of (29)/(35): ``sqrt(1 + Theta_hat^2 ||Pi||^2) / (4 a) + a`` (see MISPRINTS for (40))."""
+    th, n2 = np.asarray(theta_hat, dtype=float), np.asarray(pi_norm2, dtype=float)
+    return np.sqrt(1.0 + th**2 * n2) / (4.0 * a) + a
+
+
+def phi(psi, p, p_i, delta):
+    """phi_i of (29)/(35): ``[(P_i-1) Psi/(p+1)]^{(p+1)/(P_i-1)} [p_i/((P_i-1) delta)]^{p_i/(P_i-1)}``,
+    with ``P_i = p - p_i + 2``."""
+    p, p_i = float(p), float(p_i)
+    Pm1 = p - p_i + 1.0
+    return (Pm1 * np.asarray(psi, dtype=float) / (p + 1.0)) ** ((p + 1.0) / Pm1) * (p_i / (Pm1 * delta)) ** (p_i / Pm1)
+
+
+def xi_lemma3(p_i):
+    """Xi of Lemma 3 (13): ``p (2^{p-2} + 2)``."""
+    p_i = float(p_i)
+    return p_i * (2.0 ** (p_i - 2.0) + 2.0)
+
+
+def gain_Lambda(kbar, sigma_i, P_i, phi_i, G_lower, p_i):
+    """Lambda_i of (25): ``[(sigma_i kbar_i / P_i + phi_i) / G_lower_i]^{1/p_i}``."""
+    kbar, phi_i, G = (np.asarray(v, dtype=float) for v in (kbar, phi_i, G_lower))
+    return ((sigma_i * kbar / P_i + phi_i) / G) ** (1.0 / float(p_i))
+
+
+def adaptive_rate(z, pi_norm2, theta_hat, kbar, r, a, P_i):
+    """dTheta_hat_i/dt of (26): ``r/(4a) |z|^{P_i-1} ||Pi||^2 - kbar Theta_hat``."""
+    z, n2, th, kbar = (np.asarray(v, dtype=float) for v in (z, pi_norm2, theta_hat, kbar))
+    return r / (4.0 * a) * np.abs(z) ** (P_i - 1.0) * n2 - kbar * th

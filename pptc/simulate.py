@@ -98,6 +98,26 @@ def check_initial_state(controller, x0) -> tuple[str, str]:
     return "ok", ""
 
 
+def _check_boundaries(controller, t_final, dt):
+    """ValueError for a boundary <= 0 inside an active interval, sampled on (0, t_final].
+
+    t = 0 is left to :func:`check_initial_state`: there a zero boundary (Example 1's printed
+    H_2(0) = 0) makes the run infeasible, which is a finding about the data, not bad input.
+    """
+    t = np.arange(dt, t_final + dt / 2, dt)
+    for i, con in enumerate(controller.constraints):
+        if not con.active:
+            continue
+        for ts, te in con.intervals:
+            for tk in t[(t >= ts) & (t <= te)]:
+                L, _, H, _ = con.bounds(float(tk))
+                if not (L > 0 and H > 0):
+                    name, val = ("L", L) if not L > 0 else ("H", H)
+                    raise ValueError(
+                        f"`constraints[{i}]`: the boundary {name}_{i + 1}(t) must be positive where its constraint "
+                        f"is active; got {name}_{i + 1}({tk:.6g}) = {val!r} inside [{ts:g}, {te:g}].")
+
+
 def _breakpoints(controller, t_final):
     pts = {0.0, t_final}
     if controller.params.T < t_final:
@@ -150,6 +170,7 @@ def simulate(
     if not (dt > 0 and dt <= 0.01 + 1e-15):
         raise ValueError(f"`dt` (output spacing) must lie in (0, 0.01]; got dt={dt!r}.")
 
+    _check_boundaries(controller, t_final, dt)
     start = time.perf_counter()
     status, message = check_initial_state(controller, x0)
     if status != "ok":
