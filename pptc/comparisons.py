@@ -63,6 +63,22 @@ def _ratio(a, b):
     return None if a is None or b in (None, 0) else a / b
 
 
+def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outside_what):
+    """The three claims of Figs. 6 and 11 from the statuses of four runs."""
+    st = {k: results[k].status for k in (inside, outside, full, deferred)}
+    holds = (True if st[full] == "ok" and st[deferred] == "ok" else
+             "only with a deferred start of the constraints (Remark 9(3))" if st[deferred] == "ok" else False)
+    return [
+        {"claim": f"[20] works from {inside_what}, inside the constraints", "numbers": {inside: st[inside]},
+         "holds": st[inside] == "ok"},
+        {"claim": f"[20] does not work from {outside_what}, outside the constraints", "numbers": {outside: st[outside]},
+         "holds": st[outside] == "infeasible"},
+        {"claim": f"the proposed scheme works from {outside_what} as well",
+         "numbers": {f"{full} (constraints from t = 0)": st[full], f"{deferred} (constraints from t = 1)": st[deferred]},
+         "holds": holds},
+    ]
+
+
 def verdicts(name: str, results) -> list[dict]:
     """Each claim of comparison figure ``name`` with the numbers that decide it.
 
@@ -89,36 +105,13 @@ def verdicts(name: str, results) -> list[dict]:
                                     "ratio_proposed_over_ref47": _ratio(en_ours, en_ref)},
                         "holds": bool(both and en_ours < en_ref)})
     elif name == "fig6":
-        st = {k: results[k].status for k in results if k.startswith("fig6")}
-        out.append({"claim": "[20] works when the initial state is inside the constraints (case 1)",
-                    "numbers": {"fig6-case1-ref20-boxA": st["fig6-case1-ref20-boxA"],
-                                "fig6-case1-ref20 (as printed)": st["fig6-case1-ref20"]},
-                    "holds": st["fig6-case1-ref20-boxA"] == "ok"})
-        out.append({"claim": "[20] does not work when the initial state is outside the constraints (case 2)",
-                    "numbers": {"fig6-case2-ref20-boxB": st["fig6-case2-ref20-boxB"]},
-                    "holds": st["fig6-case2-ref20-boxB"] == "infeasible"})
-        full, dfr = st["fig6-case2-boxA"], st["fig6-case2-deferred-boxB"]
-        holds = (True if full == "ok" and dfr == "ok" else
-                 "only with a deferred start of the constraints (Remark 9(3))" if dfr == "ok" else False)
-        out.append({"claim": "the proposed scheme works from case 2 as well",
-                    "numbers": {"fig6-case2-boxA (constraints from t = 0)": full,
-                                "fig6-case2-deferred-boxB (constraints from t = 1)": dfr},
-                    "holds": holds})
+        out += _ref20_verdicts(results, inside="fig6-case1-ref20-boxA", outside="fig6-case2-ref20-boxB",
+                               full="fig6-case2-boxA", deferred="fig6-case2-deferred-boxB",
+                               inside_what="case 1", outside_what="case 2")
     elif name == "fig11":
-        st = {k: results[k].status for k in results if k.startswith("fig11")}
-        out.append({"claim": "[20] works from an initial state inside the constraints",
-                    "numbers": {"fig11-inside-ref20": st["fig11-inside-ref20"]},
-                    "holds": st["fig11-inside-ref20"] == "ok"})
-        out.append({"claim": "[20] does not work from an initial state outside the constraints",
-                    "numbers": {"fig11-outside-ref20": st["fig11-outside-ref20"]},
-                    "holds": st["fig11-outside-ref20"] == "infeasible"})
-        full, dfr = st["fig11-outside"], st["fig11-outside-variant"]
-        holds = (True if full == "ok" and dfr == "ok" else
-                 "only with a deferred start of the constraints (Remark 9(3))" if dfr == "ok" else False)
-        out.append({"claim": "the proposed scheme works from the outside initial state",
-                    "numbers": {"fig11-outside (constraints from t = 0)": full,
-                                "fig11-outside-variant (constraints from t = 1)": dfr},
-                    "holds": holds})
+        out += _ref20_verdicts(results, inside="fig11-inside-ref20", outside="fig11-outside-ref20",
+                               full="fig11-outside", deferred="fig11-outside-variant",
+                               inside_what="the inside initial state", outside_what="the outside initial state")
     else:
         raise ValueError(f"`name` must be one of {COMPARISON_FIGURES}; got name={name!r}.")
     return out

@@ -14,7 +14,7 @@ from typing import Callable
 
 import numpy as np
 
-from .functions import stretch
+from .functions import pair_values, stretch
 
 __all__ = [
     "Boundary",
@@ -44,9 +44,7 @@ class Boundary:
 
     def values(self, t):
         """Vectorised value and rate over an array of times."""
-        t = np.asarray(t, dtype=float)
-        out = np.array([self(float(s)) for s in t.ravel()]).reshape(t.shape + (2,))
-        return out[..., 0], out[..., 1]
+        return pair_values(self, t)
 
     def describe(self) -> str:  # pragma: no cover - abstract
         raise NotImplementedError

@@ -56,6 +56,14 @@ MISPRINTS = {
 }
 
 
+# --------------------------------------------------------------------------- helpers
+def pair_values(f, t):
+    """Vectorise a scalar ``f(t) -> (value, rate)`` over an array of times: (values, rates)."""
+    t = np.asarray(t, dtype=float)
+    out = np.array([f(float(s)) for s in t.ravel()]).reshape(t.shape + (2,))
+    return out[..., 0], out[..., 1]
+
+
 # --------------------------------------------------------------------------- exponents
 def odd_exponent(p, name: str = "p") -> Fraction:
     """Validate an exponent of (1): ``p = q1/q2`` with ``q1 >= q2`` positive odd integers.

@@ -118,6 +118,16 @@ def _check_boundaries(controller, t_final, dt):
                         f"is active; got {name}_{i + 1}({tk:.6g}) = {val!r} inside [{ts:g}, {te:g}].")
 
 
+def _append_until_event(sol, k, tt, yy, ts, ys):
+    """Append the samples before terminal event ``k`` and the event point itself."""
+    te_hit = float(sol.t_events[k][0])
+    yh = sol.y_events[k][0]
+    keep = tt < te_hit
+    ts.append(np.append(tt[keep], te_hit))
+    ys.append(np.column_stack([yy[:, keep], yh]))
+    return te_hit, yh
+
+
 def _breakpoints(controller, t_final):
     pts = {0.0, t_final}
     if controller.params.T < t_final:
@@ -246,11 +256,7 @@ def simulate(
         keep = slice(1, None) if ts and te[0] == a else slice(None)
         tt, yy = sol.t[keep], sol.y[:, keep]
         if sol.status == 1 and sol.t_events[1].size:  # finite escape
-            te_hit = float(sol.t_events[1][0])
-            yh = sol.y_events[1][0]
-            tt = np.append(tt[tt < te_hit], te_hit)
-            yy = np.column_stack([yy[:, : tt.size - 1], yh])
-            ts.append(tt), ys.append(yy)
+            te_hit, yh = _append_until_event(sol, 1, tt, yy, ts, ys)
             i = int(np.argmax(np.abs(yh[:n])))
             status = "failed"
             message = (f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = {escape_limit:g} at "
@@ -258,11 +264,7 @@ def simulate(
             t_end = te_hit
             break
         if sol.status == 1 and sol.t_events[0].size:  # boundary reached
-            te_hit = float(sol.t_events[0][0])
-            yh = sol.y_events[0][0]
-            tt = np.append(tt[tt < te_hit], te_hit)
-            yy = np.column_stack([yy[:, : tt.size - 1], yh])
-            ts.append(tt), ys.append(yy)
+            te_hit, yh = _append_until_event(sol, 0, tt, yy, ts, ys)
             hm = controller.margins(te_hit, yh[:n])
             i = int(np.argmin(hm))
             name = "e_1" if i == 0 else f"x_{i + 1}"

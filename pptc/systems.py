@@ -22,7 +22,7 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-from .functions import odd_exponent
+from .functions import pair_values, odd_exponent
 
 __all__ = [
     "HighOrderSystem",
@@ -97,9 +97,7 @@ class Reference:
         raise NotImplementedError
 
     def values(self, t):
-        t = np.asarray(t, dtype=float)
-        out = np.array([self(float(s)) for s in t.ravel()]).reshape(t.shape + (2,))
-        return out[..., 0], out[..., 1]
+        return pair_values(self, t)
 
 
 @dataclass(frozen=True)
