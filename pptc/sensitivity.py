@@ -32,7 +32,19 @@ PLAN = {
     "sigma": (0.005, 0.01, 0.03),
     "fuzzy_width": (1.0, 2.0, 4.0),
     "fuzzy_rules": (3, 7, 11),
+    "bound_scale": (0.5, 1.0, 2.0),  # every constraint boundary times this (Example 2's are all chosen)
 }
+
+
+def _scaled(b, k):
+    """Boundary ``b`` multiplied by ``k`` (Constant, Sinusoid, ExpApproach, Hyperbolic)."""
+    from .constraints import Constant, ExpApproach, Hyperbolic, Sinusoid
+
+    if isinstance(b, Constant):
+        return Constant(b.c * k)
+    if isinstance(b, (Sinusoid, ExpApproach, Hyperbolic)):
+        return replace(b, offset=b.offset * k, amp=b.amp * k)
+    raise ValueError(f"cannot scale a boundary of kind {type(b).__name__}; got {b!r}.")
 
 
 def _row(run, parameter, value, res):
@@ -53,6 +65,10 @@ def _with(run, parameter, value):
     if parameter == "fuzzy_rules":
         lv = tuple(float(v) for v in np.linspace(-3.0, 3.0, int(value)))
         return replace(run, params=replace(p, fuzzy=FuzzyBasis(levels=lv, width=p.fuzzy.width)))
+    if parameter == "bound_scale":
+        return replace(run, constraints=tuple(
+            c if not c.active else replace(c, lower=_scaled(c.lower, value), upper=_scaled(c.upper, value))
+            for c in run.constraints))
     raise ValueError(f"`parameter` must be one of {sorted(PLAN)}; got parameter={parameter!r}.")
 
 
