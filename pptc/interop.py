@@ -36,6 +36,7 @@ import numpy as np
 import control
 
 from .controller import PPTC
+from .simulate import validate_x0
 from .systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
@@ -248,11 +249,7 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
     """
     _check_controller(controller)
     n = controller.n
-    x0 = np.asarray(x0, dtype=float).ravel()
-    if x0.shape != (n,):
-        raise ValueError(f"`x0` must have {n} entries (one per plant state); got x0={x0.tolist()!r}.")
-    if not np.all(np.isfinite(x0)):
-        raise ValueError(f"`x0` must be finite; got x0={x0.tolist()!r}.")
+    x0 = validate_x0(x0, n)
     if not (isinstance(t_final, (int, float)) and math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
     if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= t_final):

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
-__all__ = ["SimulationResult", "simulate", "check_initial_state", "STATUSES"]
+__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "STATUSES"]
 
 STATUSES = ("ok", "boundary", "infeasible", "failed")
 _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bounds
@@ -68,6 +68,16 @@ class SimulationResult:
         from .metrics import compute_metrics
 
         return compute_metrics(self, tol=tol)
+
+
+def validate_x0(x0, n: int) -> np.ndarray:
+    """x0 as a float array of n finite entries, or ValueError naming it and its value."""
+    x0 = np.asarray(x0, dtype=float).ravel()
+    if x0.shape != (n,):
+        raise ValueError(f"`x0` must have {n} entries (one per state); got x0={x0.tolist()!r}.")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError(f"`x0` must be finite; got x0={x0.tolist()!r}.")
+    return x0
 
 
 def check_initial_state(controller, x0) -> tuple[str, str]:
@@ -170,11 +180,7 @@ def simulate(
         for an x0 of the wrong length or with non-finite entries, or a bad t_final / dt.
     """
     n = controller.n
-    x0 = np.asarray(x0, dtype=float).ravel()
-    if x0.shape != (n,):
-        raise ValueError(f"`x0` must have {n} entries (one per state); got x0={x0.tolist()!r}.")
-    if not np.all(np.isfinite(x0)):
-        raise ValueError(f"`x0` must be finite; got x0={x0.tolist()!r}.")
+    x0 = validate_x0(x0, n)
     if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
     if not (dt > 0 and dt <= 0.01 + 1e-15):
