@@ -361,7 +361,10 @@ def _odeint(rhs, t_eval, y0, rtol, atol, controller, n, boundary_tol, escape_lim
 
 
 def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
-    with np.errstate(all="ignore"):
+    # the solver's own warnings ("repeated convergence failures") are not lost: a failed
+    # solve comes back with its message, which simulate() puts in the result's status
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
         try:
             return solve_ivp(rhs, span, y0, method=method, t_eval=t_eval, events=event,
                              rtol=rtol, atol=atol, max_step=max_step)
