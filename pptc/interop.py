@@ -36,7 +36,7 @@ import numpy as np
 import control
 
 from .controller import PPTC
-from .simulate import validate_x0
+from .simulate import sample_grid, validate_x0
 from .systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
@@ -214,7 +214,7 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
         Final time (s), positive and finite; the run covers [0, t_final].
     dt : float, optional
         Spacing of the output samples (s), default 0.01 (the samples are the grid of
-        :func:`pptc.simulate.simulate`: ``np.linspace(0, t_final, ceil(t_final/dt) + 1)``).
+        :func:`pptc.simulate.simulate`: :func:`pptc.simulate.sample_grid`).
     **solve_ivp_kwargs
         Passed to :func:`scipy.integrate.solve_ivp` through ``input_output_response``.
         ``method`` (default ``"LSODA"``, as :func:`pptc.simulate.simulate`; python-control's
@@ -260,7 +260,7 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
     kw = {"rtol": 1e-6, "atol": 1e-8}
     kw.update(solve_ivp_kwargs)
     method = kw.pop("method", "LSODA")
-    grid = np.linspace(0.0, float(t_final), int(math.ceil(t_final / dt - 1e-9)) + 1)
+    grid = sample_grid(float(t_final), dt)
     z0 = np.concatenate([x0, np.asarray(controller.theta0, dtype=float)])
     sys = closed_loop_iosys(controller)
     with np.errstate(all="ignore"):

@@ -379,7 +379,25 @@ def plot_figure(figure, results=None, fig=None):
                                ncol=ncol, fontsize=7.5, frameon=False)
     rows = math.ceil(len(run_handles) / ncol)
     fig.tight_layout(rect=(0.0, 0.012 + 0.022 * rows, 1.0, 0.97))
+    if any(run.controller != "pptc" for run in figure.runs):
+        out["inset"] = _initial_input_inset(axes[2], figure.runs, res, colors)
     return out
+
+
+def _initial_input_inset(ax, runs, res, colors, t_max: float = 0.3):
+    """|u| on [0, t_max] on a log scale: the comparisons' claims are about the initial input."""
+    ins = ax.inset_axes([0.58, 0.52, 0.4, 0.44])
+    for k, (run, r) in enumerate(zip(runs, res)):
+        if not _has_data(r):
+            continue
+        keep = (r.t <= t_max) & np.isfinite(r.u)
+        u = np.abs(r.u[keep])
+        if u.size and np.any(u > 0):
+            ins.semilogy(r.t[keep], np.maximum(u, 1e-6), color=colors[k % len(colors)], lw=1.0)
+    ins.set_xlim(0.0, t_max)
+    ins.set_title(f"|u| on [0, {t_max:g}] s (log)", fontsize=6.5, pad=2)
+    ins.tick_params(labelsize=6)
+    return ins
 
 
 def _dedupe_legend(ax, skip=(), **kw):

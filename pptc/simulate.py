@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
-__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "STATUSES"]
+__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "STATUSES"]
 
 STATUSES = ("ok", "boundary", "infeasible", "failed")
 _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bounds
@@ -68,6 +68,17 @@ class SimulationResult:
         from .metrics import compute_metrics
 
         return compute_metrics(self, tol=tol)
+
+
+def sample_grid(t_final: float, dt: float = 0.01) -> np.ndarray:
+    """Output times: every ``dt`` on [0, t_final], and every ``dt/10`` on [0, 0.1].
+
+    The initial transient (|u(0)|, peak |u| on [0, 0.1]) is over within a few milliseconds,
+    and the comparisons are about it.
+    """
+    grid = np.linspace(0.0, t_final, int(math.ceil(t_final / dt - 1e-9)) + 1)
+    t_dense = min(0.1, t_final)
+    return np.union1d(grid, np.linspace(0.0, t_dense, int(round(t_dense / (dt / 10))) + 1))
 
 
 def validate_x0(x0, n: int) -> np.ndarray:
@@ -166,6 +177,8 @@ def simulate(
 ) -> SimulationResult:
     """Simulate the closed loop of ``controller`` (plant + law) from x0 on [0, t_final].
 
+    Samples are ``dt`` apart, and ``dt/10`` apart on [0, 0.1].
+
     Returns a :class:`SimulationResult` whose ``status`` is ``ok``, ``boundary`` (a state reached
     its stretched boundary: which, when), ``infeasible`` (x0 outside an active constraint: which,
     by how much; nothing is integrated) or ``failed`` (the solver's message).
@@ -237,8 +250,7 @@ def simulate(
     events = [boundary_event, escape_event]
 
     y0 = np.concatenate([x0, controller.theta0])
-    grid_n = int(math.ceil(t_final / dt - 1e-9))
-    grid = np.linspace(0.0, t_final, grid_n + 1)
+    grid = sample_grid(t_final, dt)
     bps = _breakpoints(controller, t_final)
     ts, ys = [], []
     fallbacks = []

@@ -64,7 +64,7 @@ def test_closed_loop_iosys_matches_library_simulate(label, ctrl, x0, t_final):
     res = simulate(ctrl, x0, t_final, rtol=RTOL, atol=ATOL)
     assert res.status == "ok", res.message
     t, y, x = simulate_iosys(ctrl, x0, t_final, method="DOP853", rtol=RTOL, atol=ATOL)
-    # same sample grid (both use linspace(0, t_final, ceil(t_final/dt) + 1))
+    # same sample grid (both use pptc.simulate.sample_grid)
     np.testing.assert_allclose(t, res.t, rtol=0, atol=1e-12)
     assert y.shape == (2, t.size) and x.shape == (2 * ctrl.n, t.size)
     dy = np.max(np.abs(y[0] - res.x[0]))
