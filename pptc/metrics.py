@@ -60,7 +60,9 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     after = t >= (T if T is not None else 0.0) - 1e-12
     early = t <= 0.1 + 1e-12
     return {
-        "settling_time": settling_time(t, e1, tol) if finite else None,
+        # a run that stopped early has no settling time: "settled up to the end" would be about
+        # a truncated run; max |e_1| after T still describes the part that was run
+        "settling_time": settling_time(t, e1, tol) if finite and result.status == "ok" else None,
         "tolerance": tol,
         "max_abs_e1_after_T": float(np.max(np.abs(e1[after]))) if finite and after.any() else None,
         "min_margin": constraint_margins(result) if finite else [None] * result.n,
