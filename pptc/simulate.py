@@ -70,15 +70,20 @@ class SimulationResult:
         return compute_metrics(self, tol=tol)
 
 
-def sample_grid(t_final: float, dt: float = 0.01) -> np.ndarray:
-    """Output times: every ``dt`` on [0, t_final], and every ``dt/10`` on [0, 0.1].
+def sample_grid(t_final: float, dt: float = 0.01, dense_levels: int = 4) -> np.ndarray:
+    """Output times: every ``dt`` on [0, t_final], refined geometrically at the start.
 
-    The initial transient (|u(0)|, peak |u| on [0, 0.1]) is over within a few milliseconds,
-    and the comparisons are about it.
+    Level k (k = 1..dense_levels) adds samples every dt/10^k on [0, 0.1/10^(k-1)]: the initial
+    transient (|u(0)|, peak |u| on [0, 0.1], its share of the control energy) is over within
+    milliseconds, and the comparisons are about it. With 4 levels (dt/10^4 on [0, 0.1 ms]) the
+    energy and peak |u| of every comparison run agree with 5 levels to 1%
+    (tests/test_metrics_sampling.py).
     """
     grid = np.linspace(0.0, t_final, int(math.ceil(t_final / dt - 1e-9)) + 1)
-    t_dense = min(0.1, t_final)
-    return np.union1d(grid, np.linspace(0.0, t_dense, int(round(t_dense / (dt / 10))) + 1))
+    for k in range(1, int(dense_levels) + 1):
+        t_dense = min(0.1 / 10 ** (k - 1), t_final)
+        grid = np.union1d(grid, np.linspace(0.0, t_dense, int(round(t_dense / (dt / 10**k))) + 1))
+    return grid
 
 
 def validate_x0(x0, n: int) -> np.ndarray:
@@ -170,20 +175,23 @@ def simulate(
     atol: float = 1e-8,
     boundary_tol: float = 1e-9,
     max_step: float = math.inf,
-    near_boundary: float = 1e-6,
+    near_boundary: float = 1e-3,
     escape_limit: float = 1e6,
     max_nfev: int = 2_000_000,
     stall_nfev: int = 50_000,
+    dense_levels: int = 4,
 ) -> SimulationResult:
     """Simulate the closed loop of ``controller`` (plant + law) from x0 on [0, t_final].
 
-    Samples are ``dt`` apart, and ``dt/10`` apart on [0, 0.1].
+    Samples are ``dt`` apart, refined near t = 0 (see :func:`sample_grid`).
 
     Returns a :class:`SimulationResult` whose ``status`` is ``ok``, ``boundary`` (a state reached
     its stretched boundary: which, when), ``infeasible`` (x0 outside an active constraint: which,
     by how much; nothing is integrated) or ``failed`` (the solver's message).
 
-    A state reaching ``escape_limit`` in magnitude (a finite escape) stops the run with status
+    A solver that gives up with a state whose mapping margin Hm_i is below ``near_boundary``
+    (1e-3: x_i within about 0.025% of its bound) has reached that boundary: status ``boundary``,
+    and the message says the solver could not continue. A state reaching ``escape_limit`` in magnitude (a finite escape) stops the run with status
     ``failed``; so does a run that needs more than ``max_nfev`` right-hand-side evaluations, or
     whose solver makes ``stall_nfev`` evaluations without advancing in time.
 
@@ -208,12 +216,15 @@ def simulate(
     system, law = controller.system, controller.law
     nfev = [0]
 
-    progress = [-math.inf, 0]  # furthest t reached, evaluation count when it was reached
+    # furthest t reached by a right-hand-side call with a finite state, the evaluation count then,
+    # and that state: where a failed solve really stopped (its t_eval samples end earlier)
+    progress = [-math.inf, 0, None]
 
     def rhs(t, y):
         nfev[0] += 1
         if t > progress[0] + 1e-9:
             progress[0], progress[1] = t, nfev[0]
+            progress[2] = y
         elif nfev[0] - progress[1] > stall_nfev:
             raise _Budget(f"the solver stalled near t = {progress[0]:.6g} s ({stall_nfev} evaluations "
                           f"without advancing; x = {np.array2string(y[:n], precision=4)}): a finite escape "
@@ -250,7 +261,7 @@ def simulate(
     events = [boundary_event, escape_event]
 
     y0 = np.concatenate([x0, controller.theta0])
-    grid = sample_grid(t_final, dt)
+    grid = sample_grid(t_final, dt, dense_levels)
     bps = _breakpoints(controller, t_final)
     ts, ys = [], []
     fallbacks = []
@@ -260,7 +271,7 @@ def simulate(
         if not ts or te.size == 0 or te[0] > a:
             te = np.unique(np.concatenate([[a], te]))
         sol = None
-        progress[0], progress[1] = -math.inf, nfev[0]
+        progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
         if method == "LSODA" and math.isinf(max_step):
             sol = _odeint(rhs, te, y0, rtol, atol, controller, n, boundary_tol, escape_limit)
         if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
@@ -269,7 +280,7 @@ def simulate(
             # LSODA steps past a barrier return non-finite values instead of locating the
             # event; redo this segment with Radau, which stops on the event.
             fallbacks.append(f"[{a:.6g}, {b:.6g}]")
-            progress[0], progress[1] = -math.inf, nfev[0]
+            progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
             sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
         keep = slice(1, None) if ts and te[0] == a else slice(None)
         tt, yy = sol.t[keep], sol.y[:, keep]
@@ -296,7 +307,12 @@ def simulate(
             ts.append(tt[ok]), ys.append(yy[:, ok])
             t_end = float(sol.t[-1])
             y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
-            hm = controller.margins(t_end, y_last[:n])
+            yp = progress[2]
+            if yp is not None and progress[0] > t_end and np.all(np.isfinite(yp)):
+                # the solver got further than its last sample: report where it stopped
+                t_end, y_last = float(progress[0]), np.array(yp)
+            with np.errstate(all="ignore"):
+                hm = controller.margins(t_end, y_last[:n].tolist())
             i = int(np.argmin(hm))
             where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
                      f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
@@ -306,7 +322,8 @@ def simulate(
                            f"t = {t_end:.6g} s with Hm_{i + 1} = {hm[i]:.3g} ({sol.message}); {where}.")
             else:
                 status = "failed"
-                message = f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}."
+                message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
+                           f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}.")
             break
         ts.append(tt), ys.append(yy)
         y0 = sol.y[:, -1]

@@ -1,0 +1,30 @@
+"""The sampled metrics resolve the initial transient: refining the start further changes nothing."""
+import warnings
+
+import pytest
+
+from pptc.metrics import compute_metrics
+from pptc.scenarios import RUNS
+from pptc.simulate import sample_grid, simulate
+
+
+def test_sample_grid_is_uniform_dt_plus_geometric_refinement():
+    g = sample_grid(2.0, 0.01, 4)
+    assert g[0] == 0.0 and g[-1] == 2.0
+    assert (g[1:] - g[:-1]).max() <= 0.01 + 1e-12
+    assert (g[g <= 1e-4][1:] - g[g <= 1e-4][:-1]).max() <= 1e-6 + 1e-15
+
+
+@pytest.mark.parametrize("name", ["fig9-unconstrained", "fig9-ref47-g1", "fig4-unconstrained", "fig4-ref47-g1"])
+def test_energy_and_peak_input_converge_in_the_sampling(name):
+    run = RUNS[name]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        a = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=4))
+        b = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=5))
+        coarse = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=0))
+    assert a["energy"] == pytest.approx(b["energy"], rel=0.01)
+    assert a["peak_abs_u_0_01"] == pytest.approx(b["peak_abs_u_0_01"], rel=0.01)
+    # the uniform 0.01 s grid alone would overstate the energy of the Example 2 runs many times
+    if name.startswith("fig9"):
+        assert coarse["energy"] > 5 * a["energy"]
