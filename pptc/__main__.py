@@ -151,6 +151,11 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150) -> dict:
             rows = comparison_table(figure, results)
             rec["comparison_table"] = rows
             rec["verdicts"] = verdicts(name, results)
+            if name in ("fig4", "fig9"):  # the two laws at matched accuracy, over g_lower
+                from .comparisons import matched_verdict, tradeoff
+
+                rec["verdicts"].append(matched_verdict(name, tradeoff(RUNS[f"{name}-unconstrained"],
+                                                                      RUNS[f"{name}-ref47-g1"])))
             table = out / f"{name}_table.md"
             lines = [table_markdown(rows), ""]
             for v in rec["verdicts"]:

@@ -13,9 +13,16 @@ The claims (Section IV):
 """
 from __future__ import annotations
 
+import math
+
 from .metrics import compute_metrics
 
-__all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "verdicts"]
+__all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "verdicts", "tradeoff",
+           "matched_accuracy", "TRADEOFF_LADDERS"]
+
+# g_lower ladders of the accuracy/input trade-off (both controllers scale every alpha_i by
+# 1/g_lower); [47] is kept to the values it runs in well under a second
+TRADEOFF_LADDERS = {"pptc": (1.0, 0.5, 0.2), "ref47": (1.0, 0.5)}
 
 COMPARISON_FIGURES = ("fig4", "fig6", "fig9", "fig11")
 TABLE_KEYS = ("status", "settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01", "energy", "min_margin")
@@ -79,6 +86,17 @@ def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outsi
     ]
 
 
+def matched_verdict(name: str, trade: dict) -> dict:
+    """The initial-input claim at matched tracking accuracy (from :func:`tradeoff`)."""
+    m = matched_accuracy(trade)
+    ratios = [r["ratio_proposed_over_ref47"] for r in m]
+    holds = None if not ratios else (True if all(v < 1 for v in ratios) else False if all(v > 1 for v in ratios)
+                                     else "mixed")
+    return {"claim": "the proposed initial control input is smaller than [47]'s at the same tracking accuracy",
+            "against": f"{name}: both laws over g_lower", "numbers": {"matched": m, "tradeoff": trade},
+            "holds": holds}
+
+
 def verdicts(name: str, results) -> list[dict]:
     """Each claim of comparison figure ``name`` with the numbers that decide it.
 
@@ -114,4 +132,54 @@ def verdicts(name: str, results) -> list[dict]:
                                inside_what="the inside initial state", outside_what="the outside initial state")
     else:
         raise ValueError(f"`name` must be one of {COMPARISON_FIGURES}; got name={name!r}.")
+    return out
+
+
+def _with_g_lower(run, g):
+    from dataclasses import replace
+
+    if run.controller == "ref47":
+        return replace(run, baseline=tuple((k, v) for k, v in run.baseline if k != "g_lower") + (("g_lower", g),))
+    return replace(run, params=replace(run.params, g_lower=g))
+
+
+def tradeoff(pptc_run, ref_run, ladders=None) -> dict:
+    """Tracking accuracy against initial input for both controllers over a g_lower ladder.
+
+    A single pair of runs compares two tunings; this compares the two *laws*: each point is
+    (max |e_1| after T, |u(0)|, energy) for one g_lower. Returns {"pptc": rows, "ref47": rows}.
+    """
+    ladders = TRADEOFF_LADDERS if ladders is None else ladders
+    out = {}
+    for key, run in (("pptc", pptc_run), ("ref47", ref_run)):
+        rows = []
+        for g in ladders[key]:
+            res = _with_g_lower(run, g).simulate()
+            m = compute_metrics(res)
+            rows.append({"g_lower": g, "status": res.status, "max_abs_e1_after_T": m["max_abs_e1_after_T"],
+                         "abs_u0": m["abs_u0"], "energy": m["energy"]})
+        out[key] = rows
+    return out
+
+
+def matched_accuracy(trade: dict) -> list[dict]:
+    """For each ok [47] point, the proposed scheme's |u(0)| at the same max |e_1| after T.
+
+    Interpolated linearly in log-log between the two proposed points that bracket that error;
+    points outside the proposed scheme's range are left out (no extrapolation).
+    """
+    pts = sorted((r["max_abs_e1_after_T"], r["abs_u0"]) for r in trade["pptc"]
+                 if r["status"] == "ok" and r["max_abs_e1_after_T"] and r["abs_u0"])
+    out = []
+    for r in trade["ref47"]:
+        if r["status"] != "ok" or not r["max_abs_e1_after_T"]:
+            continue
+        e = r["max_abs_e1_after_T"]
+        for (e0, u0), (e1, u1) in zip(pts[:-1], pts[1:]):
+            if e0 <= e <= e1:
+                w = (math.log(e) - math.log(e0)) / (math.log(e1) - math.log(e0)) if e1 > e0 else 0.0
+                u = math.exp(math.log(u0) + w * (math.log(u1) - math.log(u0)))
+                out.append({"max_abs_e1_after_T": e, "ref47_g_lower": r["g_lower"], "ref47_abs_u0": r["abs_u0"],
+                            "pptc_abs_u0_interpolated": u, "ratio_proposed_over_ref47": u / r["abs_u0"]})
+                break
     return out

@@ -151,3 +151,18 @@ def test_comparison_runs_share_plant_reference_initial_state_and_solver():
             ra, rb = RUNS[a], RUNS[b]
             assert ra.system is rb.system and ra.reference == rb.reference
             assert ra.x0 == rb.x0 and ra.t_final == rb.t_final and ra.params.T == rb.params.T
+
+
+@pytest.mark.parametrize("fig, expected, bound", [("fig4", False, 3.0), ("fig9", True, 0.8)])
+def test_initial_input_at_matched_tracking_accuracy(fig, expected, bound):
+    """Both laws over g_lower: at the error [47] reaches with g_lower = 1, the proposed |u(0)| is
+    6.6 times [47]'s on Example 1 and half of it on Example 2 (measured)."""
+    from pptc.comparisons import matched_verdict, tradeoff
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        v = matched_verdict(fig, tradeoff(RUNS[f"{fig}-unconstrained"], RUNS[f"{fig}-ref47-g1"]))
+    assert v["holds"] is expected
+    ratios = [m["ratio_proposed_over_ref47"] for m in v["numbers"]["matched"]]
+    assert ratios, "no [47] point inside the proposed scheme's range of errors"
+    assert all((r > bound) if not expected else (r < bound) for r in ratios)
