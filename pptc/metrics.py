@@ -1,7 +1,6 @@
 """Numbers from a :class:`~pptc.simulate.SimulationResult` (result in, dict out; no solving)."""
 from __future__ import annotations
 
-import math
 
 import numpy as np
 
@@ -23,14 +22,13 @@ def settling_time(t, e1, tol: float):
     return float(t[k]) if k < t.size else None
 
 
-def constraint_margins(result, controller_constraints=None):
+def constraint_margins(result):
     """Per state, min over samples inside a constraint interval of min(H - xi, xi + L).
 
     ``xi`` is e_1 for the first state, x_i otherwise. Negative: violated. None where the state
     is never constrained during the run.
     """
     out = []
-    t = result.t
     for i in range(result.n):
         xi = result.e1 if i == 0 else result.x[i]
         inside = result.S[i] >= 1.0 - 1e-12  # S_i = 1 exactly on every interval (15)

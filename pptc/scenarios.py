@@ -22,12 +22,13 @@ Choices common to all runs (the paper gives none of them; :mod:`pptc.sensitivity
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .constraints import (Constant, ExpApproach, Hyperbolic, Sinusoid, StateConstraint, deferred,
+from .constraints import (Constant, ExpApproach, Hyperbolic, Sinusoid, deferred,
                           full_state, funnel, intermittent, unconstrained)
+from . import baselines
 from .controller import PPTC, PPTCParams
 from .simulate import SimulationResult, simulate
 from .systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, HighOrderSystem, Reference, SumOfSines,
@@ -51,24 +52,12 @@ COMMON_CHOICES = (
 )
 
 
-def _comparison_controller(name):
-    def build(run):
-        try:
-            from . import baselines
-        except ImportError:  # pragma: no cover - baselines arrive with issue 3
-            baselines = None
-        if baselines is None or not hasattr(baselines, "build"):
-            raise NotImplementedError(f"the comparison controller '{name}' is not in this library yet (issue 3).")
-        return baselines.build(name, run)
-
-    return build
-
-
 def _build_pptc(run):
     return PPTC(run.system, run.params, run.constraints, run.reference)
 
 
-CONTROLLERS = {"pptc": _build_pptc, "ref47": _comparison_controller("ref47"), "ref20": _comparison_controller("ref20")}
+CONTROLLERS = {"pptc": _build_pptc, "ref47": lambda run: baselines.build("ref47", run),
+               "ref20": lambda run: baselines.build("ref20", run)}
 
 
 @dataclass(frozen=True)
@@ -111,12 +100,8 @@ class Run:
         return CONTROLLERS[self.controller](self)
 
     def simulate(self, **kw) -> SimulationResult:
-        """Simulate this run; a missing comparison controller gives status 'failed'."""
-        try:
-            ctrl = self.build()
-        except NotImplementedError as exc:
-            return _not_available(self, str(exc))
-        res = simulate(ctrl, self.x0, self.t_final, **kw)
+        """Simulate this run with its own controller."""
+        res = simulate(self.build(), self.x0, self.t_final, **kw)
         res.meta.update({"T": self.params.T, "run": self.name, "tolerance": self.tolerance})
         return res
 
@@ -142,16 +127,6 @@ class Run:
             "choices": list(COMMON_CHOICES) + list(self.choices),
             "baseline": dict(self.baseline),
         }
-
-
-def _not_available(run, message):
-    n = run.system.n
-    z = np.full((n, 1), np.nan)
-    return SimulationResult(t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=np.array([np.nan]),
-                            yd=np.array([np.nan]), e1=np.array([np.nan]), z=z, alpha=z, chi=z, S=z, lo=z, hi=z,
-                            L=z, H=z, Hm=z, kappa=np.array([np.nan]), status="failed", message=message,
-                            controller=run.controller,
-                            meta={"T": run.params.T, "run": run.name, "tolerance": run.tolerance})
 
 
 @dataclass(frozen=True)

@@ -9,7 +9,6 @@ Every number the book shows about sensitivity comes from these functions at buil
 """
 from __future__ import annotations
 
-import math
 from dataclasses import replace
 
 import numpy as np

@@ -17,10 +17,8 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from fractions import Fraction
-from typing import Callable, Sequence
+from typing import Sequence
 
-import numpy as np
 
 from .functions import pair_values, odd_exponent
 

@@ -10,7 +10,7 @@ import pytest
 from pptc import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, PPTC, Constant, ExpApproach, PPTCParams, Sinusoid,
                   check_initial_state, example1, example2, full_state, intermittent, simulate, unconstrained)
 
-from conftest import EX1_X0, EX2_X0
+from conftest import EX1_X0
 
 ARRAYS = ("t", "x", "theta", "u", "yd", "e1", "z", "alpha", "chi", "S", "lo", "hi", "L", "H", "Hm", "kappa")
 

@@ -16,9 +16,8 @@ the comparison the paper itself draws. An initial state outside the constraints 
 """
 from __future__ import annotations
 
-import math
 
-from ..constraints import StateConstraint, full_state
+from ..constraints import full_state
 from ..controller import PPTC
 
 __all__ = ["Ref20"]
