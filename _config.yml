@@ -1,0 +1,61 @@
+# Jupyter Book 1 (Sphinx) configuration of the pptc book. Build: jupyter-book build . -W
+title: "PPTC of state-constrained high-order nonlinear systems: a reproducible companion"
+author: the pptc-book developers
+copyright: "2026"
+logo: ""
+only_build_toc_files: true
+# exclude_patterns replaces Jupyter Book's defaults, so _build stays in it; hidden folders
+# (.venv, .pytest_cache with its README.md, .ci) and the repository's own Markdown are excluded
+exclude_patterns: [_build, "**/_build", ".*", "**/.*", README.md, "**/README.md", "**/node_modules",
+                   "**.ipynb_checkpoints", out, tests, tools, benchmarks, pptc, book/_vendor]
+
+execute:
+  # forced: the cache does not notice changes to the imported library and would serve stale numbers
+  execute_notebooks: force
+  timeout: 900
+  allow_errors: false
+  run_in_temp: false
+
+parse:
+  myst_enable_extensions: [amsmath, dollarmath, colon_fence, deflist, substitution, html_image]
+
+bibtex_bibfiles:
+  - book/references.bib
+
+html:
+  favicon: book/_static_src/favicon.svg
+  use_download_button: true
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  use_multitoc_numbering: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: classic
+  binderhub_url: ""
+  jupyterhub_url: ""
+  colab_url: ""
+  thebe: false
+
+sphinx:
+  local_extensions:
+    pptc_book: book/_ext
+  extra_extensions: [sphinx_proof]
+  config:
+    # everything is served from the build: nothing on a CDN is reachable offline
+    html_static_path: [book/_vendor]
+    mathjax_path: mathjax/tex-mml-chtml.js
+    nb_ipywidgets_js:
+      widgets/embed.js: {}
+    html_context:
+      default_mode: light
+    html_show_copyright: true
+    bibtex_reference_style: author_year
+    nb_execution_show_tb: true
+    nb_merge_streams: true
+    nb_render_markdown_format: myst
+    numfig: true
+    math_numfig: true
+    math_eqref_format: "({number})"
+    suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -1,0 +1,23 @@
+format: jb-book
+root: book/intro
+parts:
+  - caption: The paper, derived
+    chapters:
+      - file: book/problem
+      - file: book/lemma1
+      - file: book/stretching
+      - file: book/backstepping
+  - caption: The paper, recomputed
+    chapters:
+      - file: book/example1
+      - file: book/example2
+      - file: book/comparisons
+  - caption: Beyond the paper
+    chapters:
+      - file: book/parameters
+      - file: book/whatifs
+      - file: book/claims
+  - caption: About this book
+    chapters:
+      - file: book/reproducing
+      - file: book/bibliography
