@@ -1,29 +1,114 @@
 #!/usr/bin/env bash
-# pptc-book: one script, two jobs.
-#   ./run.sh          set everything up, then reproduce every figure of the paper into out/
-#   ./run.sh test     set everything up, then run the test suite
-# Setup is a local virtual environment (.venv) with the pinned requirements and the
-# library installed editable; it is created on first use and reused after.
+# pptc-book: one script, one job per first argument.
+#   ./run.sh                 set everything up, then reproduce every figure of the paper into out/
+#   ./run.sh reproduce       the same
+#   ./run.sh test [ARGS]     set everything up, then run the test suite (ARGS go to pytest)
+#
+# Set-up: a local virtual environment .venv with the pinned requirements.txt and the library
+# installed editable, made with $PYTHON (default python3; Python >= 3.11 is needed, as numpy 2.4
+# needs it). A set-up that succeeded writes .venv/.pptc-setup with a fingerprint of
+# requirements.txt, pyproject.toml and the interpreter; the next run reuses .venv only while that
+# marker is there and current. Without it (a set-up that failed or was interrupted, or an older
+# .venv) the install is run again into .venv, and if that fails too .venv is rebuilt from scratch.
+# Installs are quiet; on failure the end of pip's log is shown and the whole log kept.
+#
+# Jobs are functions below and one `case` line each: add a stage by adding both.
 set -euo pipefail
 cd "$(dirname "$0")"
 
 PY=${PYTHON:-python3}
-if [ ! -x .venv/bin/python ]; then
-  "$PY" -m venv .venv
-fi
-.venv/bin/python -m pip install --quiet --disable-pip-version-check -r requirements.txt
-.venv/bin/python -m pip install --quiet --disable-pip-version-check --no-deps -e .
+MIN_PY=(3 11)
+VENV=.venv
+MARKER=$VENV/.pptc-setup
+PIP=(-m pip install --quiet --disable-pip-version-check)
 
-case "${1:-reproduce}" in
-  reproduce)
-    .venv/bin/python -m pptc reproduce all --out out
-    ;;
-  test)
-    shift || true
-    MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"
-    ;;
-  *)
-    echo "usage: ./run.sh [reproduce|test]" >&2
-    exit 2
-    ;;
+say() { echo "run.sh: $*" >&2; }
+die() { say "$*"; exit 1; }
+
+usage() {
+  cat <<EOF
+usage: ./run.sh [reproduce | test [PYTEST ARGS]]
+  reproduce   set up .venv, then write every figure of the paper into out/ (the default)
+  test        set up .venv, then run the test suite (what CI runs)
+Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed; set PYTHON=/path/to/python3.x to choose the interpreter.
+EOF
+}
+
+# --------------------------------------------------------------------------- set-up
+# The version of interpreter $1 as "X.Y.Z", or nothing when it does not run.
+py_version() { "$1" -c 'import sys; print("%d.%d.%d" % sys.version_info[:3])' 2>/dev/null || true; }
+
+version_ok() {  # $1 = "X.Y.Z"
+  local major minor
+  IFS=. read -r major minor _ <<<"$1"
+  [ -n "$major" ] && [ -n "$minor" ] || return 1
+  [ "$major" -gt "${MIN_PY[0]}" ] || { [ "$major" -eq "${MIN_PY[0]}" ] && [ "$minor" -ge "${MIN_PY[1]}" ]; }
+}
+
+check_python() {
+  command -v "$PY" >/dev/null 2>&1 ||
+    die "no Python interpreter '$PY' found. Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed: install it, or set PYTHON=/path/to/python3.11 (or newer)."
+  local v
+  v=$(py_version "$PY")
+  [ -n "$v" ] || die "'$PY' does not run as a Python interpreter; set PYTHON=/path/to/python3.11 (or newer)."
+  version_ok "$v" ||
+    die "Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed (the pinned numpy 2.4 requires it); '$PY' is Python $v. Set PYTHON=/path/to/python3.11 (or newer). Nothing was created."
+  "$PY" -c 'import venv, ensurepip' 2>/dev/null ||
+    die "'$PY' (Python $v) has no working venv/ensurepip module (on Debian/Ubuntu: apt-get install python3-venv). Nothing was created."
+}
+
+# What a finished set-up was made from: the two files that decide the install, and the interpreter.
+fingerprint() { cat requirements.txt pyproject.toml | cksum | tr -s ' ' '-'; echo "python-$(py_version "$VENV/bin/python")"; }
+
+setup_done() {
+  [ -x "$VENV/bin/python" ] && [ -f "$MARKER" ] && version_ok "$(py_version "$VENV/bin/python")" &&
+    [ "$(cat "$MARKER")" = "$(fingerprint)" ]
+}
+
+# Run "$@" with its output appended to $LOG; on failure show the end of what it printed.
+quietly() {
+  local before
+  before=$(wc -l <"$LOG")
+  if "$@" >>"$LOG" 2>&1; then return 0; fi
+  say "this step failed: $*"
+  tail -n "+$((before + 1))" "$LOG" | tail -n 25 | cut -c1-400 | sed 's/^/    /' >&2
+  return 1
+}
+
+install_into_venv() {
+  quietly "$VENV/bin/python" "${PIP[@]}" -r requirements.txt &&
+    quietly "$VENV/bin/python" "${PIP[@]}" --no-deps -e .
+}
+
+setup() {
+  setup_done && return 0
+  LOG=$(mktemp "${TMPDIR:-/tmp}/pptc-setup.XXXXXX.log")
+  rm -f "$MARKER"
+  if [ -x "$VENV/bin/python" ] && version_ok "$(py_version "$VENV/bin/python")"; then
+    say "setting up $VENV (updating the existing one) ..."
+    if install_into_venv; then
+      fingerprint >"$MARKER"; rm -f "$LOG"; return 0
+    fi
+    say "the existing $VENV could not be updated; rebuilding it from scratch."
+  fi
+  check_python
+  say "setting up $VENV with $PY (Python $(py_version "$PY")) ..."
+  rm -rf "$VENV"
+  if quietly "$PY" -m venv "$VENV" && install_into_venv; then
+    fingerprint >"$MARKER"; rm -f "$LOG"; return 0
+  fi
+  die "set-up failed; the full log is $LOG. $VENV is left without its completion marker, so the next ./run.sh starts the set-up again."
+}
+
+# --------------------------------------------------------------------------- jobs
+job_reproduce() { .venv/bin/python -m pptc reproduce all --out out; }
+job_test() { MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; }
+
+job=${1:-reproduce}
+if [ $# -gt 0 ]; then shift; fi
+case "$job" in
+  reproduce) setup; job_reproduce ;;
+  test) setup; job_test "$@" ;;
+  -h | --help | help) usage ;;
+  *) usage >&2; exit 2 ;;
 esac
