@@ -1,0 +1,79 @@
+#!/usr/bin/env bash
+# The book's stages, called by ./run.sh (which sets up .venv first):
+#   tools/book.sh sysdeps   npm (to vendor JavaScript) and, with --browser, Debian's Chromium
+#   tools/book.sh vendor    MathJax 3 and the widget manager into book/_vendor (tools/vendor_js.sh)
+#   tools/book.sh build     jupyter-book build . -W from scratch into _build/html (every notebook executed)
+#   tools/book.sh nbval     every book notebook executed by nbval; checked outputs compared
+#   tools/book.sh browser   the browser check of _build/html (tools/check_site.py)
+#   tools/book.sh stored    every notebook holds exactly its checked outputs (tools/nbstore.py check)
+set -euo pipefail
+cd "$(dirname "$0")/.."
+PY=.venv/bin/python
+say() { echo "book.sh: $*" >&2; }
+die() { say "$*"; exit 1; }
+
+as_root() {
+  if [ "$(id -u)" = 0 ]; then "$@"
+  elif command -v sudo >/dev/null && sudo -n true 2>/dev/null; then sudo "$@"
+  else die "installing system packages needs root: run '$*' as root, then ./run.sh again."
+  fi
+}
+
+apt_install() {  # apt_install PACKAGE...: quiet, with an index update only when the first try fails
+  local log
+  log=$(mktemp "${TMPDIR:-/tmp}/pptc-apt.XXXXXX.log")
+  if as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >"$log" 2>&1 ||
+     { as_root apt-get update -q >>"$log" 2>&1 && as_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q "$@" >>"$log" 2>&1; }; then
+    rm -f "$log"
+  else
+    tail -n 20 "$log" >&2
+    die "apt-get install $* failed (log: $log)."
+  fi
+}
+
+sysdeps() {
+  if ! command -v npm >/dev/null; then
+    say "installing npm (Debian) to vendor MathJax and the widget JavaScript ..."
+    apt_install npm
+  fi
+  if [ "${1:-}" = "--browser" ] && [ ! -x /usr/bin/chromium ]; then
+    say "installing Debian's chromium for the browser check ..."
+    apt_install chromium
+  fi
+}
+
+vendor() { bash tools/vendor_js.sh; }
+
+build() {
+  rm -rf _build
+  local start=$SECONDS
+  # -W: any warning fails the build; --keep-going lists them all first
+  if ! "$PY" -m jupyter_book build . -W --keep-going >_build.log 2>&1; then
+    grep -E "WARNING|ERROR|Error|Traceback" _build.log | grep -v "Kernel is running over TCP" | head -n 60 >&2 || true
+    die "the book did not build (full log: _build.log)."
+  fi
+  local n
+  n=$(find _build/html/book -name '*.html' | wc -l)
+  say "book built in $((SECONDS - start)) s: $n pages in _build/html (open _build/html/index.html)"
+}
+
+nbval() {
+  MPLBACKEND=module://matplotlib_inline.backend_inline "$PY" -m pytest --nbval-lax --nbval-current-env \
+    -p no:cacheprovider -q book/*.ipynb "$@"
+}
+
+browser() { "$PY" tools/check_site.py _build/html --report _build/browser-check.json "$@"; }
+
+stored() { "$PY" tools/nbstore.py check; }
+
+stage=${1:?usage: tools/book.sh sysdeps|vendor|build|nbval|browser|stored}
+shift
+case "$stage" in
+  sysdeps) sysdeps "$@" ;;
+  vendor) vendor ;;
+  build) build ;;
+  nbval) nbval "$@" ;;
+  browser) browser "$@" ;;
+  stored) stored ;;
+  *) die "unknown stage '$stage'" ;;
+esac
