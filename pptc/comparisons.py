@@ -17,8 +17,8 @@ import math
 
 from .metrics import compute_metrics
 
-__all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "verdicts", "tradeoff",
-           "matched_accuracy", "TRADEOFF_LADDERS"]
+__all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
+           "verdict_sentence", "matched_verdict", "tradeoff", "matched_accuracy", "TRADEOFF_LADDERS"]
 
 # g_lower ladders of the accuracy/input trade-off (both controllers scale every alpha_i by
 # 1/g_lower); [47] is kept to the values it runs in well under a second
@@ -29,36 +29,88 @@ TABLE_KEYS = ("status", "settling_time", "max_abs_e1_after_T", "abs_u0", "peak_a
 
 
 def comparison_table(figure, results) -> list[dict]:
-    """One row per run of ``figure``: controller, as printed or not, status and the metrics."""
+    """One row per run of ``figure``: controller, as printed or not, status, tracking verdict, metrics.
+
+    Besides the metrics of :data:`TABLE_KEYS` each row says over which horizon they were taken
+    (``horizon``, ``complete``: False for a run that stopped before its t_final, whose metrics
+    are then about that shorter run only), whether the run has any data (``has_data``: False for
+    a run refused at t = 0), and the tracking verdict of :func:`pptc.metrics.compute_metrics`
+    (``tracks``, ``verdict``).
+    """
     rows = []
     for run in figure.runs:
         res = results[run.name]
         m = compute_metrics(res)
         rows.append({"run": run.name, "label": run.label, "controller": run.controller,
                      "as_printed": run.as_printed, "status": res.status,
-                     **{k: m[k] for k in TABLE_KEYS if k != "status"}, "tolerance": m["tolerance"]})
+                     **{k: m[k] for k in TABLE_KEYS if k != "status"}, "tolerance": m["tolerance"],
+                     "has_data": bool(res.t.size > 1), "complete": m.get("complete"), "horizon": m.get("horizon"),
+                     "tracks": m.get("tracks"), "verdict": m.get("verdict")})
     return rows
 
 
-def _fmt(v):
-    if v is None:
-        return "-"
+# the marks of the tables: a metric of a truncated run, no data, not defined
+MARK_LEGEND = ("`[v]`: taken over the run's own horizon only (it stopped before its t_final), not comparable "
+               "with the complete runs; `-`: not run (refused at t = 0, no data); `n/a`: not defined for this run "
+               "(never settled to the tolerance, stopped before T, a signal not finite, or the state is never constrained).")
+
+
+def _num(v):
+    return f"{v:.4g}"
+
+
+def _cell(v, row):
+    """A metric as the table shows it: ``-`` no data, ``n/a`` not defined, ``[v]`` truncated run."""
     if isinstance(v, list):
-        return ", ".join(_fmt(x) for x in v)
-    if isinstance(v, float):
-        return f"{v:.4g}"
-    return str(v)
+        return ", ".join(_cell(x, row) for x in v)
+    if v is None:
+        return "-" if not row.get("has_data", True) else "n/a"
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return str(v)
+    return f"[{_num(v)}]" if row.get("complete") is False else _num(v)
 
 
-def table_markdown(rows) -> str:
-    """The table as Markdown (for the command line and the book)."""
-    head = ["run", "controller", "status", "settling time (s)", "max abs e1 after T", "abs u(0)",
-            "peak abs u on [0, 0.1]", "energy (int u^2)", "min margin per state"]
-    keys = ["run", "controller", "status", "settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01",
-            "energy", "min_margin"]
+def _horizon_cell(row):
+    if not row.get("has_data", True):
+        return "-"
+    h = row.get("horizon")
+    if not h:
+        return "n/a"
+    text = f"[{h[0]:.4g}, {h[1]:.4g}]"
+    return text + " only" if row.get("complete") is False else text
+
+
+def _tracks_cell(row):
+    tr = row.get("tracks")
+    if tr is True:
+        return "yes"
+    if tr is False:
+        return "no"
+    return "-" if not row.get("has_data", True) else "n/a"
+
+
+def table_legend(rows=None) -> str:
+    """The line under a table that says what ``[v]``, ``-`` and ``n/a`` mean."""
+    return MARK_LEGEND
+
+
+def table_markdown(rows, legend: bool = True) -> str:
+    """The table as Markdown (for the command line and the book), with the legend of its marks.
+
+    Every metric of a run that did not reach its t_final is in brackets and the ``horizon``
+    column says over which interval it was taken, so that a truncated run's numbers are never
+    read as those of a complete run; ``-`` is "not run", ``n/a`` "not defined".
+    """
+    head = ["run", "controller", "status", "tracks", "horizon (s)", "settling time (s)", "max abs e1 after T",
+            "abs u(0)", "peak abs u on [0, 0.1]", "energy (int u^2)", "min margin per state"]
+    keys = ["settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01", "energy", "min_margin"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        lines.append("| " + " | ".join(_fmt(r[k]) for k in keys) + " |")
+        cells = [r["run"], r["controller"], r["status"], _tracks_cell(r), _horizon_cell(r)]
+        cells += [_cell(r[k], r) for k in keys]
+        lines.append("| " + " | ".join(cells) + " |")
+    if legend:
+        lines += ["", table_legend(rows)]
     return "\n".join(lines)
 
 
@@ -70,37 +122,135 @@ def _ratio(a, b):
     return None if a is None or b in (None, 0) else a / b
 
 
+def _g(v, digits=3):
+    """``v`` to ``digits`` significant digits, without an exponent below 1e5 (17400, not 1.74e+04)."""
+    if v is None:
+        return "n/a"
+    x = float(f"{v:.{digits}g}")
+    return f"{x:.{digits}g}" if abs(x) >= 1e5 or (x != 0 and abs(x) < 1e-3) else f"{x:g}"
+
+
+def _times(r) -> str:
+    """A ratio in words' precision: 0.13, 6.6, 41, 610."""
+    return "n/a" if r is None else (f"{r:.0f}" if r >= 10 else f"{r:.2g}")
+
+
+def _lead(holds) -> str:
+    """'Holds', 'Does not hold', 'Holds only with ...', 'Mixed', 'Not decided'."""
+    if holds is True:
+        return "Holds"
+    if holds is False:
+        return "Does not hold"
+    if holds is None:
+        return "Not decided"
+    if holds == "mixed":
+        return "Mixed"
+    return f"Holds {holds}" if str(holds).startswith("only") else f"Holds: {holds}"
+
+
+def verdict_sentence(v: dict) -> str:
+    """The verdict as a sentence with its numbers (``v["sentence"]``, or one built from its fields)."""
+    if v.get("sentence"):
+        return v["sentence"]
+    against = f" (against {v['against']})" if "against" in v else ""
+    return f"{_lead(v.get('holds'))}: {v['claim']}{against}."
+
+
+def _ends(results, name) -> str:
+    """'ok; tracks within ...': the status of run ``name`` and its tracking verdict."""
+    res = results[name]
+    verdict = compute_metrics(res).get("verdict")
+    return f"{res.status}; {verdict}" if verdict else res.status
+
+
 def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outside_what):
     """The three claims of Figs. 6 and 11 from the statuses of four runs."""
     st = {k: results[k].status for k in (inside, outside, full, deferred)}
     holds = (True if st[full] == "ok" and st[deferred] == "ok" else
              "only with a deferred start of the constraints (Remark 9(3))" if st[deferred] == "ok" else False)
+    c1 = f"[20] works from {inside_what}, inside the constraints"
+    c2 = f"[20] does not work from {outside_what}, outside the constraints"
+    c3 = f"the proposed scheme works from {outside_what} as well"
+    h1, h2 = st[inside] == "ok", st[outside] == "infeasible"
+    later = f"run {deferred} (constraints from t = 1) ends {_ends(results, deferred)}"
+    t0 = f"run {full} (constraints from t = 0) ends {_ends(results, full)}"
+    if holds is True:
+        s3 = f"Holds: {c3}: {later}, and {t0}."
+    elif holds is False:
+        s3 = f"Does not hold: {c3} neither way: {later}, and {t0}."
+    else:
+        s3 = f"{_lead(holds)}: {c3} with its constraints deferred ({later}), not from t = 0 ({t0})."
     return [
-        {"claim": f"[20] works from {inside_what}, inside the constraints", "numbers": {inside: st[inside]},
-         "holds": st[inside] == "ok"},
-        {"claim": f"[20] does not work from {outside_what}, outside the constraints", "numbers": {outside: st[outside]},
-         "holds": st[outside] == "infeasible"},
-        {"claim": f"the proposed scheme works from {outside_what} as well",
+        {"claim": c1, "numbers": {inside: st[inside]}, "holds": h1,
+         "sentence": f"{_lead(h1)}: {c1}: run {inside} ends {_ends(results, inside)}."},
+        {"claim": c2, "numbers": {outside: st[outside]}, "holds": h2,
+         "sentence": f"{_lead(h2)}: {c2}: run {outside} ends {_ends(results, outside)}"
+                     + (" (its initial state is refused at t = 0)." if h2 else ".")},
+        {"claim": c3,
          "numbers": {f"{full} (constraints from t = 0)": st[full], f"{deferred} (constraints from t = 1)": st[deferred]},
-         "holds": holds},
+         "holds": holds, "sentence": s3},
     ]
 
 
-def matched_verdict(name: str, trade: dict) -> dict:
-    """The initial-input claim at matched tracking accuracy (from :func:`tradeoff`)."""
+def matched_verdict(name: str, trade: dict, proposed: str | None = None, ref: str | None = None) -> dict:
+    """The initial-input claim at matched tracking accuracy (from :func:`tradeoff`).
+
+    ``proposed`` and ``ref`` name the two runs the trade-off varied (default: ``<name>-unconstrained``
+    and ``<name>-ref47-g1``, as ``python -m pptc reproduce`` does); the sentence names them.
+    """
+    proposed = proposed or f"{name}-unconstrained"
+    ref = ref or f"{name}-ref47-g1"
     m = matched_accuracy(trade)
     ratios = [r["ratio_proposed_over_ref47"] for r in m]
     holds = None if not ratios else (True if all(v < 1 for v in ratios) else False if all(v > 1 for v in ratios)
                                      else "mixed")
-    return {"claim": "the proposed initial control input is smaller than [47]'s at the same tracking accuracy",
-            "against": f"{name}: both laws over g_lower", "numbers": {"matched": m, "tradeoff": trade},
-            "holds": holds}
+    claim = "the proposed initial control input is smaller than [47]'s at the same tracking accuracy"
+    runs = f"runs {proposed} and {ref}, g_lower varied"
+    if m:
+        pts = "; ".join(
+            f"at the max |e_1| after T that [47] reaches with g_lower = {_g(r['ref47_g_lower'])} "
+            f"({_g(r['max_abs_e1_after_T'])}), the proposed scheme's |u(0)| is {_g(r['pptc_abs_u0_interpolated'])} "
+            f"(interpolated over g_lower), {_times(r['ratio_proposed_over_ref47'])} times [47]'s "
+            f"{_g(r['ref47_abs_u0'])}" for r in m)
+        sentence = f"{_lead(holds)}: {pts} ({runs})."
+    else:
+        sentence = (f"{_lead(holds)}: {claim}: no [47] point that ends ok has a max |e_1| after T inside the range "
+                    f"of the proposed scheme's points ({runs}), and nothing is extrapolated.")
+    return {"claim": claim, "against": f"{name}: both laws over g_lower", "numbers": {"matched": m, "tradeoff": trade},
+            "holds": holds, "sentence": sentence}
+
+
+def _tracking_sentence(results, ours, ref, e_ours, e_ref, tol, holds):
+    parts = []
+    for who, run, e in (("the proposed scheme", ours, e_ours), ("[47]", ref, e_ref)):
+        st = results[run].status
+        if st != "ok":
+            parts.append(f"{who} (run {run}) ends {st}")
+        elif e is None or e > tol:
+            parts.append(f"{who} (run {run}) does not track within {_g(tol)} after T (max |e_1| = {_g(e)})")
+        else:
+            parts.append(f"{who} (run {run}) tracks within {_g(tol)} after T (max |e_1| = {_g(e)})")
+    if holds:
+        return (f"Holds: the proposed scheme (run {ours}) tracks within {_g(tol)} after T (max |e_1| = {_g(e_ours)}), "
+                f"as does [47] (run {ref}, {_g(e_ref)}).")
+    return f"Does not hold: {parts[0]}, and {parts[1]}."
+
+
+def _compare_sentence(results, ours, ref, what, v_ours, v_ref, ratio, holds):
+    """'Holds: the proposed scheme's |u(0)| = a (run X) is r times [47]'s b (run Y).'"""
+    bad = [r for r in (ours, ref) if results[r].status != "ok"]
+    if bad:
+        return (f"Not shown: {' and '.join(f'run {r} ends {results[r].status}' for r in bad)}, so the {what} of the "
+                f"proposed scheme (run {ours}) and of [47] (run {ref}) are not compared.")
+    return (f"{_lead(holds)}: the proposed scheme's {what} = {_g(v_ours)} (run {ours}) is {_times(ratio)} times "
+            f"[47]'s {_g(v_ref)} (run {ref}).")
 
 
 def verdicts(name: str, results) -> list[dict]:
     """Each claim of comparison figure ``name`` with the numbers that decide it.
 
-    ``holds`` is True, False, or a string when the claim holds only in a stated setting.
+    ``holds`` is True, False, or a string when the claim holds only in a stated setting;
+    ``sentence`` says it in words with the numbers and names the runs compared.
     """
     out = []
     if name in ("fig4", "fig9"):
@@ -109,19 +259,26 @@ def verdicts(name: str, results) -> list[dict]:
         for ref in (f"{name}-ref47", f"{name}-ref47-g1"):
             e_ours, e_ref = _get(results, ours, "max_abs_e1_after_T"), _get(results, ref, "max_abs_e1_after_T")
             both = results[ours].status == "ok" and results[ref].status == "ok"
+            holds = bool(both and e_ours <= tol and e_ref <= tol)
             out.append({"claim": "same practical prescribed-time tracking as [47]", "against": ref,
                         "numbers": {"max_abs_e1_after_T": {"proposed": e_ours, "ref47": e_ref}, "tolerance": tol},
-                        "holds": bool(both and e_ours <= tol and e_ref <= tol)})
+                        "holds": holds,
+                        "sentence": _tracking_sentence(results, ours, ref, e_ours, e_ref, tol, holds)})
             u_ours, u_ref = _get(results, ours, "abs_u0"), _get(results, ref, "abs_u0")
+            holds = bool(both and u_ours < u_ref)
             out.append({"claim": "the proposed initial control input is much smaller than [47]'s", "against": ref,
                         "numbers": {"abs_u0": {"proposed": u_ours, "ref47": u_ref},
                                     "ratio_proposed_over_ref47": _ratio(u_ours, u_ref)},
-                        "holds": bool(both and u_ours < u_ref)})
+                        "holds": holds, "sentence": _compare_sentence(results, ours, ref, "|u(0)|", u_ours, u_ref,
+                                                                      _ratio(u_ours, u_ref), holds)})
             en_ours, en_ref = _get(results, ours, "energy"), _get(results, ref, "energy")
+            holds = bool(both and en_ours < en_ref)
             out.append({"claim": "the proposed scheme uses less control energy than [47]", "against": ref,
                         "numbers": {"energy": {"proposed": en_ours, "ref47": en_ref},
                                     "ratio_proposed_over_ref47": _ratio(en_ours, en_ref)},
-                        "holds": bool(both and en_ours < en_ref)})
+                        "holds": holds,
+                        "sentence": _compare_sentence(results, ours, ref, "control energy (int u^2 dt)", en_ours,
+                                                      en_ref, _ratio(en_ours, en_ref), holds)})
     elif name == "fig6":
         out += _ref20_verdicts(results, inside="fig6-case1-ref20-boxA", outside="fig6-case2-ref20-boxB",
                                full="fig6-case2-boxA", deferred="fig6-case2-deferred-boxB",
