@@ -1,20 +1,34 @@
-"""Command line: list the paper's figures and runs, or reproduce them.
+"""Command line: list the paper's figures and runs, check them, or reproduce them.
 
-    python -m pptc list [fig3 ...] [--no-run]
-    python -m pptc reproduce [fig1 ... fig12 | all] --out DIR
+    python -m pptc list [fig3 ...] [--run]          figures and runs; --run simulates them
     python -m pptc check [fig3 ...]                 can each run work as printed? (no simulation)
-    python -m pptc sensitivity --out DIR            the unprinted values, measured
+    python -m pptc reproduce [fig1 ... fig12 | all] [--out DIR] [--dpi N]
+    python -m pptc sensitivity [--runs RUN ...] [--out DIR]   the unprinted values, measured
 
 ``reproduce`` writes, per figure, ``DIR/figN.png``, ``DIR/figN.pdf``, ``DIR/figN.json`` and one
 CSV per run (see :mod:`pptc.records`), and prints one summary line per figure. Runs that end
-with status ``boundary``, ``infeasible`` or ``failed`` are findings, recorded as such: the exit
-code is 0 whenever every requested figure was written, 2 for an unknown figure name, 1 when a
-figure could not be written.
+with status ``boundary``, ``infeasible`` or ``failed`` are findings, recorded as such.
+
+Every argument is checked before any work starts; a bad one is refused with a sentence that
+names it and its value. Every file is written to a temporary name and renamed into place
+(:func:`pptc.records.atomic_path`), so a file at its final name is always complete; the
+figure's JSON is its last file. Exit codes:
+
+* 0: everything requested was written;
+* 1: a figure could not be written, or an unexpected internal error (one line; the traceback
+  with ``--debug`` or ``PPTC_DEBUG=1``);
+* 2: a bad argument (nothing was done);
+* 130: interrupted (Ctrl-C); a summary says which figures are complete.
 """
 from __future__ import annotations
 
 import argparse
+import difflib
+import os
+import shutil
 import sys
+import tempfile
+import textwrap
 import time
 import traceback
 from collections import Counter
@@ -22,10 +36,18 @@ from pathlib import Path
 
 import numpy as np
 
-__all__ = ["main", "build_parser", "simulate_run", "reproduce_figure"]
+__all__ = ["main", "build_parser", "simulate_run", "reproduce_figure", "UsageError", "MAX_DPI", "DEBUG_ENV"]
+
+MAX_DPI = 1200  # beyond this a PNG of a figure is hundreds of megabytes
+DEBUG_ENV = "PPTC_DEBUG"  # set to 1 for the traceback of an unexpected internal error
+STATUS_ORDER = ("ok", "boundary", "infeasible", "failed")
 
 
-# --------------------------------------------------------------------------- progress
+class UsageError(Exception):
+    """A bad command-line argument: printed as one sentence, exit code 2, nothing done."""
+
+
+# --------------------------------------------------------------------------- progress and output
 class _PlainCounter:
     """Stand-in for tqdm: '[k/N] name' lines on stderr."""
 
@@ -61,25 +83,131 @@ def _progress(total, desc, disable=False):
     return tqdm(total=total, desc=desc, unit="run", file=sys.stderr, disable=disable, leave=False)
 
 
-# --------------------------------------------------------------------------- figures and runs
+def _width() -> int:
+    return max(60, min(shutil.get_terminal_size((100, 24)).columns, 110))
+
+
+def _wrap(text: str, indent: str, first: str | None = None) -> str:
+    """``text`` on lines of the terminal's width, indented, broken between words only."""
+    return textwrap.fill(str(text).strip(), width=_width(), initial_indent=indent if first is None else first,
+                         subsequent_indent=indent, break_long_words=False, break_on_hyphens=False)
+
+
+# --------------------------------------------------------------------------- argument checks
 def _figures():
     from .scenarios import FIGURES
 
     return FIGURES
 
 
-def _resolve(names):
-    """The requested figure names in paper order, or (None, message) for an unknown one."""
+def _suggest(value: str, choices) -> str:
+    close = difflib.get_close_matches(value, list(choices), n=2, cutoff=0.8)
+    return f" (did you mean {' or '.join(repr(c) for c in close)}?)" if close else ""
+
+
+def _figure_names(names) -> list[str]:
+    """The requested figure names in paper order; UsageError naming an unknown one."""
     figs = _figures()
     if not names or "all" in names:
-        return list(figs), None
+        return list(figs)
     bad = [n for n in names if n not in figs]
     if bad:
-        return None, (f"unknown figure name{'s' if len(bad) > 1 else ''} {', '.join(repr(b) for b in bad)}; "
-                      f"choose from {', '.join(figs)} or 'all'.")
-    return [n for n in figs if n in set(names)], None
+        hint = _suggest(bad[0], figs) if len(bad) == 1 else ""
+        raise UsageError(f"unknown figure name{'s' if len(bad) > 1 else ''} {', '.join(repr(b) for b in bad)}{hint}; "
+                         f"choose from {', '.join(figs)} or 'all'.")
+    return [n for n in figs if n in set(names)]
 
 
+def _resolve(names):
+    """(names, None), or (None, message) for an unknown name (kept for callers of the old helper)."""
+    try:
+        return _figure_names(names), None
+    except UsageError as exc:
+        return None, str(exc)
+
+
+def _shown(text) -> str:
+    """An argument's value as typed: bare if it is one plain word, else quoted."""
+    t = str(text)
+    return t if t and t.isprintable() and not any(c.isspace() or c in "'\"" for c in t) else repr(t)
+
+
+def _check_dpi(text) -> int:
+    try:
+        dpi = int(str(text).strip())
+    except ValueError:
+        dpi = None
+    if dpi is None or not 1 <= dpi <= MAX_DPI:
+        raise UsageError(f"`--dpi` must be a positive integer up to {MAX_DPI}; got --dpi={_shown(text)}.")
+    return dpi
+
+
+def _check_runs(names) -> list:
+    """The runs named by ``sensitivity --runs``, in the order given, without repeats."""
+    from .scenarios import RUNS
+    from .sensitivity import PLAN, _with
+
+    bad = [n for n in names if n not in RUNS]
+    if bad:
+        hint = _suggest(bad[0], RUNS) if len(bad) == 1 else ""
+        raise UsageError(f"`--runs` must name runs of pptc.scenarios.RUNS (`python -m pptc list` shows them); got "
+                         f"{', '.join(repr(b) for b in bad)}{hint}.")
+    runs = [RUNS[n] for n in dict.fromkeys(names)]
+    for run in runs:  # every variation of the plan must be buildable, before anything is simulated
+        for parameter, values in PLAN.items():
+            try:
+                _with(run, parameter, values[0])
+            except (ValueError, TypeError, AttributeError) as exc:
+                raise UsageError(f"run {run.name!r} cannot be varied by the sensitivity plan ({parameter}: {exc}); "
+                                 f"got --runs {' '.join(names)}.") from None
+    return runs
+
+
+def _check_out(text) -> Path:
+    """``--out`` as a Path, refused if it cannot be a directory (no file system changes)."""
+    if not str(text).strip():
+        raise UsageError(f"`--out` must name a directory; got --out={text!r} (an empty name would write into the "
+                         f"current directory; use --out . for that).")
+    if "\0" in str(text):
+        raise UsageError(f"`--out` must not contain a NUL character; got --out={str(text)!r}.")
+    out = Path(text).expanduser()
+    if out.exists() and not out.is_dir():
+        raise UsageError(f"`--out` must be a directory; got --out={_shown(text)}, which exists and is not a "
+                         f"directory.")
+    parent = out
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise UsageError(f"`--out` must be a directory that can be created; got --out={_shown(text)}, but "
+                         f"{str(parent)!r} is a file, not a directory.")
+    return out
+
+
+def _prepare_out(out: Path, text) -> Path:
+    """Create ``out`` and prove it writable (a temporary file); UsageError, with nothing left, if not."""
+    created = []
+    p = out
+    while not p.exists() and p != p.parent:
+        created.append(p)
+        p = p.parent
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".pptc-write-check.", suffix=".tmp", dir=out)
+        os.close(fd)
+        os.unlink(probe)
+    except (OSError, ValueError) as exc:
+        for d in created:  # innermost first; only the directories made here, and only if still empty
+            try:
+                d.rmdir()
+            except OSError:
+                pass
+        why = getattr(exc, "strerror", None) or str(exc)
+        raise UsageError(f"`--out` must be a directory this user can create and write; got --out={_shown(text)}, "
+                         f"which {'cannot be created' if created else 'cannot be written'}: {why}.") from None
+    return out
+
+
+# --------------------------------------------------------------------------- runs and verdicts
 def simulate_run(run, dt: float = 0.01):
     """Simulate ``run``; an exception becomes a result with status 'failed' and its message."""
     try:
@@ -97,30 +225,65 @@ def simulate_run(run, dt: float = 0.01):
             meta={"T": run.params.T, "run": run.name})
 
 
-def _save(fig, out: Path, name: str, dpi: int):
+def _status_with_verdict(status: str, metrics: dict) -> str:
+    """'ok; tracks within ...' : the status and the tracking verdict of pptc.metrics beside it."""
+    verdict = metrics.get("verdict")
+    return f"{status}; {verdict}" if verdict else status
+
+
+def _tracking_counts(metrics_list) -> str:
+    """', 3 track, 1 does not' over the runs whose tracking is decided (pptc.metrics 'tracks')."""
+    tr = [m.get("tracks") for m in metrics_list if "tracks" in m]
+    if not tr:
+        return ""
+    yes, no = sum(1 for v in tr if v is True), sum(1 for v in tr if v is False)
+    return f"; tracking: {yes} track{'s' if yes == 1 else ''}, {no} do{'es' if no == 1 else ''} not"
+
+
+# --------------------------------------------------------------------------- reproduce
+def _save(fig, out: Path, name: str, dpi: int, written: list | None = None):
     import matplotlib.pyplot as plt
 
-    paths = [out / f"{name}.png", out / f"{name}.pdf"]
-    fig.savefig(paths[0], dpi=dpi)
-    fig.savefig(paths[1])
-    plt.close(fig)
+    from .records import save_figure
+
+    paths = []
+    try:
+        for path, kw in ((out / f"{name}.png", {"dpi": dpi}), (out / f"{name}.pdf", {})):
+            save_figure(fig, path, **kw)
+            paths.append(path)
+            if written is not None:
+                written.append(path)
+    finally:
+        plt.close(fig)
     return paths
 
 
-def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150) -> dict:
-    """Write DIR/name.{png,pdf,json} and the run CSVs; returns a summary dict."""
+def _verdict_lines(verdicts) -> list[str]:
+    from .comparisons import verdict_sentence
+
+    return [f"- {verdict_sentence(v)}" for v in verdicts]
+
+
+def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: list | None = None) -> dict:
+    """Write DIR/name.{png,pdf,json} and the run CSVs; returns a summary dict.
+
+    Every file is written atomically; the JSON comes last. ``written`` (a list), if given, gets
+    each path as soon as that file is in place, so that an interrupted caller knows what is there.
+    """
     from . import records
     from .metrics import compute_metrics
     from .plotting import plot_block_diagram, plot_figure
     from .scenarios import RUNS
 
     figure = _figures()[name]
+    written = [] if written is None else written
     start = time.perf_counter()
     files = []
-    statuses = []
+    statuses, metrics_list = [], []
     if figure.kind == "stretching":
         records.write_fig1_csv(out / "fig1.csv")
         files.append(out / "fig1.csv")
+        written.append(files[-1])
         h = plot_figure(figure)
         rec = records.fig1_record(figure, "fig1.csv")
     elif figure.kind == "diagram":
@@ -139,7 +302,10 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150) -> dict:
             csv_file = records.csv_name(run, figure.name)
             rows = records.write_csv(out / csv_file, res)
             files.append(out / csv_file)
-            run_recs.append(records.run_record(run, res, compute_metrics(res), figure=figure.name, csv_rows=rows))
+            written.append(files[-1])
+            m = compute_metrics(res)
+            metrics_list.append(m)
+            run_recs.append(records.run_record(run, res, m, figure=figure.name, csv_rows=rows))
             statuses.append(res.status)
             if bar is not None:
                 bar.update(1)
@@ -157,20 +323,20 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150) -> dict:
                 rec["verdicts"].append(matched_verdict(name, tradeoff(RUNS[f"{name}-unconstrained"],
                                                                       RUNS[f"{name}-ref47-g1"])))
             table = out / f"{name}_table.md"
-            lines = [table_markdown(rows), ""]
-            for v in rec["verdicts"]:
-                lines.append(f"- {v['claim']}" + (f" (against {v['against']})" if "against" in v else "")
-                             + f": **{v['holds']}**; {v['numbers']}")
-            table.write_text("\n".join(lines) + "\n")
+            lines = [table_markdown(rows), ""] + _verdict_lines(rec["verdicts"])
+            records.write_text(table, "\n".join(lines) + "\n")
             files.append(table)
+            written.append(table)
     if figure.kind != "simulation" and bar is not None:
         bar.update(1)
-    files = _save(h["figure"], out, name, dpi) + files
+    pictures = _save(h["figure"], out, name, dpi, written)
     wall = time.perf_counter() - start
     rec["wall_time_s"] = wall
     records.write_json(out / f"{name}.json", rec)
-    files.insert(2, out / f"{name}.json")
-    return {"figure": name, "kind": figure.kind, "statuses": statuses, "wall_time_s": wall, "files": files}
+    written.append(out / f"{name}.json")
+    files = pictures + [out / f"{name}.json"] + files
+    return {"figure": name, "kind": figure.kind, "statuses": statuses, "metrics": metrics_list,
+            "wall_time_s": wall, "files": files}
 
 
 def _summary_line(s: dict) -> str:
@@ -178,60 +344,94 @@ def _summary_line(s: dict) -> str:
         what = {"stretching": "Fig. 1 stretching curves", "diagram": "block diagram"}.get(s["kind"], s["kind"])
     else:
         c = Counter(s["statuses"])
-        what = f"{len(s['statuses'])} runs (" + ", ".join(f"{k} {c[k]}" for k in ("ok", "boundary", "infeasible",
-                                                                                  "failed") if c[k]) + ")"
+        what = (f"{len(s['statuses'])} runs (" + ", ".join(f"{k} {c[k]}" for k in STATUS_ORDER if c[k])
+                + _tracking_counts(s.get("metrics", ())) + ")")
     csvs = sum(1 for f in s["files"] if f.suffix == ".csv")
     return f"{s['figure']:>5}: {what} in {s['wall_time_s']:.1f} s -> {s['figure']}.png/.pdf/.json, {csvs} CSV"
 
 
-# --------------------------------------------------------------------------- commands
+def _interrupted_summary(out: Path, names, done, current, written) -> str:
+    started = set(done) | ({current} if current else set())
+    lines = [f"pptc reproduce: interrupted (Ctrl-C){f' during {current}' if current else ''}."]
+    lines.append(_wrap("complete (every file of the figure written): " + (", ".join(done) or "none"), "    ", "  "))
+    if current:
+        have = ", ".join(p.name for p in written) or "none of its files"
+        lines.append(_wrap(f"not complete: {current} (written in this run: {have}; its {current}.json, which "
+                           f"is written last, is not)", "    ", "  "))
+    rest = [n for n in names if n not in started]
+    if rest:
+        lines.append(_wrap("not started: " + ", ".join(rest), "    ", "  "))
+    left = sorted(p.name for p in out.glob("*.tmp") if not p.name.startswith(".pptc-write-check."))
+    lines.append(_wrap(f"Every file at its final name in {out}/ is complete"
+                       + (f"; temporary files left: {', '.join(left)}." if left else "; no temporary file is left."),
+                       "  ", "  "))
+    return "\n".join(lines)
+
+
 def cmd_reproduce(args) -> int:
-    names, err = _resolve(args.figures)
-    if err:
-        print(f"pptc reproduce: {err}", file=sys.stderr)
-        return 2
+    names = _figure_names(args.figures)
+    dpi = _check_dpi(args.dpi)
+    out = _prepare_out(_check_out(args.out), args.out)
     import matplotlib
 
     matplotlib.use("Agg", force=True)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
     figs = _figures()
     total = sum(len(figs[n].runs) if figs[n].kind == "simulation" else 1 for n in names)
     bar = _progress(total, "reproduce", disable=args.no_progress)
     start = time.perf_counter()
-    summaries, errors = [], []
+    summaries, errors, done = [], [], []
+    current, written = None, []
     try:
         for name in names:
+            current, written = name, []
             try:
-                s = reproduce_figure(name, out, bar=bar, dpi=args.dpi)
+                s = reproduce_figure(name, out, bar=bar, dpi=dpi, written=written)
             except Exception as exc:  # report, go on with the other figures, exit non-zero
                 errors.append(name)
-                _emit(bar, f"{name}: could not be written: {type(exc).__name__}: {exc}", sys.stderr)
-                traceback.print_exc(file=sys.stderr)
+                _emit(bar, _wrap(f"{name}: could not be written: {type(exc).__name__}: {exc}"
+                                 + ("" if _debug(args) else f" (--debug or {DEBUG_ENV}=1 shows the traceback)"),
+                                 "    ", ""), sys.stderr)
+                if _debug(args):
+                    traceback.print_exc(file=sys.stderr)
+                current = None
                 continue
+            current = None
+            done.append(name)
             summaries.append(s)
             _emit(bar, _summary_line(s))
-    finally:
+    except KeyboardInterrupt:
         bar.close()
+        print(_interrupted_summary(out, names, done, current, written), file=sys.stderr, flush=True)
+        return 130
+    bar.close()
     c = Counter(st for s in summaries for st in s["statuses"])
     runs = sum(c.values())
     print(f"reproduced {len(summaries)} of {len(names)} figures ({runs} runs: "
-          + ", ".join(f"{k} {c[k]}" for k in ("ok", "boundary", "infeasible", "failed")) +
-          f") in {time.perf_counter() - start:.1f} s into {out}/", flush=True)
+          + ", ".join(f"{k} {c[k]}" for k in STATUS_ORDER)
+          + _tracking_counts([m for s in summaries for m in s.get("metrics", ())])
+          + f") in {time.perf_counter() - start:.1f} s into {out}/", flush=True)
     if errors:
         print(f"pptc reproduce: could not write {', '.join(errors)} (see the messages above).", file=sys.stderr)
         return 1
     return 0
 
 
+# --------------------------------------------------------------------------- list, check
+def _feasibility_text(run) -> tuple[str, list[str]]:
+    """('can run', []) or ('cannot run as given', issues) from pptc.feasibility.check_run (no simulation)."""
+    from .feasibility import check_run
+
+    f = check_run(run)
+    return ("can run" if f.ok else "cannot run as given"), list(f.issues)
+
+
 def cmd_list(args) -> int:
-    names, err = _resolve(args.figures)
-    if err:
-        print(f"pptc list: {err}", file=sys.stderr)
-        return 2
+    names = _figure_names(args.figures)
     figs = _figures()
     total = sum(len(figs[n].runs) for n in names)
-    bar = None if args.no_run else _progress(total, "simulate", disable=args.no_progress)
+    bar = _progress(total, "simulate", disable=args.no_progress) if args.run else None
+    from .metrics import compute_metrics
+
     try:
         for name in names:
             f = figs[name]
@@ -240,20 +440,27 @@ def cmd_list(args) -> int:
             lines = [f"{name}: {f.title}{extra}"]
             for run in f.runs:
                 kind = "as printed" if run.as_printed else "variant"
-                if args.no_run:
-                    status = "(not run)"
-                else:
+                head = f"    {run.name:<24} {run.controller:<6} {kind:<10} "
+                if args.run:
                     bar.set_postfix_str(run.name)
                     res = simulate_run(run)
                     bar.update(1)
-                    status = res.status
-                    if res.status != "ok":
-                        status += ": " + " ".join(str(res.message).split())[:110]
-                lines.append(f"    {run.name:<24} {run.controller:<6} {kind:<10} {status}")
+                    lines.append(_wrap(_status_with_verdict(res.status, compute_metrics(res)), " " * 8, head))
+                    if res.status != "ok" and res.message:
+                        lines.append(_wrap(res.message, " " * 8))
+                else:
+                    verdict, issues = _feasibility_text(run)
+                    lines.append(head + verdict + (":" if issues else ""))
+                    if issues:  # the first reason; `pptc check` gives them all, with the notes
+                        more = f" (and {len(issues) - 1} more: pptc check {name})" if len(issues) > 1 else ""
+                        lines.append(_wrap(issues[0] + more, " " * 8))
             _emit(bar, "\n".join(lines))
     finally:
         if bar is not None:
             bar.close()
+    if not args.run and any(figs[n].runs for n in names):
+        print(_wrap("Without --run the verdicts are the feasibility checks of `pptc check` (no simulation); "
+                    "--run simulates every run and prints its status and tracking verdict.", "", ""))
     return 0
 
 
@@ -261,84 +468,165 @@ def cmd_check(args) -> int:
     """Feasibility of every run's data against its own constraints (pptc.feasibility)."""
     from .feasibility import check_run
 
-    names, err = _resolve(args.figures)
-    if err:
-        print(f"pptc check: {err}", file=sys.stderr)
-        return 2
+    names = _figure_names(args.figures)
     figs = _figures()
     for name in names:
         for run in figs[name].runs:
             f = check_run(run)
             print(f"{run.name:<24} {'can run' if f.ok else 'CANNOT run as given'}")
             for s in f.issues:
-                print(f"    issue: {s}")
+                print(_wrap(s, " " * 11, "    issue: "))
             for s in f.notes:
-                print(f"    note:  {s}")
+                print(_wrap(s, " " * 11, "    note:  "))
     return 0
+
+
+# --------------------------------------------------------------------------- sensitivity
+def _fmt(v):
+    return "-" if v is None else f"{v:.4g}"
+
+
+def sensitivity_markdown(rows) -> str:
+    """The rows of pptc.sensitivity as a Markdown table, the tracking verdict beside each status.
+
+    A metric of a run that did not reach its t_final is in brackets, ``[v]``; ``-`` is "no data"
+    (the run never started), ``n/a`` "not defined" (never settled, never constrained).
+    """
+    head = ["run", "parameter", "value", "status", "tracks", "max abs e1 after T", "abs u(0)", "energy",
+            "min margin"]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for r in rows:
+        cut = r.get("complete") is False and r.get("t_final", 0) > 0
+        nodata = r.get("t_final", 0) <= 0
+
+        def cell(v, _cut=cut, _nodata=nodata):
+            if v is None:
+                return "-" if _nodata else "n/a"
+            return f"[{v:.4g}]" if _cut else f"{v:.4g}"
+
+        tr = r.get("tracks")
+        tracks = "yes" if tr is True else "no" if tr is False else ("-" if nodata else "n/a")
+        mm = ", ".join(cell(v) for v in r["min_margin"])
+        lines.append(f"| {r['run']} | {r['parameter']} | {r['value']} | {r['status']} | {tracks} | "
+                     f"{cell(r['max_abs_e1_after_T'])} | {cell(r['abs_u0'])} | {cell(r['energy'])} | {mm} |")
+    lines += ["", "`[v]`: taken over the run's horizon only (it stopped before its t_final), not comparable with "
+              "complete runs; `-`: no data (the run did not start); `n/a`: not defined for this run (never settled, "
+              "never constrained, or no samples after T)."]
+    return "\n".join(lines)
 
 
 def cmd_sensitivity(args) -> int:
     """The plan of pptc.sensitivity on Example 1 and Example 2, as JSON and a Markdown table."""
     import json
 
+    from . import records
     from .records import sanitize  # strict JSON (null for non-finite)
-    from .scenarios import RUNS
     from .sensitivity import PLAN, choose_g_lower, run_sensitivity
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    runs = [RUNS[n] for n in args.runs]
+    runs = _check_runs(args.runs)
+    out = _prepare_out(_check_out(args.out), args.out)
     start = time.perf_counter()
-    rows = run_sensitivity(runs, PLAN)
-    rules = {r.name: choose_g_lower(r) for r in runs}
-    doc = {"plan": {k: list(v) for k, v in PLAN.items()}, "rows": rows,
-           "g_lower_rule": {k: {"chosen": v, "rows": rr} for k, (v, rr) in rules.items()}}
-    (out / "sensitivity.json").write_text(json.dumps(sanitize(doc), indent=1, allow_nan=False))
-    lines = ["| run | parameter | value | status | max abs e1 after T | abs u(0) | energy | min margin |",
-             "|---|---|---|---|---|---|---|---|"]
-    fmt = (lambda v: "-" if v is None else f"{v:.4g}")
-    for r in rows:
-        mm = ", ".join("-" if v is None else f"{v:.3g}" for v in r["min_margin"])
-        lines.append(f"| {r['run']} | {r['parameter']} | {r['value']} | {r['status']} | "
-                     f"{fmt(r['max_abs_e1_after_T'])} | {fmt(r['abs_u0'])} | {fmt(r['energy'])} | {mm} |")
-    (out / "sensitivity.md").write_text("\n".join(lines) + "\n")
-    print("\n".join(lines))
+    written = []
+    try:
+        rows = run_sensitivity(runs, PLAN)
+        rules = {r.name: choose_g_lower(r) for r in runs}
+        doc = {"plan": {k: list(v) for k, v in PLAN.items()}, "rows": rows,
+               "g_lower_rule": {k: {"chosen": v, "rows": rr} for k, (v, rr) in rules.items()}}
+        records.write_text(out / "sensitivity.json", json.dumps(sanitize(doc), indent=1, allow_nan=False))
+        written.append("sensitivity.json")
+        table = sensitivity_markdown(rows)
+        records.write_text(out / "sensitivity.md", table + "\n")
+        written.append("sensitivity.md")
+    except KeyboardInterrupt:
+        print(f"pptc sensitivity: interrupted (Ctrl-C) after {time.perf_counter() - start:.1f} s; written: "
+              f"{', '.join(written) or 'nothing'} (every file at its final name in {out}/ is complete).",
+              file=sys.stderr, flush=True)
+        return 130
+    print(table)
     print(f"{len(rows)} runs in {time.perf_counter() - start:.1f} s; written {out}/sensitivity.json and .md")
     return 0
 
 
+# --------------------------------------------------------------------------- parser and entry point
+def _debug(args) -> bool:
+    return bool(getattr(args, "debug", False)) or os.environ.get(DEBUG_ENV, "") not in ("", "0")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="pptc", description="Practical prescribed-time control: the paper's figures.")
-    sub = p.add_subparsers(dest="cmd")
-    pl = sub.add_parser("list", help="list every figure, its runs and their status (simulates them)")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                        help=f"show the traceback of an unexpected internal error (or set {DEBUG_ENV}=1)")
+    p = argparse.ArgumentParser(
+        prog="pptc", description="Practical prescribed-time control: the paper's figures.",
+        epilog=f"Exit codes: 0 done, 1 a figure could not be written or an internal error (one line; the traceback "
+               f"with --debug or {DEBUG_ENV}=1), 2 a bad argument (nothing done), 130 interrupted.")
+    p.add_argument("--debug", action="store_true", default=False,
+                   help=f"show the traceback of an unexpected internal error (or set {DEBUG_ENV}=1)")
+    sub = p.add_subparsers(dest="cmd", metavar="{list,check,reproduce,sensitivity}")
+    pl = sub.add_parser("list", parents=[common],
+                        help="every figure and its runs with the feasibility verdict (instant); --run simulates")
     pl.add_argument("figures", nargs="*", help="figure names (default: all)")
-    pl.add_argument("--no-run", action="store_true", help="list without simulating")
+    g = pl.add_mutually_exclusive_group()
+    g.add_argument("--run", action="store_true", help="simulate every run (about 10 s) and print its status and "
+                                                      "tracking verdict")
+    g.add_argument("--no-run", action="store_true", help="do not simulate (the default; kept for old scripts)")
     pl.add_argument("--no-progress", action="store_true", help="no progress bar")
     pl.set_defaults(func=cmd_list)
-    pr = sub.add_parser("reproduce", help="write DIR/figN.{png,pdf,json} and the CSV of every run")
-    pr.add_argument("figures", nargs="*", default=["all"], help="fig1 ... fig12 or all (default: all)")
-    pr.add_argument("--out", default="out", help="output directory (default: ./out)")
-    pr.add_argument("--dpi", type=int, default=150, help="resolution of the PNGs (default: 150)")
-    pr.add_argument("--no-progress", action="store_true", help="no progress bar")
-    pr.set_defaults(func=cmd_reproduce)
-    pc = sub.add_parser("check", help="can each run work as printed? feasibility with numbers, no simulation")
+    pc = sub.add_parser("check", parents=[common],
+                        help="can each run work as printed? feasibility with numbers, no simulation")
     pc.add_argument("figures", nargs="*", help="figure names (default: all)")
     pc.set_defaults(func=cmd_check)
-    ps = sub.add_parser("sensitivity", help="measure how much each unprinted design value matters")
-    ps.add_argument("--out", default="out", help="output directory (default: ./out)")
-    ps.add_argument("--runs", nargs="+", default=["fig3-variant", "fig8"], help="base runs (default: fig3-variant fig8)")
+    pr = sub.add_parser("reproduce", parents=[common], help="write DIR/figN.{png,pdf,json} and the CSV of every run")
+    pr.add_argument("figures", nargs="*", default=["all"], help="fig1 ... fig12 or all (default: all)")
+    pr.add_argument("--out", default="out", metavar="DIR", help="output directory, created if missing (default: ./out)")
+    pr.add_argument("--dpi", default="150", metavar="N",
+                    help=f"resolution of the PNGs, 1 to {MAX_DPI} (default: 150)")
+    pr.add_argument("--no-progress", action="store_true", help="no progress bar")
+    pr.set_defaults(func=cmd_reproduce)
+    ps = sub.add_parser("sensitivity", parents=[common], help="measure how much each unprinted design value matters")
+    ps.add_argument("--out", default="out", metavar="DIR", help="output directory, created if missing (default: ./out)")
+    ps.add_argument("--runs", nargs="+", default=["fig3-variant", "fig8"], metavar="RUN",
+                    help="base runs, names as `pptc list` prints them (default: fig3-variant fig8)")
     ps.set_defaults(func=cmd_sensitivity)
     return p
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split())
+    return f"{type(exc).__name__}: {text[:300] + ' ...' if len(text) > 300 else text}" if text else type(exc).__name__
 
 
 def main(argv=None) -> int:
     """Entry point of ``python -m pptc`` and of the ``pptc`` script; returns the exit code."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed its usage line and message (or --help)
+        return exc.code if isinstance(exc.code, int) else 2
     if args.cmd is None:
         parser.print_help(sys.stderr)
         return 2
-    return args.func(args)
+    try:
+        return args.func(args)
+    except UsageError as exc:
+        print(_wrap(f"pptc {args.cmd}: error: {exc}", "    ", ""), file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"pptc {args.cmd}: interrupted (Ctrl-C).", file=sys.stderr)
+        return 130
+    except BrokenPipeError:  # e.g. `pptc list | head`: the reader has gone, nothing to report
+        try:
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+        except (OSError, ValueError):
+            pass
+        return 1
+    except Exception as exc:
+        if _debug(args):
+            traceback.print_exc(file=sys.stderr)
+        print(f"pptc {args.cmd}: internal error: {_one_line(exc)}. This is a fault of pptc, not of the arguments"
+              + ("." if _debug(args) else f"; --debug (or {DEBUG_ENV}=1) shows the traceback."), file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":

@@ -26,6 +26,11 @@ One CSV per run, ``<figure>__<run>.csv``, header row then one row per sample, co
 constrained. Samples are the simulator's, no more than 0.01 s apart (checked). Numbers are
 written with ``repr`` (shortest round-trip form), ``nan`` where a signal is undefined.
 
+Every file is written atomically (:func:`atomic_path`): to ``<name>.<random>.tmp`` in the same
+directory, renamed to its final name only once complete, and removed if the write is
+interrupted. A file at its final name is therefore always complete; a ``*.tmp`` file can only be
+left behind by a process that was killed outright (SIGKILL, power loss).
+
 A run with no integrated data (status ``infeasible``, or ``failed`` before integrating) still
 gets its CSV: the header and its one row at t = 0 -- the initial state, with the signals the
 law gives there (``nan`` where it gives none, e.g. a comparison controller that is missing).
@@ -35,16 +40,69 @@ from __future__ import annotations
 import csv
 import json
 import math
+import os
+import tempfile
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
 
 __all__ = ["run_record", "write_csv", "write_fig1_csv", "csv_name", "csv_header", "figure_record",
-           "fig1_record", "fig2_record", "write_json", "sanitize", "REQUIRED_METRICS", "MAX_DT"]
+           "fig1_record", "fig2_record", "write_json", "write_text", "save_figure", "atomic_path", "sanitize",
+           "REQUIRED_METRICS", "MAX_DT", "TMP_SUFFIX"]
 
 MAX_DT = 0.01  # largest spacing of CSV samples, s
+TMP_SUFFIX = ".tmp"  # temporary files of atomic writes: <final name>.<random>.tmp
 REQUIRED_METRICS = ("settling_time", "tolerance", "max_abs_e1_after_T", "min_margin", "peak_abs_u", "abs_u0",
                     "energy", "wall_time_s", "rhs_evals")
+
+
+# --------------------------------------------------------------------------- atomic writes
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def atomic_path(path):
+    """Yield a temporary path beside ``path``; rename it to ``path`` when the block ends normally.
+
+    The temporary file is ``<name>.<random>.tmp`` in the same directory (so the rename is atomic
+    on one file system). If the block raises anything, KeyboardInterrupt included, the temporary
+    file is removed and ``path`` is left as it was. The final file gets the permissions of a
+    plainly created one (0666 less the umask), not the 0600 of a temporary file.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(prefix=path.name + ".", suffix=TMP_SUFFIX, dir=path.parent)
+    os.close(fd)
+    tmp = Path(tmp)
+    try:
+        yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            tmp.unlink()
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def write_text(path, text: str) -> Path:
+    """Write ``text`` to ``path`` atomically (:func:`atomic_path`); returns the path."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
+    return path
+
+
+def save_figure(fig, path, **kw) -> Path:
+    """``fig.savefig`` to ``path`` atomically, the format taken from the final name's suffix."""
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format=path.suffix.lstrip(".") or None, **kw)
+    return path
 
 
 # --------------------------------------------------------------------------- strict JSON
@@ -77,11 +135,9 @@ def sanitize(obj, path: str = "", replaced: list | None = None):
 
 
 def write_json(path, record: dict) -> Path:
-    """Write ``record`` as strict JSON (no NaN/Infinity tokens); returns the path."""
-    path = Path(path)
+    """Write ``record`` as strict JSON (no NaN/Infinity tokens), atomically; returns the path."""
     text = json.dumps(sanitize(record), indent=2, allow_nan=False)
-    path.write_text(text + "\n")
-    return path
+    return write_text(path, text + "\n")
 
 
 # --------------------------------------------------------------------------- CSV
@@ -111,7 +167,7 @@ def _fmt(v: float) -> str:
 
 
 def write_csv(path, result, max_dt: float = MAX_DT) -> int:
-    """Write one run's samples (columns of :func:`csv_header`); returns the number of rows.
+    """Write one run's samples (columns of :func:`csv_header`), atomically; returns the number of rows.
 
     Raises
     ------
@@ -129,7 +185,7 @@ def write_csv(path, result, max_dt: float = MAX_DT) -> int:
     for c in cols:
         if c.size != N:
             raise ValueError(f"every signal of `result` must have {N} samples; got one with {c.size}.")
-    with open(path, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(csv_header(result.n))
         for k in range(N):
@@ -150,9 +206,9 @@ def fig1_columns(dt: float = 0.001):
 
 
 def write_fig1_csv(path, dt: float = 0.001) -> int:
-    """Fig. 1's data: t and one column S_i(t) per sigma of FIG1_SIGMAS; returns the number of rows."""
+    """Fig. 1's data: t and one column S_i(t) per sigma of FIG1_SIGMAS (atomically); returns the number of rows."""
     header, cols = fig1_columns(dt)
-    with open(path, "w", newline="") as fh:
+    with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(header)
         for k in range(cols[0].size):

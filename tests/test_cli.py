@@ -201,20 +201,51 @@ def test_unknown_figure_name_exit_code():
     assert p.returncode != 0 and "figX" in p.stderr
 
 
-def test_list_without_running_names_all_twelve(capsys):
-    assert main(["list", "--no-run"]) == 0
+def test_list_without_running_names_all_twelve_with_feasibility_verdicts(capsys, monkeypatch):
+    def no_simulation(self, **kw):
+        raise AssertionError("`pptc list` without --run must not simulate")
+
+    monkeypatch.setattr(Run, "simulate", no_simulation)
+    for argv in (["list"], ["list", "--no-run"]):
+        assert main(argv) == 0
+        text = capsys.readouterr().out
+        for k in range(1, 13):
+            assert f"\nfig{k}: " in "\n" + text, k
+        for name in RUNS:
+            assert f" {name} " in text
+        flat = " ".join(text.split())
+        assert " can run" in flat and " cannot run as given" in flat and "--run simulates" in flat
+
+
+def test_list_wraps_long_messages_between_words(capsys):
+    from pptc.feasibility import check_run
+
+    assert main(["list", "fig4"]) == 0
     text = capsys.readouterr().out
-    for k in range(1, 13):
-        assert f"\nfig{k}: " in "\n" + text, k
-    for name in RUNS:
-        assert f" {name} " in text
-    assert "(not run)" in text
+    issue = check_run(RUNS["fig4"]).issues[0]
+    assert len(issue) > 120
+    # whole, not cut off, and broken between words only (a word cut in two would not match)
+    assert " ".join(issue.split()) in " ".join(text.split())
+    assert all(len(ln) <= 110 for ln in text.splitlines())
 
 
-def test_list_with_running_shows_statuses(capsys):
-    assert main(["list", "fig8", "--no-progress"]) == 0
-    line = [ln for ln in capsys.readouterr().out.splitlines() if ln.strip().startswith("fig8 ")][0]
+def test_list_with_running_shows_statuses_and_wrapped_messages(capsys):
+    assert main(["list", "fig3", "--run", "--no-progress"]) == 0
+    text = capsys.readouterr().out
+    line = [ln for ln in text.splitlines() if ln.strip().startswith("fig3 ")][0]
     assert any(s in line for s in STATUSES)
+    res = RUNS["fig3"].simulate()
+    assert res.status == "boundary" and " ".join(res.message.split()) in " ".join(text.split())
+    assert all(len(ln) <= 110 for ln in text.splitlines())
+
+
+def test_list_is_quick():
+    import time
+
+    start = time.perf_counter()
+    p = subprocess.run([sys.executable, "-m", "pptc", "list"], capture_output=True, text=True, timeout=60)
+    assert p.returncode == 0, p.stderr
+    assert time.perf_counter() - start < 8.0  # it simulated for about 10 s before; now ~1.5 s of it is start-up
 
 
 def test_no_command_prints_help(capsys):
