@@ -226,9 +226,11 @@ def simulate_run(run, dt: float = 0.01):
 
 
 def _status_with_verdict(status: str, metrics: dict) -> str:
-    """'ok; tracks within ...' : the status and the tracking verdict of pptc.metrics beside it."""
+    """The status with the tracking verdict of pptc.metrics beside it ('ok; tracks: ...')."""
     verdict = metrics.get("verdict")
-    return f"{status}; {verdict}" if verdict else status
+    if not verdict:
+        return status
+    return verdict if verdict.split(";")[0].split()[0] == status else f"{status}; {verdict}"
 
 
 def _tracking_counts(metrics_list) -> str:
@@ -272,8 +274,13 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
     """
     from . import records
     from .metrics import compute_metrics
-    from .plotting import plot_block_diagram, plot_figure
+    from .plotting import plot_block_diagram
     from .scenarios import RUNS
+
+    try:  # the figures' own module, where there is one; else the plotting module's
+        from .figures import plot_figure
+    except ImportError:
+        from .plotting import plot_figure
 
     figure = _figures()[name]
     written = [] if written is None else written

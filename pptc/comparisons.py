@@ -160,7 +160,9 @@ def _ends(results, name) -> str:
     """'ok; tracks within ...': the status of run ``name`` and its tracking verdict."""
     res = results[name]
     verdict = compute_metrics(res).get("verdict")
-    return f"{res.status}; {verdict}" if verdict else res.status
+    if not verdict:
+        return res.status
+    return verdict if verdict.split(";")[0].split()[0] == res.status else f"{res.status}; {verdict}"
 
 
 def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outside_what):

@@ -251,3 +251,21 @@ def test_list_is_quick():
 def test_no_command_prints_help(capsys):
     assert main([]) == 2
     assert "reproduce" in capsys.readouterr().err
+
+
+def test_sensitivity_table_shows_tracking_and_marks_truncated_runs():
+    from pptc.__main__ import sensitivity_markdown
+
+    base = {"run": "fig8", "parameter": "delta", "value": 1.0, "max_abs_e1_after_T": 0.01, "abs_u0": 3.0,
+            "energy": 9.5, "min_margin": [0.1, None, 2.0], "t_final": 30.0}
+    rows = [dict(base, status="ok", complete=True, tracks=True),
+            dict(base, value=10.0, status="boundary", complete=False, tracks=None, t_final=1.5,
+                 max_abs_e1_after_T=None),
+            dict(base, value=0.1, status="infeasible", complete=False, tracks=None, t_final=0.0,
+                 max_abs_e1_after_T=None, abs_u0=None, energy=None, min_margin=[None, None, None])]
+    md = sensitivity_markdown(rows)
+    lines = [ln for ln in md.splitlines() if ln.startswith("| fig8 ")]
+    assert lines[0].split(" | ")[3:9] == ["ok", "yes", "0.01", "3", "9.5", "0.1, n/a, 2 |"]
+    assert lines[1].split(" | ")[3:9] == ["boundary", "n/a", "n/a", "[3]", "[9.5]", "[0.1], n/a, [2] |"]
+    assert lines[2].split(" | ")[3:9] == ["infeasible", "-", "-", "-", "-", "-, -, - |"]
+    assert "`[v]`" in md and "`n/a`" in md
