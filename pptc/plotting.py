@@ -1,14 +1,18 @@
-"""Results -> matplotlib Axes: the paper's figures.
+"""Results -> matplotlib Axes: generic drawing. Data come in as arguments; artists go out in a dict.
 
-Every function takes ``ax=None`` / ``axes=None`` / ``fig=None`` (a new figure is made when
-none is given), returns its artists in a dict, and never calls ``plt.show()``. No backend is
-chosen here; the command line (:mod:`pptc.__main__`) selects Agg.
+Nothing here knows the paper's figures: :mod:`pptc.figures` does, and calls the functions below
+with results, labels and layouts. This module imports neither :mod:`pptc.scenarios` nor
+:mod:`pptc.figures` (the flow is one way). Every function takes ``fig=None`` / ``ax=None`` /
+``axes=None`` (a new figure is made when none is given), returns its artists, never calls
+``plt.show()`` and picks no backend.
 
-* :func:`plot_result`: the three panels of Figs. 3-12, (a) y = x_1 with y_d, (b) the
-  constrained state with its stretched bounds -L_i/S_i, H_i/S_i (21), (c) the input u.
-* :func:`plot_figure`: every run of a :class:`pptc.scenarios.Figure` overlaid.
-* :func:`plot_stretching`: Fig. 1, S_i(t) of (15) for three sigmas.
-* :func:`plot_block_diagram`: Fig. 2, drawn from a controller's own structure.
+* :func:`plot_runs`: one or more results on rows -- ``"y"`` (x_1 with y_d), ``"e1"`` / ``"x2"``
+  ... (a state with its stretched bounds -L_i/S_i, H_i/S_i of (21), constraint intervals shaded)
+  and ``"u"`` -- over the whole horizon and, beside it, a zoom on the first instants, so that
+  an initial spike and the later behaviour are both readable.
+* :func:`plot_result`: one run with every constrained state (what ``SimulationResult.plot`` draws).
+* :func:`plot_stretching`: S_i(t) of (15) for several sigmas (the drawing of Fig. 1).
+* :func:`plot_block_diagram`: a controller's structure as a block diagram (the drawing of Fig. 2).
 """
 from __future__ import annotations
 
@@ -17,12 +21,17 @@ import textwrap
 
 import numpy as np
 
-__all__ = ["plot_result", "plot_figure", "plot_stretching", "plot_block_diagram", "diagram_structure",
-           "status_label", "short_message"]
+__all__ = ["plot_runs", "plot_result", "plot_input_log", "row_keys", "constrained_states", "choose_zoom",
+           "transient_end", "plot_stretching", "plot_block_diagram", "diagram_structure", "status_label",
+           "short_message", "ZOOM_LADDER"]
 
-_MARGIN = 0.08  # fraction of the data span added above and below in panels (a), (b)
-_U_CLIP = 12.0  # panel (c) is clipped when peak |u| exceeds its robust range by this many spans
-_STATE_CLIP = 5.0  # panel (b): the same, the robust range including the unstretched boundaries
+ZOOM_LADDER = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)  # widths (s) the zoom column may take
+_MARGIN = 0.1  # fraction of the span added above and below a panel's data
+_CLIP = 0.3  # the whole-horizon panel is clipped when the first instants exceed the rest by this many spans
+_SYMLOG = 30.0  # a zoom panel turns symmetric-log when its range exceeds the settled range this many times
+_WIDE = 20.0  # a state panel turns symmetric-log when its boundaries lie this many times farther out than it
+_ON = 1.0 - 1e-12  # S_i = 1 exactly on every constraint interval (15)
+GUIDE_COLORS = ("0.35", "#a0522d", "#6b8e23", "#8b008b")
 
 
 def _plt():
@@ -39,410 +48,683 @@ def short_message(msg: str, width: int = 90) -> str:
 
 
 def status_label(result) -> str:
-    """'' for an ok run, else e.g. ' [boundary at t = 18.11 s]' for the legend."""
+    """'' for an ok run, else e.g. ' [boundary at t = 18.11 s]' for a legend."""
     if result.status == "ok":
         return ""
-    t_end = float(result.t[-1]) if result.t.size else 0.0
     if result.t.size <= 1:
         return f" [{result.status}, not simulated]"
-    return f" [{result.status} at t = {t_end:.4g} s]"
+    return f" [{result.status} at t = {float(result.t[-1]):.4g} s]"
 
 
-def _has_data(result) -> bool:
-    """True when the run was integrated (more than the initial sample)."""
-    return result.t.size > 1
+def _finite(*arrays) -> np.ndarray:
+    vals = [np.asarray(a, float).ravel() for a in arrays if a is not None]
+    v = np.concatenate(vals) if vals else np.zeros(0)
+    return v[np.isfinite(v)]
 
 
-def _state_series(result, state: int):
-    """(signal, lower, upper, name) of the 1-based ``state``: e_1 for 1, x_i otherwise."""
-    n = result.n
-    if not (isinstance(state, (int, np.integer)) and 1 <= state <= n):
-        raise ValueError(f"`state` must be an integer in 1..{n} (1-based); got state={state!r}.")
-    i = int(state) - 1
-    sig = result.e1 if i == 0 else result.x[i]
-    name = r"$e_1$" if i == 0 else rf"$x_{state}$"
-    return sig, result.lo[i], result.hi[i], name
+def _range(*arrays):
+    v = _finite(*arrays)
+    return (float(v.min()), float(v.max())) if v.size else None
 
 
-def _finite_range(*arrays):
-    vals = [np.asarray(a, float)[np.isfinite(a)] for a in arrays]
-    vals = [v for v in vals if v.size]
-    if not vals:
-        return None
-    v = np.concatenate(vals)
-    return float(v.min()), float(v.max())
+def _union(*ranges):
+    rs = [r for r in ranges if r is not None]
+    return (min(r[0] for r in rs), max(r[1] for r in rs)) if rs else None
 
 
-def _robust_range(y, always=None, factor=_U_CLIP):
-    """(range, clipped) for an axis showing ``y``.
-
-    The base range is the 1-99 % range of the finite samples joined with ``always`` (the
-    unstretched constraint boundaries, say). When the full range of ``y`` exceeds the base by
-    more than ``factor`` times its span (a spike of a few samples, typically at t = 0), the base
-    widened by half its span is returned with ``clipped = True``; otherwise the full range.
-    """
-    y = np.asarray(y, float)
-    fy = y[np.isfinite(y)]
-    full = _finite_range(fy)
-    if full is None:
-        return always, False
-    if always is not None:
-        full = (min(full[0], always[0]), max(full[1], always[1]))
-    if fy.size <= 20:
-        return full, False
-    lo_r, hi_r = (float(v) for v in np.percentile(fy, [1.0, 99.0]))
-    if always is not None:
-        lo_r, hi_r = min(lo_r, always[0]), max(hi_r, always[1])
-    span = max(hi_r - lo_r, 1e-12)
-    if max(lo_r - full[0], full[1] - hi_r) > factor * span:
-        return (lo_r - 0.5 * span, hi_r + 0.5 * span), True
-    return full, False
+def _state_index(key: str) -> int:
+    """0-based state of a row key: 'e1' -> 0, 'x2' -> 1, ..."""
+    if key == "e1":
+        return 0
+    if key.startswith("x") and key[1:].isdigit() and int(key[1:]) >= 2:
+        return int(key[1:]) - 1
+    raise ValueError(f"a state row is 'e1' or 'x2', 'x3', ...; got {key!r}.")
 
 
-def _off_scale_note(ax, t, y, name, color):
-    """Add 'name = peak at t = ...' to the one 'off scale' note in the lower left of ax."""
-    y = np.asarray(y, float)
-    k = int(np.nanargmax(np.abs(np.where(np.isfinite(y), y, 0.0))))
-    entry = f"{name} = {y[k]:.4g} at t = {t[k]:.3g} s"
-    entries = getattr(ax, "_pptc_offscale", [])
-    if entry in entries:
-        return getattr(ax, "_pptc_offscale_text", None)
-    entries = entries + [entry]
-    ax._pptc_offscale = entries
-    text = "off scale, largest: " + "\n".join(textwrap.wrap("; ".join(entries), 70, subsequent_indent="    "))
-    tx = getattr(ax, "_pptc_offscale_text", None)
-    if tx is None:
-        tx = ax.text(0.01, 0.03, text, transform=ax.transAxes, fontsize=7, color="0.2", ha="left", va="bottom",
-                     bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.6", alpha=0.8))
-        ax._pptc_offscale_text = tx
-    else:
-        tx.set_text(text)
-    return tx
+def _state_key(i: int) -> str:
+    return "e1" if i == 0 else f"x{i + 1}"
 
 
-def _grow_ylim(ax, rng, margin=_MARGIN):
-    """Set ax's y-range to the union of ``rng`` and what earlier calls asked for, plus a margin."""
-    if rng is None:
-        return
-    old = getattr(ax, "_pptc_yrange", None)
-    lo, hi = rng if old is None else (min(old[0], rng[0]), max(old[1], rng[1]))
-    ax._pptc_yrange = (lo, hi)
-    span = hi - lo
-    pad = margin * span if span > 0 else max(0.5, 0.1 * abs(hi))
-    ax.set_ylim(lo - pad, hi + pad)
+def _state_name(key: str) -> str:
+    return r"$e_1$" if key == "e1" else rf"$x_{{{key[1:]}}}$"
 
 
-def _active_spans(t, S):
-    """[(t0, t1), ...] where S = 1 (inside a constraint interval)."""
-    on = np.asarray(S) >= 1.0 - 1e-12
-    spans, k, N = [], 0, on.size
-    while k < N:
-        if on[k]:
-            j = k
-            while j + 1 < N and on[j + 1]:
-                j += 1
-            spans.append((float(t[k]), float(t[j])))
-            k = j + 1
-        else:
-            k += 1
-    return spans
-
-
-def _bounded(b, cap):
-    """Bounds for drawing: non-finite values hidden, huge ones (S_i tiny) held at +-cap, off the view."""
-    b = np.array(b, dtype=float)
-    b[~np.isfinite(b)] = np.nan
-    return np.clip(b, -cap, cap)
-
-
-# --------------------------------------------------------------------------- one result, three panels
-def _new_panels(n_rows=3, figsize=(8.0, 8.0)):
-    plt = _plt()
-    fig, axes = plt.subplots(n_rows, 1, figsize=figsize, sharex=True)
-    return fig, list(axes)
-
-
-def plot_result(result, axes=None, state: int = 2, label: str | None = None, color=None, *,
-                show_yd: bool = True, shade: bool = True, mark_T: bool = True, clip_u: bool = True,
-                lw: float = 1.4, legend: bool | None = None):
-    """Paper-style panels of one run: (a) y and y_d, (b) a constrained state, (c) u.
-
-    Parameters
-    ----------
-    result : SimulationResult
-    axes : sequence of three Axes, optional
-        Drawn into; a new figure with three stacked panels when None.
-    state : int
-        1-based state of panel (b): 1 shows e_1 with -L_1/S_1, H_1/S_1; i >= 2 shows x_i with
-        -L_i/S_i, H_i/S_i (21). The bounds are drawn where finite (they are +-inf where S_i = 0);
-        the y-range follows the data and the unstretched boundaries, not the stretched ones.
-    label : str, optional
-        Legend text (default: the run's name); a run whose status is not 'ok' gets its status
-        appended and an 'x' where it stopped.
-    color : optional
-        Line colour of this run (y, the state, its bounds, u).
-    show_yd, shade, mark_T, clip_u : bool
-        Draw y_d; shade the intervals where S_i = 1; mark the prescribed time T (meta['T']) by a
-        dotted line; clip panel (c) when an initial spike of u would flatten the rest (the
-        clipped peak is written in the panel).
-    lw : float
-        Line width of the run's curves.
-    legend : bool, optional
-        Draw a legend in each panel (default: only when the axes are made here).
-
-    Returns
-    -------
-    dict with ``figure``, ``axes`` and the artists ``y``, ``yd``, ``state``, ``lower``, ``upper``,
-    ``u``, ``T`` (lines), ``stop`` (markers), ``spans`` and ``u_note``.
-    """
-    sig, lo, hi, name = _state_series(result, state)
-    if legend is None:
-        legend = axes is None
-    if axes is None:
-        fig, axes = _new_panels()
-    else:
-        axes = list(axes)
-        if len(axes) != 3:
-            raise ValueError(f"`axes` must hold three Axes (y, state, u); got {len(axes)}.")
-        fig = axes[0].figure
-    ax_y, ax_s, ax_u = axes
-    lab = (label if label is not None else str(result.meta.get("run", result.controller))) + status_label(result)
-    t = np.asarray(result.t, float)
-    kw = {} if color is None else {"color": color}
-    h = {"figure": fig, "axes": axes, "stop": [], "spans": [], "T": [], "u_note": None, "yd": None}
-
-    # (a) y = x_1 and y_d
-    (h["y"],) = ax_y.plot(t, result.x[0], lw=lw, label=lab, **kw)
-    col = h["y"].get_color()
-    kw = {"color": col}
-    if show_yd:
-        (h["yd"],) = ax_y.plot(t, result.yd, "k--", lw=1.0, label=r"$y_d$")
-    _grow_ylim(ax_y, _finite_range(result.x[0], result.yd))
-    ax_y.set_ylabel(r"$y = x_1$, $y_d$")
-
-    # (b) the constrained state and its stretched bounds (21)
-    i = state - 1
-    raw = []
-    if np.any(np.isfinite(result.L[i])):
-        on = np.asarray(result.S[i]) >= 1.0 - 1e-12
-        raw = [-np.asarray(result.L[i])[on], np.asarray(result.H[i])[on]]
-    rng, clipped_s = _robust_range(sig, _finite_range(*raw) if raw else None, factor=_STATE_CLIP)
-    _grow_ylim(ax_s, rng)
-    yr = getattr(ax_s, "_pptc_yrange", None) or (-1.0, 1.0)
-    cap = 1e6 * max(1.0, abs(yr[0]), abs(yr[1]))  # far outside any view, finite for the renderer
-    (h["state"],) = ax_s.plot(t, sig, lw=lw, label=lab, **kw)
-    (h["lower"],) = ax_s.plot(t, _bounded(lo, cap), ls=(0, (4, 2)), lw=1.0, color=col, alpha=0.8,
-                              label=rf"$-L_{state}/S_{state}$, $H_{state}/S_{state}$")
-    (h["upper"],) = ax_s.plot(t, _bounded(hi, cap), ls=(0, (4, 2)), lw=1.0, color=col, alpha=0.8)
-    if shade and t.size > 1:
-        for a, b in _active_spans(t, result.S[i]):
-            h["spans"].append(ax_s.axvspan(a, max(b, a + 1e-9), color="0.85", alpha=0.5, lw=0, zorder=0))
-    ax_s.set_ylabel(name + " and bounds")
-    h["state_note"] = _off_scale_note(ax_s, t, sig, name, col) if clipped_s else None
-
-    # (c) u
-    u = np.asarray(result.u, float)
-    (h["u"],) = ax_u.plot(t, u, lw=lw, label=lab, **kw)
-    if clip_u:
-        rng_u, clipped_u = _robust_range(u)
-    else:
-        rng_u, clipped_u = _finite_range(u), False
-    if clipped_u:
-        h["u_note"] = _off_scale_note(ax_u, t, u, "$u$", col)
-    _grow_ylim(ax_u, rng_u)
-    ax_u.set_ylabel(r"$u$")
-    ax_u.set_xlabel(r"$t$ (s)")
-
-    # where a run stopped
-    if result.status != "ok" and t.size:
-        k = t.size - 1
-        for ax, v in ((ax_y, result.x[0][k]), (ax_s, sig[k]), (ax_u, u[k])):
-            if np.isfinite(v):
-                (m,) = ax.plot([t[k]], [v], "x", ms=9, mew=2, color=col)
-                h["stop"].append(m)
-
-    # the prescribed time T
-    T = result.meta.get("T")
-    if mark_T and T is not None and not any(getattr(ax, "_pptc_T", None) == T for ax in axes):
-        for ax in axes:
-            h["T"].append(ax.axvline(T, color="0.3", ls=":", lw=1.2, label=f"T = {T:g} s" if ax is ax_y else None))
-            ax._pptc_T = T
-    for ax in axes:
-        ax.grid(True, alpha=0.3)
-    if t.size > 1:
-        t1 = max(float(t[-1]), getattr(ax_u, "_pptc_tmax", 0.0))
-        ax_u._pptc_tmax = t1
-        ax_u.set_xlim(0.0, 1.02 * t1)
-    if legend:
-        for ax in axes:
-            _dedupe_legend(ax)
-    return h
-
-
-# --------------------------------------------------------------------------- a whole figure
-def _results_list(figure, results):
-    if isinstance(results, dict):
-        missing = [r.name for r in figure.runs if r.name not in results]
-        if missing:
-            raise ValueError(f"`results` lacks the runs {missing} of {figure.name}.")
-        return [results[r.name] for r in figure.runs]
-    results = list(results)
-    if len(results) != len(figure.runs):
-        raise ValueError(f"`results` must hold one result per run of {figure.name} ({len(figure.runs)}); "
-                         f"got {len(results)}.")
-    return results
-
-
-def run_label(run) -> str:
-    """Legend text of a run: its label, plus the controller's name when it is not the proposed one."""
-    return run.label if run.controller == "pptc" else f"{run.label} ({run.controller})"
-
-
-def plot_figure(figure, results=None, fig=None):
-    """Every run of ``figure`` (a :class:`pptc.scenarios.Figure`) overlaid on the paper's panels.
-
-    ``results`` maps run names to results (or lists them in the order of ``figure.runs``).
-    Runs whose status is 'infeasible' or 'failed' with no integrated data are named, with their
-    message shortened, in a note inside panel (b) (their initial sample, if finite, is marked).
-    Figures of kind 'stretching' (Fig. 1) and 'diagram' (Fig. 2) are drawn by
-    :func:`plot_stretching` and :func:`plot_block_diagram` (with the controller of run 'fig3').
-
-    Returns a dict with ``figure``, ``axes``, ``runs`` (name -> handles of :func:`plot_result`),
-    ``notes`` (Text artists) and ``suptitle``.
-    """
-    plt = _plt()
-    if figure.kind == "stretching":
-        if fig is None:
-            fig = plt.figure(figsize=(8.0, 4.0))
-        ax = fig.add_subplot(111) if not fig.axes else fig.axes[0]
-        h = plot_stretching(ax=ax)
-        h.update(figure=fig, axes=[ax], runs={}, notes=[], suptitle=fig.suptitle(figure.title, fontsize=11))
-        return h
-    if figure.kind == "diagram":
-        from .scenarios import RUNS
-
-        h = plot_block_diagram(RUNS["fig3"].build(), ax=(fig.axes[0] if fig is not None and fig.axes else None))
-        fig = h["ax"].figure
-        h.update(figure=fig, axes=[h["ax"]], runs={}, notes=[], suptitle=fig.suptitle(figure.title, fontsize=11))
-        return h
-
-    res = _results_list(figure, results)
-    if fig is None:
-        fig = plt.figure(figsize=(9.0, 9.5))
-    axes = fig.subplots(3, 1, sharex=True) if not fig.axes else fig.axes[:3]
-    axes = list(axes)
-    colors = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
-    out = {"figure": fig, "axes": axes, "runs": {}, "notes": []}
-    notes = []
-    first_yd = None
-    with_data = [k for k, r in enumerate(res) if _has_data(r)]
-    shade_k = max(with_data, key=lambda k: res[k].t[-1]) if with_data else None  # the longest run's intervals
-    run_handles = []
-    for k, (run, r) in enumerate(zip(figure.runs, res)):
-        col = colors[k % len(colors)]
-        if not _has_data(r):
-            notes.append((col, run, r.status, short_message(r.message, 130)))
-        same_yd = first_yd is not None and r.yd.shape == first_yd.shape and np.allclose(r.yd, first_yd, equal_nan=True)
-        # earlier runs drawn wider, so that identical stretches of later runs stay visible on top
-        h = plot_result(r, axes=axes, state=figure.panel_state, label=run_label(run), color=col,
-                        show_yd=_has_data(r) and not same_yd, shade=k == shade_k,
-                        lw=max(0.9, 2.2 - 0.45 * k), legend=False)
-        if _has_data(r):
-            if first_yd is None:
-                first_yd = r.yd
-        out["runs"][run.name] = h
-        run_handles.append(h["y"])
-    ax_s = axes[1]
-    groups = {}  # runs that were not integrated for the same reason share one note
-    for col, run, status, msg in notes:
-        groups.setdefault((status, msg), []).append((col, run))
-    y = 0.03
-    for (status, msg), members in reversed(list(groups.items())):  # stacked upwards from the lower right
-        col = members[0][0] if len(members) == 1 else "0.15"
-        who = ", ".join(f"{run.name} ({run_label(run)})" for _, run in members)
-        text = f"not integrated: {who}: {status}: {msg}"
-        wrapped = "\n".join(textwrap.wrap(text, 110, subsequent_indent="    "))
-        tx = ax_s.text(0.99, y, wrapped, transform=ax_s.transAxes, fontsize=6.5, va="bottom", ha="right",
-                       multialignment="left",
-                       color=col, bbox=dict(boxstyle="round,pad=0.25", fc="white", ec=col, alpha=0.85))
-        out["notes"].insert(0, tx)
-        y += 0.075 * (wrapped.count("\n") + 1) + 0.04
-    t_end = max(run.t_final for run in figure.runs) if figure.runs else 1.0
-    for ax in axes:  # the planned horizon, so that a run which stopped early is seen to
-        ax.set_xlim(-0.01 * t_end, 1.01 * t_end)
-    for ax, title in zip(axes, ("(a)", "(b)", "(c)")):
-        ax.set_title(title, loc="left", fontsize=9)
-        _dedupe_legend(ax, skip=set(h.get_label() for h in run_handles))
-    out["suptitle"] = fig.suptitle(figure.title, fontsize=11)
-    ncol = 1 if len(run_handles) <= 3 else 2
-    out["legend"] = fig.legend(run_handles, [h.get_label() for h in run_handles], loc="lower center",
-                               ncol=ncol, fontsize=7.5, frameon=False)
-    rows = math.ceil(len(run_handles) / ncol)
-    fig.tight_layout(rect=(0.0, 0.012 + 0.022 * rows, 1.0, 0.97))
-    if any(run.controller != "pptc" for run in figure.runs):
-        out["inset"] = _initial_input_inset(axes[2], figure.runs, res, colors)
+def constrained_states(result) -> list[int]:
+    """0-based indices of the states whose constraint acts somewhere on the run (S_i > 0, L_i finite)."""
+    out = []
+    for i in range(result.n):
+        S = np.asarray(result.S[i], float)
+        if np.any(np.isfinite(np.asarray(result.L[i], float))) and np.any(S[np.isfinite(S)] > 0):
+            out.append(i)
     return out
 
 
-def _initial_input_inset(ax, runs, res, colors, t_max: float = 0.3):
-    """|u| on [0, t_max] on a log scale: the comparisons' claims are about the initial input."""
-    ins = ax.inset_axes([0.58, 0.52, 0.4, 0.44])
-    for k, (run, r) in enumerate(zip(runs, res)):
-        if not _has_data(r):
-            continue
-        keep = (r.t <= t_max) & np.isfinite(r.u)
-        u = np.abs(r.u[keep])
-        if u.size and np.any(u > 0):
-            ins.semilogy(r.t[keep], np.maximum(u, 1e-6), color=colors[k % len(colors)], lw=1.0)
-    ins.set_xlim(0.0, t_max)
-    ins.set_title(f"|u| on [0, {t_max:g}] s (log)", fontsize=6.5, pad=2)
-    ins.tick_params(labelsize=6)
-    return ins
+def row_keys(result) -> list[str]:
+    """Default rows of a result: 'y', every constrained state ('e1', 'x2', ...), 'u'."""
+    return ["y"] + [_state_key(i) for i in constrained_states(result)] + ["u"]
 
 
-def _dedupe_legend(ax, skip=(), **kw):
-    hs, ls = ax.get_legend_handles_labels()
-    seen, H, L = set(skip), [], []
-    for h, l in zip(hs, ls):
-        if l and not l.startswith("_") and l not in seen:
-            seen.add(l), H.append(h), L.append(l)
-    if H:
-        from matplotlib.lines import Line2D
-
-        # the bounds are drawn in each run's colour: a neutral sample line in the legend
-        H = [Line2D([], [], color="0.35", ls=(0, (4, 2)), lw=1.0) if "/S_" in l else h for h, l in zip(H, L)]
-        ax.legend(H, L, fontsize=7, loc=kw.pop("loc", "upper right"), framealpha=0.85, **kw)
+def _signal(result, key):
+    if key == "y":
+        return np.asarray(result.x[0], float)
+    if key == "u":
+        return np.asarray(result.u, float)
+    i = _state_index(key)
+    return np.asarray(result.e1 if i == 0 else result.x[i], float)
 
 
-# --------------------------------------------------------------------------- Fig. 1
-def plot_stretching(ax=None, sigmas=None, intervals=None, q=None, t_range=None, n_samples: int = 4001):
-    """Fig. 1: S_i(t) of (15) for each sigma on the intervals, intervals shaded.
+def _overlay(result, name):
+    """An extra signal of a row: 'alpha1', 'alpha2', ... (virtual controls (24)) or 'yd'."""
+    if name == "yd":
+        return np.asarray(result.yd, float)
+    if name.startswith("alpha") and name[5:].isdigit() and 1 <= int(name[5:]) <= result.n:
+        return np.asarray(result.alpha[int(name[5:]) - 1], float)
+    raise ValueError(f"an overlay is 'yd' or 'alpha1' .. 'alpha{result.n}'; got {name!r}.")
 
-    Defaults are the data of Fig. 1 (:data:`pptc.scenarios.FIG1_SIGMAS`, ``FIG1_INTERVALS``,
-    ``FIG1_Q``, ``FIG1_T``). Returns a dict with ``ax``, ``lines`` (one per sigma), ``spans``.
+
+def _overlay_name(name):
+    return r"$y_d$" if name == "yd" else rf"$\alpha_{{{name[5:]}}}$"
+
+
+def _bounds(result, key):
+    """(lo, hi, on, L, H) of a state row when the run constrains that state, else None."""
+    if key in ("y", "u"):
+        return None
+    i = _state_index(key)
+    if i >= result.n or i not in constrained_states(result):
+        return None
+    S = np.asarray(result.S[i], float)
+    return (np.asarray(result.lo[i], float), np.asarray(result.hi[i], float), S >= _ON,
+            np.asarray(result.L[i], float), np.asarray(result.H[i], float))
+
+
+def _active_spans(t, on):
+    """[(t0, t1), ...] of the runs of True in ``on``."""
+    on = np.asarray(on, bool)
+    if not on.any():
+        return []
+    d = np.diff(np.concatenate(([0], on.astype(int), [0])))
+    starts, ends = np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1
+    return [(float(t[a]), float(t[b])) for a, b in zip(starts, ends)]
+
+
+def _same_spans(spans, ref, t_end, tol=0.05):
+    """True when ``spans`` are ``ref`` cut at t_end (a run that stopped early shares the intervals)."""
+    cut = [(a, min(b, t_end)) for a, b in ref if a <= t_end + tol]
+    return len(cut) == len(spans) and all(abs(a - c) <= tol and abs(b - d) <= tol for (a, b), (c, d) in zip(spans, cut))
+
+
+def _thin(t, y, n_bins: int = 1500):
+    """(t, y) with at most about 4 samples per bin of ``n_bins`` equal bins in time: each bin keeps its
+    first sample, its minimum and its maximum, so spikes survive; NaN runs keep their ends (the gaps)."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    N = t.size
+    if N <= 3 * n_bins or N < 3:
+        return t, y
+    span = t[-1] - t[0]
+    if not span > 0:
+        return t, y
+    b = np.minimum(((t - t[0]) / span * n_bins).astype(int), n_bins - 1)
+    starts = np.concatenate(([0], np.nonzero(np.diff(b))[0] + 1))
+    bad = ~np.isfinite(y)
+    lo = np.where(bad, np.inf, y)
+    hi = np.where(bad, -np.inf, y)
+    counts = np.diff(np.concatenate((starts, [N])))
+    mins = np.repeat(np.minimum.reduceat(lo, starts), counts)
+    maxs = np.repeat(np.maximum.reduceat(hi, starts), counts)
+    keep = np.zeros(N, bool)
+    keep[starts] = True
+    keep[-1] = True
+    for hit in (lo == mins, hi == maxs):
+        idx = np.nonzero(hit & ~bad)[0]
+        _, first = np.unique(b[idx], return_index=True)
+        keep[idx[first]] = True
+    if bad.any():  # the ends of every NaN run, so that the line breaks where it should
+        edge = bad & ~(np.concatenate(([False], bad[:-1])) & np.concatenate((bad[1:], [False])))
+        keep |= edge
+    return t[keep], y[keep]
+
+
+def _nice_ceil(v):
+    """The smallest of 1, 2, 5 times a power of ten that is >= v (v > 0)."""
+    e = 10.0 ** math.floor(math.log10(v))
+    for m in (1.0, 2.0, 5.0, 10.0):
+        if m * e >= v * (1 - 1e-9):
+            return m * e
+    return 10.0 * e
+
+
+# --------------------------------------------------------------------------- the zoom width
+def transient_end(t, y, t_late: float) -> float:
+    """Last time at which ``y`` lies outside its range on [t_late, end] widened by that range's span
+    on each side; 0.0 when it never does (or when too little of the run lies after ``t_late``)."""
+    t, y = np.asarray(t, float), np.asarray(y, float)
+    late = (t >= t_late) & np.isfinite(y)
+    if late.sum() < 3:
+        return 0.0
+    lo, hi = float(y[late].min()), float(y[late].max())
+    span = max(hi - lo, 1e-9 * max(1.0, abs(hi), abs(lo)))
+    bad = np.nonzero(np.isfinite(y) & ((y < lo - span) | (y > hi + span)))[0]
+    return float(t[bad[-1]]) if bad.size else 0.0
+
+
+def _late_start(result, T=None):
+    t_end = float(result.t[-1]) if result.t.size else 0.0
+    T = result.meta.get("T") if T is None else T
+    return min(2.0 * T, 0.5 * t_end) if T else 0.5 * t_end
+
+
+def choose_zoom(results, rows=None, overlays=None, T=None, ladder=ZOOM_LADDER):
+    """Width of the zoom column: the smallest ``ladder`` value at least 1.5 times the latest
+    :func:`transient_end` of every drawn signal, or None when no signal has such a transient.
+
+    The width is at most a quarter of the shortest horizon among the results.
     """
-    from . import scenarios as sc
+    ends, horizon = [0.0], math.inf
+    for r in results:
+        if r.t.size < 3:
+            continue
+        horizon = min(horizon, float(r.t[-1]))
+        t_late = _late_start(r, T)
+        for key in rows or row_keys(r):
+            if key != "y" and key != "u" and _state_index(key) >= r.n:
+                continue
+            ends.append(transient_end(r.t, _signal(r, key), t_late))
+            for name in (overlays or {}).get(key, ()):
+                ends.append(transient_end(r.t, _overlay(r, name), t_late))
+    end = max(ends)
+    if end <= 0.0 or not math.isfinite(horizon):
+        return None
+    cap = 0.25 * horizon
+    fits = [w for w in ladder if w >= 1.5 * end and w <= cap]
+    return fits[0] if fits else max([w for w in ladder if w <= cap], default=None)
+
+
+# --------------------------------------------------------------------------- runs on rows, two time scales
+def _set_symlog(ax, linthresh, ylim):
+    """Symmetric-log y-axis, linear on [-linthresh, linthresh], ticks at 0 and +-powers of ten."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    ax.set_yscale("symlog", linthresh=linthresh, linscale=1.0)
+    k0 = int(round(math.log10(linthresh)))
+    ticks = [0.0]
+    for side, lim in ((1.0, ylim[1]), (-1.0, ylim[0])):
+        top = int(math.floor(math.log10(abs(lim)))) if abs(lim) >= linthresh else k0
+        ks = list(range(k0, top + 1))
+        step = max(1, math.ceil(len(ks) / 3))  # at most about three labelled decades a side
+        ticks += [side * 10.0 ** k for k in ks[::step]]
+    ax.yaxis.set_major_locator(FixedLocator(sorted(ticks)))
+    ax.yaxis.set_minor_locator(NullLocator())
+
+    def fmt(v, _pos):
+        if v == 0:
+            return "0"
+        k = int(round(math.log10(abs(v))))
+        return ("$-" if v < 0 else "$") + (f"10^{{{k}}}$" if k not in (0, 1) else f"{10 ** k}$")
+
+    ax.yaxis.set_major_formatter(FuncFormatter(fmt))
+
+
+
+_ROW_LABELS = {"y": r"$y = x_1$, $y_d$", "u": r"$u$"}
+
+
+def _row_label(key):
+    return _ROW_LABELS.get(key) or _state_name(key)
+
+
+def _validate_rows(rows, results):
+    n = min((r.n for r in results), default=0)
+    for key in rows:
+        if key in ("y", "u"):
+            continue
+        try:
+            i = _state_index(key)
+        except ValueError:
+            raise ValueError(f"`rows` entries must be 'y', 'u', 'e1' or 'x2'..'x{n}'; got {key!r}.") from None
+        if i >= n:
+            raise ValueError(f"`rows` names state {key!r}, but the results have only {n} states.")
+
+
+def _limits(core, full, zoom_col, settled=None, symlog=False):
+    """(ylim, scale, linthresh, clipped) of one panel from (lo, hi) ranges.
+
+    A zoom panel (``zoom_col``) shows the full range; with ``symlog`` it turns symmetric-log when
+    that range exceeds ``settled`` (its last half) 30 times, linear up to the decade above the
+    settled values. A whole-horizon panel keeps ``core`` (the run after the zoom window) and
+    reports what lies beyond it in ``clipped``.
+    """
+    if full is None:
+        return (-1.0, 1.0), "linear", None, None
+    if zoom_col:
+        lo, hi = full
+        if symlog and settled is not None:
+            scale_ref = max(abs(settled[0]), abs(settled[1]), 1e-9)
+            if max(abs(lo), abs(hi)) > _SYMLOG * scale_ref:
+                lt = 10.0 ** math.ceil(math.log10(scale_ref))
+                return (lo * 2.0 if lo < -lt else -1.2 * lt, hi * 2.0 if hi > lt else 1.2 * lt), "symlog", lt, None
+        pad = _MARGIN * (hi - lo) if hi > lo else max(0.5, 0.1 * abs(hi))
+        return (lo - pad, hi + pad), "linear", None, None
+    base = core if core is not None else full
+    span = base[1] - base[0]
+    span = span if span > 0 else max(1.0, abs(base[1]))
+    clipped = None
+    if core is not None and (full[0] < core[0] - _CLIP * span or full[1] > core[1] + _CLIP * span):
+        clipped = (full[0] if full[0] < core[0] - _CLIP * span else None,
+                   full[1] if full[1] > core[1] + _CLIP * span else None)
+        lo, hi = core
+    else:
+        lo, hi = full
+    span = hi - lo if hi > lo else max(1.0, abs(hi))
+    return (lo - _MARGIN * span, hi + _MARGIN * span), "linear", None, clipped
+
+
+def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, guides=(), colors=None,
+              linestyles=None, fig=None, axes=None, T=None, t_final=None, symlog=("u",), wide=None,
+              legend=True, legend_ncols=None, width=10.0, row_height=1.75):
+    """Results on rows of panels: the whole horizon on the left, the first ``zoom`` seconds on the right.
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult
+        Each is drawn with solid lines in its own colour (a run that stopped early ends in an x).
+    labels : sequence of str, optional
+        Legend text per result (default: ``meta['run']`` or ``run k``).
+    rows : sequence of str, optional
+        ``"y"`` (y = x_1 with y_d), ``"e1"`` or ``"x2"``, ``"x3"``, ... (the state with its stretched
+        bounds -L_i/S_i, H_i/S_i (21), dashed, where a result constrains it, and the constraint
+        intervals S_i = 1 shaded), ``"u"``. Default: ``"y"``, every state any result constrains, ``"u"``.
+    zoom : float, None or "auto"
+        Width (s) of the right column, which shows [0, zoom] with the full range of the data.
+        The left column then keeps the scale of the rest of the run and names, in its panel
+        title, what the first instants reach off that scale. None: one column; "auto":
+        :func:`choose_zoom`.
+    symlog : sequence of str
+        Rows whose zoom panel (or, without a zoom column, whose only panel) turns symmetric-log
+        when the first instants exceed the settled values 30 times (default: u only). A state panel
+        of the whole horizon turns symmetric-log when its unstretched boundaries lie more than 20
+        times farther from 0 than the state after the zoom window (a wide box would flatten it).
+    wide : sequence of str, optional
+        The state rows whose whole-horizon panel is symmetric-log, overriding that rule (so that
+        several calls, e.g. the subgraphs of one figure, can share their scales).
+    overlays : dict, optional
+        Row -> names of extra signals of every result drawn dash-dotted in that row:
+        ``"alpha1"``, ``"alpha2"``, ... (the virtual controls (24)), or ``"yd"``.
+    guides : sequence of dict
+        Further boundaries, drawn dotted: ``row``, ``t``, ``lo``, ``hi`` (arrays; inf where not
+        constraining), ``label``; optional ``on`` (bool array: where lo/hi are the unstretched
+        boundaries, which the y-range then includes), ``color`` and ``start`` ((t, value): a hollow
+        circle, e.g. an initial state the boundary excludes).
+    colors : sequence, optional
+        One colour per result (default: the property cycle).
+    linestyles : sequence, optional
+        One line style per result (default: solid), e.g. dashed for a run that lies on another.
+    fig : Figure or SubFigure, optional
+        Drawn into (a new figure with constrained layout otherwise).
+    axes : 2-D array of Axes (rows x columns), optional
+        Drawn into instead (then ``fig`` is theirs and no legend is placed below).
+    T : float, optional
+        Prescribed time, a dotted vertical line (default: ``meta['T']`` of the first result).
+    t_final : float, optional
+        Right end of the whole-horizon column (default: the longest ``t_final`` of the results).
+    legend : bool
+        One legend below the panels: the runs, then what the line styles and the shading mean.
+
+    Returns
+    -------
+    dict with ``figure``, ``axes`` ({(row, col): Axes}, col "whole" or "zoom"), ``rows``,
+    ``columns``, ``zoom``, ``lines`` ({(k, row, col): Line2D} for result k), ``bounds``
+    ({(k or "shared", row, col): (lower, upper)}), ``overlays`` ({(k, row, name, col): Line2D}),
+    ``guides`` ({(g, col): (lower, upper)}), ``yd`` ({col: Line2D}), ``spans`` ({(row, col): [patches]}),
+    ``T`` (lines), ``stop`` (markers), ``notes`` ({(row, col): str}), ``scales`` ({(row, col): str}),
+    ``legend`` and ``legend_entries`` (labels).
+    """
+    plt = _plt()
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
+    results = list(results)
+    if not results:
+        raise ValueError("`results` must hold at least one result.")
+    labels = list(labels) if labels is not None else [str(r.meta.get("run", f"run {k + 1}")) for k, r in
+                                                         enumerate(results)]
+    if len(labels) != len(results):
+        raise ValueError(f"`labels` must hold one label per result ({len(results)}); got {len(labels)}.")
+    overlays = {k: tuple(v) for k, v in (overlays or {}).items()}
+    if rows is None:
+        rows = []
+        for r in results:
+            rows += [k for k in row_keys(r) if k not in rows]
+        rows = ["y"] + sorted([k for k in rows if k not in ("y", "u")], key=_state_index) + ["u"]
+    rows = list(rows)
+    _validate_rows(rows, results)
+    if T is None:
+        T = results[0].meta.get("T")
+    if t_final is None:
+        t_final = max(max(float(r.t_final or 0.0), float(r.t[-1]) if r.t.size else 0.0) for r in results)
+    if isinstance(zoom, str):
+        if zoom != "auto":
+            raise ValueError(f"`zoom` must be a positive number, None or 'auto'; got zoom={zoom!r}.")
+        zoom = choose_zoom(results, rows, overlays, T)
+    elif zoom is not None and not (zoom > 0):
+        raise ValueError(f"`zoom` must be a positive number, None or 'auto'; got zoom={zoom!r}.")
+    cols = ["whole", "zoom"] if zoom else ["whole"]
+    if colors is None:
+        cyc = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
+        colors = [cyc[k % len(cyc)] for k in range(len(results))]
+    linestyles = list(linestyles) if linestyles is not None else ["-"] * len(results)
+
+    own_axes = axes is None
+    if axes is None:
+        if fig is None:
+            fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4), layout="constrained")
+        kw = {"width_ratios": [2.3, 1.0]} if zoom else {}
+        axs = fig.subplots(len(rows), len(cols), sharex="col", squeeze=False, gridspec_kw=kw)
+    else:
+        axs = np.asarray(axes, dtype=object)
+        if axs.ndim == 1:
+            axs = axs[:, None]
+        if axs.shape != (len(rows), len(cols)):
+            raise ValueError(f"`axes` must be {len(rows)} x {len(cols)} (rows x columns: "
+                             f"{', '.join(rows)} x {', '.join(cols)}); got shape {axs.shape}.")
+        fig = axs[0, 0].figure
+    out = {"figure": fig, "axes": {}, "rows": rows, "columns": cols, "zoom": zoom, "lines": {}, "bounds": {},
+           "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {}}
+    windows = {"whole": (0.0, t_final), "zoom": (0.0, zoom)}
+    split = zoom or 0.0
+    guides = [dict(g) for g in guides]
+    for g_index, g in enumerate(guides):
+        g.setdefault("color", GUIDE_COLORS[g_index % len(GUIDE_COLORS)])
+
+    for ri, key in enumerate(rows):
+        bnds = [_bounds(r, key) for r in results]
+        constrained = [k for k, b in enumerate(bnds) if b is not None]
+        # one set of bounds for every constraining run, in grey, when they coincide
+        shared = len(constrained) > 1 and all(
+            results[k].t.shape == results[constrained[0]].t.shape
+            and np.allclose(bnds[k][0], bnds[constrained[0]][0], equal_nan=True)
+            and np.allclose(bnds[k][1], bnds[constrained[0]][1], equal_nan=True) for k in constrained)
+        row_guides = [(gi, g) for gi, g in enumerate(guides) if g["row"] == key]
+        for ci, col in enumerate(cols):
+            ax = axs[ri, ci]
+            out["axes"][(key, col)] = ax
+            w0, w1 = windows[col]
+            # ---- ranges
+            core, full, settled, core_sig, core_bnd = [], [], [], [], []
+            for k, r in enumerate(results):
+                t = np.asarray(r.t, float)
+                sigs = [_signal(r, key)] + [_overlay(r, nm) for nm in overlays.get(key, ())]
+                if key == "y":
+                    sigs.append(np.asarray(r.yd, float))
+                inwin = t <= w1 + 1e-12
+                for s in sigs:
+                    full.append(_range(s[inwin]))
+                    if col == "whole":
+                        core.append(_range(s[t >= split - 1e-12]) if split else _range(s))
+                        core_sig.append(core[-1])
+                    else:
+                        settled.append(_range(s[(t >= 0.5 * w1) & inwin]))
+                if bnds[k] is not None:  # the unstretched boundaries, where they hold
+                    on = bnds[k][2] & inwin
+                    rb = _range(-bnds[k][3][on], bnds[k][4][on])
+                    core.append(rb), full.append(rb), settled.append(rb), core_bnd.append(rb)
+            for _, g in row_guides:
+                if g.get("on") is not None:
+                    gt = np.asarray(g["t"], float)
+                    on = np.asarray(g["on"], bool) & (gt <= w1 + 1e-12)
+                    rb = _range(np.asarray(g["lo"], float)[on], np.asarray(g["hi"], float)[on])
+                    core.append(rb), full.append(rb), settled.append(rb), core_bnd.append(rb)
+                if g.get("start") is not None:
+                    rs = (float(g["start"][1]), float(g["start"][1]))
+                    core.append(rs), full.append(rs), settled.append(rs)
+            core_r, full_r = _union(*core), _union(*full)
+            settled_r = _union(*settled)
+            if col == "whole" and not zoom and key in symlog:  # one column: symlog when it spikes
+                late = _union(*[_range(_signal(r, key)[np.asarray(r.t) >= _late_start(r, T)]) for r in results])
+                ylim, scale, lt, clipped = _limits(None, full_r, True, late, True)
+            else:
+                ylim, scale, lt, clipped = _limits(core_r, full_r, col == "zoom", settled_r, key in symlog)
+            sig_r, bnd_r = _union(*core_sig), _union(*core_bnd)
+            if col == "whole" and key not in ("y", "u") and sig_r is not None:
+                a_sig = max(abs(sig_r[0]), abs(sig_r[1]), 1e-12)
+                is_wide = bnd_r is not None and max(abs(bnd_r[0]), abs(bnd_r[1])) > _WIDE * a_sig
+                if (is_wide if wide is None else key in wide):  # a wide box: symlog keeps both in view
+                    lt = 10.0 ** math.ceil(math.log10(a_sig))
+                    lo, hi = core_r
+                    ylim = (lo * 1.5 if lo < -lt else -1.2 * lt, hi * 1.5 if hi > lt else 1.2 * lt)
+                    scale = "symlog"
+            if scale == "symlog":
+                _set_symlog(ax, lt, ylim)
+            ax.set_ylim(*ylim)
+            out["scales"][(key, col)] = scale
+            cap = 1e3 * max(1.0, abs(ylim[0]), abs(ylim[1]))  # far off the view, finite for the renderer
+
+            def _clip(b):
+                b = np.array(b, dtype=float)
+                b[~np.isfinite(b)] = np.nan
+                return np.clip(b, -cap, cap)
+
+            # ---- shading: the constraint intervals (S_i = 1)
+            spans = []
+            if constrained:
+                per = {k: _active_spans(results[k].t, bnds[k][2]) for k in constrained}
+                ref_k = max(constrained, key=lambda k: results[k].t[-1])
+                same = all(_same_spans(per[k], per[ref_k], float(results[k].t[-1])) for k in constrained)
+                for k in ([ref_k] if same else constrained):
+                    for a, b in per[k]:
+                        if a > w1:
+                            continue
+                        spans.append(ax.axvspan(a, max(min(b, w1), a + 1e-9), lw=0, zorder=0,
+                                                color="0.88" if same else colors[k], alpha=1.0 if same else 0.13))
+            out["spans"][(key, col)] = spans
+            # ---- guides (further boundaries), dotted
+            for gi, g in row_guides:
+                gt = np.asarray(g["t"], float)
+                m = gt <= w1 + 1e-12
+                lo_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["lo"], float)[m])), ls=":", lw=1.5, color=g["color"],
+                                zorder=1)
+                hi_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["hi"], float)[m])), ls=":", lw=1.5, color=g["color"],
+                                zorder=1)
+                out["guides"][(gi, col)] = (lo_l, hi_l)
+                if g.get("start") is not None:
+                    ax.plot([g["start"][0]], [g["start"][1]], "o", mfc="none", mec=g["color"], ms=7, mew=1.5, zorder=5)
+            # ---- stretched bounds (21), dashed
+            for k in constrained:
+                if shared and k != constrained[0]:
+                    continue
+                t = np.asarray(results[k].t, float)
+                m = t <= w1 + 1e-12
+                c = "0.3" if shared else colors[k]
+                lo_l, = ax.plot(*_thin(t[m], _clip(bnds[k][0][m])), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
+                hi_l, = ax.plot(*_thin(t[m], _clip(bnds[k][1][m])), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
+                out["bounds"][("shared" if shared else k, key, col)] = (lo_l, hi_l)
+            # ---- y_d, the runs, their overlays
+            if key == "y":
+                r0 = max(results, key=lambda r: r.t.size)
+                t = np.asarray(r0.t, float)
+                m = t <= w1 + 1e-12
+                out["yd"][col], = ax.plot(*_thin(t[m], np.asarray(r0.yd, float)[m]), color="k", ls="--", lw=1.0,
+                                          zorder=3)
+            for k, r in enumerate(results):
+                t = np.asarray(r.t, float)
+                m = t <= w1 + 1e-12
+                lw = max(0.9, 1.9 - 0.3 * k)  # earlier runs wider: identical later runs stay visible on top
+                s = _signal(r, key)
+                out["lines"][(k, key, col)], = ax.plot(*_thin(t[m], s[m]), color=colors[k], lw=lw, ls=linestyles[k],
+                                                       zorder=4 + 0.01 * k)
+                for nm in overlays.get(key, ()):
+                    out["overlays"][(k, key, nm, col)], = ax.plot(*_thin(t[m], _overlay(r, nm)[m]), color=colors[k],
+                                                                 lw=1.1, ls="-.", zorder=4)
+                if r.status != "ok" and t.size > 1 and t[-1] <= w1 and np.isfinite(s[-1]):
+                    mk, = ax.plot([t[-1]], [s[-1]], "x", ms=8, mew=2, color=colors[k], zorder=6)
+                    out["stop"].append(mk)
+            # ---- T, grid, labels
+            if T is not None and T <= w1:
+                out["T"].append(ax.axvline(T, color="0.25", ls=":", lw=1.1, zorder=3))
+            ax.grid(True, alpha=0.3)
+            ax.set_xlim(w0 - 0.01 * w1, w1 * (1.01 if col == "whole" else 1.0))
+            ax.tick_params(labelsize=8)
+            if ci == 0:
+                ax.set_ylabel(_row_label(key) + (" (symlog)" if scale == "symlog" else ""), fontsize=9)
+            elif scale == "symlog":
+                ax.set_ylabel("symlog", fontsize=7, color="0.4")
+            if clipped is not None:
+                parts = [p for p in (f"min {clipped[0]:.3g}" if clipped[0] is not None else None,
+                                     f"max {clipped[1]:.3g}" if clipped[1] is not None else None) if p]
+                note = f"off scale before t = {split:g} s (see zoom): {', '.join(parts)}"
+                out["notes"][(key, col)] = note
+                ax.set_title(note, loc="right", fontsize=7.5, color="0.3", pad=2)
+        if ri == 0:
+            axs[0, 0].set_title(f"whole run, t in [0, {t_final:g}] s", loc="left", fontsize=8.5, pad=2)
+            if zoom:
+                axs[0, 1].set_title(f"zoom: first {zoom:g} s", loc="left", fontsize=8.5, pad=2)
+    for ci in range(len(cols)):
+        axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
+
+    # ---- the legend: runs, then the meaning of the styles
+    handles = [Line2D([], [], color=colors[k], lw=1.8, ls=linestyles[k]) for k in range(len(results))]
+    names = [lab + status_label(r) for lab, r in zip(labels, results)]
+    if "y" in rows:
+        handles.append(Line2D([], [], color="k", ls="--", lw=1.0)), names.append(r"$y_d$")
+    if any(b for b in out["bounds"]):
+        handles.append(Line2D([], [], color="0.3", ls=(0, (5, 2)), lw=1.0))
+        names.append(r"stretched bounds $-L_i/S_i$, $H_i/S_i$ (21)")
+    if any(out["spans"].values()):
+        handles.append(Patch(color="0.88")), names.append(r"constraint interval ($S_i = 1$)")
+    for nm in sorted({nm for v in overlays.values() for nm in v}):
+        handles.append(Line2D([], [], color="0.3", ls="-.", lw=1.1))
+        names.append(_overlay_name(nm) + (" (virtual control (24))" if nm.startswith("alpha") else ""))
+    for g in guides:
+        handles.append(Line2D([], [], color=g["color"], ls=":", lw=1.5,
+                              marker="o" if g.get("start") is not None else None, mfc="none", mec=g["color"]))
+        names.append(g["label"])
+    if out["T"]:
+        handles.append(Line2D([], [], color="0.25", ls=":", lw=1.1)), names.append(f"prescribed time T = {T:g} s")
+    if out["stop"]:
+        handles.append(Line2D([], [], color="0.3", ls="none", marker="x", ms=7, mew=2)), names.append("run stopped")
+    out["legend_entries"] = names
+    out["legend"] = None
+    if legend:
+        ncols = legend_ncols or (2 if max(len(s) for s in names) > 45 else 3)
+        if own_axes:
+            out["legend"] = fig.legend(handles, names, loc="outside lower center", ncols=ncols, fontsize=8,
+                                       frameon=False)
+        else:
+            out["legend"] = axs[-1, 0].legend(handles, names, fontsize=7, loc="best")
+    return out
+
+
+def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=None, fig=None, T=None,
+                   t_min: float = 1e-6, legend: bool = False):
+    """|u| and the control energy int_0^t u^2 ds against t, both on logarithmic axes.
+
+    What a comparison of initial inputs needs: each run's peak in the first microseconds and
+    what it costs, which linear axes (or a zoom of a tenth of a second) merge into one spike at
+    t = 0. Samples at t < ``t_min`` are left out (t = 0 has no logarithm).
+
+    Returns a dict with ``figure``, ``axes`` ({"abs_u": ax, "energy": ax}), ``lines``
+    ({(k, "abs_u" | "energy"): Line2D}) and ``T``.
+    """
+    plt = _plt()
+    results = list(results)
+    if colors is None:
+        cyc = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
+        colors = [cyc[k % len(cyc)] for k in range(len(results))]
+    linestyles = list(linestyles) if linestyles is not None else ["-"] * len(results)
+    if axes is None:
+        if fig is None:
+            fig = plt.figure(figsize=(10.0, 2.8), layout="constrained")
+        ax_u, ax_e = fig.subplots(1, 2)
+    else:
+        ax_u, ax_e = axes
+        fig = ax_u.figure
+    if T is None and results:
+        T = results[0].meta.get("T")
+    out = {"figure": fig, "axes": {"abs_u": ax_u, "energy": ax_e}, "lines": {}, "T": []}
+    lows, t_hi = [], t_min
+    for k, r in enumerate(results):
+        t, u = np.asarray(r.t, float), np.asarray(r.u, float)
+        keep = (t >= t_min) & np.isfinite(u)
+        if keep.sum() < 2:
+            continue
+        energy = np.concatenate(([0.0], np.cumsum(0.5 * (u[1:] ** 2 + u[:-1] ** 2) * np.diff(t))))
+        lab = None if labels is None else labels[k]
+        out["lines"][(k, "abs_u")], = ax_u.loglog(t[keep], np.maximum(np.abs(u[keep]), 1e-12), color=colors[k],
+                                                  lw=1.3, ls=linestyles[k], label=lab)
+        out["lines"][(k, "energy")], = ax_e.loglog(t[keep], np.maximum(energy[keep], 1e-300), color=colors[k],
+                                                   lw=1.3, ls=linestyles[k])
+        lows.append(float(np.max(energy)) * 1e-8)
+        t_hi = max(t_hi, float(t[-1]))
+    for ax in (ax_u, ax_e):
+        ax.set_xlim(t_min, t_hi)
+        ax.grid(True, which="major", alpha=0.3)
+        ax.tick_params(labelsize=8)
+        ax.set_xlabel(r"$t$ (s), logarithmic", fontsize=9)
+        if T is not None:
+            out["T"].append(ax.axvline(T, color="0.25", ls=":", lw=1.1))
+    if lows:
+        ax_e.set_ylim(bottom=max(lows))
+    ax_u.set_ylabel(r"$|u|$ (log)", fontsize=9)
+    ax_e.set_ylabel(r"$\int_0^t u^2\,ds$ (log)", fontsize=9)
+    ax_u.set_title(rf"$|u|$ from $t$ = {t_min:g} s on", loc="left", fontsize=8.5, pad=2)
+    ax_e.set_title("control energy spent up to t", loc="left", fontsize=8.5, pad=2)
+    if legend and labels is not None:
+        ax_u.legend(fontsize=7, loc="lower left")
+    return out
+
+
+def plot_result(result, axes=None, *, rows=None, state=None, label=None, color=None, zoom="auto", overlays=None,
+                fig=None, legend=True, **kw):
+    """One run: y with y_d, every constrained state with its stretched bounds, u; both time scales.
+
+    ``rows`` defaults to :func:`row_keys` (``state=i`` draws only y, that state (1: e_1) and u).
+    The other arguments are those of :func:`plot_runs`; returns its dict.
+    """
+    if state is not None:
+        n = result.n
+        if not (isinstance(state, (int, np.integer)) and 1 <= state <= n):
+            raise ValueError(f"`state` must be an integer in 1..{n} (1-based); got state={state!r}.")
+        rows = ["y", _state_key(int(state) - 1), "u"]
+    return plot_runs([result], None if label is None else [label], rows=rows, zoom=zoom, overlays=overlays,
+                     colors=None if color is None else [color], fig=fig, axes=axes, legend=legend, **kw)
+
+
+# --------------------------------------------------------------------------- S_i(t) of (15)
+def plot_stretching(sigmas, intervals, q, t_range, ax=None, n_samples: int = 4001):
+    """S_i(t) of (15), one line per sigma, the constraint intervals shaded (the drawing of Fig. 1).
+
+    Parameters
+    ----------
+    sigmas : sequence of float
+        sigma_j^i of (15), the same for every gap, one curve each.
+    intervals : sequence of (t_s, t_e)
+        Constraint intervals, where S_i = 1.
+    q : int
+        Half the exponent of (15).
+    t_range : (float, float)
+        The time axis.
+
+    Returns a dict with ``ax``, ``lines`` (one per sigma) and ``spans``.
+    """
     from .functions import stretch
 
-    sigmas = sc.FIG1_SIGMAS if sigmas is None else sigmas
-    intervals = sc.FIG1_INTERVALS if intervals is None else intervals
-    q = sc.FIG1_Q if q is None else q
-    t0, t1 = sc.FIG1_T if t_range is None else t_range
+    t0, t1 = (float(v) for v in t_range)
     if ax is None:
-        _, ax = _plt().subplots(figsize=(8.0, 3.5))
+        _, ax = _plt().subplots(figsize=(8.0, 3.5), layout="constrained")
     t = np.linspace(t0, t1, n_samples)
     spans = [ax.axvspan(a, min(b, t1), color="0.88", lw=0, zorder=0,
-                        label="constraint intervals" if j == 0 else None) for j, (a, b) in enumerate(intervals)]
+                        label=r"constraint intervals ($S_i = 1$)" if j == 0 else None)
+             for j, (a, b) in enumerate(intervals)]
     lines = []
     for s in sigmas:
         (ln,) = ax.plot(t, stretch(t, intervals, s, q), lw=1.5, label=rf"$\sigma^i = {s:g}$")
         lines.append(ln)
     ax.set_xlim(t0, t1)
-    ax.set_ylim(-0.05, 1.1)
+    ax.set_ylim(-0.05, 1.12)
     ax.set_xlabel(r"$t$ (s)")
-    ax.set_ylabel(r"$\mathscr{S}_i(t)$")
+    ax.set_ylabel(r"$S_i(t)$")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right")
+    ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
     return {"ax": ax, "lines": lines, "spans": spans}
 
 
@@ -617,3 +899,14 @@ def plot_block_diagram(controller, ax=None):
 def con_iv(intervals):
     """Interval pairs with None (JSON's infinity) turned back into inf."""
     return [(a, math.inf if b is None else b) for a, b in intervals]
+
+
+def __getattr__(name):
+    # compatibility for the command line until it calls pptc.figures.draw: the old entry point
+    # lives in pptc.figures now, imported on first use only (importing this module imports neither
+    # pptc.figures nor pptc.scenarios)
+    if name == "plot_figure":
+        from .figures import plot_figure
+
+        return plot_figure
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -178,13 +178,13 @@ K_FIG3, K_FIG4, K_FIG5 = 8.0, 1.5, 40.0  # smallest working rung of each variant
 AMP_VAR = 0.9  # H_2(0) = 0.1 k > 0 in the variants that need it
 
 fig3_printed = Run(
-    "fig3", "fig3", "proposed (as printed)", EX1, EXAMPLE1_REFERENCE,
+    "fig3", "fig3", "proposed, as printed", EX1, EXAMPLE1_REFERENCE,
     (intermittent(L1_INT, H1_INT, [(8, 18), (32, 42)], SIGMA, 2), intermittent(L2, H2, [(8, INF)], SIGMA, 2)),
     PAR1, (5.0, 4.2), 50.0,
     choices=("horizon 50 s (not printed)",),
 )
 fig3_variant = replace(
-    fig3_printed, name="fig3-variant", label=f"proposed, x_2 box x{K_FIG3:g}", as_printed=False,
+    fig3_printed, name="fig3-variant", label=f"proposed, variant: x_2 box {K_FIG3:g}x wider", as_printed=False,
     constraints=(fig3_printed.constraints[0], intermittent(*x2_box(K_FIG3), [(8, INF)], SIGMA, 2)),
     changes=(f"{_box_change(K_FIG3)}: {EXACT_X2}",), printed_twin="fig3",
 )
@@ -192,10 +192,11 @@ fig3_variant = replace(
 # Fig. 4: p1 = p2 = 1, x1 on [1, inf), x2 on [0, inf) (t_s,k^2 = 0), y_d = 0.5 sin t, L1 = H1 = 0.1, x0 = [1, 1.2].
 # L_2, H_2 are not restated: Example 1's (so H_2(0) = 0 while x_2's constraint is active at t = 0).
 _fig4_cons = (intermittent(Constant(0.1), Constant(0.1), [(1, INF)], SIGMA, 2), full_state(L2, H2, SIGMA, 2))
-fig4_printed = Run("fig4", "fig4", "proposed (as printed)", EX1_LIN, YD_FIG4, _fig4_cons, PAR1, (1.0, 1.2), 20.0,
+fig4_printed = Run("fig4", "fig4", "proposed, as printed", EX1_LIN, YD_FIG4, _fig4_cons, PAR1, (1.0, 1.2), 20.0,
                    choices=("L_2, H_2 of Example 1 (not restated for Fig. 4)", "horizon 20 s (not printed)"))
 fig4_variant = replace(
-    fig4_printed, name="fig4-variant", label="proposed, x_2 from t = 1, box changed", as_printed=False,
+    fig4_printed, name="fig4-variant", as_printed=False,
+    label=f"proposed, variant: x_2 constrained from t = 1, box {K_FIG4:g}x, H_2(0) = {0.1 * K_FIG4:g}",
     constraints=(_fig4_cons[0], intermittent(*x2_box(K_FIG4, AMP_VAR), [(1, INF)], SIGMA, 2)),
     changes=("x_2 constrained on [1, inf) instead of [0, inf) (deferred start, Remark 9(3)): "
              "x_2(0) = 1.2 exceeds H_2(t) < 1 for every t",
@@ -203,7 +204,7 @@ fig4_variant = replace(
              "tracking y_d exactly needs x_2 = 0.636 > H_2 = 0.62 near t = 4.7"),
     printed_twin="fig4",
 )
-fig4_free = replace(fig4_printed, name="fig4-unconstrained", label="proposed, unconstrained", as_printed=False,
+fig4_free = replace(fig4_printed, name="fig4-unconstrained", label="proposed, variant: no constraints", as_printed=False,
                     constraints=(unconstrained(2), unconstrained(2)), printed_twin="fig4",
                     changes=("no constraint on either state, so that the comparison with the unconstrained [47] "
                              "isolates the control laws",))
@@ -212,17 +213,19 @@ fig4_free = replace(fig4_printed, name="fig4-unconstrained", label="proposed, un
 # (b) g_lower = 1 (the true inf g_i) with the smallest c that does so on both examples (c = 6).
 REF47_CHOICE = ("[47] is unconstrained, as in [47]; r = 0.5, gamma_i = 50, a_i = 1, Theta_hat_i(0) = 0.1, "
                 "leakages at the minimum of the proof (pptc.baselines.ref47)")
-fig4_ref47 = replace(fig4_printed, name="fig4-ref47", label="[47], g_lower = 0.1, c = 1", controller="ref47",
+fig4_ref47 = replace(fig4_printed, name="fig4-ref47", controller="ref47",
+                     label="[47], our design of its class, gains chosen: c = 1, g_lower = 0.1",
                      constraints=(unconstrained(2), unconstrained(2)), baseline=(("c", 1.0),),
                      choices=fig4_printed.choices + (REF47_CHOICE, "[47]: g_lower = 0.1 (the PPTC's), c = 1 (smallest "
                                                      "that tracks within 5% of max |y_d|)"))
-fig4_ref47_g1 = replace(fig4_ref47, name="fig4-ref47-g1", label="[47], g_lower = 1, c = 6",
+fig4_ref47_g1 = replace(fig4_ref47, name="fig4-ref47-g1",
+                        label="[47], our design of its class, gains chosen: c = 6, g_lower = 1",
                         baseline=(("c", 6.0), ("g_lower", 1.0)),
                         choices=fig4_printed.choices + (REF47_CHOICE, "[47]: g_lower = 1, c = 6"))
 
 # Fig. 5: full-state constraints; x0 not printed: Fig. 6 case 1, which the text calls inside the constraints.
 _fig5_cons = (full_state(L1_FS, H1_FS, SIGMA, 2), full_state(L2, H2, SIGMA, 2))
-fig5_printed = Run("fig5", "fig5", "proposed (as printed)", EX1, EXAMPLE1_REFERENCE, _fig5_cons, PAR1, (0.5, 0.4), 50.0,
+fig5_printed = Run("fig5", "fig5", "proposed, as printed, x0 chosen", EX1, EXAMPLE1_REFERENCE, _fig5_cons, PAR1, (0.5, 0.4), 50.0,
                    choices=("x0 = [0.5, 0.4] (Fig. 6 case 1; not printed for Fig. 5)", "horizon 50 s (not printed)"))
 # Variant boxes of Figs. 5-6. Box A holds the initial transient of a full-state run (lower side:
 # alpha_1 asks for x_2 near -37 at t = 0; upper side: x_2 overshoots to about +20 and later tracks
@@ -238,7 +241,8 @@ _BOX_A_CHANGE = (f"{_box_change(K_FIG5, AMP_VAR)} (box A): {H2_ZERO}; {EXACT_X2}
 _BOX_B_CHANGE = (f"{_box_change(K_FIG3, AMP_VAR)} (box B): {H2_ZERO}; {EXACT_X2}; H_2(0) = 0.8 keeps case 2's "
                  "x_2(0) = 1.2 outside, as the printed H_2 < 1 does")
 _FIG5_CHANGES = (_BOX_A_CHANGE,)
-fig5_variant = replace(fig5_printed, name="fig5-variant", label=f"proposed, x_2 box x{K_FIG5:g}", as_printed=False,
+fig5_variant = replace(fig5_printed, name="fig5-variant", as_printed=False,
+                       label=f"proposed, variant: x_2 box {K_FIG5:g}x wider; x0 chosen",
                        constraints=_fig5_var_cons, changes=_FIG5_CHANGES, printed_twin="fig5")
 
 # Fig. 6: against [20]; case 1 x0 = [0.5, 0.4], case 2 x0 = [1.4, 1.2]; Fig. 5's constraints.
@@ -246,34 +250,39 @@ fig6_runs = []
 _DEFER = ("both constraints deferred to [1, inf) (Remark 9(3)): the setting of the scheme that admits an initial "
           "state outside the constraints; the paper does not say which setting its Fig. 6 case 2 used")
 for case, x0 in ((1, (0.5, 0.4)), (2, (1.4, 1.2))):
-    pr = Run(f"fig6-case{case}", "fig6", f"proposed, case {case} (as printed)", EX1, EXAMPLE1_REFERENCE, _fig5_cons,
+    pr = Run(f"fig6-case{case}", "fig6", f"proposed, case {case}, as printed", EX1, EXAMPLE1_REFERENCE, _fig5_cons,
              PAR1, x0, 50.0, choices=("Fig. 5's constraints", "horizon 50 s (not printed)"))
-    ref = replace(pr, name=f"fig6-case{case}-ref20", label=f"[20], case {case} (as printed)", controller="ref20")
+    ref = replace(pr, name=f"fig6-case{case}-ref20", label=f"[20], case {case}, as printed", controller="ref20")
     fig6_runs += [pr, ref]
     for who, twin in (("pptc", pr), ("ref20", ref)):
         tag = "" if who == "pptc" else "-ref20"
         lab = "proposed" if who == "pptc" else "[20]"
-        fig6_runs.append(replace(twin, name=f"fig6-case{case}{tag}-boxA", label=f"{lab}, case {case}, box A",
+        fig6_runs.append(replace(twin, name=f"fig6-case{case}{tag}-boxA",
+                                 label=f"{lab}, case {case}, variant: x_2 box {K_FIG5:g}x wider",
                                  as_printed=False, constraints=_fig5_var_cons, changes=(_BOX_A_CHANGE,),
                                  printed_twin=twin.name))
     fig6_runs.append(replace(pr, name="fig6-case2-ref20-boxB" if case == 2 else "fig6-case1-ref20-boxB",
-                             label=f"[20], case {case}, box B", controller="ref20", as_printed=False,
+                             label=f"[20], case {case}, variant: x_2 box {K_FIG3:g}x, H_2(0) = {0.1 * K_FIG3:g}",
+                             controller="ref20", as_printed=False,
                              constraints=(_fig5_cons[0], full_state(*_box_b, SIGMA, 2)), changes=(_BOX_B_CHANGE,),
                              printed_twin=ref.name))
     if case == 2:
         fig6_runs.append(replace(
-            pr, name="fig6-case2-deferred-boxB", label="proposed, case 2, box B, deferred start t0 = 1",
+            pr, name="fig6-case2-deferred-boxB",
+            label=f"proposed, case 2, variant: x_2 box {K_FIG3:g}x, H_2(0) = {0.1 * K_FIG3:g}, constraints from t = 1",
             as_printed=False, constraints=(deferred(L1_FS, H1_FS, 1.0, SIGMA, 2), deferred(*_box_b, 1.0, SIGMA, 2)),
             changes=(_BOX_B_CHANGE, _DEFER), printed_twin=pr.name))
 
 # Fig. 7: funnel on e_1 from t = 0 (upper) and from t = 2 with four initial states (lower); x_2 free (t_e^2 = 0).
 _fun0 = (funnel(FUNNEL, FUNNEL, 0.0, SIGMA, 2), unconstrained(2))
-fig7_upper = Run("fig7-upper", "fig7", "funnel from t = 0", EX1, EXAMPLE1_REFERENCE, _fun0, PAR1, (3.0, 2.0), 20.0,
+fig7_upper = Run("fig7-upper", "fig7", "funnel from t = 0, as printed, x0 = [3, 2] chosen",
+                 EX1, EXAMPLE1_REFERENCE, _fun0, PAR1, (3.0, 2.0), 20.0,
                  choices=("x0 = [3, 2] (not printed; e_1(0) = 3 inside the funnel 3.65)", "horizon 20 s (not printed)",
                           "x_2 unconstrained as no interval (Remark 9(2) prints t_e = 0, which with (15) gives S_2(0) = 1)"))
 _fun2 = (funnel(FUNNEL, FUNNEL, 2.0, SIGMA, 2), unconstrained(2))
 fig7_cases = tuple(
-    Run(f"fig7-case{k}", "fig7", f"funnel from t = 2, case {k}", EX1, EXAMPLE1_REFERENCE, _fun2, PAR1, x0, 20.0,
+    Run(f"fig7-case{k}", "fig7", f"funnel from t = 2, case {k}: x0 = [{x0[0]:g}, {x0[1]:g}], as printed",
+        EX1, EXAMPLE1_REFERENCE, _fun2, PAR1, x0, 20.0,
         choices=("horizon 20 s (not printed)",))
     for k, x0 in enumerate(((7.5, 5.2), (5.5, 5.2), (-5.5, -5.2), (-7.5, -5.2)), start=1)
 )
@@ -295,38 +304,42 @@ _ex2_choice_fs = "boundaries not printed for Example 2: L_i = H_i = 1.5, 3, 300 
 _ex2_int = tuple(intermittent(Constant(lo), Constant(hi), [TW], SIGMA, 3) for lo, hi in EX2_INT_BOUNDS)
 _ex2_fs = tuple(full_state(Constant(lo), Constant(hi), SIGMA, 3) for lo, hi in EX2_FS_BOUNDS)
 
-fig8 = Run("fig8", "fig8", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_int, PAR2, X0_EX2, 25.0,
+fig8 = Run("fig8", "fig8", "proposed, as printed, boundaries chosen", EX2, EXAMPLE2_REFERENCE, _ex2_int, PAR2, X0_EX2, 25.0,
            choices=(_ex2_choice_int, "horizon 25 s (y_d is printed on [0, 25])"))
-fig9 = replace(fig8, name="fig9", figure="fig9", label="proposed", choices=fig8.choices + ("Fig. 8's constraints for the proposed scheme",))
-fig9_free = replace(fig8, name="fig9-unconstrained", figure="fig9", label="proposed, unconstrained",
+fig9 = replace(fig8, name="fig9", figure="fig9", label="proposed, constrained as in Fig. 8, boundaries chosen",
+               choices=fig8.choices + ("Fig. 8's constraints for the proposed scheme",))
+fig9_free = replace(fig8, name="fig9-unconstrained", figure="fig9", label="proposed, variant: no constraints",
                     as_printed=False, constraints=tuple(unconstrained(3) for _ in range(3)), printed_twin="fig9",
                     changes=("no constraint on any state, so that the comparison with the unconstrained [47] "
                              "isolates the control laws",))
-fig9_ref47 = replace(fig8, name="fig9-ref47", figure="fig9", label="[47], g_lower = 0.5, c = 3", controller="ref47",
+fig9_ref47 = replace(fig8, name="fig9-ref47", figure="fig9", controller="ref47",
+                     label="[47], our design of its class, gains chosen: c = 3, g_lower = 0.5",
                      constraints=tuple(unconstrained(3) for _ in range(3)), baseline=(("c", 3.0),),
                      choices=fig8.choices + (REF47_CHOICE, "[47]: g_lower = 0.5 (the PPTC's), c = 3 (smallest that "
                                              "tracks within 5% of max |y_d|)"))
-fig9_ref47_g1 = replace(fig9_ref47, name="fig9-ref47-g1", label="[47], g_lower = 1, c = 6",
+fig9_ref47_g1 = replace(fig9_ref47, name="fig9-ref47-g1",
+                        label="[47], our design of its class, gains chosen: c = 6, g_lower = 1",
                         baseline=(("c", 6.0), ("g_lower", 1.0)),
                         choices=fig8.choices + (REF47_CHOICE, "[47]: g_lower = 1, c = 6"))
-fig10 = Run("fig10", "fig10", "proposed", EX2, EXAMPLE2_REFERENCE, _ex2_fs, PAR2, X0_EX2, 25.0,
+fig10 = Run("fig10", "fig10", "proposed, as printed, boundaries chosen", EX2, EXAMPLE2_REFERENCE, _ex2_fs, PAR2, X0_EX2, 25.0,
             choices=(_ex2_choice_fs, "horizon 25 s"))
 X0_EX2_OUT = (1.8, 1.2, 1.1)  # e_1(0) = 1.8 > H_1 = 1.5
 fig11_runs = (
-    replace(fig10, name="fig11-inside", figure="fig11", label="proposed, inside"),
-    replace(fig10, name="fig11-outside", figure="fig11", label="proposed, outside (as printed scheme)", x0=X0_EX2_OUT,
+    replace(fig10, name="fig11-inside", figure="fig11", label="proposed, inside, as printed, boundaries chosen"),
+    replace(fig10, name="fig11-outside", figure="fig11", label="proposed, outside, as printed, x0 chosen", x0=X0_EX2_OUT,
             choices=fig10.choices + ("outside initial state x0 = [1.8, 1.2, 1.1] (not printed)",)),
-    replace(fig10, name="fig11-outside-variant", figure="fig11", label="proposed, outside, deferred start t0 = 1",
+    replace(fig10, name="fig11-outside-variant", figure="fig11",
+            label="proposed, outside, variant: constraints from t = 1; x0 chosen",
             x0=X0_EX2_OUT, as_printed=False, printed_twin="fig11-outside",
             constraints=tuple(deferred(Constant(lo), Constant(hi), 1.0, SIGMA, 3) for lo, hi in EX2_FS_BOUNDS),
             changes=("constraints deferred to [1, inf) (Remark 9(3)): the only setting of the scheme that admits an "
                      "initial state outside the constraints",),
             choices=fig10.choices + ("outside initial state x0 = [1.8, 1.2, 1.1] (not printed)",)),
-    replace(fig10, name="fig11-inside-ref20", figure="fig11", label="[20], inside", controller="ref20"),
-    replace(fig10, name="fig11-outside-ref20", figure="fig11", label="[20], outside", controller="ref20", x0=X0_EX2_OUT,
+    replace(fig10, name="fig11-inside-ref20", figure="fig11", label="[20], inside, boundaries chosen", controller="ref20"),
+    replace(fig10, name="fig11-outside-ref20", figure="fig11", label="[20], outside, x0 chosen", controller="ref20", x0=X0_EX2_OUT,
             choices=fig10.choices + ("outside initial state x0 = [1.8, 1.2, 1.1] (not printed)",)),
 )
-fig12 = Run("fig12", "fig12", "funnel", EX2, EXAMPLE2_REFERENCE,
+fig12 = Run("fig12", "fig12", "proposed, as printed, funnel chosen", EX2, EXAMPLE2_REFERENCE,
             (funnel(FUNNEL, FUNNEL, 0.0, SIGMA, 3), unconstrained(3), unconstrained(3)), PAR2, X0_EX2, 25.0,
             choices=("funnel of Fig. 7, 0.15 + 3.5/(t+1), on e_1 (not printed for Example 2)", "horizon 25 s"))
 

@@ -1,7 +1,9 @@
-"""pptc/plotting.py: handles returned, axes accepted, bounds clipped, Fig. 2 drawn from the controller."""
+"""pptc/plotting.py: generic drawing, data in and artists out; no knowledge of the paper's figures."""
+import ast
 import math
 import subprocess
 import sys
+from pathlib import Path
 
 import matplotlib
 
@@ -11,12 +13,13 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from pptc import plotting
-from pptc.__main__ import simulate_run
-from pptc.constraints import Constant, intermittent, unconstrained
-from pptc.controller import PPTC, PPTCParams
-from pptc.scenarios import FIG1_SIGMAS, FIGURES, RUNS, Figure, Run
-from pptc.systems import EXAMPLE1_REFERENCE, HighOrderSystem
+from pptc import (PPTC, HighOrderSystem, Hyperbolic, PPTCParams, SumOfSines, funnel, plotting, simulate,
+                  unconstrained)
+from pptc.constraints import Constant, intermittent
+from pptc.functions import stretch
+from pptc.systems import EXAMPLE1_REFERENCE
+
+PLOTTING = Path(plotting.__file__)
 
 
 @pytest.fixture(autouse=True)
@@ -30,120 +33,222 @@ def _no_show_and_close(monkeypatch):
 
 
 @pytest.fixture(scope="module")
-def res3():
-    return RUNS["fig3"].simulate()
+def res1(ex1_run):
+    """Example 1 on [0, 12] under Fig. 3's constraints (conftest): e_1 and x_2 constrained from t = 8."""
+    return ex1_run
 
 
 @pytest.fixture(scope="module")
-def res8():
-    return RUNS["fig8"].simulate()
+def res4():
+    """A user's own order-4 system (the README's): a funnel on e_1, nothing else constrained."""
+    f = (lambda x: 0.1 * x[0],) * 3 + (lambda x: -x[3],)
+    g = (lambda x: 1.0,) * 4
+    plant = HighOrderSystem(f=f, g=g, p=(1, 1, 1, 1), name="my order-4 plant")
+    fun = Hyperbolic(0.1, 2.0)
+    cons = [funnel(fun, fun, q=4)] + [unconstrained(q=4)] * 3
+    ctrl = PPTC(plant, PPTCParams(T=3.0, g_lower=0.5), cons, SumOfSines((0.5,), (1.0,)))
+    return simulate(ctrl, x0=[0.5, 0.0, 0.0, 0.0], t_final=6.0)
 
 
-def test_import_selects_no_backend():
-    code = "import sys, pptc.plotting; assert 'matplotlib.pyplot' not in sys.modules"
+# --------------------------------------------------------------------------- the one-way flow
+def test_import_selects_no_backend_and_knows_no_scenario():
+    code = ("import sys, pptc.plotting as p; assert 'matplotlib.pyplot' not in sys.modules; "
+            "assert 'pptc.scenarios' not in sys.modules and 'pptc.figures' not in sys.modules, "
+            "sorted(m for m in sys.modules if m.startswith('pptc'))")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
-def test_plot_result_returns_handles_and_draws_into_given_axes(res8):
-    fig, axes = plt.subplots(3, 1)
-    h = plotting.plot_result(res8, axes=axes, state=2, label="mine")
-    assert h["figure"] is fig and list(h["axes"]) == list(axes)
-    for key in ("y", "yd", "state", "lower", "upper", "u"):
-        assert h[key].axes in list(axes), key
-    np.testing.assert_array_equal(h["y"].get_ydata(), res8.x[0])
-    np.testing.assert_array_equal(h["state"].get_ydata(), res8.x[1])
-    np.testing.assert_array_equal(h["u"].get_ydata(), res8.u)
-    assert h["y"].get_label().startswith("mine")
-    # T marked by a vertical dotted line in every panel
-    T = res8.meta["T"]
-    assert len(h["T"]) == 3 and all(list(ln.get_xdata()) == [T, T] and ln.get_linestyle() == ":" for ln in h["T"])
+def test_source_imports_neither_scenarios_nor_figures_outside_the_compatibility_hook():
+    tree = ast.parse(PLOTTING.read_text())
+    hook = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "__getattr__")
+    inside_hook = {id(n) for n in ast.walk(hook)}
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Import, ast.ImportFrom)):
+            names = [getattr(node, "module", None) or ""] + [a.name for a in node.names]
+            assert not any("scenarios" in n for n in names), ast.unparse(node)
+            if any("figures" in n for n in names):
+                assert id(node) in inside_hook, ast.unparse(node)
 
 
-def test_plot_result_makes_its_own_panels(res8):
-    h = plotting.plot_result(res8, state=3)
-    assert len(h["axes"]) == 3 and h["figure"] is h["axes"][0].figure
-    np.testing.assert_array_equal(h["state"].get_ydata(), res8.x[2])
-    h1 = plotting.plot_result(res8, state=1)
-    np.testing.assert_array_equal(h1["state"].get_ydata(), res8.e1)
-    np.testing.assert_array_equal(h1["upper"].get_xdata(), res8.t)
+def test_drawing_a_result_imports_no_scenario():
+    code = ("import sys, matplotlib; matplotlib.use('Agg'); import pptc, pptc.plotting as p; "
+            "from pptc.constraints import Constant, intermittent; "
+            "sys.path.insert(0, 'tests'); import conftest as c; "
+            "r = pptc.simulate(c.ex1_intermittent_controller(), c.EX1_X0, 2.0); "
+            "p.plot_result(r); p.plot_stretching((0.01,), ((1.0, 2.0),), 2, (0.0, 3.0)); "
+            "assert 'pptc.scenarios' not in sys.modules and 'pptc.figures' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=PLOTTING.parents[1])
 
 
-def test_bad_state_is_refused(res8):
-    with pytest.raises(ValueError, match=r"`state` must be an integer in 1..3"):
-        plotting.plot_result(res8, state=4)
-    with pytest.raises(ValueError, match="three Axes"):
-        plotting.plot_result(res8, axes=plt.subplots(2, 1)[1])
+def test_old_plot_figure_name_still_resolves():
+    from pptc.figures import plot_figure
+
+    assert plotting.plot_figure is plot_figure
+    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
+        plotting.nothing_here
 
 
-def test_stretched_bounds_drawn_where_finite_and_axis_clipped(res8):
-    h = plotting.plot_result(res8, state=2)
-    hi = np.asarray(h["upper"].get_ydata(), float)
-    free = ~np.isfinite(res8.hi[1])  # S_2 = 0 there: +inf, not drawn
-    assert free.any() and np.all(np.isnan(hi[free]))
-    on = res8.S[1] >= 1.0
-    np.testing.assert_allclose(hi[on], res8.H[1][on])  # the raw boundary where S_2 = 1
-    lo_y, hi_y = h["axes"][1].get_ylim()
-    assert np.nanmax(res8.hi[1][np.isfinite(res8.hi[1])]) > 1e6 * hi_y  # huge where S_2 is tiny ...
-    assert -1e3 < lo_y < hi_y < 1e3  # ... but the axis follows the data and the boundaries
-    assert hi_y >= np.max(res8.H[1][on]) and lo_y <= -np.max(res8.L[1][on])
+# --------------------------------------------------------------------------- one run
+def test_plot_result_draws_every_constrained_state_and_u_at_both_scales(res1):
+    h = plotting.plot_result(res1)
+    assert h["rows"] == ["y", "e1", "x2", "u"]  # both states are constrained from t = 8
+    assert h["zoom"] is not None and h["columns"] == ["whole", "zoom"]
+    for row in h["rows"]:
+        for col in h["columns"]:
+            assert (row, col) in h["axes"]
+    for row, i in (("e1", 0), ("x2", 1)):
+        lo, hi = h["bounds"][(0, row, "whole")]
+        t, ub = (np.asarray(v, float) for v in hi.get_data())
+        on = np.interp(t, res1.t, res1.S[i]) >= 1.0 - 1e-12
+        assert on.any()
+        np.testing.assert_allclose(ub[on & (t > 8.0)], np.interp(t, res1.t, res1.H[i])[on & (t > 8.0)], rtol=1e-6)
+        assert h["spans"][(row, "whole")], row  # the constraint interval [8, 12] is shaded
+    np.testing.assert_array_equal(h["lines"][(0, "u", "whole")].get_xdata()[:3], res1.t[:3])
+    # T marked by a vertical dotted line in every panel that reaches it
+    T = res1.meta["T"]
+    assert h["T"] and all(list(ln.get_xdata()) == [T, T] and ln.get_linestyle() == ":" for ln in h["T"])
 
 
-def test_stopped_run_marked_with_x_and_status(res3):
-    if res3.status == "ok":  # make one that stopped early, whatever the run does today
-        import copy
+def _spiky(res, peak=-2.5e5, width=2e-5):
+    """``res`` with a spike of u at t = 0 of height ``peak`` decaying within ``width`` seconds."""
+    import copy
 
-        res3 = copy.copy(res3)
-        k = res3.t.size // 2
-        for key in ("t", "u", "yd", "e1", "kappa"):
-            setattr(res3, key, getattr(res3, key)[:k])
-        for key in ("x", "theta", "z", "alpha", "chi", "S", "lo", "hi", "L", "H", "Hm"):
-            setattr(res3, key, getattr(res3, key)[:, :k])
-        res3.status = "boundary"
-    h = plotting.plot_result(res3, label="run")
-    assert f"[{res3.status} at t = " in h["y"].get_label()
+    r = copy.copy(res)
+    r.u = np.asarray(res.u, float) + peak * np.exp(-np.asarray(res.t) / width)
+    return r
+
+
+def test_the_initial_spike_of_u_stays_readable(res1):
+    r = _spiky(res1)
+    h = plotting.plot_result(r)
+    peak = float(np.max(np.abs(r.u)))
+    late = np.abs(r.u[r.t >= h["zoom"]]).max()
+    assert peak > 1e4 * late
+    lo, hi = h["axes"][("u", "whole")].get_ylim()
+    assert hi - lo < 5 * (2 * late)  # the whole-horizon panel keeps the later scale ...
+    assert "off scale" in h["notes"][("u", "whole")] and f"{-peak:.3g}" in h["notes"][("u", "whole")]
+    assert h["scales"][("u", "zoom")] == "symlog"  # ... and the zoom shows the spike
+    zlo, zhi = h["axes"][("u", "zoom")].get_ylim()
+    assert zlo < -peak and zhi > late
+    # one column only: u turns symlog by itself
+    h1 = plotting.plot_result(r, zoom=None)
+    assert h1["columns"] == ["whole"] and h1["scales"][("u", "whole")] == "symlog"
+    assert h1["axes"][("u", "whole")].get_ylim()[0] < -peak
+
+
+def test_a_users_order_4_run(res4):
+    assert res4.status == "ok", res4.message
+    h = res4.plot()  # SimulationResult.plot calls plot_result
+    assert h["rows"] == ["y", "e1", "u"]  # only e_1 is constrained
+    assert (0, "e1", "whole") in h["bounds"] and h["spans"][("e1", "whole")]
+    assert h["yd"]["whole"].get_linestyle() == "--"
+    assert h["legend"] is not None and any("stretched bounds" in s for s in h["legend_entries"])
+
+
+def test_plot_result_into_given_axes_and_refusals(res1):
+    fig, axes = plt.subplots(3, 2)
+    h = plotting.plot_result(res1, axes=axes, rows=["y", "x2", "u"], zoom=0.5, label="mine")
+    assert h["figure"] is fig and h["axes"][("x2", "zoom")] is axes[1, 1]
+    assert h["legend_entries"][0].startswith("mine")
+    np.testing.assert_array_equal(h["lines"][(0, "x2", "whole")].get_ydata(), res1.x[1])
+    with pytest.raises(ValueError, match=r"`axes` must be 3 x 2 \(rows x columns"):
+        plotting.plot_result(res1, axes=plt.subplots(2, 2)[1], rows=["y", "x2", "u"], zoom=0.5)
+    with pytest.raises(ValueError, match=r"`state` must be an integer in 1..2"):
+        plotting.plot_result(res1, state=3)
+    with pytest.raises(ValueError, match="`rows` names state 'x3', but the results have only 2 states"):
+        plotting.plot_result(res1, rows=["x3"])
+    with pytest.raises(ValueError, match="`zoom` must be a positive number, None or 'auto'"):
+        plotting.plot_result(res1, zoom=-1.0)
+
+
+def test_stretched_bounds_drawn_where_finite_and_the_axis_follows_the_data(res1):
+    r = res1  # constrained from t = 8, S_2 tiny before
+    h = plotting.plot_result(r, rows=["y", "x2", "u"], zoom=None)
+    t, hi = (np.asarray(v, float) for v in h["bounds"][(0, "x2", "whole")][1].get_data())
+    free = ~np.isfinite(np.interp(t, r.t, r.hi[1]))
+    assert free.any() and np.all(np.isnan(hi[free]))  # +inf where S_2 = 0: not drawn
+    lo_y, hi_y = h["axes"][("x2", "whole")].get_ylim()
+    assert np.nanmax(r.hi[1][np.isfinite(r.hi[1])]) > 1e6 * hi_y  # huge where S_2 is tiny ...
+    assert -1e3 < lo_y < hi_y < 1e3  # ... but the axis follows the data and the unstretched bounds
+    on = r.S[1] >= 1.0
+    assert hi_y >= np.max(r.H[1][on]) and lo_y <= -np.max(r.L[1][on])
+
+
+def test_stopped_run_marked_with_x_and_status(ex2_boundary_run):
+    r = ex2_boundary_run
+    assert r.status == "boundary"  # conftest: e_1 meets its bound before 2 pi
+    h = plotting.plot_result(r, label="run")
+    assert f"[boundary at t = {r.t[-1]:.4g} s]" in h["legend_entries"][0]
     assert h["stop"] and all(m.get_marker() == "x" for m in h["stop"])
-    assert h["stop"][0].get_xdata()[0] == res3.t[-1]
+    assert all(m.get_xdata()[0] == r.t[-1] for m in h["stop"])
 
 
-def test_plot_figure_overlays_runs_and_notes_runs_without_data(res3):
-    dead = simulate_run(_raising_run())
-    fig_def = Figure("figX", "Fig. X: test", (RUNS["fig3"], RUNS["fig4-ref47"]))
-    h = plotting.plot_figure(fig_def, {"fig3": res3, "fig4-ref47": dead})
-    assert set(h["runs"]) == {"fig3", "fig4-ref47"}
-    assert h["suptitle"].get_text() == "Fig. X: test"
-    c0 = h["runs"]["fig3"]["y"].get_color()
-    c1 = h["runs"]["fig4-ref47"]["y"].get_color()
-    assert c0 != c1
-    labels = [t.get_text() for t in h["legend"].get_texts()]
-    assert labels[0].startswith(RUNS["fig3"].label) and "(ref47)" in labels[1] and "[failed" in labels[1]
-    assert len(h["notes"]) == 1 and "fig4-ref47" in h["notes"][0].get_text()
-    assert "failed" in h["notes"][0].get_text() and h["notes"][0].axes is h["axes"][1]
-    fig2 = plt.figure()
-    h2 = plotting.plot_figure(fig_def, [res3, dead], fig=fig2)
-    assert h2["figure"] is fig2 and len(fig2.axes) == 3
+# --------------------------------------------------------------------------- several runs
+def test_runs_overlays_guides_and_styles(res1):
+    t = np.linspace(0.0, 12.0, 500)
+    guide = {"row": "x2", "t": t, "lo": np.full_like(t, -3.0), "hi": np.full_like(t, 3.0),
+             "on": np.ones_like(t, bool), "label": "another box", "start": (0.0, 4.2)}
+    h = plotting.plot_runs([res1, res1], ["a", "b"], rows=["x2", "u"], zoom=0.5, overlays={"x2": ("alpha1",)},
+                           guides=[guide], linestyles=["-", "--"])
+    assert h["lines"][(1, "x2", "whole")].get_linestyle() == "--"
+    np.testing.assert_array_equal(h["overlays"][(0, "x2", "alpha1", "whole")].get_ydata(), res1.alpha[0])
+    assert h["overlays"][(0, "x2", "alpha1", "zoom")].get_linestyle() == "-."
+    assert (0, "whole") in h["guides"] and h["guides"][(0, "whole")][0].get_linestyle() == ":"
+    assert "another box" in h["legend_entries"] and any("virtual control" in s for s in h["legend_entries"])
+    # identical bounds of both runs are drawn once, in grey
+    assert ("shared", "x2", "whole") in h["bounds"] and (0, "x2", "whole") not in h["bounds"]
+    # the guide's boundary is inside the y-range
+    lo, hi = h["axes"][("x2", "whole")].get_ylim()
+    assert lo < -3.0 and hi > 3.0
 
 
-def _raising_run():
-    class Dead(Run):
-        def simulate(self, **kw):
-            raise RuntimeError("comparison controller missing")
-
-    r = RUNS["fig4-ref47"]
-    return Dead(**{f: getattr(r, f) for f in r.__dataclass_fields__})
-
-
-def test_plot_figure_refuses_missing_results(res3):
-    with pytest.raises(ValueError, match="lacks the runs"):
-        plotting.plot_figure(FIGURES["fig3"], {"fig3": res3})
+def test_wide_boundaries_turn_the_panel_symlog_unless_told(ex2_run_fine):
+    r = ex2_run_fine  # Example 2 (bounds 0.2, 1, 8) on [0, 6]
+    big = plotting.plot_runs([r], rows=["x3"], zoom=0.5)
+    assert big["scales"][("x3", "zoom")] == "linear"
+    forced = plotting.plot_runs([r], rows=["x2", "x3"], zoom=0.5, wide=("x2",))
+    assert forced["scales"][("x2", "whole")] == "symlog" and forced["scales"][("x3", "whole")] == "linear"
 
 
-def test_plot_stretching_into_given_axes():
+def test_choose_zoom_and_transient_end(res1):
+    t = np.linspace(0.0, 10.0, 1001)
+    y = np.sin(t)
+    assert plotting.transient_end(t, y, 5.0) == 0.0
+    y2 = y + 100.0 * np.exp(-t / 0.01)
+    assert 0.02 < plotting.transient_end(t, y2, 5.0) < 0.1
+    w = plotting.choose_zoom([res1])
+    assert w in plotting.ZOOM_LADDER and w >= 1.5 * plotting.transient_end(res1.t, res1.x[1], 8.0)
+
+
+def test_thinning_keeps_spikes_and_gaps():
+    t = np.linspace(0.0, 10.0, 100001)
+    y = np.sin(t)
+    y[500] = 50.0
+    y[20000:30000] = np.nan
+    tt, yy = plotting._thin(t, y)
+    assert tt.size < 10000 and np.nanmax(yy) == 50.0 and np.isnan(yy).any()
+    assert np.all(np.diff(tt) > 0)
+
+
+def test_input_on_log_axes(res1):
+    h = plotting.plot_input_log([res1, res1], colors=["C0", "C1"])
+    t, u = h["lines"][(0, "abs_u")].get_data()
+    assert t[0] >= 1e-6 and np.all(u > 0)
+    assert h["axes"]["abs_u"].get_xscale() == "log" and h["axes"]["energy"].get_yscale() == "log"
+    te, e = h["lines"][(0, "energy")].get_data()
+    assert np.all(np.diff(e) >= 0)  # the energy spent only grows
+
+
+# --------------------------------------------------------------------------- Fig. 1 and Fig. 2 drawings
+def test_plot_stretching_takes_its_data_as_arguments():
     fig, ax = plt.subplots()
-    h = plotting.plot_stretching(ax=ax)
-    assert h["ax"] is ax and len(h["lines"]) == len(FIG1_SIGMAS) and len(h["spans"]) == 2
-    t, S = h["lines"][0].get_data()
+    h = plotting.plot_stretching((0.01, 0.05), ((2.0, 3.0), (5.0, 6.0)), 2, (0.0, 8.0), ax=ax)
+    assert h["ax"] is ax and len(h["lines"]) == 2 and len(h["spans"]) == 2
+    t, S = h["lines"][1].get_data()
+    np.testing.assert_allclose(S, stretch(t, ((2.0, 3.0), (5.0, 6.0)), 0.05, 2))
     assert np.all(S[(t > 2.0) & (t < 3.0)] == 1.0) and S[0] < 1e-6
-    assert plotting.plot_stretching()["ax"].figure is not fig
+    with pytest.raises(TypeError):
+        plotting.plot_stretching(ax=ax)  # no hidden defaults from the paper
 
 
 def _boxes_per_step(h):
@@ -155,9 +260,9 @@ def _boxes_per_step(h):
     return steps
 
 
-@pytest.mark.parametrize("run_name, n", [("fig3", 2), ("fig8", 3)])
-def test_block_diagram_has_one_column_per_step(run_name, n):
-    ctrl = RUNS[run_name].build()
+@pytest.mark.parametrize("which, n", [("ex1", 2), ("ex2", 3)])
+def test_block_diagram_has_one_column_per_step(which, n, ex1_ctrl, ex2_ctrl):
+    ctrl = ex1_ctrl if which == "ex1" else ex2_ctrl
     fig, ax = plt.subplots()
     h = plotting.plot_block_diagram(ctrl, ax=ax)
     assert h["ax"] is ax
@@ -179,7 +284,7 @@ def test_block_diagram_reads_the_constraints_and_order():
     sys4 = HighOrderSystem(f=(lambda x: 0.0,) * 4, g=(lambda x: 1.0,) * 4, p=(1, 3, 1, "5/3"), name="plant four")
     cons = [intermittent(Constant(1.0), Constant(1.0), [(1, 2), (3, math.inf)], 0.01, 4), unconstrained(4),
             unconstrained(4), intermittent(Constant(2.0), Constant(2.0), [(0, math.inf)], 0.01, 4)]
-    ctrl = PPTC(sys4, PPTCParams(m=3), cons, EXAMPLE1_REFERENCE)
+    ctrl = PPTC(sys4, PPTCParams(m=3, g_lower=1.0), cons, EXAMPLE1_REFERENCE)
     h = plotting.plot_block_diagram(ctrl)
     assert sorted(_boxes_per_step(h)) == [1, 2, 3, 4]
     st = h["structure"]

@@ -1,0 +1,753 @@
+"""The paper's figures: which runs, which panels, which labels, and a caption built from the data.
+
+This module knows Figs. 1-12 (through :data:`pptc.scenarios.FIGURES`) and calls the generic
+drawing of :mod:`pptc.plotting` with results, labels and layouts; the command line and the book
+draw the same figures through :func:`draw`.
+
+* :func:`simulate_figure`: every run of a figure -> ``{run name: SimulationResult}``.
+* :func:`draw`: a figure -> :class:`FigureDrawing` (the matplotlib Figure, its caption, which
+  runs are drawn, which are not and why, the axes).
+
+A run is drawn as lines when it was integrated for at least :data:`STOPPED_EARLY` (1 ms); a run
+that could not start (status ``infeasible``) or stopped within that time is named in the caption
+with its status and message instead. When a run could not start because its initial state lies
+outside a constraint, that constraint is drawn dotted with the excluded initial state as a hollow
+circle.
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import plotting
+from .metrics import compute_metrics
+from .scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
+
+__all__ = ["FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw", "simulate_figure",
+           "simulate_run", "caption_markdown", "plot_figure"]
+
+STOPPED_EARLY = 1e-3  # s: runs that stopped before this are named in the caption, not drawn as lines
+_FIGSIZE_WIDTH = 10.0
+_ROW_HEIGHT = 1.7
+
+
+# --------------------------------------------------------------------------- layouts
+@dataclass(frozen=True)
+class Group:
+    """One subgraph of a figure: its runs and rows (see :func:`pptc.plotting.plot_runs`)."""
+
+    key: str  # "main", "upper", "case 1", ...: the first part of the keys of FigureDrawing.axes
+    title: str | None = None  # subgraph title (None for a figure of one group)
+    runs: tuple | None = None  # run names; None: every run of the figure
+    rows: tuple | None = None  # None: y, every state a run of the group constrains, u
+    overlays: tuple = ()  # ((row, (signal, ...)), ...), e.g. (("x2", ("alpha1",)),)
+
+
+@dataclass(frozen=True)
+class Layout:
+    """How a figure of the paper is drawn here and what the paper says it shows."""
+
+    paper: str  # what the paper's figure shows and claims, in its words where possible
+    groups: tuple = (Group("main"),)
+    zoom: float | str = "auto"  # width (s) of the zoom column, or "auto" (pptc.plotting.choose_zoom)
+    input_panels: bool = False  # |u| and the control energy on log axes below (the [47] comparisons)
+
+
+_EXAMPLES = {"Example 1": "Example 1 (48)", "Example 2": "Example 2 (49), the single-link manipulator,"}
+
+LAYOUTS = {
+    "fig3": Layout(
+        "The paper's Fig. 3 gives y_d, y, x_2 with its constraint boundaries, and u: y tracks y_d within "
+        "the prescribed time T and the intermittent state constraints (on e_1 over [8, 18) and [32, 42), on x_2 "
+        "from t = 8) are not transgressed."),
+    "fig4": Layout(
+        "The paper's Fig. 4 compares with [47] (p_1 = p_2 = 1, y_d = 0.5 sin t, L_1 = H_1 = 0.1 with e_1 "
+        "constrained from t = 1, x_2 constrained from t = 0, x0 = [1, 1.2]): the same practical prescribed-time "
+        "tracking as [47], with a much smaller initial control input.", zoom=1.0, input_panels=True),
+    "fig5": Layout(
+        "The paper's Fig. 5 (full-state constraints): y tracks y_d within the prescribed time, the constraints "
+        "are not transgressed, and the virtual control alpha_1 is not within the constraint boundaries of x_2: "
+        "the scheme needs no feasibility condition. alpha_1 is drawn dash-dotted beside x_2.",
+        groups=(Group("main", overlays=(("x2", ("alpha1",)),)),)),
+    "fig6": Layout(
+        "The paper's Fig. 6 compares with [20] from case 1, x0 = [0.5, 0.4] (inside the constraints), and "
+        "case 2, x0 = [1.4, 1.2] (outside): the proposed method works in both cases, [20] only in case 1.",
+        groups=(Group("case 1", "Case 1: x0 = [0.5, 0.4]",
+                      ("fig6-case1", "fig6-case1-ref20", "fig6-case1-boxA", "fig6-case1-ref20-boxA",
+                       "fig6-case1-ref20-boxB")),
+                Group("case 2", "Case 2: x0 = [1.4, 1.2]",
+                      ("fig6-case2", "fig6-case2-ref20", "fig6-case2-boxA", "fig6-case2-ref20-boxA",
+                       "fig6-case2-ref20-boxB", "fig6-case2-deferred-boxB")))),
+    "fig7": Layout(
+        "The paper's Fig. 7 (funnel constraints): the upper subgraph keeps e_1 in the funnel "
+        "0.15 + 3.5/(t+1) from t = 0 (prescribed performance); the lower subgraph starts the funnel at t = 2 "
+        "from four initial states (the paper's text calls it 'the subgraph in Fig. 8'): e_1 enters the funnel "
+        "by t = 2 from any bounded initial value and stays in it.",
+        groups=(Group("upper", "Upper subgraph: funnel on e_1 from t = 0", ("fig7-upper",), ("e1", "u")),
+                Group("lower", "Lower subgraph: funnel on e_1 from t = 2, four initial states",
+                      ("fig7-case1", "fig7-case2", "fig7-case3", "fig7-case4"), ("e1", "u")))),
+    "fig8": Layout(
+        "The paper's Fig. 8: every state constrained on [2 pi, 6 pi]; y tracks y_d within the prescribed time "
+        "and the intermittent state constraints are not transgressed. The paper prints no boundary for "
+        "Example 2."),
+    "fig9": Layout(
+        "The paper's Fig. 9 compares with [47]: the same control performance with smaller control energy "
+        "consumption.", input_panels=True),
+    "fig10": Layout(
+        "The paper's Fig. 10: full-state constraints, not transgressed. The paper prints no boundary for "
+        "Example 2."),
+    "fig11": Layout(
+        "The paper's Fig. 11 compares with [20]: the proposed method is applicable to any bounded initial state, "
+        "while [20] requires the initial state inside the constraint boundaries. The paper prints neither the "
+        "initial states nor the boundaries of Fig. 11.",
+        groups=(Group("inside", "Inside: x0 = [1.1, 1.2, 1.1], inside the constraints",
+                      ("fig11-inside", "fig11-inside-ref20")),
+                Group("outside", "Outside: x0 = [1.8, 1.2, 1.1], e_1(0) = 1.8 outside the constraint on e_1",
+                      ("fig11-outside", "fig11-outside-variant", "fig11-outside-ref20")))),
+    "fig12": Layout(
+        "The paper's Fig. 12: funnel constraints on e_1. The paper prints no funnel for Example 2."),
+}
+
+_CONTROLLER_TEXT = {
+    "ref47": ("[47]: a law of the [47] class designed here (pptc.baselines.ref47); the paper prints neither "
+              "[47]'s law nor its gains, so its gains are chosen and stated in its label. It is unconstrained, "
+              "as in [47]"),
+    "ref20": ("[20]: built as the paper's degenerate case (pptc.baselines.ref20), the proposed law with "
+              "S_i = 1 (constraints from t = 0) and no scaling function (kappa = 1)"),
+}
+
+
+# --------------------------------------------------------------------------- results
+@dataclass
+class FigureDrawing:
+    """A drawn figure and what a reader needs beside it.
+
+    ``axes`` maps (group, row, column) to Axes for Figs. 3-12 (group "main" for a figure of one
+    subgraph; row "y", "e1", "x2", ..., "u"; column "whole" or "zoom"), ``{"stretching": ax}`` for
+    Fig. 1 and ``{"diagram": ax}`` for Fig. 2. ``runs_not_drawn`` holds (run, status, message) with
+    the full message; the caption shortens it.
+    """
+
+    name: str
+    figure: object
+    caption: str
+    runs_drawn: list = field(default_factory=list)
+    runs_not_drawn: list = field(default_factory=list)
+    axes: dict = field(default_factory=dict)
+    labels: dict = field(default_factory=dict)  # run name -> legend text
+    results: dict = field(default_factory=dict)
+    handles: dict = field(default_factory=dict)  # group -> dict of pptc.plotting.plot_runs (or of Fig. 1, 2)
+    title: str = ""
+
+    @property
+    def caption_markdown(self) -> str:
+        """The caption with Markdown's emphasis characters escaped (for a MyST figure caption)."""
+        return caption_markdown(self.caption)
+
+    def save(self, path, dpi: int = 150):
+        """Save the figure (format from the suffix of ``path``); returns the path."""
+        self.figure.savefig(path, dpi=dpi)
+        return path
+
+
+def caption_markdown(text: str) -> str:
+    """``text`` with the characters Markdown would read as emphasis or code (``* _ ` \\``) escaped."""
+    return re.sub(r"([\\`*_])", r"\\\1", text)
+
+
+def simulate_run(run: Run):
+    """``run.simulate()``; an exception becomes a result with status 'failed' and its message."""
+    try:
+        return run.simulate()
+    except Exception as exc:  # a crash of one run is a finding about that run
+        from .simulate import SimulationResult
+
+        n = run.system.n
+        z = np.full((n, 1), np.nan)
+        nan = np.array([np.nan])
+        return SimulationResult(
+            t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=nan, yd=nan, e1=nan, z=z,
+            alpha=z, chi=z, S=z, lo=z, hi=z, L=z, H=z, Hm=z, kappa=nan.copy(), status="failed",
+            message=f"the simulation raised {type(exc).__name__}: {exc}", controller=run.controller,
+            meta={"T": run.params.T, "run": run.name})
+
+
+def _figure(name) -> Figure:
+    if isinstance(name, Figure):
+        return name
+    if name not in FIGURES:
+        raise ValueError(f"`name` must be one of {', '.join(FIGURES)}; got name={name!r}.")
+    return FIGURES[name]
+
+
+def simulate_figure(name) -> dict:
+    """Every run of figure ``name`` (or a :class:`pptc.scenarios.Figure`): ``{run name: result}``."""
+    return {run.name: simulate_run(run) for run in _figure(name).runs}
+
+
+def _results_dict(figure, results):
+    if results is None:
+        return simulate_figure(figure)
+    if not isinstance(results, dict):
+        results = list(results)
+        if len(results) != len(figure.runs):
+            raise ValueError(f"`results` must hold one result per run of {figure.name} ({len(figure.runs)}); "
+                             f"got {len(results)}.")
+        return {run.name: r for run, r in zip(figure.runs, results)}
+    missing = [r.name for r in figure.runs if r.name not in results]
+    if missing:
+        raise ValueError(f"`results` lacks the runs {missing} of {figure.name}.")
+    return results
+
+
+def is_drawn(result) -> bool:
+    """True when the run was integrated for at least STOPPED_EARLY seconds."""
+    return result.t.size > 1 and float(result.t[-1]) >= STOPPED_EARLY
+
+
+# --------------------------------------------------------------------------- wording
+def _short(msg: str, width: int = 150) -> str:
+    """A status message on one line, without the solver's detail, cut at a clause when long."""
+    msg = " ".join(str(msg or "").split())
+    msg = re.sub(r"\s*\(mapping margin [^)]*\)", "", msg).rstrip(".")
+    if len(msg) > width:
+        for sep in (", so ", "; "):
+            k = msg.find(sep, 40)
+            if 0 < k <= width:
+                return msg[:k]
+        return msg[: width - 3].rstrip() + "..."
+    return msg
+
+
+def _strip_np(text: str) -> str:
+    return re.sub(r"\s*\(not printed[^)]*\)$", "", text)
+
+
+def _state_word(i: int) -> str:
+    return "e_1" if i == 0 else f"x_{i + 1}"
+
+
+def _fmt(v, digits=3):
+    return "-" if v is None else f"{v:.{digits}g}"
+
+
+def _num(k: int) -> str:
+    return f"({k})"
+
+
+def _list(items):
+    items = list(items)
+    return items[0] if len(items) == 1 else ", ".join(items[:-1]) + " and " + items[-1]
+
+
+def _violations(result) -> list:
+    """[(state index, reason)] for the constraints that exclude the initial state (from t = 0)."""
+    out = []
+    for i in range(result.n):
+        S, L, H = (float(np.asarray(a[i], float)[0]) for a in (result.S, result.L, result.H))
+        xi = float(np.asarray(result.e1 if i == 0 else result.x[i], float)[0])
+        if not (np.isfinite(S) and S > 0 and np.isfinite(L) and np.isfinite(H) and np.isfinite(xi)):
+            continue
+        w = _state_word(i)
+        if L <= 0 or H <= 0:
+            out.append((i, f"H_{i + 1}(0) = {H:.3g}" if H <= 0 else f"L_{i + 1}(0) = {L:.3g}"))
+        elif xi * S >= H:
+            out.append((i, f"{w}(0) = {xi:.3g} above H_{i + 1}(0) = {H:.3g}"))
+        elif xi * S <= -L:
+            out.append((i, f"{w}(0) = {xi:.3g} below -L_{i + 1}(0) = {-L:.3g}"))
+    return out
+
+
+def _guide(run, result, i, t_final, label):
+    """The stretched boundaries of state i of ``run`` over [0, t_final], for a dotted guide."""
+    con = run.constraints[i]
+    t = np.union1d(np.linspace(0.0, t_final, 2001), np.linspace(0.0, min(0.1, t_final), 201))
+    S = con.S_array(t)
+    L = np.asarray(con.lower.values(t)[0], float)
+    H = np.asarray(con.upper.values(t)[0], float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        lo = np.where(S > 0, -L / np.where(S > 0, S, 1.0), -np.inf)
+        hi = np.where(S > 0, H / np.where(S > 0, S, 1.0), np.inf)
+    xi0 = float(np.asarray(result.e1 if i == 0 else result.x[i], float)[0])
+    return {"row": plotting._state_key(i), "t": t, "lo": lo, "hi": hi, "on": S >= 1.0 - 1e-12, "label": label,
+            "start": (0.0, xi0)}
+
+
+def _measured(run, res) -> str:
+    """One clause: tracking after T and the smallest constraint margin, marked when the run stopped."""
+    m = compute_metrics(res)
+    parts = []
+    e, tol = m.get("max_abs_e1_after_T"), m.get("tolerance")
+    if e is not None and tol is not None:
+        tracks = m.get("tracks")
+        if tracks is None:
+            tracks = e <= tol
+        parts.append(f"max |e_1| after T = {_fmt(e)} ({'within' if tracks else 'above'} the tolerance "
+                     f"{_fmt(tol, 2)}, 5% of max |y_d|)")
+    margins = [(i, v) for i, v in enumerate(m.get("min_margin") or []) if v is not None]
+    if margins:
+        kept = all(v > 0 for _, v in margins)
+        parts.append(("constraints kept" if kept else "a constraint violated") + ", smallest margin "
+                     + ", ".join(f"{_fmt(v)} ({_state_word(i)})" for i, v in margins))
+    if not parts:
+        return ""
+    complete = m.get("complete")
+    if complete is None:
+        complete = res.status == "ok"
+    where = "" if complete else f" (over [0, {float(res.t[-1]):.4g}] s only: the run stopped)"
+    return "Measured" + where + ": " + "; ".join(parts) + "."
+
+
+def _alpha_claim(res) -> str:
+    """Fig. 5's claim, measured: where alpha_1 lies outside x_2's box while x_2 stays inside."""
+    t = np.asarray(res.t, float)
+    a, x2 = np.asarray(res.alpha[0], float), np.asarray(res.x[1], float)
+    on = np.asarray(res.S[1], float) >= 1.0 - 1e-12
+    L, H = np.asarray(res.L[1], float), np.asarray(res.H[1], float)
+    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
+    x_in = bool(np.all((x2[on] > -L[on]) & (x2[on] < H[on])))
+    if not out.any():
+        return ("Measured: alpha_1 stays inside the box of x_2 throughout, so the run does not show the paper's "
+                "claim that it leaves it.")
+    spans = plotting._active_spans(t, out)
+    k = int(np.argmin(np.where(out, a, np.inf))) if np.any(a[out] < 0) else int(np.argmax(np.where(out, a, -np.inf)))
+    span_txt = _list([f"[{s0:.3g}, {s1:.3g}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
+    side = f"-L_2 = {-L[k]:.3g}" if a[k] <= -L[k] else f"H_2 = {H[k]:.3g}"
+    return (f"Measured: alpha_1 lies outside the box of x_2 on {span_txt} (it reaches {a[k]:.3g} at t = {t[k]:.2g} s, "
+            f"against {side}), while x_2 {'stays inside' if x_in else 'leaves'} the box throughout; so the "
+            f"claim shows only during the first {spans[-1][1] * 1e3:.3g} ms of the run.")
+
+
+# --------------------------------------------------------------------------- drawing
+def _colors(n):
+    import matplotlib
+
+    cyc = matplotlib.colormaps["tab10"].colors
+    return [cyc[k % len(cyc)] for k in range(n)]
+
+
+def _new_figure(height, fig=None):
+    import matplotlib.pyplot as plt
+
+    if fig is None:
+        return plt.figure(figsize=(_FIGSIZE_WIDTH, height), layout="constrained")
+    fig.set_layout_engine("constrained")
+    return fig
+
+
+def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
+    """Draw figure ``name`` ('fig1' .. 'fig12', or a :class:`pptc.scenarios.Figure`).
+
+    Parameters
+    ----------
+    name : str or Figure
+    results : dict or sequence, optional
+        ``{run name: SimulationResult}`` (or one result per run in the figure's order), e.g. from
+        :func:`simulate_figure`; simulated here when None. Ignored by Figs. 1 and 2.
+    fig : matplotlib Figure, optional
+        Drawn into (given constrained layout); a new figure otherwise.
+    title : bool
+        Put the figure's title above it (the book puts it in the caption instead).
+
+    Returns
+    -------
+    FigureDrawing
+    """
+    figure = _figure(name)
+    if figure.kind == "stretching":
+        d = _draw_stretching(figure, fig)
+    elif figure.kind == "diagram":
+        d = _draw_diagram(figure, fig)
+    else:
+        d = _draw_simulation(figure, _results_dict(figure, results), fig)
+    d.title = figure.title
+    if title:
+        d.figure.suptitle(figure.title, fontsize=11)
+    return d
+
+
+def _groups(figure, layout):
+    names = [r.name for r in figure.runs]
+    groups = []
+    for g in layout.groups:
+        runs = tuple(names) if g.runs is None else g.runs
+        unknown = [r for r in runs if r not in names]
+        if unknown:
+            raise ValueError(f"layout of {figure.name}: runs {unknown} are not runs of the figure.")
+        groups.append((g, [next(r for r in figure.runs if r.name == nm) for nm in runs]))
+    return groups
+
+
+def _coincident(results, drawn, tol=0.025):
+    """{run name: (earlier run name, largest deviation)} for drawn runs that lie on an earlier one:
+    every state and u within ``tol`` of its range at every sample (same sample times)."""
+    out = {}
+    for k, b in enumerate(drawn):
+        B = results[b.name]
+        for a in drawn[:k]:
+            A = results[a.name]
+            if A.t.shape != B.t.shape or A.n != B.n or not np.allclose(A.t, B.t):
+                continue
+            devs = []
+            for sa, sb in [(A.x[i], B.x[i]) for i in range(A.n)] + [(A.u, B.u)]:
+                span = float(np.nanmax(sa) - np.nanmin(sa))
+                devs.append(float(np.nanmax(np.abs(sa - sb))) / span if span > 0 else 0.0)
+            if max(devs) <= tol:
+                out[b.name] = (a.name, max(devs))
+                break
+    return out
+
+
+def _wide_rows(results, rows, zoom, guides, T, t_final):
+    """The state rows that plotting.plot_runs would draw symmetric-log over the whole horizon."""
+    import matplotlib.pyplot as plt
+
+    probe = plt.figure()
+    try:
+        clean = [{k: v for k, v in q.items() if k not in ("nums", "why", "state")} for q in guides]
+        h = plotting.plot_runs(results, rows=rows, zoom=zoom, guides=clean, fig=probe, T=T, t_final=t_final,
+                               legend=False)
+        return {row for (row, col), sc in h["scales"].items() if col == "whole" and sc == "symlog" and row != "u"}
+    finally:
+        plt.close(probe)
+
+
+def _draw_simulation(figure, results, fig):
+    layout = LAYOUTS.get(figure.name, Layout(figure.title))
+    groups = _groups(figure, layout)
+    number = {run.name: k for k, run in enumerate(figure.runs, start=1)}
+    drawn = [run for run in figure.runs if is_drawn(results[run.name])]
+    not_drawn = [(run, results[run.name].status, results[run.name].message) for run in figure.runs
+                 if not is_drawn(results[run.name])]
+    colors = dict(zip([r.name for r in drawn], _colors(len(drawn))))
+    on_top = _coincident(results, drawn)
+    styles = {r.name: ((0, (4, 2)) if r.name in on_top else "-") for r in drawn}
+    labels = {run.name: f"{_num(number[run.name])} {run.label}" for run in figure.runs}
+    t_final = max(run.t_final for run in figure.runs)
+    T = figure.runs[0].params.T if figure.runs else None
+
+    # one zoom width for every subgraph, chosen on every drawn run
+    overlays = {}
+    for g, _ in groups:
+        for key, names in g.overlays:
+            overlays[key] = tuple(dict.fromkeys(overlays.get(key, ()) + tuple(names)))
+    zoom = layout.zoom
+    if zoom == "auto":
+        fixed = [g.rows for g, _ in groups if g.rows is not None]
+        rows = sorted({k for rr in fixed for k in rr}) if len(fixed) == len(groups) else None
+        zoom = plotting.choose_zoom([results[r.name] for r in drawn], rows, overlays, T)
+
+    # rows and guides per subgraph
+    plans = []
+    for g, runs in groups:
+        g_drawn = [r for r in runs if r.name in colors]
+        guides = []
+        for run in runs:
+            res = results[run.name]
+            if run.name in colors or res.status != "infeasible":
+                continue
+            for i, why in _violations(res):
+                new = _guide(run, res, i, t_final, "")
+                twin = next((q for q in guides if q["row"] == new["row"] and q["why"] == why
+                             and np.allclose(q["lo"], new["lo"], equal_nan=True)
+                             and np.allclose(q["hi"], new["hi"], equal_nan=True)), None)
+                if twin is None:
+                    new.update(nums=[], why=why, state=i)
+                    guides.append(new)
+                    twin = new
+                twin["nums"].append(number[run.name])
+        for q in guides:
+            q["label"] = (f"constraint on {_state_word(q['state'])} of {_list([_num(k) for k in q['nums']])}, "
+                          f"not drawn: {q['why']}")
+        if g.rows is not None:
+            rows = list(g.rows)
+        else:
+            keys = set()
+            for run in g_drawn:
+                keys.update(plotting.row_keys(results[run.name]))
+            keys.update(q["row"] for q in guides)
+            keys.discard("y"), keys.discard("u")
+            rows = ["y"] + sorted(keys, key=plotting._state_index) + ["u"]
+        plans.append((g, runs, g_drawn, rows, guides))
+
+    # sizes: about 14 inches at most, whatever the number of rows
+    n_rows = sum(len(p[3]) for p in plans)
+    row_h = min(_ROW_HEIGHT, 11.5 / max(n_rows, 1))
+    heights = [row_h * len(rows) + 0.9 + (0.35 if len(plans) > 1 else 0.0) + 0.2 * math.ceil((len(gd) + len(gu) + 4) / 2)
+               for g, _, gd, rows, gu in plans]
+    extra = 2.6 if layout.input_panels else 0.0
+    fig = _new_figure(sum(heights) + extra, fig)
+    parts = len(plans) + (1 if extra else 0)
+    subs = [fig] if parts == 1 else list(np.atleast_1d(fig.subfigures(parts, 1, height_ratios=heights + (
+        [extra] if extra else []))))
+    axes, handles = {}, {}
+    wide = None
+    if len(plans) > 1:  # the subgraphs share their scales: symlog where any of them needs it
+        wide = set()
+        for g, runs, g_drawn, rows, guides in plans:
+            if g_drawn:
+                wide |= _wide_rows([results[r.name] for r in g_drawn], rows, zoom, guides, T, t_final)
+    for (g, runs, g_drawn, rows, guides), sub in zip(plans, subs):
+        if len(plans) > 1 and g.title:
+            sub.suptitle(g.title, x=0.01, ha="left", fontsize=10.5, fontweight="bold")
+        if not g_drawn:
+            ax = sub.add_subplot(111)
+            ax.set_axis_off()
+            ax.text(0.5, 0.5, "no run of this subgraph could be drawn (see the caption)", ha="center", va="center",
+                    transform=ax.transAxes, fontsize=10, color="0.3")
+            axes[(g.key, "none", "whole")] = ax
+            handles[g.key] = {"figure": sub, "axes": {("none", "whole"): ax}, "guides": {}, "scales": {}}
+            continue
+        clean = [{k: v for k, v in q.items() if k not in ("nums", "why", "state")} for q in guides]
+        h = plotting.plot_runs([results[r.name] for r in g_drawn], [labels[r.name] for r in g_drawn], rows=rows,
+                               zoom=zoom, overlays=dict(g.overlays), guides=clean,
+                               colors=[colors[r.name] for r in g_drawn], linestyles=[styles[r.name] for r in g_drawn],
+                               fig=sub, T=T, t_final=t_final, wide=wide, legend_ncols=2)
+        handles[g.key] = h
+        for (row, col), ax in h["axes"].items():
+            axes[(g.key, row, col)] = ax
+    if extra:
+        h = plotting.plot_input_log([results[r.name] for r in drawn], colors=[colors[r.name] for r in drawn],
+                                    linestyles=[styles[r.name] for r in drawn], fig=subs[-1], T=T)
+        handles["input"] = h
+        for key, ax in h["axes"].items():
+            axes[("input", key, "log")] = ax
+    caption = _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, zoom, handles, on_top)
+    return FigureDrawing(figure.name, fig, caption, drawn, not_drawn, axes, labels, results, handles)
+
+
+# --------------------------------------------------------------------------- captions
+def _title_sentence(figure):
+    head, _, rest = figure.title.partition(": ")
+    for short, long in _EXAMPLES.items():
+        rest = rest.replace(short, long)
+    rest = rest.rstrip(",")
+    return f"{head}, recomputed: {rest}." if rest else f"{figure.title}, recomputed."
+
+
+def _rows_sentence(rows, overlays):
+    words = {"y": "y = x_1 with y_d", "u": "u"}
+    over = dict(overlays)
+    parts = []
+    for key in rows:
+        if key in words:
+            parts.append(words[key])
+        else:
+            extra = "".join(f", and {n.replace('alpha', 'alpha_')}" for n in over.get(key, ()))
+            parts.append(f"{_state_word(plotting._state_index(key))} with its stretched bounds{extra}")
+    return "; ".join(parts)
+
+
+def _energy_sentence(results, drawn, number):
+    bits = []
+    for run in drawn:
+        m = compute_metrics(results[run.name])
+        complete = m.get("complete", results[run.name].status == "ok")
+        bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, peak |u| = {_fmt(m.get('peak_abs_u'))}, "
+                    f"energy {_fmt(m.get('energy'))}" + ("" if complete else " (truncated run)"))
+    return ("Bottom row: |u| and the control energy int_0^t u^2 ds against t on logarithmic axes (from 1 microsecond "
+            "on), so that the initial peaks, which the linear axes merge at t = 0, can be told apart; same colours. "
+            "Measured over the whole run: " + "; ".join(bits) + ".")
+
+
+def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, zoom, handles, on_top):
+    runs = list(figure.runs)
+    t_end = max(r.t_final for r in runs)
+    paras = [_title_sentence(figure), layout.paper]
+
+    # the panels
+    sym_zoom = any(s == "symlog" for h in handles.values() for (row, col), s in h.get("scales", {}).items()
+                   if col == "zoom")
+    sym_whole = sorted({row for h in handles.values() for (row, col), s in h.get("scales", {}).items()
+                        if col == "whole" and s == "symlog"}, key=lambda k: (k == "u", k))
+    if zoom:
+        lay = (f"Left column: the whole run, t in [0, {t_end:g}] s; right column: the first {zoom:g} s, where the "
+               f"initial transient lies, at its full range"
+               + (" (u on a symmetric-log scale there: linear near 0, logarithmic beyond)" if sym_zoom else "")
+               + ". A left panel keeps the scale of the rest of the run and names in its title what the first "
+                 "instants reach off that scale.")
+    else:
+        lay = f"The whole run, t in [0, {t_end:g}] s."
+    if sym_whole:
+        names = [_state_word(plotting._state_index(k)) for k in sym_whole if k != "u"]
+        lay += (f" On the left, {_list(names)} on a symmetric-log scale (linear near 0, logarithmic beyond): "
+                f"{'its boundaries lie' if len(names) == 1 else 'their boundaries lie'} more than "
+                f"{plotting._WIDE:g} times farther out than {'the state' if len(names) == 1 else 'the states'}.")
+    if len(plans) > 1:
+        lay += " Subgraphs, top to bottom: " + "; ".join(g.title for g, *_ in plans) + "."
+    row_sets = {tuple(rows) for _, _, _, rows, _ in plans}
+    if len(row_sets) == 1:
+        lay += " Rows: " + _rows_sentence(plans[0][3], plans[0][0].overlays) + "."
+    else:
+        lay += " Rows: " + "; ".join(f"{g.title.split(':')[0]}: {_rows_sentence(rows, g.overlays)}"
+                                     for g, _, _, rows, _ in plans) + "."
+    paras.append(lay)
+
+    # choices shared by every run; changes used by several variants get a key
+    shared = [c for c in (runs[0].choices if runs else ()) if all(c in r.choices for r in runs)]
+    use = {}
+    for r in runs:
+        for c in r.changes:
+            use[c] = use.get(c, 0) + 1
+    keyed = [c for c in use if use[c] > 1]
+    key_of = {c: chr(ord("A") + k) for k, c in enumerate(keyed)}
+
+    def what(run):
+        twin = RUNS.get(run.printed_twin) if run.printed_twin else None
+        inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
+        own = [_strip_np(c) for c in run.choices if c not in inherited]
+        if run.as_printed:
+            text = "every value the paper prints for this figure, unchanged"
+        else:
+            ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
+            text = (f"variant of {ref}; changes: " if ref else "variant; changes: ") + "; ".join(
+                f"see ({key_of[c]})" if c in key_of else c for c in run.changes)
+        if own:
+            text += "; not printed, chosen here: " + "; ".join(own)
+        return f"{labels[run.name]} (run {run.name}): {text}"
+
+    lines = ["Drawn:"]
+    for run in drawn:
+        res = results[run.name]
+        text = what(run) + "."
+        if run.name in on_top:
+            a, dev = on_top[run.name]
+            text += (f" It lies on {_num(number[a])} (within {100 * dev:.2g}% of the range of every state and of u at "
+                     f"every sample), so it is drawn dashed.")
+        if res.status != "ok":
+            text += (f" Stopped at t = {float(res.t[-1]):.4g} s, status {res.status}: {_short(res.message)}; drawn up to "
+                     f"there, where the x marks the stop.")
+        meas = _measured(run, res)
+        if meas:
+            text += " " + meas
+        lines.append("- " + text)
+    paras.append("\n".join(lines) if drawn else "Drawn: none.")
+
+    if not_drawn:
+        groups = {}
+        for run, status, msg in not_drawn:
+            groups.setdefault((status, _short(msg)), []).append(run)
+        lines = [f"Not drawn (could not start, or stopped within the first {STOPPED_EARLY * 1e3:g} ms):"]
+        for (status, msg), members in groups.items():
+            lines.append("- " + "; ".join(what(r) for r in members) + f". Status {status}: {msg}.")
+        paras.append("\n".join(lines))
+    if keyed:
+        paras.append("\n".join(["Changes used by several variants, each against its as-printed twin:"]
+                               + [f"- ({key_of[c]}) {c}" for c in keyed]))
+    if shared:
+        paras.append("Not printed, chosen for every run of this figure: " + "; ".join(_strip_np(c) for c in shared)
+                     + ".")
+    controllers = sorted({r.controller for r in runs} - {"pptc"})
+    if controllers:
+        paras.append(" ".join(_CONTROLLER_TEXT.get(c, c) + "." for c in controllers))
+    if layout.input_panels and drawn:
+        paras.append(_energy_sentence(results, drawn, number))
+    if any(dict(g.overlays).get("x2") for g, *_ in plans):
+        v = next((r for r in drawn if results[r.name].n >= 2), None)
+        if v is not None:
+            paras.append(_alpha_claim(results[v.name]))
+
+    # how to read the panels
+    T = runs[0].params.T if runs else None
+    read = ["solid: the runs, numbered as in the legend",
+            "dashed (thin): the stretched bounds -L_i/S_i and H_i/S_i of (21), in the colour of their run (grey when "
+            "the runs of a subgraph share them), drawn where finite: outside the constraint intervals S_i is small "
+            "and they leave the view",
+            "shaded: the constraint intervals, where S_i = 1 (tinted in a run's colour when the runs of a panel "
+            "differ)"]
+    if any(h.get("guides") for h in handles.values()):
+        read.append("dotted, with a hollow circle at t = 0: the constraint of a run that could not start, and the "
+                    "initial value it excludes")
+    if any(g.overlays for g, *_ in plans):
+        read.append("dash-dotted: the virtual control alpha_1 of (24), in the colour of its run")
+    if any("y" in rows for *_, rows, _ in plans):
+        read.append("black dashed: y_d")
+    if T is not None:
+        read.append(f"dotted vertical line: the prescribed time T = {T:g} s")
+    if any(h.get("stop") for h in handles.values()):
+        read.append("x: where a run stopped")
+    paras.append("How to read the panels: " + "; ".join(read) + ".")
+    paras.append(_common_sentence(runs))
+    return "\n\n".join(p for p in paras if p)
+
+
+def _common_sentence(runs):
+    r = next((r for r in runs if r.controller == "pptc"), runs[0] if runs else None)
+    if r is None:
+        return ""
+    p, n = r.params, r.system.n
+    which = {2: "Example 1", 3: "Example 2"}.get(n, "this system")
+    return (f"Values the paper leaves out for every run (pptc.scenarios.COMMON_CHOICES): g_lower = {p.g_lower:g} "
+            f"in (25) for {which}, m = {p.resolved_m(n)}, delta_i = {_scalar(p.delta)}, nu_i = {_scalar(p.nu)}, "
+            f"sigma_j = 0.01 in (15), a fuzzy basis of 7 rules, the LSODA solver ({len(COMMON_CHOICES)} choices in "
+            f"all).")
+
+
+def _scalar(v):
+    a = np.atleast_1d(np.asarray(v, float))
+    return f"{a[0]:g}" if np.all(a == a[0]) else ", ".join(f"{x:g}" for x in a)
+
+
+# --------------------------------------------------------------------------- Figs. 1 and 2
+def _draw_stretching(figure, fig):
+    fig = _new_figure(3.8, fig)
+    ax = fig.add_subplot(111)
+    h = plotting.plot_stretching(FIG1_SIGMAS, FIG1_INTERVALS, FIG1_Q, FIG1_T, ax=ax)
+    # the half-value distance before the first interval, per sigma: what "converges faster" means
+    ts = FIG1_INTERVALS[0][0]
+    halves = []
+    for s, ln in zip(FIG1_SIGMAS, h["lines"]):
+        t, S = (np.asarray(v, float) for v in ln.get_data())
+        rise = (t < ts) & (t > ts - 1.0)  # S rises monotonically there: interpolate the crossing of 1/2
+        halves.append(ts - float(np.interp(0.5, S[rise], t[rise])))
+    ivs = ", ".join(f"[{a:g}, {b:g}]" for a, b in FIG1_INTERVALS)
+    cap = "\n\n".join([
+        _title_sentence(figure),
+        f"S_i(t) of (15) for sigma^i = {', '.join(f'{s:g}' for s in FIG1_SIGMAS)} with the constraint intervals {ivs} "
+        f"(shaded, where S_i = 1) and the exponent 2q = {2 * FIG1_Q} of (15) (q = {FIG1_Q}: n = 2; not printed for "
+        f"Fig. 1). The paper's text lists the interval ends as 't_s,1 = 2, t_s,1 = 3, t_s,2 = 5, t_s,2 = 6', read as "
+        f"t_s,1 = 2, t_e,1 = 3, t_s,2 = 5, t_e,2 = 6 (it repeats them so).",
+        "The paper: the smaller sigma, the faster S_i converges at the piecewise point. Measured: S_i reaches 1/2 at "
+        + ", ".join(f"{d:.3g} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
+        + ", ".join(f"{s:g}" for s in FIG1_SIGMAS) + " (in closed form (sigma ln 2)^(1/(2q))).",
+    ])
+    return FigureDrawing(figure.name, fig, cap, axes={"stretching": ax}, handles={"stretching": h})
+
+
+def _draw_diagram(figure, fig):
+    run = RUNS["fig3"]
+    ctrl = run.build()
+    st = plotting.diagram_structure(ctrl)
+    if fig is None:
+        h = plotting.plot_block_diagram(ctrl)
+        fig = h["ax"].figure
+    else:
+        h = plotting.plot_block_diagram(ctrl, ax=fig.add_subplot(111))
+    steps = "; ".join(f"step {s['step']} ({s['state']}): "
+                      + ("no constraint" if s["constraint"] == "none" else
+                         f"{s['constraint']} on " + ", ".join(f"[{a:g}, {'inf' if b is None else f'{b:g}'}]"
+                                                              for a, b in s["intervals"]))
+                      for s in st["steps"])
+    cap = "\n\n".join([
+        _title_sentence(figure),
+        f"Drawn from the controller of run {run.name} ({st['system']}, n = {st['n']}, T = {st['T']:g} s), not copied from the paper: one column per backstepping step with the stretching S_i "
+        f"(15) and eta_i (16), the NMF chi_i (17)-(19), z_i, the virtual control alpha_i (24) with Lambda_i (25), "
+        f"and the fuzzy basis with the adaptive law (26); kappa(t) of (6) feeds every step; u = alpha_n drives the "
+        f"plant (1), whose states are fed back. Constraints read from the run: {steps}.",
+    ])
+    return FigureDrawing(figure.name, fig, cap, axes={"diagram": h["ax"]}, handles={"diagram": h})
+
+
+# --------------------------------------------------------------------------- the command line's old entry point
+def plot_figure(figure, results=None, fig=None):
+    """Compatibility: :func:`draw` with the figure's title, returned as the dict the command line reads.
+
+    Returns a dict with ``figure``, ``axes`` (a list), ``caption`` and ``drawing`` (the
+    :class:`FigureDrawing`).
+    """
+    d = draw(figure, results, fig=fig, title=True)
+    return {"figure": d.figure, "axes": list(d.axes.values()), "caption": d.caption, "drawing": d,
+            "runs": d.handles}

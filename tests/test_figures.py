@@ -1,0 +1,278 @@
+"""pptc/figures.py: the paper's figures as a reader can read them, and captions built from the run data."""
+import re
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pytest
+
+from pptc import figures, plotting
+from pptc.scenarios import FIGURES, RUNS
+
+SIMULATION_FIGURES = [name for name, f in FIGURES.items() if f.kind == "simulation"]
+
+
+@pytest.fixture(autouse=True)
+def _close():
+    yield
+    plt.close("all")
+
+
+@pytest.fixture(scope="module")
+def results():
+    """Every run of every figure, simulated once."""
+    return {name: figures.simulate_figure(name) for name in SIMULATION_FIGURES}
+
+
+@pytest.fixture(scope="module")
+def drawings(results):
+    out = {name: figures.draw(name, results[name]) for name in SIMULATION_FIGURES}
+    yield out
+    for d in out.values():
+        plt.close(d.figure)
+
+
+ONE_MS = 1e-3  # the issue: runs that stopped within microseconds are named, not drawn
+
+
+def _stopped_early(res):
+    return res.t.size <= 1 or res.t[-1] < ONE_MS
+
+
+# --------------------------------------------------------------------------- what is drawn, what is named
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_runs_that_stopped_within_a_millisecond_are_named_not_drawn(name, results, drawings):
+    d, res = drawings[name], results[name]
+    drawn = {r.name for r in d.runs_drawn}
+    named = {r.name for r, _, _ in d.runs_not_drawn}
+    assert drawn | named == {r.name for r in FIGURES[name].runs} and not drawn & named
+    for run in FIGURES[name].runs:
+        r = res[run.name]
+        assert (run.name in named) == _stopped_early(r), run.name
+        assert f"(run {run.name})" in d.caption
+        if run.name in named:
+            part = d.caption.split("Not drawn")[1]
+            assert f"(run {run.name})" in part and f"Status {r.status}" in part
+    # no line of a run that was not drawn: every line of a run has more than a millisecond of data
+    for h in d.handles.values():
+        for ln in h.get("lines", {}).values():
+            assert np.asarray(ln.get_xdata(), float).max() >= ONE_MS
+    legend_runs = [s for h in d.handles.values() for s in h.get("legend_entries", []) if re.match(r"\(\d+\) ", s)]
+    assert len(legend_runs) == len(drawn)
+
+
+def test_fig6_has_its_six_microsecond_runs_out_of_the_legend(drawings):
+    d = drawings["fig6"]
+    assert len(d.runs_not_drawn) >= 6
+    assert {g for (g, *_rest) in d.axes} == {"case 1", "case 2"}
+    for key in ("case 1", "case 2"):
+        assert len([s for s in d.handles[key]["legend_entries"] if re.match(r"\(\d+\) ", s)]) <= 2
+        assert not d.handles[key].get("notes", {}) or all("off scale" in v for v in d.handles[key]["notes"].values())
+
+
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_every_constrained_state_of_every_drawn_run_has_its_bounds_and_shading(name, results, drawings):
+    d, res = drawings[name], results[name]
+    layout = figures.LAYOUTS[name]
+    for gkey, h in d.handles.items():
+        if gkey == "input":
+            continue
+        group = next(g for g in layout.groups if g.key == gkey)
+        runs = [r for r in d.runs_drawn if group.runs is None or r.name in group.runs]
+        for k, run in enumerate(runs):
+            for i in plotting.constrained_states(res[run.name]):
+                row = "e1" if i == 0 else f"x{i + 1}"
+                if group.rows is not None and row not in group.rows:
+                    continue
+                assert row in h["rows"], (run.name, row)
+                for col in h["columns"]:
+                    assert (k, row, col) in h["bounds"] or ("shared", row, col) in h["bounds"], (run.name, row, col)
+                assert h["spans"][(row, "whole")], (run.name, row)
+
+
+@pytest.mark.parametrize("name", ["fig3", "fig4", "fig5", "fig8", "fig10", "fig11"])
+def test_e1_band_is_drawn(name, drawings):
+    d = drawings[name]
+    assert any(row == "e1" for (_, row, _) in d.axes)
+    assert any(key[1] == "e1" for h in d.handles.values() for key in h.get("bounds", {}))
+
+
+def test_example2_draws_all_three_states_with_bounds(drawings):
+    for name in ("fig8", "fig10"):
+        h = drawings[name].handles["main"]
+        assert h["rows"] == ["y", "e1", "x2", "x3", "u"]
+        for row in ("e1", "x2", "x3"):
+            assert (0, row, "whole") in h["bounds"] and (0, row, "zoom") in h["bounds"]
+
+
+def test_fig11_draws_the_constraint_that_the_outside_start_violates(results, drawings):
+    h = drawings["fig11"].handles["outside"]
+    res = results["fig11"]["fig11-outside"]
+    assert res.status == "infeasible"
+    g = next(gi for gi, _ in h["guides"])
+    lo, hi = h["guides"][(g, "whole")]
+    assert hi.axes is h["axes"][("e1", "whole")]
+    H1 = float(res.H[0][0])
+    assert np.nanmin(np.asarray(hi.get_ydata(), float)) == pytest.approx(H1)  # the full-state bound, from t = 0
+    assert res.e1[0] > H1  # the start it excludes, marked by a hollow circle
+    assert any("e_1(0) = 1.8 above H_1(0) = 1.5" in s for s in h["legend_entries"])
+
+
+# --------------------------------------------------------------------------- both scales
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_zoom_column_beside_the_whole_horizon(name, drawings):
+    d = drawings[name]
+    for gkey, h in d.handles.items():
+        if gkey == "input":
+            continue
+        assert h["columns"] == ["whole", "zoom"]
+        for row in h["rows"]:
+            assert h["axes"][(row, "zoom")].get_xlim()[1] == pytest.approx(h["zoom"])
+            assert h["axes"][(row, "whole")].get_xlim()[1] >= 0.99 * max(r.t_final for r in FIGURES[name].runs)
+        # T is marked in the whole-horizon panels
+        assert len(h["T"]) >= len(h["rows"])
+
+
+def test_the_spikes_do_not_flatten_the_panels(results, drawings):
+    # Fig. 9: [47]'s |u| reaches ~2.4e5 within microseconds; Fig. 3: x_2 dips to about -340
+    h9 = drawings["fig9"].handles["main"]
+    u_peak = max(float(np.nanmax(np.abs(r.u))) for r in results["fig9"].values())
+    assert u_peak > 1e5
+    lo, hi = h9["axes"][("u", "whole")].get_ylim()
+    assert hi - lo < 1e-2 * u_peak and "off scale" in h9["notes"][("u", "whole")]
+    assert h9["scales"][("u", "zoom")] == "symlog" and h9["axes"][("u", "zoom")].get_ylim()[0] < -u_peak
+    h3 = drawings["fig3"].handles["main"]
+    x2_min = float(np.nanmin(results["fig3"]["fig3-variant"].x[1]))
+    assert x2_min < -300
+    lo, hi = h3["axes"][("x2", "whole")].get_ylim()
+    assert lo > x2_min / 10 and h3["axes"][("x2", "zoom")].get_ylim()[0] < x2_min
+
+
+# --------------------------------------------------------------------------- what the claims are about
+def test_fig5_draws_alpha1_beside_x2_and_measures_the_claim(results, drawings):
+    d = drawings["fig5"]
+    h = d.handles["main"]
+    res = results["fig5"]["fig5-variant"]
+    for col in ("whole", "zoom"):
+        ln = h["overlays"][(0, "x2", "alpha1", col)]
+        assert ln.axes is h["axes"][("x2", col)]
+    np.testing.assert_allclose(h["overlays"][(0, "x2", "alpha1", "zoom")].get_ydata(),
+                               res.alpha[0][res.t <= h["zoom"] + 1e-12])
+    outside = (res.alpha[0] <= -res.L[1]) | (res.alpha[0] >= res.H[1])
+    assert outside.any()
+    assert "alpha_1 lies outside the box of x_2" in d.caption
+    assert f"{res.alpha[0][outside].min():.3g}" in d.caption
+
+
+def test_fig7_has_the_upper_and_lower_subgraphs(drawings):
+    d = drawings["fig7"]
+    assert set(d.handles) == {"upper", "lower"}
+    assert [len([s for s in d.handles[k]["legend_entries"] if s.startswith("(")]) for k in ("upper", "lower")] == [1, 4]
+    titles = [sf._suptitle.get_text() for sf in d.figure.subfigs]
+    assert titles[0].startswith("Upper subgraph") and titles[1].startswith("Lower subgraph")
+    for k in ("upper", "lower"):
+        assert d.handles[k]["rows"] == ["e1", "u"]
+    # the two subgraphs share their scales
+    assert d.handles["upper"]["scales"][("e1", "whole")] == d.handles["lower"]["scales"][("e1", "whole")]
+
+
+@pytest.mark.parametrize("name", ["fig4", "fig9"])
+def test_input_comparisons_get_log_axes_of_u_and_energy(name, drawings):
+    d = drawings[name]
+    h = d.handles["input"]
+    assert h["axes"]["abs_u"].get_xscale() == "log" and h["axes"]["energy"].get_yscale() == "log"
+    assert len([k for k in h["lines"] if k[1] == "energy"]) == len(d.runs_drawn)
+    assert "Measured over the whole run" in d.caption and "energy" in d.caption
+
+
+def test_a_run_that_lies_on_another_is_dashed_and_said_so(drawings):
+    d = drawings["fig4"]
+    h = d.handles["main"]
+    k = [r.name for r in d.runs_drawn].index("fig4-unconstrained")
+    assert h["lines"][(k, "y", "whole")].get_linestyle() == "--"
+    assert "It lies on (2)" in d.caption
+
+
+# --------------------------------------------------------------------------- captions and labels
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_caption_lists_every_change_and_what_each_run_is(name, drawings):
+    d = drawings[name]
+    for run in FIGURES[name].runs:
+        assert d.labels[run.name].endswith(run.label) and d.labels[run.name] in d.caption
+        for c in run.changes:  # verbatim
+            assert c in d.caption, (run.name, c[:60])
+        if run.as_printed:
+            assert f"(run {run.name}): every value the paper prints" in d.caption
+        else:
+            assert f"(run {run.name}): variant of" in d.caption
+        for c in run.choices:  # every value filled in is said, here or once for the whole figure
+            assert figures._strip_np(c) in d.caption, (run.name, c)
+    assert "T = " in d.caption and "How to read the panels" in d.caption
+
+
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_caption_is_plain_text_and_markdown_safe(name, drawings):
+    text = drawings[name].caption
+    assert "$" not in text and "\\" not in text
+    md = drawings[name].caption_markdown
+    assert not re.search(r"(?<!\\)[*_`]", md)  # every emphasis character escaped
+    assert md.replace("\\", "") == text
+
+
+def test_truncated_runs_are_marked_where_their_numbers_are_shown(results, drawings):
+    d = drawings["fig3"]
+    assert results["fig3"]["fig3"].status == "boundary"
+    line = next(ln for ln in d.caption.splitlines() if "(run fig3)" in ln)
+    assert "Stopped at t = " in line and "only: the run stopped" in line
+
+
+def test_labels_say_what_each_run_is():
+    for run in RUNS.values():
+        assert not re.search(r"\bbox [AB]\b|\bbox x\d", run.label), run.label  # no "box A", no "box x8"
+        if not run.as_printed:
+            assert "variant" in run.label, run.label
+        if run.controller == "ref47":
+            assert "gains chosen" in run.label, run.label
+        if run.controller == "pptc" and run.as_printed:
+            assert "as printed" in run.label or "constrained as in" in run.label, run.label
+        constrained = run.controller != "ref47" and any(c.active for c in run.constraints)
+        if constrained and any(c.startswith("boundaries not printed") for c in run.choices):
+            assert "boundaries chosen" in run.label or "x0 chosen" in run.label, run.label
+
+
+# --------------------------------------------------------------------------- API, Figs. 1 and 2, speed
+def test_draw_fig1_and_fig2():
+    d1 = figures.draw("fig1")
+    assert set(d1.axes) == {"stretching"} and len(d1.handles["stretching"]["lines"]) == 3
+    for s in (0.01, 0.02, 0.03):  # the half-value distance, in closed form (sigma ln 2)^(1/(2q))
+        assert f"{(s * np.log(2)) ** 0.25:.3g} s" in d1.caption
+    d2 = figures.draw("fig2")
+    assert set(d2.axes) == {"diagram"} and "run fig3" in d2.caption and "intermittent on [8, 18], [32, 42]" in d2.caption
+
+
+def test_draw_accepts_a_list_and_refuses_missing_runs(results):
+    names = [r.name for r in FIGURES["fig5"].runs]
+    d = figures.draw("fig5", [results["fig5"][n] for n in names])
+    assert [r.name for r in d.runs_drawn] == ["fig5-variant"]
+    with pytest.raises(ValueError, match="lacks the runs"):
+        figures.draw("fig5", {"fig5": results["fig5"]["fig5"]})
+    with pytest.raises(ValueError, match="`name` must be one of fig1"):
+        figures.draw("fig13")
+
+
+def test_plot_figure_compatibility_for_the_command_line(results):
+    h = figures.plot_figure(FIGURES["fig8"], results["fig8"])
+    assert h["figure"] is h["drawing"].figure and h["figure"]._suptitle.get_text() == FIGURES["fig8"].title
+    assert h["caption"] == h["drawing"].caption
+
+
+def test_drawing_is_fast(results):
+    import time
+
+    start = time.perf_counter()
+    d = figures.draw("fig9", results["fig9"])
+    d.figure.canvas.draw()
+    assert time.perf_counter() - start < 6.0  # about 1 s on a quiet machine; generous for shared CI cores
