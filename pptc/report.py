@@ -1,0 +1,188 @@
+"""What the book's overview pages show: the reproduction summary, the environment.
+
+Results in, rows and Markdown out; nothing here solves anything but :func:`simulate_all`,
+which runs every scenario of :data:`pptc.scenarios.FIGURES` once. The Markdown is MyST (the
+book parses ``text/markdown`` outputs as MyST), so figure references resolve to the page
+that recomputes each figure.
+"""
+from __future__ import annotations
+
+import importlib.metadata
+import platform
+import sys
+
+__all__ = ["environment", "environment_markdown", "FIGURE_PAGES", "run_outcome", "reproduction_summary",
+           "summary_markdown", "simulate_all", "markdown_table"]
+
+# where the book recomputes each figure of the paper (page file, without extension)
+FIGURE_PAGES = {
+    "fig1": "stretching", "fig2": "backstepping",
+    "fig3": "example1", "fig5": "example1", "fig7": "example1",
+    "fig8": "example2", "fig10": "example2", "fig12": "example2",
+    "fig4": "comparisons", "fig6": "comparisons", "fig9": "comparisons", "fig11": "comparisons",
+}
+
+_PACKAGES = ("numpy", "scipy", "matplotlib", "control", "ipywidgets", "jupyter-book", "sphinx", "myst-nb",
+             "sphinx-proof", "nbval", "sympy")
+
+
+def environment() -> dict:
+    """Python, platform and the versions of the packages the book is computed with."""
+    versions = {}
+    for name in _PACKAGES:
+        try:
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:
+            versions[name] = None
+    from . import __version__
+
+    return {"python": sys.version.split()[0], "implementation": platform.python_implementation(),
+            "platform": platform.platform(), "machine": platform.machine(), "pptc": __version__,
+            "packages": versions}
+
+
+def markdown_table(header, rows, caption: str | None = None, notes=()) -> str:
+    """A MyST/GFM table: ``header`` (column titles), ``rows`` (lists of cells), an optional bold
+    caption line above and note lines below. Cells are made safe for a table (``|`` escaped,
+    newlines turned into spaces)."""
+    def cell(v):
+        return str(v).replace("|", "\\|").replace("\n", " ")
+
+    lines = []
+    if caption:
+        lines += [f"**{caption}**", ""]
+    lines.append("| " + " | ".join(cell(h) for h in header) + " |")
+    lines.append("|" + "---|" * len(header))
+    for r in rows:
+        if len(r) != len(header):
+            raise ValueError(f"every row must have {len(header)} cells; got {len(r)} in {r!r}.")
+        lines.append("| " + " | ".join(cell(v) for v in r) + " |")
+    if notes:
+        lines.append("")
+        lines += [str(n) + "  " for n in notes]
+    return "\n".join(lines)
+
+
+def environment_markdown(env: dict | None = None) -> str:
+    """:func:`environment` as a two-column table."""
+    env = environment() if env is None else env
+    rows = [["Python", f"{env['python']} ({env['implementation']})"], ["platform", env["platform"]],
+            ["pptc", env["pptc"]]]
+    rows += [[k, v if v is not None else "not installed"] for k, v in env["packages"].items()]
+    return markdown_table(["component", "version"], rows,
+                          caption="The environment this book was computed in (read at build time)")
+
+
+# --------------------------------------------------------------------------- reproduction summary
+def simulate_all(figures=None) -> dict:
+    """Every run of every simulated figure (``{run name: SimulationResult}``), each run once."""
+    from .figures import simulate_run
+    from .scenarios import FIGURES
+
+    out = {}
+    for name, fig in FIGURES.items():
+        if figures is not None and name not in figures:
+            continue
+        for run in fig.runs:
+            if run.name not in out:
+                out[run.name] = simulate_run(run)
+    return out
+
+
+def _first_sentence(msg: str, width: int = 160) -> str:
+    msg = " ".join(str(msg or "").split())
+    cut = msg.find(". ")
+    msg = msg if cut < 0 else msg[:cut + 1]
+    return msg if len(msg) <= width else msg[: width - 1].rsplit(" ", 1)[0] + " ..."
+
+
+def run_kind(run) -> str:
+    """What a run is, in the words the book uses everywhere."""
+    if run.controller == "ref47":
+        return "comparison: [47] (a law of its class designed here; gains chosen)"
+    if run.controller == "ref20":
+        base = "comparison: [20] (the paper's degenerate case)"
+        return base if run.as_printed else f"{base}, variant of `{run.printed_twin}`"
+    if run.as_printed:
+        return "as printed"
+    n = len(run.changes)
+    return f"variant of `{run.printed_twin}` ({n} change{'s' if n != 1 else ''})"
+
+
+def run_outcome(run, result) -> dict:
+    """One row of the reproduction summary: what the run is, how it ended, whether it tracks.
+
+    ``outcome`` is one of "reproduced as printed", "reproduced with the listed changes",
+    "comparison run ok", "cannot run as printed: <why>", "variant fails: <why>",
+    "comparison run fails: <why>"; ``tracks`` comes from :func:`pptc.metrics.compute_metrics`.
+    """
+    from .metrics import compute_metrics
+
+    m = compute_metrics(result)
+    ok = result.status == "ok"
+    why = _first_sentence(result.message)
+    if run.controller != "pptc" and run.as_printed:
+        outcome = "comparison run ok" if ok else f"comparison run fails ({result.status}): {why}"
+    elif run.as_printed:
+        outcome = "reproduced as printed" if ok else f"cannot run as printed ({result.status}): {why}"
+    else:
+        outcome = "reproduced with the listed changes" if ok else f"variant fails ({result.status}): {why}"
+    tol, e = m.get("tolerance"), m.get("max_abs_e1_after_T")
+    tracks = m.get("tracks")
+    if tracks is None:
+        track_text = "n/a (not run to the end)" if e is None or not ok else "n/a"
+        if e is not None and not ok:
+            track_text = f"n/a (stopped; max abs(e_1) after T = {e:.3g} over the part run)"
+    else:
+        track_text = f"{'yes' if tracks else 'no'}: max abs(e_1) after T = {e:.3g} {'<=' if tracks else '>'} {tol:.3g}"
+    return {"figure": run.figure, "run": run.name, "label": run.label, "kind": run_kind(run),
+            "as_printed": run.as_printed, "controller": run.controller, "status": result.status,
+            "outcome": outcome, "tracks": tracks, "tracks_text": track_text, "max_abs_e1_after_T": e,
+            "tolerance": tol, "changes": list(run.changes), "choices": list(run.choices),
+            "page": FIGURE_PAGES.get(run.figure)}
+
+
+def reproduction_summary(results, figures=None) -> list:
+    """:func:`run_outcome` for every run of every simulated figure of the paper, in paper order."""
+    from .scenarios import FIGURES
+
+    rows = []
+    for name, fig in FIGURES.items():
+        if fig.kind != "simulation" or (figures is not None and name not in figures):
+            continue
+        for run in fig.runs:
+            rows.append(run_outcome(run, results[run.name]))
+    return rows
+
+
+def outcome_counts(rows) -> dict:
+    """How many runs ended each way (keys: as_printed_ok, as_printed_not, variant_ok, variant_not,
+    comparison_ok, comparison_not, tracks, runs)."""
+    c = dict.fromkeys(("as_printed_ok", "as_printed_not", "variant_ok", "variant_not", "comparison_ok",
+                       "comparison_not", "tracks"), 0)
+    for r in rows:
+        ok = r["status"] == "ok"
+        group = "comparison" if r["controller"] != "pptc" and r["as_printed"] else \
+            "as_printed" if r["as_printed"] else "variant"
+        c[f"{group}_{'ok' if ok else 'not'}"] += 1
+        c["tracks"] += bool(r["tracks"])
+    c["runs"] = len(rows)
+    return c
+
+
+def summary_markdown(rows) -> str:
+    """The reproduction summary as a MyST table with links to the figure of each run."""
+    def fig_link(f):
+        k = f.replace("fig", "")
+        return f"[Fig. {k}](fig-paper-{k})"
+
+    body = [[fig_link(r["figure"]), f"`{r['run']}`", r["label"], r["kind"], r["outcome"], r["tracks_text"]]
+            for r in rows]
+    return markdown_table(
+        ["figure", "run", "what it is", "as printed?", "outcome", "tracks within the tolerance after T"], body,
+        caption="Every run behind the paper's Figs. 3-12, recomputed for this build",
+        notes=("*as printed*: every value the paper prints for that figure is used unchanged; values it does "
+               "not print are filled in and stated with the figure. A *variant* lists each of its changes in "
+               "the caption of its figure. *Tolerance*: 5% of max abs(y_d) over the run, the number after <= "
+               "or > in the last column; *after T*: on [T, end of run]. *n/a*: the run stopped "
+               "before its end, or never started, so whether it tracks is not defined.",))
