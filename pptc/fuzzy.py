@@ -4,15 +4,43 @@
 The sum runs over the m rules (the paper prints ``sum_{i=1}^n``, a misprint). Computed with
 the largest exponent subtracted first, so it stays finite and sums to one however far Z
 lies from every centre.
+
+The width is iota_j itself, squared in the exponent. A basis written differently converts as
+
+==============================================  =====================================================
+your basis                                      this library
+==============================================  =====================================================
+``exp(-|Z - c|^2 / iota^2)``                    ``FuzzyBasis(width=iota)``
+``exp(-|Z - c|^2 / w)``                         ``FuzzyBasis.from_denominator(w)`` (iota = sqrt(w))
+``exp(-|Z - c|^2 / (2 s^2))`` (a Gaussian, s)   ``FuzzyBasis.from_std(s)`` (iota = sqrt(2) s)
+==============================================  =====================================================
 """
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
+from .functions import real, real_array
+
 __all__ = ["FuzzyBasis", "basis", "basis_norm2"]
+
+WIDTH_RANGE = (1e-150, 1e150)  # iota_j with iota_j^2 a normal double (no underflow, no overflow)
+LEVEL_MAX = 1e100  # |c_j| with |c_j|^2 d finite
+
+
+def _check_widths(widths, name="width", m=None):
+    """One width iota or one per rule: positive, finite, within WIDTH_RANGE. Returns a float array."""
+    w = real_array(widths, name)
+    if w.ndim > 1 or (m is not None and w.ndim == 1 and w.size not in (1, m)) or w.size == 0:
+        raise ValueError(f"`{name}` must be one number or one per rule ({m}); got {name}={widths!r}.")
+    if not np.all(np.isfinite(w) & (w > 0)):
+        raise ValueError(f"`{name}` must be positive and finite; got {name}={widths!r}.")
+    if not np.all((w >= WIDTH_RANGE[0]) & (w <= WIDTH_RANGE[1])):
+        raise ValueError(f"`{name}` must lie in [{WIDTH_RANGE[0]:g}, {WIDTH_RANGE[1]:g}] (iota^2 of Lemma 2 must "
+                         f"neither underflow nor overflow); got {name}={widths!r}.")
+    return w
 
 
 def basis(Z, centres, widths):
@@ -24,16 +52,27 @@ def basis(Z, centres, widths):
         Inputs.
     centres : array (m, d)
         Centre vectors c_j.
-    widths : array (m,)
-        Spreads iota_j > 0.
+    widths : float or array (m,)
+        Spreads iota_j > 0 of ``exp(-|Z - c_j|^2 / iota_j^2)`` (squared in the exponent).
 
     Returns
     -------
     array (..., m), nonnegative, summing to one along the last axis.
+
+    Raises
+    ------
+    ValueError
+        for non-real entries, a width that is not positive and finite (0, negative, NaN), or
+        shapes that do not match.
     """
-    Z = np.asarray(Z, dtype=float)
-    c = np.asarray(centres, dtype=float)
-    w = np.asarray(widths, dtype=float)
+    Z = real_array(Z, "Z")
+    c = real_array(centres, "centres")
+    if c.ndim != 2 or c.shape[0] == 0 or not np.all(np.isfinite(c)):
+        raise ValueError(f"`centres` must be a finite (m, d) array with m >= 1; got an array of shape {c.shape}.")
+    if Z.ndim == 0 or Z.shape[-1] != c.shape[1]:
+        raise ValueError(f"`Z` must have d = {c.shape[1]} entries along its last axis (the centres' d); "
+                         f"got an array of shape {Z.shape}.")
+    w = _check_widths(widths, "widths", c.shape[0])
     d2 = ((Z[..., None, :] - c) ** 2).sum(axis=-1)
     a = -d2 / w**2
     a = a - a.max(axis=-1, keepdims=True)
@@ -51,21 +90,68 @@ def basis_norm2(Z, centres, widths):
 class FuzzyBasis:
     """The fuzzy logic system's basis: m rules with centres ``c_j = level_j * (1, ..., 1)``.
 
+    ``Pi_j(Z) = exp(-|Z - c_j|^2 / iota_j^2)`` with ``iota_j = width`` (or ``width[j]``): the width
+    is iota, squared in the exponent. For a basis written ``exp(-|Z - c|^2 / w)`` use
+    :meth:`from_denominator` (iota = sqrt(w)); for ``exp(-|Z - c|^2 / (2 s^2))``, :meth:`from_std`.
+
     The paper gives neither the rule count, the centres nor the widths. Our choice (stated in
     every scenario): m = 7 rules, levels -3, -2, ..., 3 along the diagonal of the input space,
     every spread iota_j = 2. ``||Pi||^2`` enters only through Psi_i and the adaptive law (26).
+
+    Parameters
+    ----------
+    levels : sequence of m finite numbers
+        Centre levels l_j (|l_j| <= 1e100); the centre of rule j for d inputs is l_j (1, ..., 1).
+    width : float or sequence of m floats
+        iota_j, one for every rule or one per rule, in [1e-150, 1e150] (iota^2 must be a normal
+        double).
     """
 
     levels: tuple = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)  # centre levels (chosen)
-    width: float = 2.0  # spread iota_j (chosen)
+    width: float | tuple = 2.0  # spread iota_j of exp(-|Z - c_j|^2 / iota_j^2) (chosen); one, or one per rule
+    _iw2: object = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self):
-        lv = tuple(float(v) for v in self.levels)
-        if not lv or not all(math.isfinite(v) for v in lv):
+        lv = self.levels
+        ok = not isinstance(lv, (str, bytes)) and hasattr(lv, "__len__") and len(lv) > 0
+        try:
+            lv = tuple(real(v, "levels") for v in lv) if ok else ()
+        except ValueError:
+            ok = False
+        if not ok or not all(math.isfinite(v) for v in lv):
             raise ValueError(f"`levels` must be a non-empty sequence of finite numbers; got levels={self.levels!r}.")
+        if any(abs(v) > LEVEL_MAX for v in lv):
+            raise ValueError(f"`levels` must lie within +-{LEVEL_MAX:g} (|c_j|^2 must stay finite); "
+                             f"got levels={self.levels!r}.")
         object.__setattr__(self, "levels", lv)
-        if not (math.isfinite(self.width) and self.width > 0):
-            raise ValueError(f"`width` must be positive and finite; got width={self.width!r}.")
+        w = _check_widths(self.width, "width", len(lv))
+        if w.ndim == 0:
+            wf = float(w)
+            object.__setattr__(self, "width", wf)
+            object.__setattr__(self, "_iw2", 1.0 / (wf * wf))  # one width: the fast path of norm2
+        else:
+            wt = tuple(float(v) for v in np.broadcast_to(w, (len(lv),)))
+            object.__setattr__(self, "width", wt)
+            object.__setattr__(self, "_iw2", tuple(1.0 / (v * v) for v in wt))
+
+    @classmethod
+    def from_denominator(cls, w, levels=None) -> "FuzzyBasis":
+        """The basis ``exp(-|Z - c_j|^2 / w_j)``: iota_j = sqrt(w_j). ``w`` is one number or one per rule."""
+        w = _check_widths(w, "w")
+        kw = {} if levels is None else {"levels": levels}
+        return cls(width=float(np.sqrt(w)) if w.ndim == 0 else tuple(np.sqrt(w).tolist()), **kw)
+
+    @classmethod
+    def from_std(cls, s, levels=None) -> "FuzzyBasis":
+        """The Gaussian ``exp(-|Z - c_j|^2 / (2 s_j^2))``: iota_j = sqrt(2) s_j. ``s`` is one number or one per rule."""
+        s = _check_widths(s, "s")
+        kw = {} if levels is None else {"levels": levels}
+        return cls(width=float(math.sqrt(2.0) * s) if s.ndim == 0 else tuple((math.sqrt(2.0) * s).tolist()), **kw)
+
+    @property
+    def widths(self) -> np.ndarray:
+        """iota_j for every rule, an (m,) array."""
+        return np.broadcast_to(np.asarray(self.width, dtype=float), (len(self.levels),)).copy()
 
     def centres(self, d: int) -> np.ndarray:
         """The (m, d) centre matrix for d inputs."""
@@ -75,15 +161,23 @@ class FuzzyBasis:
         """``||Pi(Z)||^2`` for one input vector (fast scalar path of the right-hand side).
 
         The centres lie on the diagonal, c_j = l_j (1, ..., 1), so
-        |Z - c_j|^2 = |Z|^2 - 2 l_j sum(Z) + d l_j^2 and the common |Z|^2 cancels in the
-        normalisation: only sum(Z) and d enter. (The tests compare with :func:`basis_norm2`.)
+        |Z - c_j|^2 = |Z|^2 - 2 l_j sum(Z) + d l_j^2 and, with one width for every rule, the
+        common |Z|^2 cancels in the normalisation: only sum(Z) and d enter. With per-rule widths
+        |Z|^2 stays. (The tests compare both with :func:`basis_norm2`.)
         """
         d = len(Z)
         sz = 0.0
-        for z in Z:
-            sz += z
-        iw2 = 1.0 / (self.width * self.width)
-        a = [(2.0 * lv * sz - d * lv * lv) * iw2 for lv in self.levels]
+        iw2 = self._iw2
+        if iw2.__class__ is float:
+            for z in Z:
+                sz += z
+            a = [(2.0 * lv * sz - d * lv * lv) * iw2 for lv in self.levels]
+        else:
+            sz2 = 0.0
+            for z in Z:
+                sz += z
+                sz2 += z * z
+            a = [(2.0 * lv * sz - d * lv * lv - sz2) * w for lv, w in zip(self.levels, iw2)]
         amax = max(a)
         num = 0.0
         den = 0.0
@@ -94,4 +188,5 @@ class FuzzyBasis:
         return num / (den * den)
 
     def as_dict(self) -> dict:
-        return {"rules": len(self.levels), "centre_levels": list(self.levels), "width": self.width}
+        w = self.width if isinstance(self.width, float) else list(self.width)
+        return {"rules": len(self.levels), "centre_levels": list(self.levels), "width": w}

@@ -20,13 +20,14 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 
-from .functions import pair_values, odd_exponent
+from .functions import check_points, derivative_mismatch, finite, odd_exponent, pair_values, positive, real
 
 __all__ = [
     "HighOrderSystem",
     "Reference",
     "SumOfSines",
     "PiecewiseReference",
+    "FunctionReference",
     "example1",
     "example2",
     "EXAMPLE1_REFERENCE",
@@ -38,23 +39,66 @@ def _spow(x: float, p: float) -> float:
     return math.copysign(abs(x) ** p, x) if x else 0.0
 
 
+def _sequence(name, v, what):
+    """``v`` as a tuple, or ValueError for a bare callable, a string or a non-sequence."""
+    if callable(v) and not isinstance(v, (tuple, list)):
+        raise ValueError(
+            f"`{name}` must be a sequence of {what}, one per state (write {name}=({name}_1,) for n = 1); "
+            f"got a single callable {name}={v!r}."
+        )
+    if isinstance(v, (str, bytes, dict)) or not hasattr(v, "__iter__"):
+        raise ValueError(f"`{name}` must be a sequence of {what}, one per state; got {name}={v!r}.")
+    return tuple(v)
+
+
 @dataclass(frozen=True)
 class HighOrderSystem:
-    """System (1). ``g_lower`` documents a known lower bound of every |g_i| (Assumption 2), if any."""
+    """System (1): ``dx_i/dt = f_i(x) + g_i(x) x_{i+1}^{p_i}``, ``dx_n/dt = f_n(x) + g_n(x) u^{p_n}``.
+
+    Parameters
+    ----------
+    f, g : sequences of n callables
+        ``f_i(x)`` and ``g_i(x)``; each takes the whole state (a list of n floats) and returns a
+        float. Assumption 2: g_i(x) >= g_lower > 0 (the simulator checks g_i along every run).
+    p : sequence of n exponents
+        p_i in R_odd^{>=1}: see :func:`pptc.functions.odd_exponent`.
+    name : str
+    g_lower : float or None
+        The known true lower bound inf |g_i| of Assumption 2, if any (positive and finite). It is
+        the single source of truth for what the plant guarantees: a controller's design value
+        (``PPTCParams.g_lower`` of (25)) defaults to it and may not exceed it.
+    """
 
     f: tuple  # f_i(x), i = 1..n
     g: tuple  # g_i(x) > 0 (Assumption 2)
     p: tuple  # p_i in R_odd^{>=1}
     name: str = "system"
-    g_lower: float | None = None  # true inf |g_i|, when known (the controller's g lower bound is a design choice)
+    g_lower: float | None = None  # true inf |g_i|, when known (the controller's design g_lower may not exceed it)
     p_float: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
+        f = _sequence("f", self.f, "callables f_i(x)")
+        g = _sequence("g", self.g, "callables g_i(x)")
+        p = _sequence("p", self.p, "exponents p_i") if not isinstance(self.p, (int, float)) else None
+        if p is None:
+            raise ValueError(f"`p` must be a sequence of exponents p_i, one per state (write p=({self.p!r},) "
+                             f"for n = 1); got p={self.p!r}.")
+        object.__setattr__(self, "f", f)
+        object.__setattr__(self, "g", g)
+        object.__setattr__(self, "p", p)
         n = len(self.f)
         if n < 1 or len(self.g) != n or len(self.p) != n:
             raise ValueError(
                 f"`f`, `g` and `p` must have one entry per state; got {len(self.f)}, {len(self.g)}, {len(self.p)}."
             )
+        if not isinstance(self.name, str):
+            raise ValueError(f"`name` must be a string; got name={self.name!r}.")
+        if self.g_lower is not None:
+            gl = real(self.g_lower, "g_lower")
+            if not (math.isfinite(gl) and gl > 0):
+                raise ValueError(f"`g_lower` (the known lower bound of |g_i|, Assumption 2) must be positive and "
+                                 f"finite, or None when unknown; got g_lower={self.g_lower!r}.")
+            object.__setattr__(self, "g_lower", gl)
         for name, seq in (("f", self.f), ("g", self.g)):
             for i, fn in enumerate(seq):
                 if not callable(fn):
@@ -87,7 +131,12 @@ class HighOrderSystem:
 
 # --------------------------------------------------------------------------- references
 class Reference:
-    """A desired output y_d(t) with its derivative (Assumption 1). ``breaks`` lists kinks."""
+    """A desired output y_d(t) with its derivative (Assumption 1). ``breaks`` lists kinks.
+
+    ``ref(t)`` returns ``(y_d(t), dy_d/dt(t))`` for a float t. Common shapes need no subclass:
+    :class:`SumOfSines` (a constant plus sines with phases), :class:`PiecewiseReference` and
+    :class:`FunctionReference` (a pair of callables).
+    """
 
     breaks: tuple = ()
 
@@ -97,28 +146,114 @@ class Reference:
     def values(self, t):
         return pair_values(self, t)
 
+    def check(self, t_final: float = 10.0):
+        """Check numerically on (0, t_final] that the derivative returned is the derivative of the value.
+
+        Central differences at a few points away from ``breaks`` (see
+        :func:`pptc.functions.derivative_mismatch` for the tolerance). Returns None, or a sentence
+        describing the first mismatch. Exceptions of the reference propagate.
+        """
+        bad = derivative_mismatch(self, check_points(t_final, self.breaks))
+        if bad is None:
+            return None
+        t, r, fd, h = bad
+        return (f"its derivative is not the derivative of its value: at t = {t:.6g} s it returns dy_d/dt = {r!r}, "
+                f"the central difference (y_d(t+h) - y_d(t-h))/(2h) with h = {h:.3g} is {fd!r}")
+
+
+def _reals(name, v, allow_empty=True):
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+        raise ValueError(f"`{name}` must be a sequence of finite numbers; got {name}={v!r}.")
+    out = tuple(finite(a, name) for a in v)
+    if not out and not allow_empty:
+        raise ValueError(f"`{name}` must be non-empty; got {name}={v!r}.")
+    return out
+
+
+def _check_breaks(breaks):
+    b = _reals("breaks", breaks)
+    if any(v < 0 for v in b) or any(b2 <= b1 for b1, b2 in zip(b, b[1:])):
+        raise ValueError(f"`breaks` must be increasing times >= 0; got breaks={breaks!r}.")
+    return b
+
 
 @dataclass(frozen=True)
 class SumOfSines(Reference):
-    """y_d = sum_k amp_k sin(freq_k t)."""
+    """y_d = offset + sum_k amp_k sin(freq_k t + phase_k): a constant plus sines.
+
+    ``SumOfSines((0.3,), (1.0,), offset=0.5)`` is 0.5 + 0.3 sin t; ``SumOfSines((), (), offset=2.0)`` a
+    constant; ``phases`` (one per sine, radians) default to 0, so ``phases=(math.pi / 2,)`` gives a cosine.
+    """
 
     amps: tuple
     freqs: tuple
     breaks: tuple = ()
+    offset: float = 0.0
+    phases: tuple | None = None
 
     def __post_init__(self):
-        if len(self.amps) != len(self.freqs) or not self.amps:
-            raise ValueError(f"`amps` and `freqs` must be non-empty and of equal length; got {self.amps!r}, {self.freqs!r}.")
+        amps, freqs = _reals("amps", self.amps), _reals("freqs", self.freqs)
+        if len(amps) != len(freqs) or (not amps and self.offset == 0.0):
+            raise ValueError(f"`amps` and `freqs` must be non-empty and of equal length (empty only with an offset: a "
+                             f"constant reference); got {self.amps!r}, {self.freqs!r}.")
+        object.__setattr__(self, "amps", amps)
+        object.__setattr__(self, "freqs", freqs)
+        object.__setattr__(self, "offset", finite(self.offset, "offset"))
+        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
+        if self.phases is not None:
+            ph = _reals("phases", self.phases)
+            if len(ph) != len(amps):
+                raise ValueError(f"`phases` must hold one phase per sine ({len(amps)}); got phases={self.phases!r}.")
+            object.__setattr__(self, "phases", ph if any(ph) else None)
 
     def __call__(self, t):
-        y = yd = 0.0
-        for a, w in zip(self.amps, self.freqs):
-            y += a * math.sin(w * t)
-            yd += a * w * math.cos(w * t)
+        y, yd = self.offset, 0.0
+        if self.phases is None:
+            for a, w in zip(self.amps, self.freqs):
+                y += a * math.sin(w * t)
+                yd += a * w * math.cos(w * t)
+        else:
+            for a, w, ph in zip(self.amps, self.freqs, self.phases):
+                y += a * math.sin(w * t + ph)
+                yd += a * w * math.cos(w * t + ph)
         return y, yd
 
     def describe(self):
-        return " + ".join(f"{a:g} sin({w:g}t)" for a, w in zip(self.amps, self.freqs))
+        ph = self.phases or (0.0,) * len(self.amps)
+        parts = [f"{a:g} sin({w:g}t{f' + {p:g}' if p else ''})" for a, w, p in zip(self.amps, self.freqs, ph)]
+        if self.offset:
+            parts.insert(0, f"{self.offset:g}")
+        return " + ".join(parts)
+
+
+@dataclass(frozen=True)
+class FunctionReference(Reference):
+    """A reference from a pair of callables: y_d = ``value(t)``, dy_d/dt = ``derivative(t)``.
+
+    ``FunctionReference(lambda t: 0.5 + 0.3 * math.sin(t), lambda t: 0.3 * math.cos(t), "0.5 + 0.3 sin t")``.
+    The simulator checks numerically, before a run, that ``derivative`` is the derivative of
+    ``value`` on the run's horizon (:meth:`Reference.check`); ``breaks`` lists the times where
+    dy_d/dt jumps (the simulator restarts there and the check leaves them out).
+    """
+
+    value: object
+    derivative: object
+    label: str = "custom reference"
+    breaks: tuple = ()
+
+    def __post_init__(self):
+        for k in ("value", "derivative"):
+            if not callable(getattr(self, k)):
+                raise ValueError(f"`{k}` must be a callable of t; got {k}={getattr(self, k)!r}.")
+        if not isinstance(self.label, str):
+            raise ValueError(f"`label` must be a string; got label={self.label!r}.")
+        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
+
+    def __call__(self, t):
+        return float(self.value(t)), float(self.derivative(t))
+
+    def describe(self):
+        return self.label
 
 
 @dataclass(frozen=True)
@@ -129,8 +264,16 @@ class PiecewiseReference(Reference):
     breaks: tuple
 
     def __post_init__(self):
+        if isinstance(self.pieces, (str, bytes)) or not hasattr(self.pieces, "__len__"):
+            raise ValueError(f"`pieces` must be a sequence of references; got pieces={self.pieces!r}.")
+        object.__setattr__(self, "pieces", tuple(self.pieces))
+        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
         if len(self.pieces) != len(self.breaks) + 1:
-            raise ValueError("`pieces` must have one more entry than `breaks`.")
+            raise ValueError("`pieces` must have one more entry than `breaks`; "
+                             f"got {len(self.pieces)} pieces and breaks={self.breaks!r}.")
+        for k, pc in enumerate(self.pieces):
+            if not callable(pc):
+                raise ValueError(f"`pieces[{k}]` must be a reference (a callable t -> (y_d, dy_d/dt)); got {pc!r}.")
 
     def __call__(self, t):
         k = 0
@@ -140,7 +283,7 @@ class PiecewiseReference(Reference):
         return self.pieces[k](t)
 
     def describe(self):
-        parts = [p.describe() for p in self.pieces]
+        parts = [p.describe() if hasattr(p, "describe") else repr(p) for p in self.pieces]
         return "; ".join(f"{p} from t={b:g}" if i else p for i, (p, b) in enumerate(zip(parts, (0.0,) + tuple(self.breaks))))
 
 
