@@ -4,17 +4,22 @@ A :class:`StateConstraint` holds, for one state (e_1 for i = 1, x_i for i >= 2),
 boundary functions, the ordered list of constraint intervals [t_s,j, t_e,j] and the stretching
 parameters sigma_j of (15). It evaluates S_i and dS_i/dt fast for scalar t (the simulator's
 right-hand side) and, through :func:`pptc.functions.stretch`, for arrays.
+
+The exponent of (15) is printed 2n, n the order of the system. A constraint built without ``q``
+(every preset's default) gets q = n from the controller it is used with
+(:meth:`StateConstraint.resolved`), so a fourth-order system gets the exponent 8 of the paper.
 """
 from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 
-from .functions import pair_values, stretch
+from .functions import (DERIVATIVE_RTOL, check_intervals, check_points, check_sigma, derivative_mismatch,
+                        finite, integer, pair_values, real, stretch)
 
 __all__ = [
     "Boundary",
@@ -55,9 +60,10 @@ class Boundary:
         return d
 
 
-def _finite(name, v):
-    if not (isinstance(v, (int, float)) and math.isfinite(v)):
-        raise ValueError(f"`{name}` must be a finite number; got {name}={v!r}.")
+def _finite(obj, *names):
+    """Check that every named field is a finite real number and store it as a float."""
+    for name in names:
+        object.__setattr__(obj, name, finite(getattr(obj, name), name))
 
 
 @dataclass(frozen=True)
@@ -67,7 +73,7 @@ class Constant(Boundary):
     c: float
 
     def __post_init__(self):
-        _finite("c", self.c)
+        _finite(self, "c")
         if self.c <= 0:
             raise ValueError(f"a constraint boundary must be positive; got c={self.c!r}.")
 
@@ -88,8 +94,7 @@ class Sinusoid(Boundary):
     phase: float = 0.0
 
     def __post_init__(self):
-        for k in ("offset", "amp", "freq", "phase"):
-            _finite(k, getattr(self, k))
+        _finite(self, "offset", "amp", "freq", "phase")
         if abs(self.amp) >= self.offset:
             raise ValueError(
                 f"a sinusoidal boundary must stay positive (|amp| < offset); "
@@ -120,8 +125,7 @@ class ExpApproach(Boundary):
     rate: float = 0.3
 
     def __post_init__(self):
-        for k in ("offset", "amp", "base", "rate"):
-            _finite(k, getattr(self, k))
+        _finite(self, "offset", "amp", "base", "rate")
         if self.offset <= 0 or self.base <= 1 or self.rate <= 0 or self.amp > self.offset:
             raise ValueError(
                 "an ExpApproach boundary needs offset > 0, amp <= offset, base > 1 and rate > 0; "
@@ -146,8 +150,7 @@ class Hyperbolic(Boundary):
     shift: float = 1.0
 
     def __post_init__(self):
-        for k in ("offset", "amp", "shift"):
-            _finite(k, getattr(self, k))
+        _finite(self, "offset", "amp", "shift")
         if self.offset <= 0 or self.amp < 0 or self.shift <= 0:
             raise ValueError(
                 "a Hyperbolic boundary needs offset > 0, amp >= 0 and shift > 0; "
@@ -164,14 +167,42 @@ class Hyperbolic(Boundary):
 
 @dataclass(frozen=True)
 class Custom(Boundary):
-    """A user boundary: ``value(t)`` and ``rate(t)`` callables on floats."""
+    """A user boundary: ``value(t)`` and ``rate(t)`` callables on floats; ``rate`` is d value/dt.
+
+    Checked on first use (:func:`pptc.simulate.simulate` calls :meth:`check` on the run's
+    horizon): ``rate`` must agree with central differences of ``value`` at a few points
+    (relative tolerance 1e-4, see :func:`pptc.functions.derivative_mismatch`); a NaN or an
+    exception from either gives the run a status naming the boundary; a value that is not
+    positive where the constraint is active is refused, also between the output samples
+    wherever the solver evaluates it.
+    """
 
     value: Callable[[float], float]
     rate: Callable[[float], float]
     label: str = "custom"
 
+    def __post_init__(self):
+        for k in ("value", "rate"):
+            if not callable(getattr(self, k)):
+                raise ValueError(f"`{k}` must be a callable of t; got {k}={getattr(self, k)!r}.")
+        if not isinstance(self.label, str):
+            raise ValueError(f"`label` must be a string; got label={self.label!r}.")
+
     def __call__(self, t):
         return float(self.value(t)), float(self.rate(t))
+
+    def check(self, t_final: float = 10.0):
+        """None, or a sentence saying where on (0, t_final] ``rate`` is not the derivative of ``value``.
+
+        Exceptions from ``value`` or ``rate`` propagate; a non-finite value or rate is reported as a
+        mismatch with the central difference nan.
+        """
+        bad = derivative_mismatch(self, check_points(t_final), DERIVATIVE_RTOL)
+        if bad is None:
+            return None
+        t, r, fd, h = bad
+        return (f"its rate is not the derivative of its value: at t = {t:.6g} s rate(t) = {r!r}, the central "
+                f"difference (value(t+h) - value(t-h))/(2h) with h = {h:.3g} is {fd!r}")
 
     def describe(self):
         return self.label
@@ -181,28 +212,7 @@ class Custom(Boundary):
 
 
 # --------------------------------------------------------------------------- constraint of one state
-def _check_intervals(intervals) -> tuple[tuple[float, float], ...]:
-    out = []
-    prev_end = 0.0
-    for j, iv in enumerate(intervals):
-        try:
-            ts, te = (float(v) if v is not None else INF for v in iv)
-        except (TypeError, ValueError):
-            raise ValueError(f"`intervals[{j}]` must be a pair (t_s, t_e); got {iv!r}.") from None
-        if not (math.isfinite(ts) and ts >= 0) or math.isnan(te):
-            raise ValueError(f"`intervals[{j}]` needs a finite t_s >= 0; got {iv!r}.")
-        if te < ts:
-            raise ValueError(f"`intervals[{j}]` has t_e < t_s; got {iv!r}.")
-        if j and ts < prev_end:
-            raise ValueError(
-                f"`intervals` must be ordered and disjoint; intervals[{j}]={iv!r} starts before "
-                f"the previous one ends at {prev_end!r}."
-            )
-        if j and not math.isfinite(prev_end):
-            raise ValueError(f"`intervals[{j}]` follows an interval that never ends; got {intervals!r}.")
-        prev_end = te
-        out.append((ts, te))
-    return tuple(out)
+_check_intervals = check_intervals  # kept for old imports
 
 
 @dataclass(frozen=True)
@@ -210,29 +220,38 @@ class StateConstraint:
     """Intermittent constraint on one state: -L(t) < xi < H(t) for t in each interval (2).
 
     ``xi`` is e_1 = x_1 - y_d for the first state and x_i for the others. ``sigma`` is sigma_j
-    of (15), one value for every gap or k+1 values; ``q`` is half the exponent of (15) (printed
-    2n, so q = n by default: the scenario sets it to the system order).
+    of (15), one value for every gap or k+1 values; ``q`` is half the exponent of (15), printed
+    2n: the default None means "the order n of the system this constraint is used with", which
+    the controller fills in (:meth:`resolved`); an explicit q is kept as given.
     """
 
     lower: Boundary | None = None  # L_i(t) of (2)
     upper: Boundary | None = None  # H_i(t) of (2)
     intervals: tuple = ()  # [(t_s,j, t_e,j), ...] of (2); inf allowed for t_e
     sigma: float | tuple = 0.01  # sigma_j^i of (15): chosen, the paper gives only Fig. 1's values
-    q: int = 2  # exponent 2q of (15), printed 2n
+    q: int | None = None  # exponent 2q of (15), printed 2n; None -> the system order n (set by the controller)
     _breaks: tuple = field(init=False, repr=False, compare=False)
     _pieces: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        ivs = _check_intervals(self.intervals)
+        ivs = check_intervals(self.intervals)
         object.__setattr__(self, "intervals", ivs)
+        for k in ("lower", "upper"):
+            b = getattr(self, k)
+            if b is not None and not isinstance(b, Boundary):
+                raise ValueError(f"`{k}` must be a Boundary (Constant, Sinusoid, ExpApproach, Hyperbolic or Custom for "
+                                 f"your own callables) or None; got {k}={b!r}.")
         if ivs and (self.lower is None or self.upper is None):
             raise ValueError("a constraint with intervals needs both `lower` (L_i) and `upper` (H_i) boundaries.")
-        sig = np.broadcast_to(np.asarray(self.sigma, dtype=float), (len(ivs) + 1,))
-        for s in sig:
-            if not (math.isfinite(s) and s > 0):
-                raise ValueError(f"`sigma` must be positive and finite; got sigma={self.sigma!r}.")
-        if isinstance(self.q, bool) or int(self.q) != self.q or self.q < 1:
-            raise ValueError(f"`q` must be a positive integer; got q={self.q!r}.")
+        sig = check_sigma(self.sigma, len(ivs))
+        if self.q is not None:
+            object.__setattr__(self, "q", integer(self.q, "q"))
+        object.__setattr__(self, "_sig", sig)
+        if self.q is None:  # resolved by the controller; S_i cannot be evaluated before
+            object.__setattr__(self, "_breaks", ())
+            object.__setattr__(self, "_pieces", None)
+            object.__setattr__(self, "_e", None)
+            return
         # piecewise description for the fast scalar evaluation: (start, kind, a, b, sigma)
         e = 2 * int(self.q)
         pieces, breaks = [], []
@@ -255,6 +274,14 @@ class StateConstraint:
         object.__setattr__(self, "_pieces", tuple(pieces))
         object.__setattr__(self, "_e", e)
 
+    def resolved(self, n: int) -> "StateConstraint":
+        """This constraint for a system of order n: q = n when q was left None, else itself."""
+        return self if self.q is not None else replace(self, q=integer(n, "n"))
+
+    def _need_q(self):
+        raise ValueError("this StateConstraint has q=None (the exponent 2q of (15) defaults to the order n of the "
+                         "system it is used with): use it through a controller, or call .resolved(n) or pass q.")
+
     # ---- queries
     @property
     def active(self) -> bool:
@@ -272,6 +299,8 @@ class StateConstraint:
     def S(self, t: float) -> tuple[float, float]:
         """S_i(t) and dS_i/dt of (15) for a float t."""
         if not self._pieces:
+            if self._pieces is None and self.intervals:
+                self._need_q()
             return 0.0, 0.0
         k = bisect.bisect_right(self._breaks, t) - 1
         if k < 0:
@@ -299,6 +328,8 @@ class StateConstraint:
         if not self.intervals:
             z = np.zeros(np.shape(t))
             return (z, z.copy()) if derivative else z
+        if self.q is None:
+            self._need_q()
         return stretch(t, self.intervals, self.sigma, self.q, derivative=derivative)
 
     def bounds(self, t: float) -> tuple[float, float, float, float]:
@@ -315,39 +346,44 @@ class StateConstraint:
             "lower": self.lower.as_dict() if self.lower is not None else None,
             "upper": self.upper.as_dict() if self.upper is not None else None,
             "sigma": np.asarray(self.sigma, dtype=float).tolist(),
-            "q": int(self.q),
+            "q": int(self.q) if self.q is not None else None,
         }
 
 
 # --------------------------------------------------------------------------- Remark 9 presets
-def intermittent(lower, upper, intervals, sigma=0.01, q=2) -> StateConstraint:
-    """Constraint on several intervals, unconstrained between them (Remark 1)."""
-    return StateConstraint(lower, upper, tuple(intervals), sigma, q)
+# q=None everywhere: the exponent 2q of (15) is 2n for the system the constraint is used with.
+def intermittent(lower, upper, intervals, sigma=0.01, q=None) -> StateConstraint:
+    """Constraint on several intervals, unconstrained between them (Remark 1). q=None: q = n."""
+    return StateConstraint(lower, upper, tuple(check_intervals(intervals)), sigma, q)
 
 
-def full_state(lower, upper, sigma=0.01, q=2) -> StateConstraint:
-    """Remark 9(1): one interval [0, inf), S_i = 1: the conventional constraint of [20]."""
+def full_state(lower, upper, sigma=0.01, q=None) -> StateConstraint:
+    """Remark 9(1): one interval [0, inf), S_i = 1: the conventional constraint of [20]. q=None: q = n."""
     return StateConstraint(lower, upper, ((0.0, INF),), sigma, q)
 
 
-def deferred(lower, upper, t0: float, sigma=0.01, q=2) -> StateConstraint:
-    """Remark 9(3): no constraint on [0, t0), constrained on [t0, inf)."""
-    if not (math.isfinite(t0) and t0 > 0):
+def deferred(lower, upper, t0: float, sigma=0.01, q=None) -> StateConstraint:
+    """Remark 9(3): no constraint on [0, t0), constrained on [t0, inf). q=None: q = n."""
+    t = real(t0, "t0")
+    if not (math.isfinite(t) and t > 0):
         raise ValueError(f"`t0` of a deferred constraint must be positive and finite; got t0={t0!r}.")
-    return StateConstraint(lower, upper, ((float(t0), INF),), sigma, q)
+    return StateConstraint(lower, upper, ((t, INF),), sigma, q)
 
 
-def funnel(lower, upper, t0: float = 0.0, sigma=0.01, q=2) -> StateConstraint:
-    """Remark 9(4): e_1 kept in a performance funnel from t0 on (t0 > 0: any initial error)."""
-    return StateConstraint(lower, upper, ((float(t0), INF),), sigma, q)
+def funnel(lower, upper, t0: float = 0.0, sigma=0.01, q=None) -> StateConstraint:
+    """Remark 9(4): e_1 kept in a performance funnel from t0 on (t0 > 0: any initial error). q=None: q = n."""
+    t = real(t0, "t0")
+    if not (math.isfinite(t) and t >= 0):
+        raise ValueError(f"`t0` of a funnel must be finite and >= 0; got t0={t0!r}.")
+    return StateConstraint(lower, upper, ((t, INF),), sigma, q)
 
 
-def unconstrained(q=2) -> StateConstraint:
+def unconstrained(q=None) -> StateConstraint:
     """Remark 9(2): no constraint. Implemented as no interval at all (S_i = 0).
 
     The paper writes this as ``t_e,k = 0``; read literally with (15) that gives S_i(0) = 1, a
     constraint at the single instant t = 0, which the remark's words ("does not encounter
-    state constraints") exclude. We follow the words.
+    state constraints") exclude. We follow the words. (``q`` is irrelevant without intervals.)
     """
     return StateConstraint(None, None, (), 0.01, q)
 

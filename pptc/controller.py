@@ -33,21 +33,65 @@ from typing import Sequence
 import numpy as np
 
 from .constraints import StateConstraint, unconstrained
-from .functions import odd_exponent
+from .functions import integer, odd_exponent, real
 from .fuzzy import FuzzyBasis
 from .systems import HighOrderSystem, Reference
 
-__all__ = ["PPTCParams", "PPTC", "lemma4_sigma", "design_constants"]
+__all__ = ["PPTCParams", "PPTC", "lemma4_sigma", "design_constants", "resolve_g_lower"]
+
+
+def _is_seq(v):
+    return isinstance(v, (tuple, list, np.ndarray))
 
 
 def _as_tuple(name, v, n, positive=True):
-    t = tuple(float(a) for a in (v if isinstance(v, (tuple, list, np.ndarray)) else (v,) * n))
+    t = tuple(real(a, name) for a in (v if _is_seq(v) else (v,) * n))
     if len(t) != n:
         raise ValueError(f"`{name}` must be one number or {n} numbers; got {name}={v!r}.")
     for a in t:
         if not math.isfinite(a) or (positive and a <= 0):
             raise ValueError(f"`{name}` must be {'positive and ' if positive else ''}finite; got {name}={v!r}.")
     return t
+
+
+def _per_step_field(obj, k, positive=True):
+    """Validate a scalar-or-sequence field of a frozen dataclass and store it as float(s)."""
+    v = getattr(obj, k)
+    seq = _is_seq(v)
+    vals = tuple(v) if seq else (v,)
+    if seq and not vals:
+        raise ValueError(f"`{k}` must be one number or one per state; got {k}={v!r}.")
+    out = []
+    for x in vals:
+        try:
+            xf = real(x, k)
+        except ValueError:
+            raise ValueError(f"`{k}` must hold real numbers; got {k}={v!r}.") from None
+        if not math.isfinite(xf) or (positive and xf <= 0):
+            raise ValueError(f"`{k}` must be {'positive and ' if positive else ''}finite; got {k}={v!r}.")
+        out.append(xf)
+    object.__setattr__(obj, k, tuple(out) if seq else out[0])
+
+
+def resolve_g_lower(params_g_lower, system, owner: str = "PPTCParams") -> float:
+    """The design g_lower of (25): the params' value, or the system's known bound when that is None.
+
+    ValueError when neither is known, or when the design value exceeds the system's known bound
+    inf |g_i| (Assumption 2 needs g_lower <= inf |g_i|).
+    """
+    sg = getattr(system, "g_lower", None)
+    if params_g_lower is None:
+        if sg is None:
+            raise ValueError(
+                f"`g_lower` is None in {owner} and the system {system.name!r} gives no known lower bound of |g_i| "
+                "(HighOrderSystem.g_lower=None): pass a design g_lower of (25) with 0 < g_lower <= inf |g_i| "
+                "(Assumption 2), or set the system's g_lower.")
+        return float(sg)
+    if sg is not None and params_g_lower > sg * (1.0 + 1e-12):
+        raise ValueError(
+            f"`g_lower` = {params_g_lower!r} of {owner} exceeds the known lower bound of |g_i| of the system "
+            f"{system.name!r} (HighOrderSystem.g_lower = {sg!r}); Assumption 2 needs g_lower <= inf |g_i|.")
+    return float(params_g_lower)
 
 
 @dataclass(frozen=True)
@@ -57,6 +101,14 @@ class PPTCParams:
     Printed in Section IV: T, eps, c_i, a_i, r_i, Theta_hat_i(0). Not printed (our choices,
     each stated in the scenarios and measured by :mod:`pptc.sensitivity`): m, delta_i, nu_i,
     g_lower, the fuzzy basis, and the exponent h of (6) (printed there as n, the order).
+
+    Every number may be given as any real type (int, float, NumPy scalar, Fraction, Decimal);
+    it is stored as a float (m and h as int). bool, strings and complex numbers are refused.
+
+    ``g_lower`` is the design value of the lower bound of g_i in (25). None (the default) means
+    "the system's known bound", :attr:`pptc.systems.HighOrderSystem.g_lower`; the controller
+    refuses a design value above that bound, and the simulator warns where g_i(x) falls below
+    the design value along a run (Assumption 2).
     """
 
     T: float = 4.0  # prescribed time T of (6)
@@ -67,32 +119,32 @@ class PPTCParams:
     delta: float | tuple = 1.0  # delta_i of (29), (35): NOT PRINTED, chosen
     nu: float | tuple = 1.0  # nu_i of Lemma 4 / sigma_i: NOT PRINTED, chosen
     m: int | None = None  # NMF exponent 2m > n of (17): NOT PRINTED; None -> smallest, n//2 + 1
-    g_lower: float = 1.0  # lower bound of g_i in (25), Assumption 2: NOT PRINTED, chosen
+    g_lower: float | None = None  # lower bound of g_i in (25), Assumption 2: NOT PRINTED, chosen; None: system's
     theta0: float | tuple = 0.1  # Theta_hat_i(0)
     h: int | None = None  # exponent of (6), printed n; None -> the system order
     fuzzy: FuzzyBasis = field(default_factory=FuzzyBasis)  # Lemma 2 basis: NOT PRINTED, chosen
 
     def __post_init__(self):
-        if not (isinstance(self.T, (int, float)) and math.isfinite(self.T) and self.T > 0):
+        T = real(self.T, "T")
+        if not (math.isfinite(T) and T > 0):
             raise ValueError(f"`T` must be positive; got T={self.T!r}.")
-        if not (isinstance(self.eps, (int, float)) and 0 < self.eps < 1):
+        object.__setattr__(self, "T", T)
+        eps = real(self.eps, "eps")
+        if not (0 < eps < 1):
             raise ValueError(f"`eps` must lie in (0, 1); got eps={self.eps!r}.")
-        if not (isinstance(self.g_lower, (int, float)) and math.isfinite(self.g_lower) and self.g_lower > 0):
-            raise ValueError(f"`g_lower` must be positive; got g_lower={self.g_lower!r}.")
-        if self.m is not None and (isinstance(self.m, bool) or int(self.m) != self.m or self.m < 1):
-            raise ValueError(f"`m` must be a positive integer; got m={self.m!r}.")
-        if self.h is not None and (isinstance(self.h, bool) or int(self.h) != self.h or self.h < 1):
-            raise ValueError(f"`h` must be a positive integer; got h={self.h!r}.")
+        object.__setattr__(self, "eps", eps)
+        if self.g_lower is not None:
+            gl = real(self.g_lower, "g_lower")
+            if not (math.isfinite(gl) and gl > 0):
+                raise ValueError(f"`g_lower` must be positive; got g_lower={self.g_lower!r}.")
+            object.__setattr__(self, "g_lower", gl)
+        if self.m is not None:
+            object.__setattr__(self, "m", integer(self.m, "m"))
+        if self.h is not None:
+            object.__setattr__(self, "h", integer(self.h, "h"))
         for k in ("c", "a", "r", "delta", "nu"):
-            v = getattr(self, k)
-            vals = v if isinstance(v, (tuple, list)) else (v,)
-            for x in vals:
-                if not (isinstance(x, (int, float)) and math.isfinite(x) and x > 0):
-                    raise ValueError(f"`{k}` must be positive and finite; got {k}={v!r}.")
-        th = self.theta0 if isinstance(self.theta0, (tuple, list)) else (self.theta0,)
-        for x in th:
-            if not (isinstance(x, (int, float)) and math.isfinite(x)):
-                raise ValueError(f"`theta0` must be finite; got theta0={self.theta0!r}.")
+            _per_step_field(self, k)
+        _per_step_field(self, "theta0", positive=False)
         if not isinstance(self.fuzzy, FuzzyBasis):
             raise ValueError(f"`fuzzy` must be a FuzzyBasis; got fuzzy={self.fuzzy!r}.")
 
@@ -110,7 +162,11 @@ class PPTCParams:
 
 def lemma4_sigma(p_i, p, nu_i) -> float:
     """sigma_i of (25) from Lemma 4: z^{P_i} <= nu_i + sigma_i z^{p+1}; 1 when p_i = 1."""
-    p_i, p = float(p_i), float(p)
+    p_i, p, nu_i = real(p_i, "p_i"), real(p, "p"), real(nu_i, "nu_i")
+    if not (math.isfinite(p_i) and 1.0 <= p_i <= p and math.isfinite(p)):
+        raise ValueError(f"`p_i` and `p` must satisfy 1 <= p_i <= p (p = max_j p_j); got p_i={p_i!r}, p={p!r}.")
+    if not (math.isfinite(nu_i) and nu_i > 0):
+        raise ValueError(f"`nu_i` must be positive and finite; got nu_i={nu_i!r}.")
     P = p - p_i + 2.0
     g = (p + 1.0) / P
     if p_i == 1.0:
@@ -136,6 +192,39 @@ def design_constants(p_tuple: Sequence, params: PPTCParams) -> dict:
     }
 
 
+def check_system(system):
+    if not isinstance(system, HighOrderSystem):
+        raise ValueError(f"`system` must be a pptc.HighOrderSystem; got system={system!r}.")
+
+
+def check_reference(reference):
+    """A reference is required and must be callable, t -> (y_d, dy_d/dt)."""
+    if reference is None:
+        raise ValueError("`reference` (y_d with its derivative) is required.")
+    if not callable(reference):
+        raise ValueError("`reference` must be a pptc.Reference (SumOfSines, PiecewiseReference, FunctionReference, ...) "
+                         f"or a callable t -> (y_d, dy_d/dt); got reference={reference!r}.")
+
+
+def check_constraints(constraints, n: int) -> list:
+    """One StateConstraint per state, each with q resolved to n where it was left None (15)."""
+    if constraints is None:
+        return [unconstrained(q=n) for _ in range(n)]
+    if isinstance(constraints, StateConstraint):
+        raise ValueError(f"`constraints` must be a sequence of {n} StateConstraint (one per state); got a single "
+                         f"StateConstraint: write [constraint] + [pptc.unconstrained()] * {n - 1} or similar.")
+    if isinstance(constraints, (str, bytes, dict)) or not hasattr(constraints, "__iter__"):
+        raise ValueError(f"`constraints` must be a sequence of {n} StateConstraint (one per state); "
+                         f"got constraints={constraints!r}.")
+    constraints = list(constraints)
+    if len(constraints) != n:
+        raise ValueError(f"`constraints` must hold one StateConstraint per state ({n}); got {len(constraints)}.")
+    for i, c in enumerate(constraints):
+        if not isinstance(c, StateConstraint):
+            raise ValueError(f"`constraints[{i}]` must be a StateConstraint; got {c!r}.")
+    return [c.resolved(n) for c in constraints]
+
+
 class PPTC:
     """The proposed controller for a given system, constraints and reference.
 
@@ -147,19 +236,15 @@ class PPTC:
     name = "pptc"
 
     def __init__(self, system: HighOrderSystem, params: PPTCParams, constraints=None, reference: Reference = None):
+        check_system(system)
+        if not isinstance(params, PPTCParams):
+            raise ValueError(f"`params` must be a PPTCParams; got params={params!r}.")
         n = system.n
-        if constraints is None:
-            constraints = [unconstrained(q=n) for _ in range(n)]
-        constraints = list(constraints)
-        if len(constraints) != n:
-            raise ValueError(f"`constraints` must hold one StateConstraint per state ({n}); got {len(constraints)}.")
-        for i, c in enumerate(constraints):
-            if not isinstance(c, StateConstraint):
-                raise ValueError(f"`constraints[{i}]` must be a StateConstraint; got {c!r}.")
-        if reference is None:
-            raise ValueError("`reference` (y_d with its derivative) is required.")
+        constraints = check_constraints(constraints, n)
+        check_reference(reference)
         self.system, self.params, self.constraints, self.reference = system, params, constraints, reference
         self.n = n
+        self.g_lower = resolve_g_lower(params.g_lower, system)  # the design value of (25)
         self.m = params.resolved_m(n)
         if 2 * self.m <= n:
             raise ValueError(f"`m` must satisfy 2m > n (17); got m={self.m} for n={n}.")
@@ -185,8 +270,11 @@ class PPTC:
         sh = s**self.h
         return 1.0 / (self._eps + sh), self.h * s ** (self.h - 1) / (self._T * (self._eps + sh))
 
-    def _map(self, t, x, yd):
-        """eta, Hm, mu, chi, S, B per state at time t; Hm <= 0 outside the stretched bounds."""
+    def _map(self, t, x, yd, bounds=None):
+        """eta, Hm, mu, chi, S, B per state at time t; Hm <= 0 outside the stretched bounds.
+
+        ``bounds``, a list, receives (L, dL/dt, H, dH/dt) per state where S_i > 0 (None elsewhere).
+        """
         twom = 2 * self.m
         Hm, mu, chi, S, eta = [], [], [], [], []
         for i, con in enumerate(self.constraints):
@@ -194,9 +282,14 @@ class PPTC:
             s, _ = con.S(t)
             if s == 0.0:
                 Hm.append(1.0), mu.append(1.0), chi.append(xi), S.append(0.0), eta.append(0.0)
+                if bounds is not None:
+                    bounds.append(None)
                 continue
             e = xi * s
-            L, _, H, _ = con.bounds(t)
+            bd = con.bounds(t)
+            if bounds is not None:
+                bounds.append(bd)
+            L, H = bd[0], bd[2]
             B = L if e <= 0.0 else H
             try:
                 w = (e / B) ** twom if B > 0 else math.inf
@@ -218,9 +311,10 @@ class PPTC:
     def law(self, t: float, x, theta, full: bool = False):
         """The control u = alpha_n of (24) and dTheta_hat/dt of (26)."""
         yd, ydd = self.reference(t)
-        eta, Hm, mu, chi, S = self._map(t, x, yd)
-        _, lr = self.kappa_terms(t)
-        n, fz, gl = self.n, self._fz, self.params.g_lower
+        bounds = [] if full else None
+        eta, Hm, mu, chi, S = self._map(t, x, yd, bounds)
+        ka, lr = self.kappa_terms(t)
+        n, fz, gl = self.n, self._fz, self.g_lower
         alpha_prev = 0.0
         dth = [0.0] * n
         z_l, alpha_l, Lam_l = [], [], []
@@ -251,12 +345,14 @@ class PPTC:
         return {
             "u": u, "dtheta": dth, "z": z_l, "alpha": alpha_l, "Lambda": Lam_l, "chi": chi,
             "eta": eta, "Hm": Hm, "mu": mu, "S": S, "yd": yd, "yd_dot": ydd,
-            "kappa": self.kappa_terms(t)[0],
+            "kappa": ka, "bounds": bounds,
         }
 
     def describe(self) -> dict:
+        design = self.params.as_dict(self.n)
+        design["g_lower"] = self.g_lower
         return {
             "controller": self.name,
-            "design": self.params.as_dict(self.n),
+            "design": design,
             "constants": {"p": self.p, "P": self.P, "sigma_lemma4": self.sig},
         }

@@ -105,7 +105,7 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
                         " (against Assumption 1): exact tracking would need an impulse in the higher states; "
                         f"samples within {3 * dt:g} s of a jump are left out of the exact-tracking check.")
     per_state = []
-    for i, con in enumerate(run.constraints):
+    for i, con in enumerate(ctrl.constraints):  # q resolved to n
         rec = {"state": i + 1, "constrained": con.active}
         if not con.active:
             per_state.append(rec)
@@ -150,8 +150,8 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
                     f"{100 * frac:.1f}% of the active time, first at t = {t[k]:.4g} (worst margin {marg.min():.3g}).")
         per_state.append(rec)
     # escape threshold of x_1 below the x_2 upper bound
-    if run.system.n >= 2 and run.constraints[1].active:
-        con = run.constraints[1]
+    if run.system.n >= 2 and ctrl.constraints[1].active:
+        con = ctrl.constraints[1]
         H, _ = con.upper.values(t)
         active = np.zeros(t.size, bool)
         for ts, te in con.intervals:

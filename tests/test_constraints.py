@@ -111,7 +111,7 @@ def test_intervals_need_both_boundaries():
 
 
 def test_touching_intervals_and_none_end_accepted():
-    c = StateConstraint(L0, H0, ((1, 2), (2, 3), (4, None)))
+    c = StateConstraint(L0, H0, ((1, 2), (2, 3), (4, None))).resolved(2)  # q = n = 2
     assert c.intervals == ((1.0, 2.0), (2.0, 3.0), (4.0, INF))
     assert c.ends() == [1.0, 2.0, 3.0, 4.0]
     for t in (1.0, 1.5, 2.0, 2.5, 3.0, 4.0, 100.0):
@@ -124,7 +124,7 @@ def test_touching_intervals_and_none_end_accepted():
 
 # --------------------------------------------------------------------------- Remark 9 presets
 def test_full_state_is_one_everywhere():
-    c = full_state(L0, H0)
+    c = full_state(L0, H0).resolved(2)  # q = n = 2
     t = np.linspace(0, 100, 1001)
     np.testing.assert_array_equal(c.S_array(t), 1.0)
     assert all(c.S(float(s)) == (1.0, 0.0) for s in t)
@@ -146,9 +146,9 @@ def test_deferred_ramps_up_before_t0_and_is_one_after():
 
 def test_funnel_and_intermittent_presets():
     fun = Hyperbolic(0.15, 3.5, 1.0)
-    c0 = funnel(fun, fun)
+    c0 = funnel(fun, fun).resolved(2)  # q = n = 2
     assert c0.intervals == ((0.0, INF),) and c0.S(0.0) == (1.0, 0.0)
-    c2 = funnel(fun, fun, 2.0)
+    c2 = funnel(fun, fun, 2.0).resolved(2)
     assert c2.intervals == ((2.0, INF),) and c2.S(0.0)[0] < 1e-60
     c = intermittent(L0, H0, [(8, 18), (32, 42)], 0.01, 2)
     assert c.intervals == ((8.0, 18.0), (32.0, 42.0))

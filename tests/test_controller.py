@@ -68,7 +68,8 @@ def reference_law(ctrl: PPTC, t, X, TH):
         phi = ((P[i] - 1) * Psi / (p + 1)) ** ((p + 1) / (P[i] - 1)) * \
             (p_i[i] / ((P[i] - 1) * delta[i])) ** (p_i[i] / (P[i] - 1))
         kbar = c[i] + lr
-        Gl = mu[i] * prm.g_lower * (Hm[i + 1] ** p_i[i] if i + 1 < n else 1.0)
+        gl = prm.g_lower if prm.g_lower is not None else sysm.g_lower  # None: the system's known bound
+        Gl = mu[i] * gl * (Hm[i + 1] ** p_i[i] if i + 1 < n else 1.0)
         Lam = ((sigma[i] * kbar / P[i] + phi) / Gl) ** (1.0 / p_i[i])
         alpha = -Lam * z
         dth[i] = r[i] / (4 * a[i]) * np.abs(z) ** (P[i] - 1) * n2 - kbar * TH[i]

@@ -100,7 +100,7 @@ def reference_law(ctrl: Ref47, t, X, TH, gain_scale: float = 1.0):
         N2 = basis_norm2(Zi, np.repeat(levels[:, None], i + 3, axis=1), widths)
         h = N2 / (2 * k["a"][i] ** 2)
         alpha = -(k["k_a"][i] * _sig(z, 1 + prm.r) + k["k_b"][i] * _sig(z, 1 - prm.r)
-                  + z / 2 + z * TH[i] * h) / prm.g_lower
+                  + z / 2 + z * TH[i] * h) / ctrl.g_lower  # the resolved design value
         D[i] = k["gamma"][i] * z**2 * h - k["s"][i] * TH[i] - k["s2"][i] * _sig(TH[i], 1 + prm.r)
         A[i], Zs[i], prev = alpha, z, alpha
     return A, Zs, D
@@ -423,7 +423,8 @@ def test_bad_params(kw, match):
 
 def test_params_frozen_and_defaults():
     p = Ref47Params(T=4.0)
-    assert (p.r, p.g_lower, p.a, p.gamma, p.s, p.s2, p.c, p.theta0) == (0.5, 1.0, 1.0, 50.0, None, None, 6.0, 0.1)
+    # g_lower None: the system's known bound (1 for both examples), see pptc.controller.resolve_g_lower
+    assert (p.r, p.g_lower, p.a, p.gamma, p.s, p.s2, p.c, p.theta0) == (0.5, None, 1.0, 50.0, None, None, 6.0, 0.1)
     assert p.fuzzy == FuzzyBasis()
     with pytest.raises(AttributeError):
         p.T = 3.0  # type: ignore[misc]

@@ -16,9 +16,10 @@ the comparison the paper itself draws. An initial state outside the constraints 
 """
 from __future__ import annotations
 
+import numpy as np
 
 from ..constraints import full_state
-from ..controller import PPTC
+from ..controller import PPTC, check_constraints, check_system
 
 __all__ = ["Ref20"]
 
@@ -28,8 +29,11 @@ class Ref20(PPTC):
 
     name = "ref20"
 
-    def __init__(self, system, params, constraints, reference):
-        cons = [c if not c.active else full_state(c.lower, c.upper, c.sigma, c.q) for c in constraints]
+    def __init__(self, system, params, constraints=None, reference=None):
+        check_system(system)
+        cons = check_constraints(constraints, system.n)
+        # on [0, inf) S_i = 1 whatever sigma is: keep one sigma (a per-gap tuple has k + 1 entries)
+        cons = [c if not c.active else full_state(c.lower, c.upper, float(np.ravel(c.sigma)[0]), c.q) for c in cons]
         super().__init__(system, params, cons, reference)
 
     def kappa_terms(self, t: float) -> tuple[float, float]:

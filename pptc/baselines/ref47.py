@@ -39,7 +39,7 @@ field    symbol          meaning                                                
 =======  ==============  ===============================================================  ===============
 T        T               prescribed-time parameter of (L); the settling bound is T/theta  required
 r        r               exponent of (L), 0 < r < 1                                       0.5
-g_lower  g_lower         known lower bound of every g_i (Assumption 2), g_lower > 0       1.0
+g_lower  g_lower         design lower bound of every g_i (Assumption 2), g_lower > 0      None (system's)
 a        a_i             Young constant of the fuzzy term (enters rho as a_i^2/2)         1.0
 gamma    gamma_i         adaptation gain; V holds Theta_tilde_i^2/(2 gamma_i)             50.0
 s        s_i             linear leakage of the adaptive law, s_i >= s_min                 None (s_min)
@@ -138,6 +138,8 @@ import math
 from dataclasses import asdict, dataclass, field
 
 from ..constraints import unconstrained
+from ..controller import check_reference, check_system, resolve_g_lower
+from ..functions import real
 from ..fuzzy import FuzzyBasis
 from ..systems import HighOrderSystem, Reference
 
@@ -164,14 +166,31 @@ def sig(v: float, q: float) -> float:
 
 
 def _is_number(v) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    """A finite real number of any type users pass (int, float, NumPy scalar, Fraction, Decimal); not bool."""
+    try:
+        return math.isfinite(real(v, "v"))
+    except ValueError:
+        return False
+
+
+def _floats(obj, *names):
+    """Store the named scalar-or-sequence fields of a frozen dataclass as floats (after validation)."""
+    for k in names:
+        v = getattr(obj, k)
+        if v is None:
+            continue
+        seq = isinstance(v, (tuple, list)) or hasattr(v, "__len__")
+        object.__setattr__(obj, k, tuple(float(real(x, k)) for x in v) if seq else float(real(v, k)))
 
 
 def _check_per_step(name, v, *, minimum=None, strict=True, allow_none=False):
     """Validate a scalar-or-sequence field; returns nothing, raises ValueError."""
     if v is None and allow_none:
         return
-    vals = tuple(v) if isinstance(v, (tuple, list)) else (v,)
+    if isinstance(v, (str, bytes)):
+        vals = (v,)
+    else:
+        vals = tuple(v) if (isinstance(v, (tuple, list)) or hasattr(v, "__len__")) else (v,)
     if not vals:
         raise ValueError(f"`{name}` must be a number or a non-empty sequence of numbers; got {name}={v!r}.")
     for x in vals:
@@ -200,8 +219,10 @@ class Ref47Params:
         Prescribed-time parameter of (L), T > 0.
     r : float
         Exponent of (L), 0 < r < 1. Default 0.5.
-    g_lower : float
-        Known lower bound of every g_i (Assumption 2), > 0. Default 1.0.
+    g_lower : float or None
+        Design lower bound of every g_i (Assumption 2), > 0. Default None: the system's known
+        bound :attr:`pptc.systems.HighOrderSystem.g_lower` (1 for both examples); a value above
+        that bound is refused by :class:`Ref47`.
     a : float or tuple
         a_i > 0 of the Young step on the fuzzy term. Default 1.0.
     gamma : float or tuple
@@ -228,7 +249,7 @@ class Ref47Params:
 
     T: float
     r: float = 0.5
-    g_lower: float = 1.0
+    g_lower: float | None = None
     a: float | tuple = 1.0
     gamma: float | tuple = 50.0
     s: float | tuple | None = None
@@ -242,7 +263,7 @@ class Ref47Params:
             raise ValueError(f"`T` must be a positive finite number; got T={self.T!r}.")
         if not (_is_number(self.r) and 0.0 < self.r < 1.0):
             raise ValueError(f"`r` must lie in the open interval (0, 1); got r={self.r!r}.")
-        if not (_is_number(self.g_lower) and self.g_lower > 0):
+        if self.g_lower is not None and not (_is_number(self.g_lower) and self.g_lower > 0):
             raise ValueError(f"`g_lower` must be a positive finite number; got g_lower={self.g_lower!r}.")
         _check_per_step("a", self.a, minimum=0.0)
         _check_per_step("gamma", self.gamma, minimum=0.0)
@@ -260,6 +281,7 @@ class Ref47Params:
                     )
         if not isinstance(self.fuzzy, FuzzyBasis):
             raise ValueError(f"`fuzzy` must be a pptc.fuzzy.FuzzyBasis; got fuzzy={self.fuzzy!r}.")
+        _floats(self, "T", "r", "g_lower", "a", "gamma", "s", "s2", "c", "theta0")
 
     @property
     def K(self) -> float:
@@ -424,8 +446,7 @@ class Ref47:
     name = "ref47"
 
     def __init__(self, system: HighOrderSystem, params: Ref47Params, reference: Reference = None):
-        if not isinstance(system, HighOrderSystem):
-            raise ValueError(f"`system` must be a pptc.systems.HighOrderSystem; got system={system!r}.")
+        check_system(system)
         if not isinstance(params, Ref47Params):
             raise ValueError(f"`params` must be a Ref47Params; got params={params!r}.")
         bad = [(i + 1, str(p)) for i, p in enumerate(system.p) if p != 1]
@@ -434,10 +455,10 @@ class Ref47:
                 "[47] is for strict-feedback systems: every p_i must be 1; got "
                 + ", ".join(f"p_{i}={v}" for i, v in bad) + "."
             )
-        if reference is None:
-            raise ValueError("`reference` (y_d with its derivative) is required.")
+        check_reference(reference)
         n = system.n
         self.system, self.params, self.reference, self.n = system, params, reference, n
+        self.g_lower = resolve_g_lower(params.g_lower, system, "Ref47Params")
         self.constraints = [unconstrained(q=n) for _ in range(n)]
         k = gain_constants(params, n)
         self.k = k
@@ -447,7 +468,7 @@ class Ref47:
         self._h = tuple(1.0 / (2.0 * ai * ai) for ai in k["a"])  # 1/(2 a_i^2)
         self._r = float(params.r)
         self._p1, self._m1 = 1.0 + self._r, 1.0 - self._r
-        self._igl = 1.0 / float(params.g_lower)
+        self._igl = 1.0 / self.g_lower
         self._fz = params.fuzzy
 
     # ---- the simulator's interface
@@ -548,9 +569,11 @@ class Ref47:
     def describe(self) -> dict:
         """The design as JSON-ready values: parameters, resolved constants, conventions."""
         k = self.k
+        design = self.params.as_dict(self.n)
+        design["g_lower"] = self.g_lower
         return {
             "controller": self.name,
-            "design": self.params.as_dict(self.n),
+            "design": design,
             "constants": {
                 "K": k["K"], "k_a": list(k["k_a"]), "k_b": list(k["k_b"]),
                 "s_min": k["s_min"], "s2_min": list(k["s2_min"]),
