@@ -1,13 +1,30 @@
-"""Numbers from a :class:`~pptc.simulate.SimulationResult` (result in, dict out; no solving)."""
+"""Numbers from a :class:`~pptc.simulate.SimulationResult` (result in, dict out; no solving).
+
+Every metric of a run that did not end ``ok`` is taken over the part that was run: the keys
+``horizon`` ([0, t_end]) and ``complete`` say so, and ``verdict`` is one line that says it in
+words, e.g. ``"boundary at t = 17.8 s; metrics over [0, 17.8] s only"``.
+
+Margins are reported twice: at the output samples (``min_margin``) and between them
+(``min_margin_refined``): on each pair of consecutive samples inside a constraint interval the
+margin H_i - xi_i (and xi_i + L_i) is the cubic Hermite interpolant of its sampled values and its
+exact rates (dxi_i/dt from (1) at the samples, dL_i/dt and dH_i/dt from the boundaries), which is
+what a solver's own dense output does between its steps; its minimum is found in closed form.
+The error is O(dt^4); a minimum that falls between two 0.01 s samples is found, where the
+samples alone miss it by O(dt^2).
+"""
 from __future__ import annotations
 
+import math
 
 import numpy as np
 
-__all__ = ["compute_metrics", "settling_time", "constraint_margins", "METRIC_KEYS"]
+__all__ = ["compute_metrics", "settling_time", "constraint_margins", "margin_details", "tracking", "METRIC_KEYS"]
 
 METRIC_KEYS = ("settling_time", "tolerance", "max_abs_e1_after_T", "min_margin", "peak_abs_u",
-               "peak_abs_u_0_01", "abs_u0", "energy", "wall_time_s", "rhs_evals", "t_final")
+               "peak_abs_u_0_01", "abs_u0", "energy", "wall_time_s", "rhs_evals", "t_final",
+               # added by issue 6: what a number covers, whether the run tracks, and more of what users ask for
+               "status", "horizon", "complete", "tracks", "verdict", "energy_after_T", "min_margin_refined",
+               "margins", "warnings")
 
 
 def settling_time(t, e1, tol: float):
@@ -40,15 +57,192 @@ def constraint_margins(result):
     return out
 
 
+def _hermite_min(t, p, dp):
+    """Minimum over [t_0, t_end] of the piecewise cubic Hermite interpolant of (t, p, dp/dt).
+
+    Returns (min, t_min). On [t_k, t_k+1] with h = t_k+1 - t_k, s in [0, 1], the derivative of the
+    cubic is a s^2 + b s + c with a = 6 p0 + 3 h m0 - 6 p1 + 3 h m1, b = -6 p0 - 4 h m0 + 6 p1 - 2 h m1,
+    c = h m0; its roots in (0, 1) are the interior candidates.
+    """
+    k = int(np.argmin(p))
+    best, tb = float(p[k]), float(t[k])
+    if t.size < 2:
+        return best, tb
+    h = np.diff(t)
+    p0, p1, m0, m1 = p[:-1], p[1:], dp[:-1] * h, dp[1:] * h
+    a = 6 * p0 + 3 * m0 - 6 * p1 + 3 * m1
+    b = -6 * p0 - 4 * m0 + 6 * p1 - 2 * m1
+    c = m0
+    with np.errstate(all="ignore"):
+        disc = b * b - 4 * a * c
+        sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
+        lin = np.abs(a) < 1e-14 * (np.abs(b) + np.abs(c) + 1e-300)
+        roots = [np.where(lin, -c / b, (-b + sq) / (2 * a)), np.where(lin, np.nan, (-b - sq) / (2 * a))]
+        for s in roots:
+            ok = np.isfinite(s) & (s > 0) & (s < 1)
+            if not ok.any():
+                continue
+            s = np.where(ok, s, 0.0)
+            val = ((2 * s**3 - 3 * s**2 + 1) * p0 + (s**3 - 2 * s**2 + s) * m0 + (-2 * s**3 + 3 * s**2) * p1
+                   + (s**3 - s**2) * m1)
+            val = np.where(ok, val, np.inf)
+            j = int(np.argmin(val))
+            if val[j] < best:
+                best, tb = float(val[j]), float(t[j] + s[j] * h[j])
+    return best, tb
+
+
+def _intervals(result, i):
+    """The constraint intervals of state i: from meta['intervals'] (set by simulate), else the runs of
+    samples with S_i = 1."""
+    ivs = result.meta.get("intervals")
+    if ivs is not None and i < len(ivs):
+        return [(float(a), float(b) if b is not None else math.inf) for a, b in ivs[i]]
+    inside = result.S[i] >= 1.0 - 1e-12
+    out, k, t = [], 0, result.t
+    while k < t.size:
+        if inside[k]:
+            j = k
+            while j + 1 < t.size and inside[j + 1]:
+                j += 1
+            out.append((float(t[k]), float(t[j])))
+            k = j + 1
+        else:
+            k += 1
+    return out
+
+
+def margin_details(result):
+    """Per state: None (never constrained during the run) or where and when the margin is smallest.
+
+    A dict per constrained state: ``state`` (1-based), ``signal`` ("e_1" or "x_i"), ``min``, ``t``,
+    ``side`` ("upper": H - xi, "lower": xi + L), ``interval`` ([t_s, t_e], t_e None for infinity) of the
+    smallest sampled margin; ``min_refined`` and ``t_refined`` between the samples (see the module
+    docstring; None without the rates); ``per_interval``: the same for every interval the run reached.
+    """
+    out = []
+    t = result.t
+    have_rates = all(getattr(result, k, None) is not None for k in ("xdot", "yd_dot", "Ldot", "Hdot"))
+    for i in range(result.n):
+        if t.size == 0 or np.all(np.isnan(result.L[i])):
+            out.append(None)
+            continue
+        xi = result.e1 if i == 0 else result.x[i]
+        if have_rates:
+            dxi = result.xdot[0] - result.yd_dot if i == 0 else result.xdot[i]
+        rows = []
+        for ts, te in _intervals(result, i):
+            sel = (t >= ts - 1e-12) & (t <= te + 1e-12) & (result.S[i] >= 1.0 - 1e-12)
+            if not sel.any():
+                continue
+            tt = t[sel]
+            up, lo = result.H[i][sel] - xi[sel], xi[sel] + result.L[i][sel]
+            if not (np.all(np.isfinite(up)) and np.all(np.isfinite(lo))):
+                continue
+            ku, kl = int(np.argmin(up)), int(np.argmin(lo))
+            side, k = ("upper", ku) if up[ku] <= lo[kl] else ("lower", kl)
+            row = {"interval": [ts, te if math.isfinite(te) else None], "min": float(min(up[ku], lo[kl])),
+                   "t": float(tt[k]), "side": side, "samples": int(sel.sum()), "min_refined": None, "t_refined": None}
+            if have_rates:
+                dup = result.Hdot[i][sel] - dxi[sel]
+                dlo = dxi[sel] + result.Ldot[i][sel]
+                if np.all(np.isfinite(dup)) and np.all(np.isfinite(dlo)):
+                    mu_, tu = _hermite_min(tt, up, dup)
+                    ml_, tl = _hermite_min(tt, lo, dlo)
+                    row["min_refined"], row["t_refined"] = (mu_, tu) if mu_ <= ml_ else (ml_, tl)
+            rows.append(row)
+        if not rows:
+            out.append(None)
+            continue
+        w = min(rows, key=lambda r: r["min"])
+        ref = [r for r in rows if r["min_refined"] is not None]
+        wr = min(ref, key=lambda r: r["min_refined"]) if ref else None
+        out.append({"state": i + 1, "signal": "e_1" if i == 0 else f"x_{i + 1}", "min": w["min"], "t": w["t"],
+                    "side": w["side"], "interval": w["interval"],
+                    "min_refined": wr["min_refined"] if wr else None, "t_refined": wr["t_refined"] if wr else None,
+                    "per_interval": rows})
+    return out
+
+
 def _energy(t, u):
     if t.size < 2:
         return 0.0
     return float(np.sum(0.5 * (u[1:] ** 2 + u[:-1] ** 2) * np.diff(t)))
 
 
+def _fmt(v: float) -> str:
+    return f"{v:.3g}"
+
+
+def tracking(result, tol: float | None = None, T: float | None = None):
+    """``(tracks, verdict)`` of a run.
+
+    ``tracks`` is True when the run ended ``ok`` and max |e_1| after T <= ``tol``, False when it
+    ended ok and exceeds it, None when it did not end ok (or has no finite sample after T).
+    ``verdict`` is one line for wherever a status is printed::
+
+        ok; tracks: max |e_1| after T = 0.0963 <= 0.109
+        ok; does NOT track: max |e_1| after T = 0.33 > 0.109
+        boundary at t = 17.8 s; metrics over [0, 17.8] s only
+        infeasible: nothing integrated (...the status message...)
+
+    An ``ok`` run with warnings (Assumption 2) appends ``"; warning: ..."``. ``tol`` defaults to
+    ``meta['tolerance']``, else 0.05; ``T`` to ``meta['T']``, else 0.
+    """
+    if T is None:
+        T = result.meta.get("T")
+    if tol is None:
+        tol = result.meta.get("tolerance", 0.05)
+    status = result.status
+    t_end = float(result.t_final)
+    if status != "ok":
+        if status == "infeasible":
+            return None, f"infeasible: nothing integrated ({result.message})"
+        if t_end <= 0.0:
+            return None, f"{status} at t = 0 s: nothing integrated ({result.message})"
+        return None, f"{status} at t = {_fmt(t_end)} s; metrics over [0, {_fmt(t_end)}] s only"
+    t, e1 = result.t, result.e1
+    after = t >= (T if T is not None else 0.0) - 1e-12
+    e = np.abs(e1[after])
+    if not after.any() or not np.all(np.isfinite(e)):
+        tracks, text = None, f"ok; tracking not judged: no sample after T = {T:g} s"
+    else:
+        mx = float(e.max())
+        if mx <= tol:
+            tracks, text = True, f"ok; tracks: max |e_1| after T = {_fmt(mx)} <= {_fmt(tol)}"
+        else:
+            tracks, text = False, f"ok; does NOT track: max |e_1| after T = {_fmt(mx)} > {_fmt(tol)}"
+    w = list(getattr(result, "warnings", []) or [])
+    if w:
+        text += f"; warning: {w[0]}" + (f" (and {len(w) - 1} more)" if len(w) > 1 else "")
+    return tracks, text
+
+
+def _finite_or_none(d: dict) -> dict:
+    """Non-finite floats become None (a metric that overflowed is not a number to report)."""
+    for k, v in d.items():
+        if isinstance(v, float) and not math.isfinite(v):
+            d[k] = None
+        elif isinstance(v, list):
+            d[k] = [None if isinstance(x, float) and not math.isfinite(x) else x for x in v]
+    return d
+
+
 def compute_metrics(result, tol: float | None = None, T: float | None = None) -> dict:
-    """settling_time (to ``tol``), max |e_1| on [T, end], min margins, peak |u| (all, [0, 0.1]),
-    |u(0)|, energy = int u^2 dt, wall time, right-hand-side evaluations."""
+    """The numbers of a run (see :data:`METRIC_KEYS`).
+
+    ``settling_time`` (to ``tol``), ``max_abs_e1_after_T`` (on [T, end]), ``min_margin`` per state
+    (samples) and ``min_margin_refined`` (between samples), ``margins`` (where and when, per
+    interval: :func:`margin_details`), ``peak_abs_u`` (all, and ``peak_abs_u_0_01`` on [0, 0.1]),
+    ``abs_u0``, ``energy`` = int u^2 dt on the run and ``energy_after_T`` on [T, end], wall time,
+    right-hand-side evaluations, ``t_final``.
+
+    What the numbers cover: ``status``; ``horizon`` = [0, t_end], the part that was run;
+    ``complete``: True when the run covered the whole horizon it was asked for (t_end reached
+    the requested t_final; for a result without that record, when it ended ok); ``tracks`` and
+    ``verdict`` (:func:`tracking`); ``warnings`` (Assumption 2). No metric is NaN or inf: a value
+    that is not finite is None.
+    """
     if T is None:
         T = result.meta.get("T")
     if tol is None:  # the scenario's own tolerance (5% of max |y_d|), else 0.05
@@ -57,18 +251,39 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     finite = t.size > 1 and np.all(np.isfinite(u)) and np.all(np.isfinite(e1))
     after = t >= (T if T is not None else 0.0) - 1e-12
     early = t <= 0.1 + 1e-12
-    return {
-        # a run that stopped early has no settling time: "settled up to the end" would be about
-        # a truncated run; max |e_1| after T still describes the part that was run
-        "settling_time": settling_time(t, e1, tol) if finite and result.status == "ok" else None,
-        "tolerance": tol,
-        "max_abs_e1_after_T": float(np.max(np.abs(e1[after]))) if finite and after.any() else None,
-        "min_margin": constraint_margins(result) if finite else [None] * result.n,
-        "peak_abs_u": float(np.max(np.abs(u))) if finite else None,
-        "peak_abs_u_0_01": float(np.max(np.abs(u[early]))) if finite and early.any() else None,
-        "abs_u0": float(abs(u[0])) if np.isfinite(u[0]) else None,
-        "energy": _energy(t, u) if finite else None,
-        "wall_time_s": float(result.wall_time),
-        "rhs_evals": int(result.nfev),
-        "t_final": float(result.t_final),
-    }
+    t_end = float(result.t_final)
+    t_req = result.meta.get("t_requested")
+    if result.status == "infeasible":
+        complete = False
+    elif t_req is not None:
+        complete = bool(t_end >= float(t_req) - 1e-9 * max(1.0, float(t_req)))
+    else:
+        complete = result.status == "ok"
+    tracks, verdict = tracking(result, tol, T)
+    details = margin_details(result) if finite else [None] * result.n
+    with np.errstate(all="ignore"):
+        m = {
+            # a run that stopped early has no settling time: "settled up to the end" would be about
+            # a truncated run; max |e_1| after T still describes the part that was run
+            "settling_time": settling_time(t, e1, tol) if finite and result.status == "ok" else None,
+            "tolerance": tol,
+            "max_abs_e1_after_T": float(np.max(np.abs(e1[after]))) if finite and after.any() else None,
+            "min_margin": constraint_margins(result) if finite else [None] * result.n,
+            "peak_abs_u": float(np.max(np.abs(u))) if finite else None,
+            "peak_abs_u_0_01": float(np.max(np.abs(u[early]))) if finite and early.any() else None,
+            "abs_u0": float(abs(u[0])) if np.isfinite(u[0]) else None,
+            "energy": _energy(t, u) if finite else None,
+            "wall_time_s": float(result.wall_time),
+            "rhs_evals": int(result.nfev),
+            "t_final": t_end,
+            "status": str(result.status),
+            "horizon": [0.0, t_end],
+            "complete": complete,
+            "tracks": tracks,
+            "verdict": verdict,
+            "energy_after_T": _energy(t[after], u[after]) if finite and after.sum() >= 1 else None,
+            "min_margin_refined": [d["min_refined"] if d else None for d in details],
+            "margins": details,
+            "warnings": list(getattr(result, "warnings", []) or []),
+        }
+    return _finite_or_none(m)

@@ -5,6 +5,12 @@ State vector: ``[x_1, ..., x_n, Theta_hat_1, ..., Theta_hat_n]``. The solve is s
 reference; a terminal event stops the run when a state reaches its stretched boundary
 (``Hm_i`` of the mapping falls to ``boundary_tol``). Every signal is recomputed afterwards
 from the solution by the controller's own law (never logged from inside the right-hand side).
+
+Faults in the user's own functions (f_i, g_i, the reference y_d, a boundary or its rate) never
+escape as exceptions: an exception of any type, or a NaN, inf or non-number they return, ends
+the run with status ``failed`` and a message that names the function, the time, the state and
+what it raised or returned. The right-hand side stays as fast as before: the user functions are
+evaluated one by one only after the right-hand side went non-finite or raised.
 """
 from __future__ import annotations
 
@@ -16,15 +22,38 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
-__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "STATUSES"]
+from .constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid
+from .functions import check_points, derivative_mismatch, integer, real
+
+__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "STATUSES",
+           "METHODS", "MAX_SAMPLES", "MAX_DENSE_LEVELS"]
 
 STATUSES = ("ok", "boundary", "infeasible", "failed")
+METHODS = ("LSODA", "Radau", "BDF", "RK45", "RK23", "DOP853")  # solve_ivp's methods; LSODA also via odeint
+MAX_SAMPLES = 1_000_000  # output samples of one run (t_final / dt + the refinement at t = 0)
+MAX_DENSE_LEVELS = 8  # sample_grid refinement: the finest spacing is dt / 10^8
 _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bounds
+# boundaries whose validated parameters make them positive and finite for every t > 0 (their own
+# __post_init__ checks it): the grid check before a run skips them (subclasses are checked)
+_POSITIVE_BY_CONSTRUCTION = (Constant, Sinusoid, ExpApproach, Hyperbolic)
+# arrays of an 'ok' result that hold only finite numbers (lo/hi are -inf/inf where there is no
+# bound, L/H/Ldot/Hdot NaN for a state without constraint: those are markers, not failures)
+FINITE_SIGNALS = ("t", "x", "theta", "u", "yd", "e1", "z", "alpha", "chi", "S", "Hm", "kappa")
 
 
 @dataclass
 class SimulationResult:
-    """A closed-loop run: arrays are (samples,) or (n, samples)."""
+    """A closed-loop run: arrays are (samples,) or (n, samples).
+
+    ``status`` is one of :data:`STATUSES` and ``message`` says why; :meth:`verdict` adds whether
+    the run tracks. In an ``ok`` result every array of :data:`FINITE_SIGNALS` is finite; ``lo``
+    and ``hi`` are -inf/inf where a state has no bound (S_i = 0 or never constrained), and ``L``,
+    ``H``, ``Ldot``, ``Hdot`` are NaN for a state without constraint.
+
+    ``warnings`` lists what did not stop the run but voids a guarantee: g_i(x) below the design
+    g_lower of (25) along the run (Assumption 2). An ``ok`` run with warnings has the message
+    ``"ok; warning: ..."``.
+    """
 
     t: np.ndarray
     x: np.ndarray
@@ -49,6 +78,12 @@ class SimulationResult:
     t_final: float = 0.0
     controller: str = "pptc"
     meta: dict = field(default_factory=dict)
+    warnings: list = field(default_factory=list)  # sentences: Assumption 2 below the design g_lower, ...
+    g: np.ndarray | None = None  # g_i(x(t)) at the samples (Assumption 2 is checked on them)
+    xdot: np.ndarray | None = None  # dx_i/dt of (1) at the samples
+    yd_dot: np.ndarray | None = None  # dy_d/dt at the samples
+    Ldot: np.ndarray | None = None  # dL_i/dt (nan where the state has no constraint)
+    Hdot: np.ndarray | None = None  # dH_i/dt
 
     @property
     def success(self) -> bool:
@@ -69,6 +104,24 @@ class SimulationResult:
 
         return compute_metrics(self, tol=tol)
 
+    def tracks(self, tol: float | None = None) -> bool | None:
+        """True when the run ended ``ok`` and max |e_1| after T is at most ``tol``; False when it
+        ended ok and exceeds it; None when it did not end ok or has no sample after T.
+
+        ``tol`` defaults to ``meta['tolerance']`` (a scenario's 5% of max |y_d|), else 0.05.
+        """
+        from .metrics import tracking
+
+        return tracking(self, tol)[0]
+
+    def verdict(self, tol: float | None = None) -> str:
+        """One line for wherever a status is printed, e.g.
+        ``"ok; tracks: max |e_1| after T = 0.096 <= 0.109"`` or
+        ``"boundary at t = 17.8 s; metrics over [0, 17.8] s only"`` (see :func:`pptc.metrics.tracking`)."""
+        from .metrics import tracking
+
+        return tracking(self, tol)[1]
+
 
 def sample_grid(t_final: float, dt: float = 0.01, dense_levels: int = 4) -> np.ndarray:
     """Output times: every ``dt`` on [0, t_final], refined geometrically at the start.
@@ -77,8 +130,19 @@ def sample_grid(t_final: float, dt: float = 0.01, dense_levels: int = 4) -> np.n
     transient (|u(0)|, peak |u| on [0, 0.1], its share of the control energy) is over within
     milliseconds, and the comparisons are about it. With 4 levels (dt/10^4 on [0, 0.1 ms]) the
     energy and peak |u| of every comparison run agree with 5 levels to 1%
-    (tests/test_metrics_sampling.py).
+    (tests/test_metrics_sampling.py). ``dense_levels`` is at most :data:`MAX_DENSE_LEVELS`.
     """
+    t_final = real(t_final, "t_final")
+    dt = real(dt, "dt")
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
+    if not (math.isfinite(dt) and 0 < dt <= t_final):
+        raise ValueError(f"`dt` must be positive, finite and at most t_final={t_final!r}; got dt={dt!r}.")
+    dense_levels = integer(dense_levels, "dense_levels", 0, MAX_DENSE_LEVELS)
+    n = _sample_count(t_final, dt, dense_levels)
+    if n > MAX_SAMPLES:
+        raise ValueError(f"`t_final` / `dt` gives {n} output samples, more than MAX_SAMPLES = {MAX_SAMPLES}; "
+                         f"got t_final={t_final!r}, dt={dt!r}: shorten the horizon.")
     grid = np.linspace(0.0, t_final, int(math.ceil(t_final / dt - 1e-9)) + 1)
     for k in range(1, int(dense_levels) + 1):
         t_dense = min(0.1 / 10 ** (k - 1), t_final)
@@ -86,18 +150,41 @@ def sample_grid(t_final: float, dt: float = 0.01, dense_levels: int = 4) -> np.n
     return grid
 
 
+def _sample_count(t_final, dt, dense_levels):
+    """An upper bound of len(sample_grid(...)), computed without allocating it."""
+    return int(math.ceil(t_final / dt - 1e-9)) + 1 + sum(
+        int(round(min(0.1 / 10 ** (k - 1), t_final) / (dt / 10**k))) + 1 for k in range(1, dense_levels + 1))
+
+
 def validate_x0(x0, n: int) -> np.ndarray:
-    """x0 as a float array of n finite entries, or ValueError naming it and its value."""
-    x0 = np.asarray(x0, dtype=float).ravel()
-    if x0.shape != (n,):
-        raise ValueError(f"`x0` must have {n} entries (one per state); got x0={x0.tolist()!r}.")
-    if not np.all(np.isfinite(x0)):
-        raise ValueError(f"`x0` must be finite; got x0={x0.tolist()!r}.")
-    return x0
+    """x0 as a float array of n finite entries, or ValueError naming it and its value.
+
+    Every entry must be a real number (int, float, NumPy real scalar, Fraction, Decimal): a
+    string, None, a bool or a complex entry is refused and shown as given.
+    """
+    if isinstance(x0, np.ndarray) and x0.dtype.kind in "iuf":
+        arr = x0.astype(float).ravel()
+    else:
+        obj = np.asarray(x0, dtype=object) if not isinstance(x0, (str, bytes)) else np.asarray([x0], dtype=object)
+        flat = obj.ravel() if obj.ndim else np.asarray([x0], dtype=object)
+        vals = []
+        for k, e in enumerate(flat):
+            try:
+                vals.append(real(e, "x0"))
+            except ValueError:
+                where = f"x0[{k}]={e!r} (a {type(e).__name__})"
+                raise ValueError(f"`x0` must hold real numbers, one per state; got {where} in x0={x0!r}.") from None
+        arr = np.array(vals, dtype=float)
+    if arr.shape != (n,):
+        raise ValueError(f"`x0` must have {n} entries (one per state); got x0={arr.tolist()!r}.")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"`x0` must be finite; got x0={arr.tolist()!r}.")
+    return arr
 
 
 def check_initial_state(controller, x0) -> tuple[str, str]:
     """('ok', '') or ('infeasible', why) for x0 against every constraint active at t = 0."""
+    x0 = validate_x0(x0, controller.n)
     yd, _ = controller.reference(0.0)
     for i, con in enumerate(controller.constraints):
         s, _ = con.S(0.0)
@@ -124,26 +211,273 @@ def check_initial_state(controller, x0) -> tuple[str, str]:
     return "ok", ""
 
 
-def _check_boundaries(controller, t_final, dt):
-    """ValueError for a boundary <= 0 inside an active interval, sampled on (0, t_final].
+# --------------------------------------------------------------------------- naming the culprit
+def _fmt(x) -> str:
+    return np.array2string(np.asarray(x, dtype=float), precision=4)
 
+
+def _bad_value(v):
+    """None for a finite real number, else what was wrong with it (for a message)."""
+    try:
+        f = float(v)
+    except Exception:
+        return f"returned {v!r} (a {type(v).__name__}), not a real number"
+    return None if math.isfinite(f) else f"returned {f!r}"
+
+
+def _boundary_name(i: int, sym: str) -> str:
+    side = "lower" if sym == "L" else "upper"
+    return f"the {side} boundary {sym}_{i + 1} of constraint {i + 1}"
+
+
+def _culprit(controller, t: float, x) -> tuple[str, str] | None:
+    """The first user function that raises or returns a non-finite or non-real value at (t, x).
+
+    Returns ``(kind, sentence)`` with kind ``"time"`` (the reference, a boundary: a fault at t
+    whatever the state) or ``"state"`` (f_i, g_i), or None when every user function is fine.
+    Only boundaries the law evaluates at t (S_i(t) > 0) are tried.
+    """
+    x = [float(v) for v in x]
+    at = f"at t = {t:.6g} s, x = {_fmt(x)}"
+    try:
+        r = controller.reference(t)
+    except Exception as exc:
+        return "time", f"the reference y_d raised {type(exc).__name__}: {exc} {at}"
+    try:
+        yd, ydd = r
+    except Exception:
+        return "time", f"the reference y_d returned {r!r} {at}; it must return the pair (y_d, dy_d/dt)"
+    for val, who in ((yd, "the reference y_d"), (ydd, "the reference y_d (its derivative dy_d/dt)")):
+        bad = _bad_value(val)
+        if bad:
+            return "time", f"{who} {bad} {at}"
+    for i, con in enumerate(controller.constraints):
+        if not con.intervals or con.S(t)[0] == 0.0:
+            continue
+        for sym, bnd in (("L", con.lower), ("H", con.upper)):
+            who = _boundary_name(i, sym)
+            try:
+                r = bnd(t)
+                v, rate = r
+            except Exception as exc:
+                return "time", f"{who} raised {type(exc).__name__}: {exc} {at}"
+            bad = _bad_value(v)
+            if bad:
+                return "time", f"{who} {bad} {at}"
+            bad = _bad_value(rate)
+            if bad:
+                return "time", f"{who} (its rate) {bad} {at}"
+    sysm = controller.system
+    for name, fns in (("f", sysm.f), ("g", sysm.g)):
+        for i, fn in enumerate(fns):
+            try:
+                v = fn(list(x))
+            except Exception as exc:
+                return "state", f"{name}_{i + 1} raised {type(exc).__name__}: {exc} {at}"
+            bad = _bad_value(v)
+            if bad:
+                return "state", f"{name}_{i + 1} {bad} {at}"
+    return None
+
+
+def _inside(controller, t, x, escape_limit) -> bool:
+    """A finite state below escape_limit and strictly inside every stretched bound: a real state
+    of the run, not a wild trial point of the solver."""
+    if not all(math.isfinite(v) and abs(v) < escape_limit for v in x):
+        return False
+    try:
+        with np.errstate(all="ignore"):
+            return min(controller.margins(t, list(x))) > 0.0
+    except Exception:
+        return False
+
+
+def _nonpositive_boundary(controller, t: float, where: str) -> str | None:
+    """A ValueError message for a boundary <= 0 at t inside an active interval, else None."""
+    for i, con in enumerate(controller.constraints):
+        if not con.intervals or not con.is_active(t):
+            continue
+        L, _, H, _ = con.bounds(t)
+        if not (L > 0 and H > 0):
+            name, val = ("L", L) if not L > 0 else ("H", H)
+            ts, te = next((a, b) for a, b in con.intervals if a <= t <= b)
+            return (f"`constraints[{i}]`: the boundary {name}_{i + 1}(t) must be positive where its constraint "
+                    f"is active; got {name}_{i + 1}({t:.6g}) = {val!r} inside [{ts:g}, {te:g}]{where}.")
+    return None
+
+
+class _UserFault(Exception):
+    """A user function raised or returned a non-finite value at a real state of the run."""
+
+    def __init__(self, text, t, y):
+        super().__init__(text)
+        self.text, self.t, self.y = text, t, y
+
+
+class _BadBoundary(Exception):
+    """A boundary is not positive inside its active interval (found where the solver evaluated)."""
+
+
+class _RHSError(Exception):
+    """The right-hand side raised, but no user function is to blame (an overflow at a wild trial
+    state, say): handled as the solver's failure, as before."""
+
+    def __init__(self, exc):
+        super().__init__(f"{type(exc).__name__}: {exc}")
+        self.inner = exc
+
+
+# --------------------------------------------------------------------------- checks before a run
+def _check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary,
+                   escape_limit, max_nfev, stall_nfev, dense_levels):
+    """Every option of simulate(), validated with the argument named; returns them normalised."""
+    for attr in ("n", "law", "margins", "system", "constraints", "reference", "theta0", "params"):
+        if not hasattr(controller, attr):
+            raise ValueError("`controller` must be a controller of this library (pptc.PPTC, pptc.baselines.Ref20 or "
+                             f"Ref47), with .{attr}; got controller={controller!r}.")
+    t_final = real(t_final, "t_final")
+    if not (math.isfinite(t_final) and t_final > 0):
+        raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
+    dt = real(dt, "dt")
+    if not (dt > 0 and dt <= 0.01 + 1e-15):
+        raise ValueError(f"`dt` (output spacing) must lie in (0, 0.01]; got dt={dt!r}.")
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got method={method!r}.")
+    rtol, atol = real(rtol, "rtol"), real(atol, "atol")
+    if not (0 < rtol < 1):
+        raise ValueError(f"`rtol` must lie in (0, 1); got rtol={rtol!r}.")
+    if not (math.isfinite(atol) and atol > 0):
+        raise ValueError(f"`atol` must be positive and finite; got atol={atol!r}.")
+    boundary_tol = real(boundary_tol, "boundary_tol")
+    if not (0 <= boundary_tol < 1):
+        raise ValueError(f"`boundary_tol` (a mapping margin Hm_i) must lie in [0, 1); got boundary_tol={boundary_tol!r}.")
+    near_boundary = real(near_boundary, "near_boundary")
+    if not (0 < near_boundary < 1):
+        raise ValueError(f"`near_boundary` (a mapping margin Hm_i) must lie in (0, 1); "
+                         f"got near_boundary={near_boundary!r}.")
+    max_step = real(max_step, "max_step")
+    if not max_step > 0:  # inf allowed: no limit
+        raise ValueError(f"`max_step` must be positive (inf for no limit); got max_step={max_step!r}.")
+    escape_limit = real(escape_limit, "escape_limit")
+    if not (math.isfinite(escape_limit) and escape_limit > 0):
+        raise ValueError(f"`escape_limit` must be positive and finite; got escape_limit={escape_limit!r}.")
+    max_nfev = integer(max_nfev, "max_nfev")
+    stall_nfev = integer(stall_nfev, "stall_nfev")
+    dense_levels = integer(dense_levels, "dense_levels", 0, MAX_DENSE_LEVELS)
+    N = _sample_count(t_final, dt, dense_levels)
+    if N > MAX_SAMPLES:
+        raise ValueError(f"`t_final` / `dt` gives {N} output samples, more than MAX_SAMPLES = {MAX_SAMPLES}; "
+                         f"got t_final={t_final!r}, dt={dt!r}: shorten the horizon.")
+    return (t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary, escape_limit, max_nfev,
+            stall_nfev, dense_levels)
+
+
+def _check_boundaries(controller, t_final, dt):
+    """Boundaries sampled every dt on (0, t_final] where their constraint is active.
+
+    ValueError for a boundary <= 0 there (bad data); a status message (str) for a boundary that
+    raises or returns NaN/inf there (a fault of the user's function); None when all is well.
     t = 0 is left to :func:`check_initial_state`: there a zero boundary (Example 1's printed
     H_2(0) = 0) makes the run infeasible, which is a finding about the data, not bad input.
     """
     t = np.arange(dt, t_final + dt / 2, dt)
+    where = "(checked on the output grid where its constraint is active, before integrating)"
     for i, con in enumerate(controller.constraints):
         if not con.active:
             continue
         for ts, te in con.intervals:
-            for tk in t[(t >= ts) & (t <= te)]:
-                L, _, H, _ = con.bounds(float(tk))
-                if not (L > 0 and H > 0):
-                    name, val = ("L", L) if not L > 0 else ("H", H)
+            tt = t[(t >= ts) & (t <= te)].tolist()
+            if not tt:
+                continue
+            vals = {}
+            for sym, bnd in (("L", con.lower), ("H", con.upper)):
+                if type(bnd) in _POSITIVE_BY_CONSTRUCTION:
+                    continue
+                try:
+                    v = np.array([bnd(tk) for tk in tt], dtype=float)
+                    if v.shape != (len(tt), 2) or not np.all(np.isfinite(v)):
+                        raise ValueError
+                except Exception:  # rare: find the first sample that fails, and why
+                    for tk in tt:
+                        try:
+                            r = bnd(tk)
+                            val, rate = r
+                        except Exception as exc:
+                            return f"{_boundary_name(i, sym)} raised {type(exc).__name__}: {exc} at t = {tk:.6g} s {where}"
+                        bad, bad_r = _bad_value(val), _bad_value(rate)
+                        if bad or bad_r:
+                            who = _boundary_name(i, sym) + ("" if bad else " (its rate)")
+                            return f"{who} {bad or bad_r} at t = {tk:.6g} s {where}"
+                    continue
+                vals[sym] = v[:, 0]
+            for sym in ("L", "H"):  # L first, as the message has always named it first
+                v = vals.get(sym)
+                if v is not None and not np.all(v > 0):
+                    k = int(np.argmax(~(v > 0)))
                     raise ValueError(
-                        f"`constraints[{i}]`: the boundary {name}_{i + 1}(t) must be positive where its constraint "
-                        f"is active; got {name}_{i + 1}({tk:.6g}) = {val!r} inside [{ts:g}, {te:g}].")
+                        f"`constraints[{i}]`: the boundary {sym}_{i + 1}(t) must be positive where its constraint "
+                        f"is active; got {sym}_{i + 1}({tt[k]:.6g}) = {float(v[k])!r} inside [{ts:g}, {te:g}].")
+    return None
 
 
+def _check_rates(controller, t_final):
+    """Custom boundaries and the reference: is the rate the derivative of the value on (0, t_final]?
+
+    ValueError naming the argument for a rate that is not (tolerance: see
+    :func:`pptc.functions.derivative_mismatch`); a status message for one that raises or returns
+    NaN/inf at a check point; None otherwise.
+    """
+    items = []
+    for i, con in enumerate(controller.constraints):
+        if con.intervals:
+            for sym, bnd in (("L", con.lower), ("H", con.upper)):
+                if isinstance(bnd, Custom):
+                    items.append((f"`constraints[{i}]`", _boundary_name(i, sym) + f" ({bnd.label!r})", "rate", bnd, ()))
+    ref = controller.reference
+    items.append(("`reference`", "the reference y_d", "derivative dy_d/dt", ref, tuple(getattr(ref, "breaks", ()))))
+    for arg, who, rate_name, pair, breaks in items:
+        pts = check_points(t_final, breaks)
+        try:
+            bad = derivative_mismatch(pair, pts)
+        except Exception as exc:
+            return (f"{who} raised {type(exc).__name__}: {exc} while its {rate_name} was checked at a t in "
+                    f"(0, {t_final:g}] (before integrating)")
+        if bad is None:
+            continue
+        t, r, fd, h = bad
+        if not (math.isfinite(r) and math.isfinite(fd)):
+            vals = pair(t)
+            what = "(its rate) " if math.isfinite(float(vals[0])) else ""
+            return (f"{who} {what}returned {vals!r} near t = {t:.6g} s (checked before integrating)")
+        raise ValueError(
+            f"{arg}: the {rate_name} of {who} is not the derivative of its value: at t = {t:.6g} s it is {r!r}, "
+            f"the central difference (value(t+h) - value(t-h))/(2h) with h = {h:.3g} is {fd!r} (relative "
+            "tolerance 1e-4).")
+    return None
+
+
+def _law_at_start(controller, x0):
+    """None, or why the law gives no finite u and dTheta/dt at t = 0 inside the bounds."""
+    try:
+        with np.errstate(all="ignore"):
+            s = controller.law(0.0, list(x0), list(controller.theta0), full=True)
+    except Exception as exc:
+        return f"the law (24)-(26) raised {type(exc).__name__}: {exc} at t = 0 s, x = {_fmt(x0)}"
+    vals = [s["u"]] + list(s.get("dtheta", []))
+    if all(math.isfinite(v) for v in vals):
+        return None
+    parts = []
+    for key in ("Lambda", "alpha", "z", "chi", "mu", "dtheta"):
+        for i, v in enumerate(s.get(key, ()) or ()):
+            if not math.isfinite(v):
+                parts.append(f"{key}_{i + 1} = {v!r}")
+    return (f"the law (24)-(26) is not finite at t = 0 s although x0 = {_fmt(x0)} lies inside every bound: "
+            f"u(0) = {s['u']!r} ({', '.join(parts[:6]) or 'no intermediate is non-finite'}); a design value is "
+            "beyond the range of double precision: check the extreme ones among `T`, `eps`, `c`, `a`, `r`, `delta`, "
+            "`nu`, `g_lower`, `theta0` and the fuzzy `width`")
+
+
+# --------------------------------------------------------------------------- the solve
 def _append_until_event(sol, k, tt, yy, ts, ys):
     """Append the samples before terminal event ``k`` and the event point itself."""
     te_hit = float(sol.t_events[k][0])
@@ -187,31 +521,90 @@ def simulate(
 
     Returns a :class:`SimulationResult` whose ``status`` is ``ok``, ``boundary`` (a state reached
     its stretched boundary: which, when), ``infeasible`` (x0 outside an active constraint: which,
-    by how much; nothing is integrated) or ``failed`` (the solver's message).
+    by how much; nothing is integrated) or ``failed`` (why: the solver's message, or the user
+    function that failed).
 
     A solver that gives up with a state whose mapping margin Hm_i is below ``near_boundary``
     (1e-3: x_i within about 0.025% of its bound) has reached that boundary: status ``boundary``,
-    and the message says the solver could not continue. A state reaching ``escape_limit`` in magnitude (a finite escape) stops the run with status
-    ``failed``; so does a run that needs more than ``max_nfev`` right-hand-side evaluations, or
-    whose solver makes ``stall_nfev`` evaluations without advancing in time.
+    and the message says the solver could not continue. A state reaching ``escape_limit`` in
+    magnitude (a finite escape) stops the run with status ``failed``; so does a run that needs
+    more than ``max_nfev`` right-hand-side evaluations, or whose solver makes ``stall_nfev``
+    evaluations without advancing in time.
+
+    Faults of the user's functions give status ``failed``, never an exception: f_i, g_i, the
+    reference or a boundary (value or rate) that raises (any exception type) or returns NaN,
+    inf or a non-number, at t = 0 or mid-run, and an overflow while the signals are recomputed.
+    The message names the function, t, the state and what it raised or returned; the samples
+    before the fault are kept.
+
+    Assumption 2 is checked along the run at the output samples: g_i(x) <= 0 gives status
+    ``failed`` naming g_i (the law pushes the wrong way); 0 < g_i(x) < the design g_lower of (25)
+    leaves the status as it is and adds a sentence to ``result.warnings`` (and, for an ``ok``
+    run, to its message: ``"ok; warning: ..."``).
+
+    Before integrating, the boundaries of every active constraint are sampled every ``dt``; the
+    rate of each :class:`~pptc.constraints.Custom` boundary and the reference's derivative are
+    compared with central differences at a few points of (0, t_final]. While integrating, a
+    boundary that is not positive inside its active interval is noticed wherever the solver
+    evaluates it, also between the output samples.
+
+    Parameters
+    ----------
+    controller : pptc.PPTC, pptc.baselines.Ref20 or Ref47
+    x0 : sequence of n real numbers
+        Initial state, finite, each below ``escape_limit`` in magnitude.
+    t_final : float
+        Horizon, positive and finite, with at most :data:`MAX_SAMPLES` output samples.
+    dt : float
+        Output spacing in (0, 0.01].
+    method : str
+        One of :data:`METHODS` (LSODA: odeint fast path, solve_ivp with the event when needed).
+    rtol, atol : float
+        Solver tolerances: 0 < rtol < 1, atol > 0 finite.
+    boundary_tol : float
+        Mapping margin at which the boundary event fires, in [0, 1).
+    max_step : float
+        Largest solver step, > 0 (inf: no limit).
+    near_boundary : float
+        Margin below which a failed solve counts as ``boundary``, in (0, 1).
+    escape_limit : float
+        |x_i| at which a run counts as a finite escape, positive and finite.
+    max_nfev, stall_nfev : int
+        Evaluation budget and stall limit, positive integers.
+    dense_levels : int
+        Refinement levels of :func:`sample_grid` at t = 0, 0..:data:`MAX_DENSE_LEVELS`.
 
     Raises
     ------
     ValueError
-        for an x0 of the wrong length or with non-finite entries, or a bad t_final / dt.
+        for any invalid argument (named, with its value): an x0 of the wrong length or with
+        non-finite or non-real entries, a bad t_final, dt, method, tolerance or limit; for a
+        boundary that is not positive where its constraint is active; for a Custom boundary's
+        rate or a reference's derivative that is not the derivative of its value.
     """
+    (t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary, escape_limit, max_nfev, stall_nfev,
+     dense_levels) = _check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, max_step,
+                                    near_boundary, escape_limit, max_nfev, stall_nfev, dense_levels)
     n = controller.n
     x0 = validate_x0(x0, n)
-    if not (math.isfinite(t_final) and t_final > 0):
-        raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
-    if not (dt > 0 and dt <= 0.01 + 1e-15):
-        raise ValueError(f"`dt` (output spacing) must lie in (0, 0.01]; got dt={dt!r}.")
+    if np.max(np.abs(x0)) >= escape_limit:
+        raise ValueError(f"`x0` must lie within escape_limit = {escape_limit:g} in magnitude (beyond it a state counts "
+                         f"as a finite escape); got x0={x0.tolist()!r}.")
 
-    _check_boundaries(controller, t_final, dt)
     start = time.perf_counter()
+    fault = _culprit(controller, 0.0, x0)
+    if fault is not None:
+        return _empty_result(controller, x0, "failed", f"{fault[1]} (before integrating).",
+                             time.perf_counter() - start, t_final)
+    why = _check_boundaries(controller, t_final, dt) or _check_rates(controller, t_final)
+    if why:
+        return _empty_result(controller, x0, "failed", why + ".", time.perf_counter() - start, t_final)
     status, message = check_initial_state(controller, x0)
     if status != "ok":
-        return _empty_result(controller, x0, status, message, time.perf_counter() - start)
+        return _empty_result(controller, x0, status, message, time.perf_counter() - start, t_final)
+    why = _law_at_start(controller, x0)
+    if why:
+        return _empty_result(controller, x0, "failed", why + ".", time.perf_counter() - start, t_final)
 
     system, law = controller.system, controller.law
     nfev = [0]
@@ -219,6 +612,27 @@ def simulate(
     # furthest t reached by a right-hand-side call with a finite state, the evaluation count then,
     # and that state: where a failed solve really stopped (its t_eval samples end earlier)
     progress = [-math.inf, 0, None]
+    last_bad = [None]  # (t, y, culprit) of the last right-hand side that was not finite, for the message
+
+    def rare(t, yl, exc):
+        """The right-hand side was not finite or raised: name a user function if one is to blame.
+
+        Never on the hot path. Raises _UserFault (a user function failed at a real state, or a
+        time function at any state), _BadBoundary (a boundary <= 0 inside its active interval),
+        _RHSError (the right-hand side raised, no user function to blame); returns otherwise (a
+        trial state outside the bounds: the caller returns _OUTSIDE and the solver shortens its step).
+        """
+        with np.errstate(all="ignore"):
+            found = _culprit(controller, t, yl[:n])
+        if found is not None and (found[0] == "time" or _inside(controller, t, yl[:n], escape_limit)):
+            raise _UserFault(found[1], t, yl)
+        if t <= t_final:
+            bad = _nonpositive_boundary(controller, t, " (found where the solver evaluated, between the output samples)")
+            if bad:
+                raise _BadBoundary(bad)
+        last_bad[0] = (t, yl, found)
+        if exc is not None:
+            raise _RHSError(exc) from exc
 
     def rhs(t, y):
         nfev[0] += 1
@@ -237,18 +651,36 @@ def simulate(
             u, dth = law(t, x, yl[n:])
         except OverflowError:
             u = math.inf
+        except Exception as exc:
+            rare(t, yl, exc)
         if not math.isfinite(u):
             # Outside the stretched bounds the law is undefined. A NaN here poisons the
             # solvers' step-size control; a huge finite derivative makes them reject the
             # trial step and shorten it instead.
+            rare(t, yl, None)
             return np.full(2 * n, _OUTSIDE)
-        d = system.rhs(x, u) + dth
-        return np.array(d) if all(map(math.isfinite, d)) else np.full(2 * n, _OUTSIDE)
+        try:
+            d = system.rhs(x, u) + dth
+        except Exception as exc:
+            rare(t, yl, exc)
+        if all(map(math.isfinite, d)):
+            return np.array(d)
+        rare(t, yl, None)
+        return np.full(2 * n, _OUTSIDE)
 
     margins = controller.margins
 
+    def guarded_margins(t, xl):
+        try:
+            m = min(margins(t, xl))
+        except Exception as exc:
+            rare(t, list(xl) + [0.0] * n, exc)
+        if m != m:  # NaN: a user function returned one
+            rare(t, list(xl) + [0.0] * n, None)
+        return m
+
     def boundary_event(t, y):
-        return min(margins(t, y[:n].tolist())) - boundary_tol
+        return guarded_margins(t, y[:n].tolist()) - boundary_tol
 
     boundary_event.terminal = True
     boundary_event.direction = -1
@@ -266,76 +698,203 @@ def simulate(
     ts, ys = [], []
     fallbacks = []
     t_end = t_final
-    for a, b in zip(bps[:-1], bps[1:]):
-        te = grid[(grid >= a) & (grid <= b)]
-        if not ts or te.size == 0 or te[0] > a:
-            te = np.unique(np.concatenate([[a], te]))
-        sol = None
-        progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-        if method == "LSODA" and math.isinf(max_step):
-            sol = _odeint(rhs, te, y0, rtol, atol, controller, n, boundary_tol, escape_limit)
-        if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
-            sol = _solve(rhs, (a, b), y0, method, te, events, rtol, atol, max_step)
-        if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
-            # LSODA steps past a barrier return non-finite values instead of locating the
-            # event; redo this segment with Radau, which stops on the event.
-            fallbacks.append(f"[{a:.6g}, {b:.6g}]")
+    try:
+        for a, b in zip(bps[:-1], bps[1:]):
+            te = grid[(grid >= a) & (grid <= b)]
+            if not ts or te.size == 0 or te[0] > a:
+                te = np.unique(np.concatenate([[a], te]))
+            sol = None
             progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-            sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
-        keep = slice(1, None) if ts and te[0] == a else slice(None)
-        tt, yy = sol.t[keep], sol.y[:, keep]
-        if sol.status == 1 and sol.t_events[1].size:  # finite escape
-            te_hit, yh = _append_until_event(sol, 1, tt, yy, ts, ys)
-            i = int(np.argmax(np.abs(yh[:n])))
-            status = "failed"
-            message = (f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = {escape_limit:g} at "
-                       f"t = {te_hit:.6g} s (a finite escape of the closed loop).")
-            t_end = te_hit
-            break
-        if sol.status == 1 and sol.t_events[0].size:  # boundary reached
-            te_hit, yh = _append_until_event(sol, 0, tt, yy, ts, ys)
-            hm = controller.margins(te_hit, yh[:n])
-            i = int(np.argmin(hm))
-            name = "e_1" if i == 0 else f"x_{i + 1}"
-            status = "boundary"
-            message = (f"state {i + 1} ({name}) reached its stretched boundary at t = {te_hit:.6g} s "
-                       f"(mapping margin Hm_{i + 1} = {hm[i]:.3g}).")
-            t_end = te_hit
-            break
-        if not sol.success or not np.all(np.isfinite(sol.y)):
-            ok = np.all(np.isfinite(yy), axis=0)
-            ts.append(tt[ok]), ys.append(yy[:, ok])
-            t_end = float(sol.t[-1])
-            y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
-            yp = progress[2]
-            if yp is not None and progress[0] > t_end and np.all(np.isfinite(yp)):
-                # the solver got further than its last sample: report where it stopped
-                t_end, y_last = float(progress[0]), np.array(yp)
-            with np.errstate(all="ignore"):
-                hm = controller.margins(t_end, y_last[:n].tolist())
-            i = int(np.argmin(hm))
-            where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
-                     f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
-            if hm[i] < near_boundary:
-                status = "boundary"
-                message = (f"state {i + 1} reached its stretched boundary: the solver could not continue past "
-                           f"t = {t_end:.6g} s with Hm_{i + 1} = {hm[i]:.3g} ({sol.message}); {where}.")
-            else:
+            try:
+                if method == "LSODA" and math.isinf(max_step):
+                    sol = _odeint(rhs, te, y0, rtol, atol, guarded_margins, n, boundary_tol, escape_limit)
+                if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
+                    sol = _solve(rhs, (a, b), y0, method, te, events, rtol, atol, max_step)
+                if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
+                    # LSODA steps past a barrier return non-finite values instead of locating the
+                    # event; redo this segment with Radau, which stops on the event.
+                    fallbacks.append(f"[{a:.6g}, {b:.6g}]")
+                    progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
+                    sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
+            except _UserFault as uf:
+                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
+                t_end = _samples_before_fault(uf, rhs, a, y0, te, events, rtol, atol, max_step, ts, ys)
+                status, message = "failed", f"{uf.text}; the run stops there."
+                break
+            keep = slice(1, None) if ts and te[0] == a else slice(None)
+            tt, yy = sol.t[keep], sol.y[:, keep]
+            if sol.status == 1 and sol.t_events[1].size:  # finite escape
+                te_hit, yh = _append_until_event(sol, 1, tt, yy, ts, ys)
+                i = int(np.argmax(np.abs(yh[:n])))
                 status = "failed"
-                message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
-                           f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}.")
-            break
-        ts.append(tt), ys.append(yy)
-        y0 = sol.y[:, -1]
+                message = (f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = {escape_limit:g} at "
+                           f"t = {te_hit:.6g} s (a finite escape of the closed loop).")
+                t_end = te_hit
+                break
+            if sol.status == 1 and sol.t_events[0].size:  # boundary reached
+                te_hit, yh = _append_until_event(sol, 0, tt, yy, ts, ys)
+                with np.errstate(all="ignore"):
+                    hm = controller.margins(te_hit, yh[:n])
+                i = int(np.argmin(hm))
+                name = "e_1" if i == 0 else f"x_{i + 1}"
+                status = "boundary"
+                message = (f"state {i + 1} ({name}) reached its stretched boundary at t = {te_hit:.6g} s "
+                           f"(mapping margin Hm_{i + 1} = {hm[i]:.3g}).")
+                t_end = te_hit
+                break
+            if not sol.success or not np.all(np.isfinite(sol.y)):
+                ok = np.all(np.isfinite(yy), axis=0)
+                ts.append(tt[ok]), ys.append(yy[:, ok])
+                t_end = float(sol.t[-1])
+                y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
+                yp = progress[2]
+                if yp is not None and progress[0] > t_end and np.all(np.isfinite(yp)):
+                    # the solver got further than its last sample: report where it stopped
+                    t_end, y_last = float(progress[0]), np.array(yp)
+                with np.errstate(all="ignore"):
+                    try:
+                        hm = controller.margins(t_end, y_last[:n].tolist())
+                    except Exception:
+                        hm = [math.nan] * n
+                i = int(np.nanargmin(hm)) if not np.all(np.isnan(hm)) else 0
+                where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
+                         f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
+                if hm[i] < near_boundary:
+                    status = "boundary"
+                    message = (f"state {i + 1} reached its stretched boundary: the solver could not continue past "
+                               f"t = {t_end:.6g} s with Hm_{i + 1} = {hm[i]:.3g} ({sol.message}); {where}.")
+                else:
+                    status = "failed"
+                    message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
+                               f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}.")
+                    if last_bad[0] is not None and last_bad[0][2] is not None:
+                        tb, yb, found = last_bad[0]
+                        message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
+                                                  f"or beyond escape_limit) {found[1]}.")
+                break
+            ts.append(tt), ys.append(yy)
+            y0 = sol.y[:, -1]
+    except _BadBoundary as exc:
+        raise ValueError(str(exc)) from None
+    if not ts:  # a fault in the first segment before any sample: keep x0
+        ts, ys = [np.array([0.0])], [np.concatenate([x0, controller.theta0])[:, None]]
     t = np.concatenate(ts)
     Y = np.concatenate(ys, axis=1)
-    res = _signals(controller, t, Y)
+    res, problem = _signals(controller, t, Y)
+    if problem is not None:
+        k, why = problem
+        status = "failed"
+        message = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why}; the samples "
+                   f"before t = {t[k]:.6g} s are kept" + ("" if message in ("", "ok") or message is None
+                                                           else f" (the solve itself: {message})") + ".")
+        t_end = float(t[k])
     res.status, res.message, res.nfev = status, message or "ok", nfev[0]
     res.t_final = t_end
+    _assumption2(controller, res)
+    _finite_or_failed(controller, res)
     res.meta["radau_fallback_segments"] = fallbacks
     res.meta["T"] = float(controller.params.T)
+    res.meta["t_requested"] = t_final
+    res.meta["intervals"] = _interval_record(controller)
     res.wall_time = time.perf_counter() - start
     return res
+
+
+def _samples_before_fault(uf, rhs, a, y0, te, events, rtol, atol, max_step, ts, ys):
+    """After a user fault at uf.t in a segment starting at a: integrate [a, t) again (solve_ivp
+    stops at its end point, so the fault is not met while t creeps down to where it starts) and
+    keep the samples. Returns the time of the fault."""
+    t_fault = uf.t
+    for _ in range(4):
+        if not t_fault > a:
+            break
+        stop = a + (t_fault - a) * (1.0 - 1e-9)
+        tev = te[te < stop]
+        if tev.size == 0 or tev[0] > a:
+            tev = np.unique(np.concatenate([[a], tev]))
+        try:
+            with np.errstate(all="ignore"), warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                sol = solve_ivp(rhs, (a, stop), y0, method="Radau", t_eval=tev, events=events, rtol=rtol,
+                                atol=atol, max_step=max_step)
+        except _UserFault as again:
+            t_fault = min(t_fault, again.t)
+            continue
+        except Exception:
+            break
+        keep = slice(1, None) if ts else slice(None)
+        ok = np.all(np.isfinite(sol.y[:, keep]), axis=0)
+        if ok.size:
+            ts.append(sol.t[keep][ok]), ys.append(sol.y[:, keep][:, ok])
+        break
+    return float(uf.t)
+
+
+def _assumption2(controller, res):
+    """g_i along the run (output samples) against Assumption 2: g_i > 0 and the design g_lower."""
+    g = res.g
+    if g is None or g.size == 0:
+        return
+    t = res.t
+    with np.errstate(invalid="ignore"):
+        nonpos = g <= 0
+    if np.any(nonpos):
+        i, k = _first(nonpos, t)
+        msg = (f"g_{i + 1}(x) = {g[i, k]:.6g} is not positive at t = {t[k]:.6g} s (x = {_fmt(res.x[:, k])}): "
+               "Assumption 2 needs g_i > 0 (where g_i < 0 the law (24) pushes the wrong way, where g_i = 0 it has "
+               "no effect)")
+        if res.status == "ok":
+            res.message = msg + f"; the run itself reached t = {res.t_final:.6g} s."
+        else:
+            res.message = msg + "; then: " + res.message
+        res.status = "failed"
+        return
+    gl = getattr(controller, "g_lower", None)
+    if gl is None:
+        return
+    below = g < gl * (1.0 - 1e-12)
+    if np.any(below):
+        for i in range(g.shape[0]):
+            if not below[i].any():
+                continue
+            k1 = int(np.argmax(below[i]))
+            kmin = int(np.argmin(g[i]))
+            res.warnings.append(
+                f"g_{i + 1}(x) fell below the design g_lower = {gl:g} of (25) (Assumption 2 needs g_lower <= "
+                f"inf |g_i|): first at t = {t[k1]:.6g} s, smallest {g[i, kmin]:.6g} at t = {t[kmin]:.6g} s, on "
+                f"{100 * below[i].mean():.3g}% of the samples; the gain (25) may be too small there")
+        if res.status == "ok":
+            res.message = "ok; warning: " + "; ".join(res.warnings) + "."
+
+
+def _first(mask, t):
+    """(state, sample) of the earliest True of an (n, N) mask."""
+    k = int(np.argmax(mask.any(axis=0)))
+    i = int(np.argmax(mask[:, k]))
+    return i, k
+
+
+def _finite_or_failed(controller, res):
+    """An 'ok' result never holds a non-finite signal: the first one makes it 'failed', named."""
+    if res.status != "ok":
+        return
+    for key in FINITE_SIGNALS:
+        a = np.asarray(getattr(res, key), dtype=float)
+        bad = ~np.isfinite(a)
+        if bad.any():
+            if a.ndim == 2:
+                i, k = _first(bad, res.t)
+                name, val = f"{key}_{i + 1}", a[i, k]
+            else:
+                k = int(np.argmax(bad))
+                name, val = key, a[k]
+            tk = float(res.t[k]) if np.isfinite(res.t[k]) else math.nan
+            with np.errstate(all="ignore"):
+                found = _culprit(controller, tk, res.x[:, k])
+            res.status = "failed"
+            res.message = (f"the signal {name} is {val!r} at t = {tk:.6g} s (x = {_fmt(res.x[:, k])})"
+                           + (f": {found[1]}" if found else ": an overflow of the law at this state") + ".")
+            return
 
 
 class _Budget(Exception):
@@ -348,7 +907,8 @@ class _Failed:
     def __init__(self, t0, y0, exc):
         self.t, self.y = np.array([t0]), np.asarray(y0, float)[:, None]
         self.status, self.success = -1, False
-        self.message = f"{type(exc).__name__}: {exc}"
+        inner = getattr(exc, "inner", exc)
+        self.message = f"{type(inner).__name__}: {inner}"
         self.t_events = [np.array([]), np.array([])]
 
 
@@ -362,7 +922,10 @@ class _Solved:
         self.t_events = [np.array([]), np.array([])]
 
 
-def _odeint(rhs, t_eval, y0, rtol, atol, controller, n, boundary_tol, escape_limit):
+_SOLVER_ERRORS = (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget, _RHSError)
+
+
+def _odeint(rhs, t_eval, y0, rtol, atol, margin, n, boundary_tol, escape_limit):
     """LSODA through odeint (far less per-step overhead than solve_ivp), or None.
 
     None when the solve failed, produced a non-finite value, or a sample lies within
@@ -376,16 +939,18 @@ def _odeint(rhs, t_eval, y0, rtol, atol, controller, n, boundary_tol, escape_lim
         try:
             Y, info = odeint(rhs, y0, t_eval, rtol=rtol, atol=atol, tfirst=True, full_output=True,
                              mxstep=20000)
-        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget):
+        except _SOLVER_ERRORS:
             return None
     if info.get("message") != "Integration successful." or not np.all(np.isfinite(Y)):
         return None
     if np.max(np.abs(Y[:, :n])) >= escape_limit:
         return None
-    margins = controller.margins
-    for k in range(t_eval.size):
-        if min(margins(float(t_eval[k]), Y[k, :n].tolist())) <= boundary_tol:
-            return None
+    try:
+        for k in range(t_eval.size):
+            if margin(float(t_eval[k]), Y[k, :n].tolist()) <= boundary_tol:
+                return None
+    except _RHSError:
+        return None
     return _Solved(t_eval, Y.T)
 
 
@@ -397,51 +962,112 @@ def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
         try:
             return solve_ivp(rhs, span, y0, method=method, t_eval=t_eval, events=event,
                              rtol=rtol, atol=atol, max_step=max_step)
-        except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget) as exc:
+        except _SOLVER_ERRORS as exc:
             return _Failed(span[0], y0, exc)
 
 
-def _signals(controller, t, Y) -> SimulationResult:
-    """Recompute every signal from the solution by the controller's own law."""
+def _signals(controller, t, Y):
+    """Recompute every signal from the solution by the controller's own law.
+
+    Returns ``(result, problem)``: ``problem`` is None, or ``(k, text)`` when sample k could not
+    be recomputed (a user function raised or returned a non-number, or the law overflowed); the
+    result then holds the samples before k (one NaN sample at t[0] when k = 0). Never raises.
+    """
     n = controller.n
     N = t.size
-    keys = ("u", "yd", "kappa")
-    sc = {k: np.empty(N) for k in keys}
-    vec = {k: np.empty((n, N)) for k in ("z", "alpha", "chi", "S", "Hm", "lo", "hi", "L", "H")}
-    for k in range(N):
-        tk = float(t[k])
-        yk = Y[:, k].tolist()
-        s = controller.law(tk, yk[:n], yk[n:], full=True)
-        for key in keys:
-            sc[key][k] = s[key]
-        for key in ("z", "alpha", "chi", "S", "Hm"):
-            vec[key][:, k] = s[key]
-        for i, con in enumerate(controller.constraints):
-            if con.active:
-                L, _, H, _ = con.bounds(tk)
-                Si = s["S"][i]
-                vec["L"][i, k], vec["H"][i, k] = L, H
-                vec["lo"][i, k] = -L / Si if Si > 0 else -np.inf
-                vec["hi"][i, k] = H / Si if Si > 0 else np.inf
-            else:
-                vec["L"][i, k] = vec["H"][i, k] = np.nan
-                vec["lo"][i, k], vec["hi"][i, k] = -np.inf, np.inf
-    x = Y[:n]
-    return SimulationResult(
-        t=t, x=x, theta=Y[n:], u=sc["u"], yd=sc["yd"], e1=x[0] - sc["yd"], kappa=sc["kappa"],
-        controller=getattr(controller, "name", "pptc"), **{k: vec[k] for k in vec},
+    law = controller.law
+    fs, gs, pf = controller.system.f, controller.system.g, controller.system.p_float
+    active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
+    U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV, BV = ([] for _ in range(12))
+    problem = None
+    tl, Yl = t.tolist(), Y.T.tolist()
+    with np.errstate(all="ignore"):
+        for k in range(N):
+            tk = tl[k]
+            yk = Yl[k]
+            x = yk[:n]
+            try:
+                s = law(tk, x, yk[n:], full=True)
+                FV.append([fi(x) for fi in fs])
+                GV.append([gi(x) for gi in gs])
+                if active:  # the law's own boundary values where S_i > 0
+                    bd = s.get("bounds") or [None] * n
+                    BV.append([bd[i] or con.bounds(tk) for i, con in active])
+            except Exception as exc:
+                del FV[len(U):], GV[len(U):], BV[len(U):]
+                found = _culprit(controller, tk, x)
+                problem = (k, found[1] if found else f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
+                break
+            U.append(s["u"]), YD.append(s["yd"]), YDD.append(s["yd_dot"]), KA.append(s["kappa"])
+            Zl.append(s["z"]), AL.append(s["alpha"]), CH.append(s["chi"]), SS.append(s["S"]), HM.append(s["Hm"])
+        K = len(U)
+        try:
+            arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
+            B = np.array(BV, dtype=float) if active and K else None
+            if any(a.shape[:1] != (K,) for a in arrays) or (B is not None and B.shape != (K, len(active), 4)):
+                raise ValueError
+        except Exception:  # rare: a user function returned something that is not a number
+            K = _first_not_number(controller, t, Y, K, FV, GV, BV, active)
+            found = _culprit(controller, float(t[K]), Y[:n, K].tolist())
+            problem = (K, found[1] if found else "a signal is not a number")
+            U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV, BV = (v[:K] for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM,
+                                                                                 FV, GV, BV))
+            arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
+            B = np.array(BV, dtype=float) if active and K else None
+        if K == 0:
+            nan1, nann = np.full(1, np.nan), np.full((n, 1), np.nan)
+            res = SimulationResult(t=t[:1], x=Y[:n, :1], theta=Y[n:, :1], u=nan1, yd=nan1.copy(), e1=nan1.copy(),
+                                   z=nann, alpha=nann.copy(), chi=nann.copy(), S=nann.copy(), lo=nann.copy(),
+                                   hi=nann.copy(), L=nann.copy(), H=nann.copy(), Hm=nann.copy(),
+                                   kappa=nan1.copy(), controller=getattr(controller, "name", "pptc"))
+            return res, problem
+        u, yd, ydd, kap, Za, Aa, Ca, Sa, Ha, f, g = arrays
+        t, Y = t[:K], Y[:, :K]
+        x = Y[:n]
+        vec = {"z": Za.T, "alpha": Aa.T, "chi": Ca.T, "S": Sa.T, "Hm": Ha.T}
+        L = np.full((n, K), np.nan)
+        H, Ld, Hd = L.copy(), L.copy(), L.copy()
+        lo, hi = np.full((n, K), -np.inf), np.full((n, K), np.inf)
+        if active:
+            for j, (i, _) in enumerate(active):
+                L[i], Ld[i], H[i], Hd[i] = B[:, j, 0], B[:, j, 1], B[:, j, 2], B[:, j, 3]
+                Si = vec["S"][i]
+                pos = Si > 0
+                lo[i] = np.where(pos, -L[i] / np.where(pos, Si, 1.0), -np.inf)
+                hi[i] = np.where(pos, H[i] / np.where(pos, Si, 1.0), np.inf)
+        g, f = g.T, f.T
+        nxt = np.vstack([x[1:], u[None, :]])
+        p = np.asarray(pf)[:, None]
+        xdot = f + g * (np.sign(nxt) * np.abs(nxt) ** p)
+    res = SimulationResult(
+        t=t, x=x, theta=Y[n:], u=u, yd=yd, e1=x[0] - yd, kappa=kap,
+        lo=lo, hi=hi, L=L, H=H, controller=getattr(controller, "name", "pptc"), g=g, xdot=xdot,
+        yd_dot=ydd, Ldot=Ld, Hdot=Hd, **vec,
     )
+    return res, problem
 
 
-def _empty_result(controller, x0, status, message, wall):
+def _first_not_number(controller, t, Y, K, FV, GV, BV, active):
+    """The first sample whose f_i, g_i or boundary values are not all real numbers (or K)."""
+    for k in range(K):
+        rows = list(FV[k]) + list(GV[k]) + ([v for b in BV[k] for v in b] if active else [])
+        if any(np.ndim(v) != 0 or (_bad_value(v) and not isinstance(v, float)) for v in rows):
+            return k
+    return 0
+
+
+def _interval_record(controller):
+    """Per state, its constraint intervals as [t_s, t_e] with None for an infinite end."""
+    return [[[a, b if math.isfinite(b) else None] for a, b in con.intervals] for con in controller.constraints]
+
+
+def _empty_result(controller, x0, status, message, wall, t_requested=None):
     n = controller.n
     Y = np.concatenate([x0, controller.theta0])[:, None]
-    try:
-        res = _signals(controller, np.array([0.0]), Y)
-    except (ValueError, ZeroDivisionError, OverflowError):
-        z = np.full((n, 1), np.nan)
-        res = SimulationResult(t=np.array([0.0]), x=x0[:, None], theta=Y[n:], u=np.array([np.nan]),
-                               yd=np.array([np.nan]), e1=np.array([np.nan]), z=z, alpha=z, chi=z, S=z,
-                               lo=z, hi=z, L=z, H=z, Hm=z, kappa=np.array([np.nan]))
+    res, problem = _signals(controller, np.array([0.0]), Y)
     res.status, res.message, res.wall_time, res.t_final = status, message, wall, 0.0
+    res.meta["T"] = float(controller.params.T)
+    res.meta["intervals"] = _interval_record(controller)
+    if t_requested is not None:
+        res.meta["t_requested"] = float(t_requested)
     return res
