@@ -1,0 +1,72 @@
+"""pptc.report: the summary rows say what each run is and how it ended, from the run's own data."""
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pptc import report
+from pptc.scenarios import FIGURES, RUNS
+from pptc.simulate import SimulationResult
+
+
+def _result(status, e1_after=0.01, t_end=10.0, T=4.0, tol=0.1):
+    t = np.linspace(0.0, t_end, 101)
+    n = 2
+    z = np.zeros((n, t.size))
+    e1 = np.where(t >= T, e1_after, 1.0)
+    res = SimulationResult(t=t, x=np.vstack([e1, np.zeros_like(t)]), theta=z, u=np.ones_like(t), yd=np.zeros_like(t),
+                           e1=e1, z=z, alpha=z, chi=z, S=z, lo=z - np.inf, hi=z + np.inf, L=z + np.nan, H=z + np.nan,
+                           Hm=z + 1, kappa=np.ones_like(t), status=status, message=f"{status}. more text", t_final=t_end)
+    res.meta.update({"T": T, "tolerance": tol})
+    return res
+
+
+def test_every_simulated_figure_has_a_page():
+    assert set(report.FIGURE_PAGES) == set(FIGURES)
+
+
+def test_outcome_words_follow_the_run_kind():
+    printed, variant = RUNS["fig3"], RUNS["fig3-variant"]
+    assert report.run_outcome(printed, _result("ok"))["outcome"] == "reproduced as printed"
+    assert report.run_outcome(printed, _result("boundary"))["outcome"].startswith("cannot run as printed (boundary)")
+    assert report.run_outcome(variant, _result("ok"))["outcome"] == "reproduced with the listed changes"
+    assert report.run_outcome(variant, _result("failed"))["outcome"].startswith("variant fails (failed)")
+    ref = RUNS["fig4-ref47"]
+    assert report.run_outcome(ref, _result("ok"))["outcome"] == "comparison run ok"
+    assert "variant of `fig3`" in report.run_kind(variant) and "1 change" in report.run_kind(variant)
+
+
+def test_tracking_text_uses_the_tolerance():
+    run = RUNS["fig3-variant"]
+    good = report.run_outcome(run, _result("ok", e1_after=0.05, tol=0.1))
+    bad = report.run_outcome(run, _result("ok", e1_after=0.5, tol=0.1))
+    assert good["tracks"] is True and good["tracks_text"].startswith("yes") and "<= 0.1" in good["tracks_text"]
+    assert bad["tracks"] is False and bad["tracks_text"].startswith("no") and "> 0.1" in bad["tracks_text"]
+    stopped = report.run_outcome(run, _result("boundary", e1_after=0.05, tol=0.1))
+    assert stopped["tracks_text"].startswith("n/a")
+
+
+def test_counts_add_up():
+    rows = [report.run_outcome(RUNS[n], _result(s)) for n, s in
+            (("fig3", "boundary"), ("fig3-variant", "ok"), ("fig4-ref47", "ok"), ("fig7-upper", "ok"))]
+    c = report.outcome_counts(rows)
+    assert c["runs"] == 4 and c["as_printed_ok"] == 1 and c["as_printed_not"] == 1
+    assert c["variant_ok"] == 1 and c["comparison_ok"] == 1 and c["tracks"] == 3
+
+
+def test_markdown_table_escapes_and_refuses_ragged_rows():
+    text = report.markdown_table(["a", "b"], [["x|y", "line\nbreak"]], caption="C", notes=("n",))
+    assert "x\\|y" in text and "line break" in text and text.startswith("**C**")
+    with pytest.raises(ValueError, match="every row must have 2 cells"):
+        report.markdown_table(["a", "b"], [["only one"]])
+
+
+def test_summary_links_each_row_to_its_figure():
+    rows = [report.run_outcome(RUNS["fig8"], _result("ok"))]
+    md = report.summary_markdown(rows)
+    assert "[Fig. 8](fig-paper-8)" in md and "`fig8`" in md
+
+
+def test_environment_names_the_packages():
+    env = report.environment()
+    assert env["python"].count(".") == 2 and env["packages"]["numpy"] == np.__version__
