@@ -17,6 +17,7 @@ from the code:
 from __future__ import annotations
 
 import dataclasses
+import html
 import importlib
 import inspect
 import re
@@ -234,14 +235,26 @@ def resolve(name: str) -> str:
 
 
 def _short(name: str) -> str:
-    return name[len("pptc."):] if name.startswith("pptc.") else name
+    """The name relative to pptc as inline HTML code that may wrap after a dot or an opening parenthesis.
+
+    (Sphinx's own inline literal keeps its text on one line, which makes a four-column table
+    wider than the page; a raw ``<code>`` with zero-width spaces after the dots wraps.)
+    """
+    name = name[len("pptc."):] if name.startswith("pptc.") else name
+    text = html.escape(name).replace(".", ".\u200b").replace("(", "(\u200b")
+    return f'<code class="docutils literal notranslate">{text}</code>'
+
+
+def _symbols(symbol: str) -> str:
+    """``a,\\ b`` as ``$a$, $b$``, so that a list of symbols can wrap between its items."""
+    return ", ".join(f"${part.strip()}$" for part in symbol.split(r",\ "))
 
 
 def markdown_table(entries=NOTATION) -> str:
-    """The notation table as MyST Markdown: symbol, meaning, where, names in pptc, not to be confused with."""
-    rows = ["| Symbol | Meaning | Where | In `pptc` | Not to be confused with |", "|---|---|---|---|---|"]
+    """The notation table as MyST Markdown: symbol, meaning (then, under *see also*, the other uses of the glyph), where, pptc names."""
+    rows = ["| Symbol | Meaning | Where | In `pptc` |", "|---|---|---|---|"]
     for e in entries:
-        names = [f"`{_short(n)}`" for n in e.pptc] + [f"`law(full=True)['{s}']`" for s in e.signals]
-        rows.append(f"| ${e.symbol}$ | {e.meaning} | {e.where} | {', '.join(names) or 'none (not computed)'} | "
-                    f"{e.clash or ''} |")
+        names = [_short(n) for n in e.pptc] + [f"law key {_short(s)}" for s in e.signals]
+        meaning = e.meaning + (f" (*see also:* {e.clash})" if e.clash else "")
+        rows.append(f"| {_symbols(e.symbol)} | {meaning} | {e.where} | {'<br>'.join(names) or 'none'} |")
     return "\n".join(rows)

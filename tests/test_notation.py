@@ -59,7 +59,7 @@ def test_table_has_a_row_per_entry_and_balanced_math():
     assert len(rows) == 2 + len(N.NOTATION)
     for r in rows[2:]:
         assert r.count("$") % 2 == 0, r
-        assert r.count("|") == 6, r  # no stray pipe inside a cell
+        assert r.count("|") == 5, r  # no stray pipe inside a cell
 
 
 def test_the_reused_symbols_are_all_in_the_table():
