@@ -1,0 +1,1235 @@
+"""The backstepping proof along a run: every term of Steps 1..n, (11)-(14) and (23)-(47), measured.
+
+The proof of the Theorem is a chain of inequalities. Along a simulated run the plant (1) is
+known, so the "unknown" functions F_i of (28), (34), (39) can be evaluated exactly and every
+inequality whose terms are computable can be checked at every sample:
+
+* :func:`lemma3_check`, :func:`lemma3_xi_check`, :func:`lemma4_check`: the pure inequalities
+  (12), (13), (14) over random draws (and the garbled reading of (12));
+* :func:`step_terms`: every signal of Steps 1..n at every sample of a run (z_i, alpha_i,
+  Lambda_i, mu_i, upsilon_i, G_i, psi_i, phi_i, F_i, dz_i/dt, V_i, dV_i/dt, ...), with the FLS
+  weights Upsilon_i fitted on the run (the paper gives none: :func:`fls_fit`);
+* :func:`inequality_table`: each inequality of the chain, "holds at k of N samples", worst margin;
+* :func:`rho_along`: the rho of (43) along the run (it contains kbar_j, so it is not a constant);
+* :func:`lyapunov_chain`: V_n against the bounds (45)-(47) of Lemma 1 / the Theorem;
+* :func:`u_at_T`: the input around the prescribed time T (Remarks 3 and 11);
+* :func:`barrier_growth`, :func:`barrier_sweep`: how alpha_i and Lambda_i grow as the next
+  state's boundary closes in (G_i = mu_i g_i Hm_{i+1}^{p_i} in (23)-(25)).
+
+Choices (none is printed in the paper; the book page states each):
+
+* ``dalpha_{i-1}/dt`` is the derivative of the law's own alpha_{i-1} along the closed-loop
+  vector field, ``d/ds law(t+s, x + s dx/dt, That + s dThat/dt)`` at s = 0, by second-order
+  differences on a ladder of steps (1e-3 s down to 1e-4 times the local time scale), keeping per
+  signal the rung where two successive steps agree best; one-sided next to the breakpoints
+  (t = 0, T, interval ends, kinks of y_d) where the law is not smooth in t. The law uses
+  ``math`` functions, so complex-step differentiation is not available.
+* The FLS weights Upsilon_i: the least-squares fit of F_i on the run's own samples with the law's
+  basis Pi_i(Z_i) (:mod:`pptc.fuzzy`, Z_i = [x_1..x_i, y_d, dy_d/dt]); Theta_i = ||Upsilon_i||^2
+  and Delta_i = the largest residual. Alternatives: ``"zero"`` (Upsilon_i = 0, Delta_i = max |F_i|)
+  and ``"minimax"`` (the weights with the smallest Delta_i). The proof needs only SOME Upsilon_i
+  with a bounded error, so every choice is admissible; the bounds (45)-(47) depend on it.
+* delta_i and nu_i: the run's (:class:`pptc.PPTCParams`).
+
+Corrected forms used here (each with its reason in :data:`MISPRINTS_III`): (12) with
+gamma^{-alpha/beta}; (28)'s last term z_1^{p+1}; (31)/(36) with z_i^{P_i-1} and the exponent
+(p+1)/(P_i-1) in psi_i; (40)'s Psi_n as in (29); (42)'s constant kbar_j nu_j / P_j; (43) with
+Theta_tilde_j^2; (45) with e^{-ct}.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+
+import numpy as np
+
+from .controller import PPTC
+from .functions import MISPRINTS, Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
+from .fuzzy import basis
+from .scenarios import Run
+
+__all__ = [
+    "MISPRINTS_III",
+    "lemma3_check",
+    "lemma3_xi_check",
+    "lemma3_sharp_xi",
+    "lemma4_check",
+    "kappa_rate_peak",
+    "fls_fit",
+    "step_terms",
+    "refit",
+    "ThetaPoly",
+    "lyapunov_polys",
+    "inequality_row",
+    "inequality_table",
+    "inequality_markdown",
+    "rho_along",
+    "lyapunov_chain",
+    "u_at_T",
+    "barrier_growth",
+    "barrier_sweep",
+    "v_jumps",
+    "bound47_floor",
+    "FIT_METHODS",
+    "HOLD_RTOL",
+    "FD_RTOL",
+]
+
+#: misprints of Section III.B beyond those of :data:`pptc.functions.MISPRINTS` (which lists (40), (42))
+MISPRINTS_III = {
+    "(12)": "our copy prints the coefficient of |psi|^{alpha+beta} as beta gamma^{-overline beta}/(alpha+beta), "
+    "a fraction whose numerator is lost; Young's inequality gives beta gamma^{-alpha/beta}/(alpha+beta), which "
+    "holds and is sharp, while the literal reading gamma^{-beta} fails (lemma3_check).",
+    "(28)": "the last term -G_1 psi_1 z_1^{P_1+1} is -G_1 psi_1 z_1^{p+1}: F_1 contains G_1 psi_1 z_1^{p_1} and "
+    "z_1^{P_1-1} z_1^{p_1} = z_1^{p+1} (P_1 - 1 + p_1 = p + 1).",
+    "(31), (36)": "the left-hand side G_i z_i^{p_i-1}(...) is G_i z_i^{P_i-1}(...), the factor of (28), (34); and (31)'s "
+    "psi_1 has the exponent (p+1)/(P_1-1), as (36) prints, not (p+1)/(p_1-1), which is undefined for p_1 = 1.",
+    "(40)": MISPRINTS["(40)"],
+    "(42)": MISPRINTS["(42)"] + " For p_j = 1, sigma_j = 1 and z_j^{P_j} = z_j^{p+1}: no constant is needed.",
+    "(43)": "the second sum is -sum kbar_j Theta_tilde_j^2/(2 r_j) (from Theta_tilde Theta_hat <= -Theta_tilde^2/2 "
+    "+ Theta^2/2); with Theta_j^2, as printed, it cancels the same sum inside rho and (44) does not follow.",
+    "(43) rho": "rho = sum(rho_j + ...) + sum kbar_j Theta_j^2/(2 r_j) contains kbar_j = c_j + kappa_dot/kappa, "
+    "which varies with t: rho is bounded but not the constant Lemma 1 asks for; (45)-(47) hold with its "
+    "supremum (rho_along).",
+    "(45)": "e^{-t} is e^{-ct}, as in (9) (Lemma 1's proof); for c >= 1 the printed form is weaker and still true.",
+    "(28), (39)": "the last term of the first line is -Theta_tilde_i dTheta_hat_i/dt / r_i; the dot is not visible in "
+    "our copy (nor the tilde in 'Let Theta_tilde_i = Theta_i - Theta_hat_i').",
+}
+
+FIT_METHODS = ("lsq", "zero", "minimax")
+HOLD_RTOL = 1e4 * np.finfo(float).eps  # rounding allowance, relative to the magnitude of every term summed
+FD_RTOL = 1e-5  # accuracy of the finite-difference dz_i/dt, as checked by the (23) rows
+
+
+# --------------------------------------------------------------------------- Lemmas 3 and 4
+def _rng(seed):
+    return np.random.default_rng(seed)
+
+
+def _check_draws(n_draws):
+    if isinstance(n_draws, bool) or int(n_draws) != n_draws or n_draws < 1:
+        raise ValueError(f"`n_draws` must be a positive integer; got n_draws={n_draws!r}.")
+    return int(n_draws)
+
+
+_YOUNG_EXPONENTS = {
+    "alpha/beta": lambda a, b: a / b,  # Young's inequality, the corrected (12)
+    "beta": lambda a, b: b,  # the literal reading of the garbled exponent
+    "1/beta": lambda a, b: 1.0 / b,
+}
+
+
+def lemma3_check(form: str = "alpha/beta", n_draws: int = 20000, seed: int = 0) -> dict:
+    """Check (12) of Lemma 3 over random draws.
+
+    ``|phi|^a |psi|^b <= gamma a/(a+b) |phi|^{a+b} + b gamma^{-e}/(a+b) |psi|^{a+b}`` with the
+    exponent ``e = a/b`` (``form="alpha/beta"``, Young's inequality), ``e = b`` (``"beta"``, the
+    literal reading of the garbled print) or ``e = 1/b`` (``"1/beta"``).
+
+    Draws: a, b log-uniform on [0.1, 10], gamma log-uniform on [1e-3, 1e3], phi, psi normal
+    times a log-uniform scale. Returns counts, the worst relative margin (RHS - LHS)/(LHS + RHS)
+    and the draw that attains it; plus, for the corrected form, the smallest margin at the point
+    of equality |psi| = gamma^{1/b} |phi| (sharpness).
+    """
+    if form not in _YOUNG_EXPONENTS:
+        raise ValueError(f"`form` must be one of {sorted(_YOUNG_EXPONENTS)}; got form={form!r}.")
+    n = _check_draws(n_draws)
+    g = _rng(seed)
+    a, b = 10 ** g.uniform(-1, 1, n), 10 ** g.uniform(-1, 1, n)
+    gam = 10 ** g.uniform(-3, 3, n)
+    ph = g.normal(size=n) * 10 ** g.uniform(-2, 2, n)
+    ps = g.normal(size=n) * 10 ** g.uniform(-2, 2, n)
+    e = _YOUNG_EXPONENTS[form](a, b)
+
+    def sides(ph, ps):
+        lhs = np.abs(ph) ** a * np.abs(ps) ** b
+        rhs = gam * a / (a + b) * np.abs(ph) ** (a + b) + b * gam ** (-e) / (a + b) * np.abs(ps) ** (a + b)
+        return lhs, rhs
+
+    lhs, rhs = sides(ph, ps)
+    rel = (rhs - lhs) / (np.abs(lhs) + np.abs(rhs))
+    holds = rel >= -HOLD_RTOL
+    k = int(np.argmin(rel))
+    # equality of Young's inequality: gamma |phi|^{a+b} = gamma^{-a/b} |psi|^{a+b}
+    ps_eq = gam ** (1.0 / b) * np.abs(ph)
+    le, re = sides(ph, ps_eq)
+    rel_eq = (re - le) / (le + re)
+    return {
+        "form": form,
+        "draws": n,
+        "holds": int(holds.sum()),
+        "fails": int((~holds).sum()),
+        "worst_rel_margin": float(rel[k]),
+        "worst_draw": {"alpha": float(a[k]), "beta": float(b[k]), "gamma": float(gam[k]),
+                       "phi": float(ph[k]), "psi": float(ps[k])},
+        "at_equality_point_min_rel_margin": float(rel_eq.min()),
+        "at_equality_point_max_rel_margin": float(rel_eq.max()),
+    }
+
+
+def _xi_ratio(ph, ps, p):
+    """|phi^p - psi^p| / (|phi - psi| (|phi - psi|^{p-1} + |psi|^{p-1})), the constant (13) needs."""
+    d = np.abs(ph - ps)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return np.abs(spow(ph, p) - spow(ps, p)) / (d * (d ** (p - 1.0) + np.abs(ps) ** (p - 1.0)))
+
+
+def lemma3_sharp_xi(p, n_angles: int = 200001) -> dict:
+    """The smallest constant Xi for which (13) holds, found on a dense scan.
+
+    The ratio of :func:`_xi_ratio` is homogeneous of degree 0 in (phi, psi), so its supremum is
+    the maximum over the unit circle (phi, psi) = (cos th, sin th); ``n_angles`` points are used.
+    Returns the sharp value, the printed Xi = p (2^{p-2} + 2) and the point of the maximum.
+    """
+    from .functions import odd_exponent
+
+    pf = float(odd_exponent(p, "p"))
+    th = np.linspace(0.0, 2 * np.pi, int(n_angles), endpoint=False)
+    r = _xi_ratio(np.cos(th), np.sin(th), pf)
+    r = np.where(np.isfinite(r), r, -np.inf)
+    k = int(np.argmax(r))
+    return {"p": pf, "Xi_printed": float(xi_lemma3(pf)), "Xi_sharp": float(r[k]),
+            "at": (float(np.cos(th[k])), float(np.sin(th[k])))}
+
+
+def lemma3_xi_check(p, n_draws: int = 20000, seed: int = 0) -> dict:
+    """Check (13) of Lemma 3, ``|phi^p - psi^p| <= Xi |phi-psi| (|phi-psi|^{p-1} + |psi|^{p-1})``,
+    with the printed Xi = p (2^{p-2} + 2), over random draws of (phi, psi) (normal times a
+    log-uniform scale), and report the sharp constant (:func:`lemma3_sharp_xi`)."""
+    from .functions import odd_exponent
+
+    pf = float(odd_exponent(p, "p"))
+    n = _check_draws(n_draws)
+    g = _rng(seed)
+    ph = g.normal(size=n) * 10 ** g.uniform(-3, 3, n)
+    ps = g.normal(size=n) * 10 ** g.uniform(-3, 3, n)
+    xi = float(xi_lemma3(pf))
+    lhs = np.abs(spow(ph, pf) - spow(ps, pf))
+    d = np.abs(ph - ps)
+    rhs = xi * d * (d ** (pf - 1.0) + np.abs(ps) ** (pf - 1.0))
+    rel = (rhs - lhs) / (lhs + rhs)
+    holds = rel >= -HOLD_RTOL
+    sharp = lemma3_sharp_xi(pf)
+    return {"p": pf, "draws": n, "holds": int(holds.sum()), "fails": int((~holds).sum()),
+            "worst_rel_margin": float(rel.min()), "Xi_printed": xi, "Xi_sharp": sharp["Xi_sharp"],
+            "max_ratio_on_draws": float(np.nanmax(_xi_ratio(ph, ps, pf)))}
+
+
+def lemma4_check(n_draws: int = 20000, seed: int = 0) -> dict:
+    """Check (14) of Lemma 4, ``phi <= psi + (phi/gamma)^gamma ((gamma-1)/psi)^{gamma-1}``.
+
+    Draws phi >= 0, psi > 0 log-uniform on [1e-3, 1e3], gamma uniform on [1, 6]. Also checks that
+    it is sharp: equality at phi = gamma psi/(gamma - 1) (the minimum of RHS - phi). Returns counts
+    and margins, and the margins at the points of equality.
+    """
+    n = _check_draws(n_draws)
+    g = _rng(seed)
+    ph = 10 ** g.uniform(-3, 3, n)
+    ps = 10 ** g.uniform(-3, 3, n)
+    gam = g.uniform(1.0, 6.0, n)
+
+    def rhs(ph, ps, gam):
+        return ps + (ph / gam) ** gam * ((gam - 1.0) / ps) ** (gam - 1.0)
+
+    r = rhs(ph, ps, gam)
+    rel = (r - ph) / (r + ph)
+    holds = rel >= -HOLD_RTOL
+    gq = gam[gam > 1.01]
+    pq = ps[gam > 1.01]
+    star = gq * pq / (gq - 1.0)
+    rel_eq = (rhs(star, pq, gq) - star) / (rhs(star, pq, gq) + star)
+    return {"draws": n, "holds": int(holds.sum()), "fails": int((~holds).sum()),
+            "worst_rel_margin": float(rel.min()),
+            "at_equality_point_max_abs_rel_margin": float(np.abs(rel_eq).max())}
+
+
+# --------------------------------------------------------------------------- kappa_dot / kappa
+def kappa_rate_peak(T: float, eps: float, h: int) -> dict:
+    """The peak of kappa_dot/kappa of (6) on [0, T], in closed form and on a fine grid.
+
+    kappa_dot/kappa = h s^{h-1}/(T (eps + s^h)), s = 1 - t/T. For h >= 2 it is largest where
+    s^h = (h-1) eps, i.e. at t* = T (1 - ((h-1) eps)^{1/h}), with the value
+    ((h-1) eps)^{(h-1)/h} / (T eps) (1/(T sqrt(eps)) for h = 2); it tends to 0 at T from the left.
+    For h = 1 it increases up to 1/(T (1 + ... )) -> 1/(T eps) at T^- and drops to 0 after T.
+    """
+    if isinstance(h, bool) or int(h) != h or h < 1:
+        raise ValueError(f"`h` must be a positive integer; got h={h!r}.")
+    h = int(h)
+    if h == 1:
+        t_star, peak = float(T), 1.0 / (T * eps)
+    else:
+        s_star = ((h - 1) * eps) ** (1.0 / h)
+        t_star, peak = T * (1.0 - s_star), ((h - 1) * eps) ** ((h - 1) / h) / (T * eps)
+    tt = np.linspace(0.0, T, 400001)[:-1]
+    lr = kappa_log_rate(tt, T, eps, h)
+    k = int(np.argmax(lr))
+    left = float(kappa_log_rate(T * (1 - 1e-12), T, eps, h))
+    # d/dt (kappa_dot/kappa) at T^-: -h(h-1) s^{h-2}/(T^2 eps) + O(s^{2h-2}) -> -2/(T^2 eps) for h = 2, 0 for h > 2
+    slope_left = -2.0 / (T * T * eps) if h == 2 else (0.0 if h > 2 else math.nan)
+    return {"T": float(T), "eps": float(eps), "h": h, "t_peak": t_star, "peak": peak,
+            "t_peak_grid": float(tt[k]), "peak_grid": float(lr[k]), "at_T_left": left, "at_T_right": 0.0,
+            "slope_at_T_left": slope_left}
+
+
+# --------------------------------------------------------------------------- the FLS weights
+def fls_fit(Pi, F, method: str = "lsq") -> dict:
+    """Weights Upsilon with F ~ Upsilon^T Pi (Lemma 2, (11)) on given samples.
+
+    Parameters
+    ----------
+    Pi : array (N, m)
+        Basis vectors at the samples.
+    F : array (N,)
+        Values of the function to approximate.
+    method : "lsq", "zero" or "minimax"
+        Least squares; Upsilon = 0; or the smallest largest error (a linear programme).
+
+    Returns
+    -------
+    dict with ``Upsilon`` (m,), ``Theta`` = ||Upsilon||^2, ``residual`` (N,) = F - Pi Upsilon
+    (the Delta(Z) of (11)) and ``Delta`` = max |residual|.
+    """
+    if method not in FIT_METHODS:
+        raise ValueError(f"`method` must be one of {FIT_METHODS}; got method={method!r}.")
+    Pi, F = np.asarray(Pi, dtype=float), np.asarray(F, dtype=float)
+    if Pi.ndim != 2 or F.shape != (Pi.shape[0],):
+        raise ValueError(f"`Pi` must be (N, m) and `F` (N,); got shapes {Pi.shape} and {F.shape}.")
+    if not (np.all(np.isfinite(Pi)) and np.all(np.isfinite(F))):
+        raise ValueError("`Pi` and `F` must be finite.")
+    m = Pi.shape[1]
+    if method == "zero":
+        w = np.zeros(m)
+    elif method == "lsq":
+        w = np.linalg.lstsq(Pi, F, rcond=None)[0]
+    else:
+        from scipy.optimize import linprog
+
+        N = Pi.shape[0]
+        sc = max(float(np.max(np.abs(F))), 1e-300)
+        f = F / sc
+        # variables (w, s): minimise s subject to -s <= f - Pi w <= s
+        A = np.block([[-Pi, -np.ones((N, 1))], [Pi, -np.ones((N, 1))]])
+        bub = np.concatenate([-f, f])
+        res = linprog(np.r_[np.zeros(m), 1.0], A_ub=A, b_ub=bub, bounds=[(None, None)] * m + [(0, None)],
+                      method="highs")
+        if not res.success:
+            raise RuntimeError(f"minimax fit failed: {res.message}")
+        w = res.x[:m] * sc
+    resid = F - Pi @ w
+    return {"method": method, "Upsilon": w, "Theta": float(w @ w), "residual": resid,
+            "Delta": float(np.max(np.abs(resid)))}
+
+
+# --------------------------------------------------------------------------- along a run
+def _resolve(source, result):
+    """(controller, result, name) from a Run (simulated when result is None) or a PPTC + result."""
+    if isinstance(source, Run):
+        if source.controller != "pptc":
+            raise ValueError(f"the analysis is of the proposed law; run {source.name!r} uses controller="
+                             f"{source.controller!r}.")
+        ctrl = source.build()
+        if result is None:
+            result = source.simulate()
+        return ctrl, result, source.name
+    if isinstance(source, PPTC):
+        if result is None:
+            raise ValueError("`result` is required when `source` is a controller (a Run can simulate itself).")
+        return source, result, result.meta.get("run", "run")
+    raise ValueError(f"`source` must be a pptc.scenarios.Run or a pptc.PPTC controller; got {type(source).__name__}.")
+
+
+def _breaks(ctrl, t_end):
+    pts = {float(ctrl.params.T)}
+    for con in ctrl.constraints:
+        pts.update(con.ends())
+    pts.update(float(b) for b in getattr(ctrl.reference, "breaks", ()))
+    return np.array(sorted(b for b in pts if 0 < b <= t_end + 1e-9))
+
+
+def _law_vec(ctrl, t, x, th):
+    """law(full=True) as arrays (alpha, z, chi, u) at one point; nan where it is not finite."""
+    try:
+        s = ctrl.law(t, x, th, full=True)
+    except (OverflowError, ValueError, ZeroDivisionError):
+        n = ctrl.n
+        return np.full(3 * n + 1, np.nan)
+    return np.array(s["alpha"] + s["z"] + s["chi"] + [s["u"]], dtype=float)
+
+
+def _along(ctrl, t, x, th, xd, thd, h, side):
+    """d/ds of (alpha, z, chi, u) along (1, xdot, That_dot) at s = 0: second-order differences
+    (central for side 0, one-sided forward/backward for side +1/-1)."""
+    def at(s):
+        s = (t + s) - t  # the offset t + s really has, so that time and state move together
+        return _law_vec(ctrl, t + s, [a + s * b for a, b in zip(x, xd)], [a + s * b for a, b in zip(th, thd)])
+
+    h = (t + h) - t if t + h != t else h
+    if side == 0:
+        return (at(h) - at(-h)) / (2 * h)
+    f0 = at(0.0)
+    if side > 0:
+        return (-3 * f0 + 4 * at(h) - at(2 * h)) / (2 * h)
+    return (3 * f0 - 4 * at(-h)) / (2 * h) + at(-2 * h) / (2 * h)
+
+
+def _flow_derivative(ctrl, t, x, th, xd, thd, brk, tau, h_max=1e-3, rel=1e-4):
+    """d/dt of the law's (alpha, z, chi, u) along the run, on a ladder of steps.
+
+    Steps h_max, h_max/10, ... down to ``rel * tau`` (tau: the shortest time scale of the state and
+    of the stretching functions at t); per component the estimate where two successive rungs agree
+    best (truncation error falls, rounding error grows with smaller steps). One-sided next to a
+    breakpoint (and at t = 0) so that no difference straddles a kink.
+    """
+    h_min = min(rel * tau, h_max * 1e-3)
+    K = int(math.ceil(math.log10(h_max / h_min)))
+    ests = []
+    for k in range(K + 1):
+        h = h_max * 10.0 ** (-k)
+        side = 0
+        if t - 2 * h < 0.0:
+            side = 1
+        if brk.size:
+            d = brk - t
+            j = int(np.argmin(np.abs(d)))
+            if abs(d[j]) < 2 * h:
+                side = 1 if d[j] <= 0 else -1
+        ests.append(_along(ctrl, t, x, th, xd, thd, h, side))
+    D = np.array(ests)
+    err = np.abs(np.diff(D, axis=0))
+    err = np.where(np.isfinite(err), err, np.inf)
+    k = np.argmin(err, axis=0)
+    return D[k + 1, np.arange(D.shape[1])]
+
+
+def step_terms(source, result=None, *, fit: str = "lsq", fd_rel: float = 1e-4) -> dict:
+    """Every term of Steps 1..n of Section III.B at every sample of a run.
+
+    Parameters
+    ----------
+    source : Run or PPTC
+        A scenario (simulated here unless ``result`` is given) or the controller of ``result``.
+    result : SimulationResult, optional
+    fit : "lsq", "zero" or "minimax"
+        How the FLS weights Upsilon_i are chosen (:func:`fls_fit`): they fix Theta_i, Delta_i.
+        :func:`refit` changes it without recomputing the rest.
+    fd_rel : float
+        Smallest finite-difference step for dalpha/dt, relative to the local time scale (the
+        ladder of steps runs from 1e-3 s down to it; see :func:`_flow_derivative`).
+
+    Returns
+    -------
+    dict of arrays, (n, N) per step unless said otherwise, named after the paper: ``t``, ``z``,
+    ``alpha``, ``Lambda``, ``chi``, ``Hm``, ``mu``, ``ups`` (upsilon of (22)), ``f``, ``g``, ``G``,
+    ``G_lower``, ``kbar``, ``pi2`` (||Pi_i||^2), ``Pi`` (list of (N, m) basis matrices), ``Psi``,
+    ``phi``, ``psi`` (nan for i = n), ``F`` ((28), (34), (39)), ``alpha_dot`` (row i:
+    dalpha_i/dt along the run), ``zdot`` ((23)), ``zdot_law`` (the law's z differentiated along
+    the run), ``theta_hat``, ``theta_dot`` ((26)), ``lr`` (kappa_dot/kappa, (N,)), ``kappa``;
+    the fit-dependent ``Theta`` (n,), ``Delta`` (n,), ``Delta_Z`` (the residual of (11)),
+    ``theta_tilde``, ``rho_j`` (n,) = delta_j + Delta_j^{P_j}/P_j, ``V`` (V_1..V_n of (27), (33),
+    (38)), ``Vdot`` (their derivatives along the run); constants ``p``, ``P``, ``p_i``, ``sigma``,
+    ``Xi``, ``c``, ``a``, ``r``, ``delta``, ``nu``, ``g_lower``, ``T``, ``eps``, ``h``; and
+    ``choices`` (sentences), ``run``, ``status``.
+    """
+    if fit not in FIT_METHODS:
+        raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
+    if not (isinstance(fd_rel, float) and 0 < fd_rel < 1e-2):
+        raise ValueError(f"`fd_rel` must be a float in (0, 0.01); got fd_rel={fd_rel!r}.")
+    ctrl, res, name = _resolve(source, result)
+    if res.t.size < 3:
+        raise ValueError(f"run {name!r} has {res.t.size} sample(s) (status {res.status!r}): nothing to analyse.")
+    n, sysm, par = ctrl.n, ctrl.system, ctrl.params
+    t = np.asarray(res.t, dtype=float)
+    N = t.size
+    X, TH = np.asarray(res.x, dtype=float), np.asarray(res.theta, dtype=float)
+    brk = _breaks(ctrl, float(t[-1]))
+    nf = 3 * n + 1
+    out_law = np.empty((nf, N))
+    deriv = np.empty((nf, N))
+    f, g, thdot, Hm, mu_law, Lam, S, Sd = (np.empty((n, N)) for _ in range(8))
+    Bd = np.empty((4, n, N))  # L, dL/dt, H, dH/dt
+    yd, ydd = np.empty(N), np.empty(N)
+    for k in range(N):
+        tk = float(t[k])
+        xk, thk = X[:, k].tolist(), TH[:, k].tolist()
+        s = ctrl.law(tk, xk, thk, full=True)
+        out_law[:, k] = s["alpha"] + s["z"] + s["chi"] + [s["u"]]
+        Hm[:, k], mu_law[:, k], Lam[:, k] = s["Hm"], s["mu"], s["Lambda"]
+        thdot[:, k] = s["dtheta"]
+        yd[k], ydd[k] = s["yd"], s["yd_dot"]
+        xd = sysm.rhs(xk, s["u"])
+        f[:, k] = [fi(xk) for fi in sysm.f]
+        g[:, k] = [gi(xk) for gi in sysm.g]
+        tau = 1.0
+        for i, con in enumerate(ctrl.constraints):
+            S[i, k], Sd[i, k] = con.S(tk)
+            Bd[:, i, k] = con.bounds(tk)
+            if S[i, k] > 0 and Sd[i, k] != 0:
+                tau = min(tau, S[i, k] / abs(Sd[i, k]))
+        for v, dv in zip(xk + thk, list(xd) + list(s["dtheta"])):
+            if dv != 0:
+                tau = min(tau, (1.0 + abs(v)) / abs(dv))
+        deriv[:, k] = _flow_derivative(ctrl, tk, xk, thk, xd, s["dtheta"], brk, tau, rel=fd_rel)
+
+    alpha, z, chi, u = out_law[:n], out_law[n:2 * n], out_law[2 * n:3 * n], out_law[3 * n]
+    alpha_dot, zdot_law = deriv[:n], deriv[n:2 * n]
+    p, P, sig = ctrl.p, np.array(ctrl.P), np.array(ctrl.sig)
+    pf = np.array(ctrl.pf)
+    c, a, r = np.array(ctrl.c), np.array(ctrl.a), np.array(ctrl.r)
+    delta = np.broadcast_to(np.asarray(par.delta, dtype=float), (n,)).copy()
+    nu = np.broadcast_to(np.asarray(par.nu, dtype=float), (n,)).copy()
+    gl = float(par.g_lower)
+
+    # (22): mu_i, upsilon_i of the mapping (mu = 1, upsilon = 0 where S_i = 0)
+    xi = np.vstack([X[0] - yd, X[1:]])
+    with np.errstate(all="ignore"):
+        mu, ups = nmf_mu_upsilon(xi, S, Sd, Bd[0], Bd[1], Bd[2], Bd[3], m=ctrl.m)
+    free = S == 0.0
+    mu, ups = np.where(free, 1.0, mu), np.where(free, 0.0, ups)
+
+    lr = kappa_log_rate(t, par.T, par.eps, ctrl.h)
+    kap = kappa(t, par.T, par.eps, ctrl.h)
+    kbar = c[:, None] + lr[None, :]
+    # the law's fuzzy basis: Z_i = [x_1..x_i, y_d, dy_d/dt]
+    Pis, pi2 = [], np.empty((n, N))
+    for i in range(n):
+        Z = np.column_stack([X[: i + 1].T, yd, ydd])
+        B = basis(Z, par.fuzzy.centres(i + 3), np.full(len(par.fuzzy.levels), par.fuzzy.width))
+        Pis.append(B)
+        pi2[i] = (B**2).sum(axis=1)
+    Ps = np.vstack([Psi(TH[i], pi2[i], a[i]) for i in range(n)])
+    ph = np.vstack([phi(Ps[i], p, pf[i], delta[i]) for i in range(n)])
+    Hnext = np.vstack([Hm[1:], np.ones((1, N))])
+    G = mu * g * Hnext ** pf[:, None]
+    Gl = mu * gl * Hnext ** pf[:, None]
+    Lam_chk = np.vstack([gain_Lambda(kbar[i], sig[i], P[i], ph[i], Gl[i], pf[i]) for i in range(n)])
+    Xi = np.array([xi_lemma3(v) for v in pf])
+    psi = np.full((n, N), np.nan)
+    for i in range(n - 1):  # (31)/(36), exponent (p+1)/(P_i-1)
+        psi[i] = ((P[i] - 1) * Xi[i] ** ((p + 1) / (P[i] - 1))
+                  + p * (Xi[i] * np.abs(Lam[i]) ** (pf[i] - 1)) ** ((p + 1) / p)) / (p + 1)
+
+    # F_i of (28), (34), (39): mu_i fbar_i - D_i + (P_i-1) z_i/P_i [+ G_i psi_i z_i^{p_i}] [+ cross term],
+    # D_1 = mu_1 dy_d/dt, D_i = dalpha_{i-1}/dt
+    D = np.vstack([mu[0] * ydd, alpha_dot[:-1]]) if n > 1 else (mu[0] * ydd)[None, :]
+    F = mu * f + ups - D + (P[:, None] - 1) * z / P[:, None]
+    zp = np.vstack([spow(z[i], pf[i]) for i in range(n)])
+    for i in range(n - 1):
+        F[i] += G[i] * psi[i] * zp[i]
+    for i in range(1, n):
+        F[i] += (pf[i - 1] + 1) * G[i - 1] * zp[i] / (p + 1)
+    # dz_i/dt of (23)
+    nxt = np.vstack([chi[1:], u[None, :]])
+    Gnext = G * np.vstack([spow(nxt[i], pf[i]) for i in range(n)])
+    zdot = mu * f + ups - D + Gnext
+    # magnitudes of the terms summed into F_i and dz_i/dt (the scale of their rounding)
+    base_mag = np.abs(mu * f) + np.abs(ups) + np.abs(D)
+    zdot_mag = base_mag + np.abs(Gnext)
+    F_mag = base_mag + np.abs((P[:, None] - 1) * z / P[:, None])
+    for i in range(n - 1):
+        F_mag[i] += np.abs(G[i] * psi[i] * zp[i])
+    for i in range(1, n):
+        F_mag[i] += np.abs((pf[i - 1] + 1) * G[i - 1] * zp[i] / (p + 1))
+    terms = {
+        "run": name, "status": res.status, "t": t, "n": n, "N": N, "x": X, "e1": X[0] - yd, "yd": yd,
+        "yd_dot": ydd, "u": u, "z": z, "alpha": alpha, "Lambda": Lam, "Lambda_check": Lam_chk, "chi": chi,
+        "Hm": Hm, "S": S, "S_dot": Sd, "mu": mu, "mu_law": mu_law, "ups": ups, "f": f, "g": g, "G": G,
+        "G_lower": Gl, "kbar": kbar, "lr": lr, "kappa": kap, "pi2": pi2, "Pi": Pis, "Psi": Ps, "phi": ph,
+        "psi": psi, "F": F, "F_mag": F_mag, "alpha_dot": alpha_dot, "zdot": zdot, "zdot_mag": zdot_mag,
+        "zdot_law": zdot_law, "theta_hat": TH,
+        "theta_dot": thdot, "p": p, "P": P, "p_i": pf, "sigma": sig, "Xi": Xi, "c": c, "a": a, "r": r,
+        "delta": delta, "nu": nu, "g_lower": gl, "T": float(par.T), "eps": float(par.eps), "h": int(ctrl.h),
+        "breaks": brk, "fd_rel": fd_rel,
+    }
+    return refit(terms, fit)
+
+
+def refit(terms: dict, fit: str) -> dict:
+    """``terms`` of :func:`step_terms` with the FLS weights chosen by ``fit`` (a new dict).
+
+    Recomputes what depends on Upsilon_i: Theta_i, Delta_i, Delta_i(Z), Theta_tilde_i, rho_j,
+    V_i and dV_i/dt, and the list of choices.
+    """
+    if fit not in FIT_METHODS:
+        raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
+    T_ = dict(terms)
+    n, P, r, z = T_["n"], T_["P"], T_["r"], T_["z"]
+    fits = [fls_fit(T_["Pi"][i], T_["F"][i], fit) for i in range(n)]
+    Theta = np.array([ft["Theta"] for ft in fits])
+    Delta = np.array([ft["Delta"] for ft in fits])
+    tt = Theta[:, None] - T_["theta_hat"]
+    Vterm = np.abs(z) ** P[:, None] / P[:, None] + tt**2 / (2 * r[:, None])
+    dVterm = (np.vstack([spow(z[i], P[i] - 1) for i in range(n)]) * T_["zdot"]
+              - tt * T_["theta_dot"] / r[:, None])
+    T_.update({
+        "fit": fit, "Theta": Theta, "Delta": Delta, "Delta_Z": np.vstack([ft["residual"] for ft in fits]),
+        "Upsilon": [ft["Upsilon"] for ft in fits], "theta_tilde": tt, "rho_j": T_["delta"] + Delta**P / P,
+        "V": np.cumsum(Vterm, axis=0), "Vdot": np.cumsum(dVterm, axis=0),
+    })
+    T_["choices"] = [
+        "dalpha_{i-1}/dt: the law's alpha_{i-1} differentiated along the closed-loop vector field by second-order "
+        "differences on a ladder of steps (1e-3 s down to "
+        f"{T_['fd_rel']:g} times the local time scale), the best-agreeing rung per signal; one-sided at t = 0, "
+        "at T, at the interval ends and at the kinks of y_d",
+        {"lsq": "Upsilon_i: least-squares fit of F_i on the run's samples with the law's basis Pi_i(Z_i); "
+                "Theta_i = ||Upsilon_i||^2, Delta_i = largest residual",
+         "zero": "Upsilon_i = 0: Theta_i = 0, Delta_i = max |F_i| on the run",
+         "minimax": "Upsilon_i: the weights with the smallest largest error on the run's samples "
+                    "(linear programme); Theta_i = ||Upsilon_i||^2, Delta_i = that error"}[fit],
+        f"delta_i = {T_['delta'].tolist()}, nu_i = {T_['nu'].tolist()} (the run's; not printed)",
+    ]
+    return T_
+
+
+# --------------------------------------------------------------------------- inequality rows
+class ThetaPoly:
+    """A sum of keyed terms ``coef * Theta_j^k`` (k = 0, 1, 2), each coefficient an array over samples.
+
+    Every side of (28)-(44) is such a sum in the constants Theta_j (through Theta_tilde_j =
+    Theta_j - Theta_hat_j and the rho of (43)). With Theta_j ~ 1e15 (a least-squares fit on an
+    ill-conditioned basis) evaluating each side first would lose every digit of the margin to
+    rounding. So each term carries a key: adding two sums adds the coefficients of equal keys,
+    and a key whose coefficients cancel exactly (a term that appears on both sides, computed the
+    same way) leaves the sum. :meth:`size` is the magnitude of the terms left (each with the
+    magnitude ``mag`` of what was summed to make its coefficient): the scale of the rounding of
+    :meth:`value`.
+    """
+
+    __array_ufunc__ = None  # ndarray (op) ThetaPoly defers to the ThetaPoly's reflected operator
+    _ids = iter(range(1 << 62))
+
+    def __init__(self, terms: dict, n: int, N: int):
+        self.terms, self.n, self.N = terms, n, N  # key -> (j, k, coef (N,), mag (N,))
+
+    @classmethod
+    def term(cls, coef, n, N, *, j: int = 0, k: int = 0, key=None, mag=None):
+        coef = np.broadcast_to(np.asarray(coef, dtype=float), (N,)).astype(float)
+        mag = np.abs(coef) if mag is None else np.broadcast_to(np.asarray(mag, dtype=float), (N,)).astype(float)
+        key = ("leaf", next(cls._ids)) if key is None else key
+        return cls({key: (int(j), int(k), coef, mag)}, n, N)
+
+    def _wrap(self, o):
+        return o if isinstance(o, ThetaPoly) else ThetaPoly.term(o, self.n, self.N)
+
+    def __add__(self, o):
+        o = self._wrap(o)
+        out = dict(self.terms)
+        for key, (j, k, c, m) in o.terms.items():
+            if key in out:
+                j0, k0, c0, m0 = out[key]
+                if (j0, k0) != (j, k):
+                    raise ValueError(f"ThetaPoly key {key!r} used for two different powers.")
+                cs = c0 + c
+                if not np.any(cs):
+                    del out[key]
+                    continue
+                out[key] = (j, k, cs, np.where(cs == 0.0, 0.0, m0 + m))
+            else:
+                out[key] = (j, k, c, m)
+        return ThetaPoly(out, self.n, self.N)
+
+    __radd__ = __add__
+
+    def __neg__(self):
+        return ThetaPoly({key: (j, k, -c, m) for key, (j, k, c, m) in self.terms.items()}, self.n, self.N)
+
+    def __sub__(self, o):
+        return self + (-self._wrap(o))
+
+    def __rsub__(self, o):
+        return self._wrap(o) - self
+
+    def __mul__(self, s):
+        if isinstance(s, ThetaPoly):
+            raise TypeError("a product of two ThetaPoly is not needed by (28)-(44)")
+        s = np.asarray(s, dtype=float)
+        return ThetaPoly({key: (j, k, c * s, m * np.abs(s)) for key, (j, k, c, m) in self.terms.items()},
+                         self.n, self.N)
+
+    __rmul__ = __mul__
+
+    def value(self, Theta):
+        Th = np.asarray(Theta, dtype=float)
+        out = np.zeros(self.N)
+        for j, k, c, _ in self.terms.values():
+            out = out + c * Th[j] ** k
+        return out
+
+    def size(self, Theta):
+        """Magnitude of the terms left, sum |mag| |Theta_j|^k: the scale of the rounding of :meth:`value`."""
+        Th = np.abs(np.asarray(Theta, dtype=float))
+        out = np.zeros(self.N)
+        for j, k, _, m in self.terms.values():
+            out = out + m * Th[j] ** k
+        return out
+
+
+def inequality_row(eq: str, step, what: str, lhs, rhs, t, *, form: str = "corrected", kind: str = "<=",
+                   mask=None, rtol: float = None, atol=0.0, Theta=None) -> dict:
+    """One row of the inequality table: at how many samples ``lhs <= rhs`` (or ``==``) holds.
+
+    ``lhs`` and ``rhs`` are arrays over the samples ``t``, or :class:`ThetaPoly` (then ``Theta``
+    is required): the margin RHS - LHS is formed coefficient by coefficient before Theta is
+    substituted. A sample holds when margin >= -(rtol * size + atol) (``kind="=="``: |margin| <=
+    rtol * size + atol), where size is the magnitude of the terms that do not cancel exactly
+    (:meth:`ThetaPoly.size`; |LHS| + |RHS| for plain arrays) and rtol defaults to :data:`HOLD_RTOL`;
+    ``atol`` (a number or an array) allows for errors that are not rounding, e.g. of a finite
+    difference. The relative margin is margin / size.
+    Non-finite samples count as ``not_evaluable``; ``within_rounding`` counts the samples where
+    |margin| <= the allowance (held, but not resolved); ``mask`` restricts the samples (e.g. t >= T).
+    """
+    if kind not in ("<=", "=="):
+        raise ValueError(f"`kind` must be '<=' or '=='; got kind={kind!r}.")
+    rtol = HOLD_RTOL if rtol is None else float(rtol)
+    t = np.asarray(t, dtype=float)
+    if isinstance(lhs, ThetaPoly) or isinstance(rhs, ThetaPoly):
+        if Theta is None:
+            raise ValueError("`Theta` is required when a side is a ThetaPoly.")
+        n = (lhs if isinstance(lhs, ThetaPoly) else rhs).n
+        L = lhs if isinstance(lhs, ThetaPoly) else ThetaPoly.term(lhs, n, t.size)
+        R = rhs if isinstance(rhs, ThetaPoly) else ThetaPoly.term(rhs, n, t.size)
+        M = R - L
+        m = M.value(Theta)
+        size = kept = M.size(Theta)
+        lv, rv = L.value(Theta), R.value(Theta)
+    else:
+        lv, rv = (np.broadcast_to(np.asarray(v, dtype=float), t.shape) for v in (lhs, rhs))
+        m = rv - lv
+        size = kept = np.abs(lv) + np.abs(rv)
+    tol = rtol * size + np.broadcast_to(np.asarray(atol, dtype=float), t.shape)
+    sel = np.ones(t.shape, bool) if mask is None else np.asarray(mask, bool)
+    if sel.shape != t.shape:
+        raise ValueError(f"`mask` must have the shape of `t` {t.shape}; got {sel.shape}.")
+    ok = sel & np.isfinite(lv) & np.isfinite(rv) & np.isfinite(m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        rel = np.where(kept > 0, m / np.where(kept > 0, kept, 1.0), 0.0)
+    if kind == "<=":
+        good = m >= -tol
+        score = rel
+    else:
+        good = np.abs(m) <= tol
+        score = -np.abs(rel)
+    n_ok = int(ok.sum())
+    row = {"eq": eq, "step": step, "what": what, "form": form, "kind": kind, "samples": n_ok,
+           "holds": int((good & ok).sum()), "not_evaluable": int((sel & ~ok).sum()),
+           "within_rounding": int((ok & (np.abs(m) <= tol)).sum()) if kind == "<=" else 0,
+           "worst_margin": None, "worst_rel_margin": None, "t_worst": None, "rtol": rtol,
+           "t_fail_first": None}
+    if n_ok:
+        idx = np.nonzero(ok)[0]
+        k = idx[int(np.argmin(score[idx]))]
+        row.update(worst_margin=float(m[k]), worst_rel_margin=float(rel[k]), t_worst=float(t[k]))
+        bad = np.nonzero(ok & ~good)[0]
+        if bad.size:
+            row["t_fail_first"] = float(t[bad[0]])
+    row["verdict"] = ("not evaluated" if not n_ok else "holds at every sample" if row["holds"] == n_ok
+                      else f"fails at {n_ok - row['holds']} of {n_ok} samples")
+    return row
+
+
+def _zabs(z, e):
+    return np.abs(z) ** e
+
+
+def lyapunov_polys(terms: dict) -> dict:
+    """V_i, dV_i/dt and the Theta-dependent products of (28)-(44) as keyed :class:`ThetaPoly`."""
+    n, N = terms["n"], terms["N"]
+    th, thd, r = terms["theta_hat"], terms["theta_dot"], terms["r"]
+    P, z = terms["P"], terms["z"]
+
+    def T(coef, key, j=0, k=0, mag=None):
+        return ThetaPoly.term(coef, n, N, j=j, k=k, key=key, mag=mag)
+
+    tt = [T(1.0, ("tt1", j), j, 1) + T(-th[j], ("tt0", j)) for j in range(n)]  # Theta_tilde_j
+    tt_th = [T(th[j], ("ttth1", j), j, 1) + T(-th[j] ** 2, ("ttth0", j)) for j in range(n)]
+    tt_thd = [T(thd[j], ("ttthd1", j), j, 1) + T(-th[j] * thd[j], ("ttthd0", j)) for j in range(n)]
+    tt2 = [T(1.0, ("tt22", j), j, 2) + T(-2 * th[j], ("tt21", j), j, 1) + T(th[j] ** 2, ("tt20", j))
+           for j in range(n)]  # Theta_tilde_j^2
+    th2 = [T(1.0, ("th2", j), j, 2) for j in range(n)]  # Theta_j^2
+    dV, V = [], []
+    accd = accv = ThetaPoly({}, n, N)
+    for j in range(n):
+        A = spow(z[j], P[j] - 1)
+        accd = accd + T(A * terms["zdot"][j], ("Azdot", j), mag=np.abs(A) * terms["zdot_mag"][j]) \
+            - tt_thd[j] * (1.0 / r[j])
+        accv = accv + T(np.abs(z[j]) ** P[j] / P[j], ("zP/P", j)) + tt2[j] * (1.0 / (2 * r[j]))
+        dV.append(accd)
+        V.append(accv)
+    return {"tt": tt, "tt_th": tt_th, "tt_thd": tt_thd, "tt2": tt2, "th2": th2, "dV": dV, "V": V, "term": T}
+
+
+def inequality_table(source=None, result=None, *, terms: dict | None = None, fit: str = "lsq") -> list:
+    """Every computable inequality of (13), (14), (23), (28)-(47) along a run, one row each.
+
+    Pass ``terms`` from :func:`step_terms` (or a Run / controller + result to compute them).
+    Rows, in the order of the proof: per step (23) (dz_i/dt reproduced), (28) (an identity),
+    the Young-type bound (29)/(35)/(40), the gain bound (30), Lemma 3 (13) at (chi_{i+1}, alpha_i),
+    (31)/(36) (corrected and as printed), (34)/(39) and the closed step (32)/(37); then (41),
+    (42) (corrected and printed, and the step (41) => (42)), (43) (corrected and printed), (44),
+    (45) (corrected e^{-ct}, printed e^{-t}), (46), (47), Remark 8's |e_1| <= |z_1| and Lemma 4 as
+    used in (42). See :func:`inequality_row`.
+    """
+    T_ = terms if terms is not None else step_terms(source, result, fit=fit)
+    n, N, t, p, P, pf = T_["n"], T_["N"], T_["t"], T_["p"], T_["P"], T_["p_i"]
+    z, G, chi, alpha, kbar = T_["z"], T_["G"], T_["chi"], T_["alpha"], T_["kbar"]
+    r, a, Th = T_["r"], T_["a"], T_["Theta"]
+    sig, ph, Delta, delta, rho_j = T_["sigma"], T_["phi"], T_["Delta"], T_["delta"], T_["rho_j"]
+    L_ = lyapunov_polys(T_)
+    tt, tt_th, tt_thd, tt2, th2, dV, K = (L_[k] for k in ("tt", "tt_th", "tt_thd", "tt2", "th2", "dV", "term"))
+    A = np.vstack([spow(z[i], P[i] - 1) for i in range(n)])  # z_i^{P_i - 1}
+    zq = _zabs(z, p + 1)  # z_i^{p+1}
+    zP = np.vstack([_zabs(z[i], P[i]) for i in range(n)])
+    zero = ThetaPoly({}, n, N)
+    nextv = np.vstack([chi[1:], T_["u"][None, :]]) if n > 1 else T_["u"][None, :]
+    alph = np.vstack([alpha[:-1], T_["u"][None, :]])  # alpha_i, alpha_n = u
+
+    def row(*args, **kw):
+        return inequality_row(*args, Theta=Th, **kw)
+
+    # keyed pieces shared by several sides (equal keys with equal coefficients cancel exactly)
+    def AF(i):  # z_i^{P_i-1} F_i, with the magnitude of the terms summed into F_i
+        return K(A[i] * T_["F"][i], ("AF", i), mag=np.abs(A[i]) * T_["F_mag"][i])
+
+    def Ga(i):  # G_i z_i^{P_i-1} alpha_i^{p_i}
+        return K(G[i] * A[i] * spow(alph[i], pf[i]), ("Ga", i))
+
+    def Gx(i):  # G_i z_i^{P_i-1} chi_{i+1}^{p_i}
+        return K(G[i] * A[i] * spow(nextv[i], pf[i]), ("Gx", i))
+
+    def Gpsi(i):  # G_i psi_i z_i^{p+1}
+        return K(G[i] * T_["psi"][i] * zq[i], ("Gpsi", i))
+
+    def Pz(i):  # (P_i - 1)/P_i z_i^{P_i}
+        return K((P[i] - 1) / P[i] * zP[i], ("Pz", i))
+
+    def rho(j):
+        return K(rho_j[j], ("rho", j))
+
+    def skz(j):  # sigma_j kbar_j/P_j z_j^{p+1}
+        return K(sig[j] * kbar[j] / P[j] * zq[j], ("skz", j))
+
+    def kz(j, kb=None):  # kbar_j/P_j z_j^{P_j}
+        return K((kbar[j] if kb is None else kb) / P[j] * zP[j], ("kz", j))
+
+    def cross(i):  # (p_i + 1)/(p + 1) G_i z_{i+1}^{p+1}
+        return K((pf[i] + 1) / (p + 1) * G[i] * zq[i + 1], ("cross", i))
+
+    def closed(i):  # -sum_{j<=i} (sigma kbar/P z^{p+1} - kbar/r Theta_tilde Theta_hat - rho_j)
+        acc = zero
+        for j in range(i + 1):
+            acc = acc - skz(j) + tt_th[j] * (kbar[j] / r[j]) + rho(j)
+        return acc
+
+    # the finite-difference error of dalpha_{j-1}/dt enters dV_i/dt where the other side has no F_j
+    fd_err = np.zeros((n, N))
+    for j in range(1, n):
+        ad = np.abs(T_["alpha_dot"][j - 1])
+        fd_err[j] = np.abs(A[j]) * (FD_RTOL * ad + 1e-9 * float(np.max(ad)))
+    fd_atol = np.cumsum(fd_err, axis=0)
+
+    rows = []
+    names = {0: "1"}
+    names.update({i: ("n" if i == n - 1 else "i") for i in range(1, n)})
+    young_eq = {"1": "(29)", "i": "(35)", "n": "(40)"}
+    lemma3_eq = {"1": "(31)", "i": "(36)"}
+    for i in range(n):
+        sn, st = names[i], i + 1
+        rows.append(inequality_row("(23)", st, "dz_i/dt of (23) (mu_i, upsilon_i, G_i, dalpha_{i-1}/dt) equals the "
+                                   "law's z_i differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
+                                   kind="==", rtol=FD_RTOL, atol=1e-9 * float(np.max(np.abs(T_["zdot"][i])))))
+        if i == 0:  # (28): dV_1/dt = z^{P-1} F_1 + G(chi^p - alpha^p) z^{P-1} - tt dThat/r - (P-1)/P z^P - G psi z^{p+1} + G z^{P-1} alpha^p
+            rhs28 = AF(0) + Gx(0) - Ga(0) - tt_thd[0] * (1.0 / r[0]) - Pz(0) + Ga(0)
+            if n > 1:
+                rhs28 = rhs28 - Gpsi(0)
+            rows.append(row("(28)", 1, "dV_1/dt equals its expansion (last term z_1^{p+1})", dV[0], rhs28, t,
+                            kind="=="))
+        rhs = (tt[i] * (_zabs(z[i], P[i] - 1) * T_["pi2"][i] / (4 * a[i])) + Delta[i] ** P[i] / P[i] + Pz(i)
+               + ph[i] * zq[i] + delta[i])
+        rows.append(row(young_eq[sn], st, "z_i^{P_i-1} F_i by the FLS and Young's inequality", AF(i), rhs, t))
+        rows.append(inequality_row("(30)", st, "G_i z_i^{P_i-1} alpha_i^{p_i} <= -(sigma_i kbar_i/P_i + phi_i) "
+                                   "z_i^{p+1} (uses g_i >= g_lower)", G[i] * A[i] * spow(alph[i], pf[i]),
+                                   -(sig[i] * kbar[i] / P[i] + ph[i]) * zq[i], t))
+        if i < n - 1:
+            zn = z[i + 1]
+            dpow = spow(nextv[i], pf[i]) - spow(alph[i], pf[i])
+            rows.append(inequality_row("(13)", st, "Lemma 3 (13) at (chi_{i+1}, alpha_i)", np.abs(dpow),
+                                       T_["Xi"][i] * np.abs(zn) * (np.abs(zn) ** (pf[i] - 1)
+                                                                   + np.abs(alph[i]) ** (pf[i] - 1)), t))
+            rhs = (pf[i] + 1) / (p + 1) * G[i] * zq[i + 1] + G[i] * T_["psi"][i] * zq[i]
+            rows.append(inequality_row(lemma3_eq[sn], st, "G_i z_i^{P_i-1}(chi_{i+1}^{p_i} - alpha_i^{p_i})",
+                                       G[i] * A[i] * dpow, rhs, t))
+            rows.append(inequality_row(lemma3_eq[sn], st, "as printed: z_i^{p_i-1} in place of z_i^{P_i-1} "
+                                       "(psi_i corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t,
+                                       form="printed"))
+        if i >= 1:  # (34) for a middle step, (39) for step n
+            rhs = closed(i - 1) - tt_thd[i] * (1.0 / r[i]) + AF(i) - Pz(i) + Ga(i)
+            if i < n - 1:
+                rhs = rhs + Gx(i) - Ga(i) - Gpsi(i)
+            rows.append(row("(34)" if i < n - 1 else "(39)", st, f"dV_{st}/dt with Steps 1..{st - 1} closed",
+                            dV[i], rhs, t))
+        if i < n - 1:  # (32) / (37)
+            rows.append(row("(32)" if i == 0 else "(37)", st, f"dV_{st}/dt, Step {st} closed", dV[i],
+                            closed(i) + cross(i), t, atol=fd_atol[i]))
+    rc = rho_along(T_)
+    dVn = dV[-1]
+    fa = fd_atol[-1]
+    r41 = closed(n - 1)
+    base42 = zero
+    for j in range(n):
+        base42 = base42 - kz(j) + tt_th[j] * (kbar[j] / r[j]) + rho(j)
+    C4 = K(rc["lemma4_corrected"], "lemma4")
+    C4p = K(rc["lemma4_printed"], "lemma4 printed")
+    r42, r42p = base42 + C4, base42 + C4p
+    rows.append(row("(41)", "n", "dV_n/dt after the n steps", dVn, r41, t, atol=fa))
+    rows.append(row("(42)", "n", "dV_n/dt, Lemma 4 with the constant kbar_j nu_j/P_j", dVn, r42, t, atol=fa))
+    rows.append(row("(42)", "n", "the step RHS(41) <= RHS(42)", r41, r42, t))
+    rows.append(row("(42)", "n", "as printed (constant nu_j/sigma_j): dV_n/dt", dVn, r42p, t, form="printed",
+                    atol=fa))
+    rows.append(row("(42)", "n", "as printed: the step RHS(41) <= RHS(42)", r41, r42p, t, form="printed"))
+    # (43): rho(t) = sum(rho_j + C_j) + sum kbar_j Theta_j^2/(2 r_j)
+    rho_poly = C4
+    for j in range(n):
+        rho_poly = rho_poly + rho(j) + th2[j] * (kbar[j] / (2 * r[j]))
+    r43, r43p = rho_poly, C4p
+    for j in range(n):
+        r43 = r43 - kz(j) - tt2[j] * (kbar[j] / (2 * r[j]))
+        r43p = r43p + rho(j) + th2[j] * (kbar[j] / (2 * r[j])) - kz(j) - th2[j] * (kbar[j] / (2 * r[j]))
+    rows.append(row("(43)", "n", "dV_n/dt with Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2", dVn, r43, t,
+                    atol=fa))
+    rows.append(row("(43)", "n", "the step RHS(42) <= RHS(43)", r42, r43, t))
+    rows.append(row("(43)", "n", "as printed (-sum kbar_j Theta_j^2/(2 r_j), printed rho): dV_n/dt", dVn, r43p, t,
+                    form="printed", atol=fa))
+    # (44): -(c + kappa_dot/kappa) V_n + rho(t); (c + lr) in the same floating-point form as kbar_j, so
+    # that where c_j = c the terms equal those of (43) bit for bit
+    cmin = float(np.min(T_["c"]))
+    cl = cmin + T_["lr"]
+    r44 = rho_poly
+    for j in range(n):
+        r44 = r44 - kz(j, cl) - tt2[j] * (cl / (2 * r[j]))
+    rows.append(row("(44)", "n", "dV_n/dt <= -c V_n - (kappa_dot/kappa) V_n + rho(t)", dVn, r44, t, atol=fa))
+    rows.append(row("(44)", "n", "the step RHS(43) <= RHS(44)", r43, r44, t))
+    ch = lyapunov_chain(T_, rho=rc)
+    Vn = T_["V"][-1]
+    rows.append(inequality_row("(45)", "n", "V_n(t) <= Lemma 1's bound, e^{-ct}, rho := sup rho(t)", Vn,
+                               ch["bound45"], t))
+    rows.append(inequality_row("(45)", "n", "as printed (e^{-t}), rho := sup rho(t)", Vn, ch["bound45_printed"], t,
+                               form="printed"))
+    after = t >= T_["T"] - 1e-12
+    rows.append(inequality_row("(46)", "n", "V_n <= eps V_n(0) + sup rho / c for t >= T", Vn,
+                               np.full(t.shape, ch["bound46"]), t, mask=after))
+    rows.append(inequality_row("(47)", 1, "|z_1| <= [P_1 (eps V_n(0) + sup rho / c)]^{1/P_1} for t >= T",
+                               np.abs(z[0]), np.full(t.shape, ch["bound47"]), t, mask=after))
+    rows.append(inequality_row("Remark 8", 1, "|e_1| <= |z_1|", np.abs(T_["e1"]), np.abs(z[0]), t))
+    for i in range(n):
+        if pf[i] > 1:
+            rows.append(inequality_row("(14)", i + 1, "Lemma 4 as used in (42): z_i^{P_i} <= nu_i + sigma_i z_i^{p+1}",
+                                       zP[i], T_["nu"][i] + sig[i] * zq[i], t))
+    return rows
+
+
+def _fmt(v, spec=".3g"):
+    if v is None:
+        return "none"
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    return format(v, spec)
+
+
+def inequality_markdown(rows, caption: str = "") -> str:
+    """The rows of :func:`inequality_table` as a Markdown table (equation numbers link to their targets)."""
+    head = ("| inequality | step | what is bounded | form | holds at (samples) | worst margin RHS - LHS | "
+            "worst relative margin | at t (s) |\n|---|---|---|---|---|---|---|---|\n")
+    lines = []
+    for rw in rows:
+        eq = rw["eq"]
+        num = eq.strip("()")
+        link = f"[{eq}](eq-{num})" if num.isdigit() else eq
+        held = f"{rw['holds']} of {rw['samples']}"
+        if rw.get("within_rounding"):
+            held += f" ({rw['within_rounding']} within the rounding allowance)"
+        if rw["not_evaluable"]:
+            held += f" ({rw['not_evaluable']} not evaluable)"
+        if rw["kind"] == "==":
+            held += f" (equality to {rw['rtol']:.0e})"
+        lines.append(f"| {link} | {rw['step']} | {rw['what']} | {rw['form']} | {held} | {_fmt(rw['worst_margin'])} | "
+                     f"{_fmt(rw['worst_rel_margin'])} | {_fmt(rw['t_worst'], '.4g')} |")
+    cap = f"{caption}\n\n" if caption else ""
+    return cap + head + "\n".join(lines) + "\n"
+
+
+# --------------------------------------------------------------------------- rho of (43), the chain (44)-(47)
+def rho_along(terms: dict) -> dict:
+    """The rho of (43) along the run (corrected and printed forms) and what makes it vary.
+
+    rho(t) = sum_j (rho_j + C_j(t)) + sum_j kbar_j(t) Theta_j^2 / (2 r_j), with rho_j = delta_j +
+    Delta_j^{P_j}/P_j and C_j the constant of (42): corrected kbar_j nu_j / P_j (0 where p_j = 1,
+    where Lemma 4 is not needed), printed nu_j / sigma_j. kbar_j = c_j + kappa_dot/kappa varies
+    with t, so rho does: Lemma 1 needs a constant, and its supremum (``rho_sup``) is one.
+    ``affine`` = (A, B) with rho(t) = A + B kappa_dot/kappa.
+    """
+    n, kbar, P, pf, nu, sig = terms["n"], terms["kbar"], terms["P"], terms["p_i"], terms["nu"], terms["sigma"]
+    Theta, r = terms["Theta"], terms["r"]
+    need = (pf > 1)[:, None]
+    c4 = np.sum(np.where(need, kbar * nu[:, None] / P[:, None], 0.0), axis=0)
+    c4p = np.full(terms["N"], float(np.sum(nu / sig)))
+    th_part = np.sum(kbar * Theta[:, None] ** 2 / (2 * r[:, None]), axis=0)
+    base = float(np.sum(terms["rho_j"]))
+    rho = base + c4 + th_part
+    rho_p = base + c4p + th_part
+    # rho = A + B kappa_dot/kappa exactly: w_j = Theta_j^2/(2 r_j) + [p_j > 1] nu_j/P_j
+    w = Theta**2 / (2 * r) + np.where(pf > 1, nu / P, 0.0)
+    affine = (base + float(np.sum(terms["c"] * w)), float(np.sum(w)))
+    k = int(np.argmax(rho))
+    t = terms["t"]
+    return {
+        "t": t, "rho": rho, "rho_printed": rho_p, "lemma4_corrected": c4, "lemma4_printed": c4p,
+        "theta_part": th_part, "sum_rho_j": base, "rho_j": terms["rho_j"],
+        "rho_sup": float(rho.max()), "rho_inf": float(rho.min()), "t_sup": float(t[k]),
+        "rho_after_T": float(rho[t >= terms["T"]].max()) if np.any(t >= terms["T"]) else None,
+        "rho_printed_sup": float(rho_p.max()),
+        "varies": bool(rho.max() > rho.min() * (1 + 1e-12)),
+        "theta_part_sup": float(th_part.max()), "theta_part_inf": float(th_part.min()), "affine": affine,
+    }
+
+
+def lyapunov_chain(terms: dict, rho: dict | None = None) -> dict:
+    """V_n along the run against Lemma 1's bounds (45)-(47), with rho replaced by its supremum.
+
+    Returns V_n, dV_n/dt, the right-hand side of (44), the bounds (45) (corrected e^{-ct} and
+    printed e^{-t}), the comparison bound with the time-varying rho(t) (the solution of
+    dW/dt = -(c + kappa_dot/kappa) W + rho(t), W(0) = V_n(0)), the constants (46), (47), the
+    measured max |z_1| and |e_1| after T, and the ratio bound/measured. (V_n jumps where y_d has
+    a kink: :func:`v_jumps`.)
+    """
+    rc = rho if rho is not None else rho_along(terms)
+    t, Vn, dVn = terms["t"], terms["V"][-1], terms["Vdot"][-1]
+    c = float(np.min(terms["c"]))
+    eps, T = terms["eps"], terms["T"]
+    kap = terms["kappa"]
+    V0 = float(Vn[0])
+    rs = rc["rho_sup"]
+    b45 = (V0 * np.exp(-c * t) / (1 + eps) + rs / (c * eps)) / kap
+    b45p = (V0 * np.exp(-t) / (1 + eps) + rs / (c * eps)) / kap
+    # comparison bound with rho(t): kappa V_n <= Y with dY/dt = -c Y + kappa rho(t), Y(0) = kappa(0) V_n(0).
+    # rho = A + B kappa_dot/kappa (affine in the log-rate), so kappa rho = A kappa + B kappa_dot and
+    # Y(t) = e^{-ct} (Y(0) - B kappa(0)) + B kappa(t) + (A - B c) int_0^t e^{-c(t-s)} kappa(s) ds:
+    # the large part B kappa is exact; the integral is by 5-point Gauss-Legendre on every interval.
+    A_, B_ = rc["affine"]
+    h_ = terms["h"]
+    xg, wg = np.polynomial.legendre.leggauss(5)
+    t0, t1 = t[:-1], t[1:]
+    s = 0.5 * (t1 - t0)[:, None] * xg[None, :] + 0.5 * (t1 + t0)[:, None]
+    seg = 0.5 * (t1 - t0) * np.sum(wg[None, :] * np.exp(-c * (t1[:, None] - s)) * kappa(s, T, eps, h_), axis=1)
+    I = np.zeros_like(t)
+    decay = np.exp(-c * np.diff(t))
+    for k in range(1, t.size):
+        I[k] = I[k - 1] * decay[k - 1] + seg[k - 1]
+    Y = np.exp(-c * t) * (V0 * kap[0] - B_ * kap[0]) + B_ * kap + (A_ - B_ * c) * I
+    Wc = Y / kap
+    b46 = eps * V0 + rs / c
+    P1 = float(terms["P"][0])
+    b47 = (P1 * b46) ** (1.0 / P1)
+    after = t >= T - 1e-12
+    z1a = float(np.max(np.abs(terms["z"][0][after]))) if after.any() else None
+    e1a = float(np.max(np.abs(terms["e1"][after]))) if after.any() else None
+    return {
+        "t": t, "V": Vn, "Vdot": dVn, "V0": V0, "rhs44": -(c + terms["lr"]) * Vn + rc["rho"],
+        "bound45": b45, "bound45_printed": b45p, "comparison": Wc, "bound46": float(b46), "bound47": float(b47),
+        "eps_V0": float(eps * V0), "rho_sup_over_c": float(rs / c), "c": c, "rho_sup": rs,
+        "max_abs_z1_after_T": z1a, "max_abs_e1_after_T": e1a,
+        "bound47_over_e1": (float(b47 / e1a) if e1a else None),
+        "comparison_z1_bound_after_T": (float((P1 * np.max(Wc[after])) ** (1 / P1)) if after.any() else None),
+        "holds45": int(np.sum(Vn <= b45 * (1 + HOLD_RTOL))), "N": int(t.size),
+    }
+
+
+def bound47_floor(terms: dict) -> dict:
+    """The smallest value the bound (47) can take for ANY choice of the FLS weights, on this run.
+
+    (47) reads |z_1| <= [P_1 (eps V_n(0) + rho/c)]^{1/P_1} with rho >= sum_j (delta_j +
+    Delta_j^{P_j}/P_j) (the other parts of rho are >= 0) and V_n(0) >= sum_j |z_j(0)|^{P_j}/P_j.
+    Delta_j is at least the minimax error Delta_j* of F_j with the law's basis on the run's
+    samples (:func:`fls_fit` ``"minimax"``), and at least 0 for a perfect approximator. Returns
+    both floors, the measured max |e_1| after T and the run's tolerance, if known.
+    """
+    n, P, delta, c = terms["n"], terms["P"], terms["delta"], float(np.min(terms["c"]))
+    eps = terms["eps"]
+    z0 = np.abs(terms["z"][:, 0])
+    V0 = float(np.sum(z0**P / P))
+    dstar = np.array([fls_fit(terms["Pi"][i], terms["F"][i], "minimax")["Delta"] for i in range(n)])
+    P1 = float(P[0])
+
+    def b(rho):
+        return float((P1 * (eps * V0 + rho / c)) ** (1.0 / P1))
+
+    after = terms["t"] >= terms["T"] - 1e-12
+    return {"Delta_minimax": dstar, "rho_floor_basis": float(np.sum(delta + dstar**P / P)),
+            "rho_floor_perfect": float(np.sum(delta)), "V0_floor": V0,
+            "bound47_floor_basis": b(float(np.sum(delta + dstar**P / P))), "bound47_floor_perfect": b(float(np.sum(delta))),
+            "max_abs_e1_after_T": float(np.max(np.abs(terms["e1"][after]))) if after.any() else None}
+
+
+def v_jumps(source, result=None, terms: dict | None = None, eta: float = 1e-12) -> list:
+    """Jumps of z_i and V_n at the kinks of y_d (Example 2 at 2 pi and 6 pi).
+
+    The law's alpha_1 depends on dy_d/dt through ||Pi_1(Z_1)|| (Z_1 contains dy_d/dt), so where
+    dy_d/dt jumps (against Assumption 1), alpha_1, z_2, ... and V_n jump. Evaluated with the law
+    at t = b - eta and t = b + eta at the state of the first sample after b.
+    """
+    ctrl, res, _ = _resolve(source, result)
+    P = np.array(ctrl.P)
+    out = []
+    for b in getattr(ctrl.reference, "breaks", ()):
+        if not (res.t[0] < b < res.t[-1]):
+            continue
+        k = int(np.searchsorted(res.t, b))
+        x, th = res.x[:, k].tolist(), res.theta[:, k].tolist()
+        zl = np.array(ctrl.law(b - eta, x, th, full=True)["z"])
+        zr = np.array(ctrl.law(b + eta, x, th, full=True)["z"])
+        # Theta_hat is continuous: only the z-part of V_n jumps
+        dV = float(np.sum((np.abs(zr) ** P - np.abs(zl) ** P) / P))
+        out.append({"t": float(b), "z_left": zl.tolist(), "z_right": zr.tolist(), "dz": (zr - zl).tolist(),
+                    "max_abs_dz": float(np.max(np.abs(zr - zl))), "dV": dV})
+    return out
+
+
+
+# --------------------------------------------------------------------------- u at T (Remarks 3, 11)
+def _bump(t, u, lo, hi):
+    """max |u - line| on [lo, hi], the line through u(lo) and u(hi): a bump above the local trend."""
+    sel = (t >= lo) & (t <= hi)
+    if sel.sum() < 3:
+        return math.nan
+    ts, us = t[sel], u[sel]
+    line = us[0] + (us[-1] - us[0]) * (ts - ts[0]) / (ts[-1] - ts[0])
+    return float(np.max(np.abs(us - line)))
+
+
+def u_at_T(source, result=None, *, window: float = 0.1, eta: float = 1e-9) -> dict:
+    """The input u around the prescribed time T (Remarks 3 and 11).
+
+    Returns |u(0)|; u at T and at T -/+ eta (the law at the state of the sample at T: u is
+    continuous there); the one-sided derivatives du/dt at T^- and T^+ along the run (the law
+    differentiated along the closed-loop vector field) and their jump, which for h = 2 comes from
+    the jump of d(kappa_dot/kappa)/dt at T (:func:`kappa_rate_peak`); max |u| on
+    [T - window T, T + window T]; and the "fluctuation": the largest deviation of u from the
+    straight line through its values at the ends of that window, beside the same measure on the
+    next windows of equal width ([T + w, T + 3w], [T + 3w, T + 5w], w = window T) for comparison.
+    """
+    ctrl, res, name = _resolve(source, result)
+    T = float(ctrl.params.T)
+    w = window * T
+    if not (res.t[-1] >= T + 5 * w):
+        raise ValueError(f"run {name!r} ends at t = {res.t[-1]:.4g} s, before T + 5 window T = {T + 5 * w:.4g} s.")
+    t, u = res.t, res.u
+    k = int(np.argmin(np.abs(t - T)))
+    x, th = res.x[:, k].tolist(), res.theta[:, k].tolist()
+    s = ctrl.law(T, x, th, full=True)
+    xd, thd = ctrl.system.rhs(x, s["u"]), s["dtheta"]
+    y = np.abs(np.r_[x, th])
+    yv = np.abs(np.r_[xd, thd])
+    hk = 1e-6 * float(min(1.0, np.min((1.0 + y) / np.where(yv > 0, yv, np.inf))))
+    n = ctrl.n
+    dl = _along(ctrl, T, x, th, xd, thd, hk, -1)[3 * n]
+    dr = _along(ctrl, T, x, th, xd, thd, hk, +1)[3 * n]
+    ul = ctrl.law(T - eta, x, th)[0]
+    ur = ctrl.law(T + eta, x, th)[0]
+    near = (t >= T - w) & (t <= T + w)
+    peak = kappa_rate_peak(T, ctrl.params.eps, ctrl.h)
+    refs = [_bump(t, u, T + w, T + 3 * w), _bump(t, u, T + 3 * w, T + 5 * w)]
+    bump = _bump(t, u, T - w, T + w)
+    return {
+        "run": name, "T": T, "h": ctrl.h, "kappa_rate_peak": peak["peak"], "t_kappa_rate_peak": peak["t_peak"],
+        "abs_u0": float(abs(u[0])), "u_T": float(s["u"]), "u_T_left": float(ul), "u_T_right": float(ur),
+        "du_dt_left": float(dl), "du_dt_right": float(dr), "du_dt_jump": float(dr - dl),
+        "max_abs_u_near_T": float(np.max(np.abs(u[near]))), "fluctuation": bump, "fluctuation_ref": float(max(refs)),
+        "fluctuation_over_u0": float(bump / abs(u[0])) if u[0] else None, "window": window,
+    }
+
+
+# --------------------------------------------------------------------------- the structure of alpha_i
+def barrier_growth(source, result=None, *, state: int | None = None) -> dict:
+    """alpha_i, Lambda_i and the request on x_{i+1} as x_{i+1} nears its boundary, along a run.
+
+    ``state`` is the 1-based index k = i + 1 >= 2 of the state whose boundary matters (default: the
+    state with the smallest mapping margin at the end of the run). With G_i = mu_i g_i Hm_k^{p_i}
+    in (23)-(25), Lambda_i = Lt_i / Hm_k exactly, where Lt_i = [(sigma_i kbar_i/P_i + phi_i) /
+    (mu_i g_lower)]^{1/p_i} does not depend on x_k. So z_k = chi_k - alpha_{k-1} = (x_k - x_k*)/Hm_k
+    with the request x_k* = -Lt_i z_i: the mapping divides the error by Hm_k but does not move the
+    request. Returns the arrays and the times at which x_k* lies outside the stretched bounds.
+    """
+    ctrl, res, name = _resolve(source, result)
+    n = ctrl.n
+    if state is None:
+        state = int(np.argmin(res.Hm[:, -1])) + 1
+    if isinstance(state, bool) or int(state) != state or not (2 <= state <= n):
+        raise ValueError(f"`state` must be an integer in 2..{n} (the state x_k after alpha_(k-1)); got state={state!r}.")
+    k = int(state) - 1
+    i = k - 1
+    Hm = res.Hm[k]
+    Lam = np.empty(res.t.size)
+    for j in range(res.t.size):
+        Lam[j] = ctrl.law(float(res.t[j]), res.x[:, j].tolist(), res.theta[:, j].tolist(), full=True)["Lambda"][i]
+    Lt = Lam * Hm
+    request = -Lt * res.z[i]
+    lo, hi = res.lo[k], res.hi[k]
+    outside = (request > hi) | (request < lo)
+    # the last time the request enters the bounds before the run's end (then outside until the end)
+    if outside[-1]:
+        inside_idx = np.nonzero(~outside)[0]
+        t_out = float(res.t[inside_idx[-1] + 1]) if inside_idx.size else float(res.t[0])
+    else:
+        t_out = None
+    bound = np.where(res.x[k] >= 0, hi, lo)  # the boundary x_k is heading for
+    return {
+        "run": name, "state": state, "status": res.status, "message": res.message, "t": res.t, "Hm": Hm,
+        "gap_state": np.abs(bound - res.x[k]), "gap_request": np.abs(bound - request),
+        "Lambda": Lam, "Lambda_tilde": Lt, "alpha": res.alpha[i], "chi": res.chi[k], "z_next": res.z[k],
+        "x_next": res.x[k], "request": request, "lo": lo, "hi": hi, "u": res.u,
+        "request_outside_since": t_out, "Hm_end": float(Hm[-1]), "request_end": float(request[-1]),
+        "hi_end": float(hi[-1]), "lo_end": float(lo[-1]), "x_end": float(res.x[k][-1]),
+        "max_abs_Lambda": float(np.max(np.abs(Lam))), "max_abs_u_last_second": float(
+            np.max(np.abs(res.u[res.t >= res.t[-1] - 1.0]))),
+    }
+
+
+def barrier_sweep(controller, t: float, x, theta, state: int, decades=(1.0, 9.0), n_points: int = 33) -> dict:
+    """The law at fixed (t, x without x_k, Theta_hat) as x_k approaches its stretched boundary.
+
+    x_k is placed where Hm_k = 10^{-s}, s from ``decades[0]`` to ``decades[1]``, on the side of the
+    boundary x_k currently lies on. Returns Hm_k, Lambda_{k-1}, alpha_{k-1}, chi_k, z_k, Lambda_k,
+    u and the log-log slopes d log|.| / d log Hm_k (Lambda_{k-1} and chi_k: -1 exactly).
+    """
+    if not isinstance(controller, PPTC):
+        raise ValueError(f"`controller` must be a pptc.PPTC; got {type(controller).__name__}.")
+    n = controller.n
+    if isinstance(state, bool) or int(state) != state or not (2 <= state <= n):
+        raise ValueError(f"`state` must be an integer in 2..{n}; got state={state!r}.")
+    k = int(state) - 1
+    con = controller.constraints[k]
+    S, _ = con.S(float(t))
+    if S == 0.0:
+        raise ValueError(f"x_{state} is not constrained at t = {t!r} (S_{state} = 0): no boundary to approach.")
+    L, _, H, _ = con.bounds(float(t))
+    side = 1.0 if x[k] > 0 else -1.0
+    B = H if side > 0 else L
+    s = np.linspace(decades[0], decades[1], int(n_points))
+    hm = 10.0 ** (-s)
+    m = controller.m
+    xs = side * B * (1.0 - hm) ** (1.0 / (2 * m)) / S
+    rows = {key: np.empty(s.size) for key in ("Hm", "Lambda_prev", "alpha_prev", "chi", "z", "Lambda", "u")}
+    for j, v in enumerate(xs):
+        xx = list(map(float, x))
+        xx[k] = float(v)
+        o = controller.law(float(t), xx, list(map(float, theta)), full=True)
+        rows["Hm"][j] = o["Hm"][k]
+        rows["Lambda_prev"][j] = o["Lambda"][k - 1]
+        rows["alpha_prev"][j] = o["alpha"][k - 1]
+        rows["chi"][j] = o["chi"][k]
+        rows["z"][j] = o["z"][k]
+        rows["Lambda"][j] = o["Lambda"][k]
+        rows["u"][j] = o["u"]
+    lh = np.log(rows["Hm"])
+    slopes = {key: float(np.polyfit(lh, np.log(np.abs(rows[key])), 1)[0])
+              for key in ("Lambda_prev", "alpha_prev", "chi", "z", "Lambda", "u")}
+    return {"t": float(t), "state": state, "side": "upper" if side > 0 else "lower", "x_k": xs, **rows,
+            "slopes": slopes}
