@@ -292,7 +292,8 @@ class PPTC:
             L, H = bd[0], bd[2]
             B = L if e <= 0.0 else H
             try:
-                w = (e / B) ** twom if B > 0 else math.inf
+                # a boundary that is not positive (or NaN) leaves no room: outside, whichever side e is on
+                w = (e / B) ** twom if (L > 0.0 and H > 0.0) else math.inf
             except OverflowError:  # |eta/B| far beyond 1: far outside the bounds
                 w = math.inf
             hm = 1.0 - w
@@ -304,7 +305,8 @@ class PPTC:
         return eta, Hm, mu, chi, S
 
     def margins(self, t: float, x) -> list[float]:
-        """Hm_i = 1 - (eta_i/B_i)^{2m} per state: 1 when unconstrained, 0 on the boundary."""
+        """Hm_i = 1 - (eta_i/B_i)^{2m} per state: 1 when unconstrained, 0 on the boundary, -inf where
+        S_i > 0 and a boundary is not positive (or NaN)."""
         yd, _ = self.reference(t)
         return self._map(t, x, yd)[1]
 

@@ -23,8 +23,13 @@ Every right-hand side is evaluated by the library's own ``controller.law(t, x, t
 Limits: unlike :func:`pptc.simulate.simulate`, these systems have no restarts (at T, at the
 ends of the constraint intervals or at the kinks of y_d, which the solver then crosses by
 shrinking its steps) and no terminal boundary event. A trajectory that reaches a stretched
-boundary makes the law's gain infinite: the solver fails, and :func:`simulate_iosys` raises
-RuntimeError. They are meant for runs that stay inside their constraints; use
+boundary makes the law's gain infinite: :func:`simulate_iosys` raises RuntimeError, quickly,
+through the guards that :func:`pptc.simulate.simulate` has too: an evaluation budget
+(``max_nfev``), stall detection (``stall_nfev`` evaluations without advancing), and a check,
+whenever a trial state lies outside the bounds, of the furthest state reached (a margin below
+``near_boundary``: the boundary is reached). A user function (f_i, g_i, y_d, a boundary) that
+raises or returns NaN/inf raises RuntimeError naming it, in :func:`closed_loop_iosys`'s systems
+as well. They are meant for runs that stay inside their constraints; use
 :func:`pptc.simulate.simulate` for runs that may leave them.
 """
 from __future__ import annotations
@@ -36,7 +41,8 @@ import numpy as np
 import control
 
 from .controller import PPTC
-from .simulate import sample_grid, validate_x0
+from .functions import integer, real
+from .simulate import METHODS, _culprit, _inside, sample_grid, validate_x0
 from .systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
@@ -45,6 +51,65 @@ __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_ios
 # undefined), the convention of pptc.simulate: a huge finite derivative makes the solvers reject
 # the trial step and shorten it, where a NaN would poison their step-size control.
 _OUTSIDE = 1e150
+
+
+class IOSimulationError(RuntimeError):
+    """Raised from inside the right-hand side of the closed loop; simulate_iosys re-raises it as
+    RuntimeError with the run's context."""
+
+
+class _Guard:
+    """Evaluation budget, stall detection and the furthest state reached, for simulate_iosys."""
+
+    def __init__(self, controller, max_nfev, stall_nfev, near_boundary):
+        self.controller, self.max_nfev, self.stall_nfev, self.near = controller, max_nfev, stall_nfev, near_boundary
+        self.nfev, self.n_best, self.t_best, self.x_best = 0, 0, -math.inf, None
+
+    def count(self, t):
+        self.nfev += 1
+        if self.nfev > self.max_nfev:
+            raise IOSimulationError(
+                f"more than max_nfev = {self.max_nfev} right-hand-side evaluations (reached t = {self.t_best:.6g} s): "
+                "a run that creeps toward a boundary or an extremely stiff one")
+        if self.nfev - self.n_best > self.stall_nfev:
+            raise IOSimulationError(
+                f"the solver stalled near t = {self.t_best:.6g} s ({self.stall_nfev} evaluations without advancing)")
+
+    def good(self, t, x):
+        if t > self.t_best + 1e-9:
+            self.t_best, self.n_best, self.x_best = t, self.nfev, [float(v) for v in x]
+
+    def near_boundary(self):
+        """A sentence when the furthest state reached lies within near_boundary of a stretched bound."""
+        if self.x_best is None:
+            return None
+        with np.errstate(all="ignore"):
+            try:
+                hm = self.controller.margins(self.t_best, self.x_best)
+            except Exception:
+                return None
+        i = int(np.argmin(hm))
+        if hm[i] < self.near:
+            name = "e_1" if i == 0 else f"x_{i + 1}"
+            return (f"state {i + 1} ({name}) reached its stretched boundary near t = {self.t_best:.6g} s (mapping "
+                    f"margin Hm_{i + 1} = {hm[i]:.3g} < near_boundary = {self.near:g})")
+        return None
+
+
+def _rare(controller, t, z, n, exc, guard):
+    """The closed loop's right-hand side was not finite or raised: raise IOSimulationError when a
+    user function is to blame or the boundary is reached; otherwise return (exc None) or re-raise exc."""
+    x = [float(v) for v in z[:n]]
+    with np.errstate(all="ignore"):
+        found = _culprit(controller, float(t), x)
+    if found is not None and (found[0] == "time" or _inside(controller, float(t), x, math.inf)):
+        raise IOSimulationError(found[1])
+    if guard is not None:
+        why = guard.near_boundary()
+        if why:
+            raise IOSimulationError(why)
+    if exc is not None:
+        raise exc
 
 
 def _check_controller(controller):
@@ -97,25 +162,45 @@ def closed_loop_iosys(controller: PPTC, name: str | None = None) -> control.Nonl
     """
     _check_controller(controller)
     _check_name(name)
+    return _closed_loop(controller, name, None)
+
+
+def _closed_loop(controller, name, guard):
     n = controller.n
     law, rhs = controller.law, controller.system.rhs
 
     def updfcn(t, z, u_in, params):
+        if guard is not None:
+            guard.count(t)
         x = z[:n]
         try:
             u, dth = law(t, x, z[n:])
         except OverflowError:
+            _rare(controller, t, z, n, None, guard)
             return np.full(2 * n, _OUTSIDE)
+        except Exception as exc:
+            _rare(controller, t, z, n, exc, guard)
         if not math.isfinite(u):
+            _rare(controller, t, z, n, None, guard)
             return np.full(2 * n, _OUTSIDE)
-        d = rhs(x, u) + dth
-        return np.array(d) if all(map(math.isfinite, d)) else np.full(2 * n, _OUTSIDE)
+        try:
+            d = rhs(x, u) + dth
+        except Exception as exc:
+            _rare(controller, t, z, n, exc, guard)
+        if all(map(math.isfinite, d)):
+            if guard is not None:
+                guard.good(t, x)
+            return np.array(d)
+        _rare(controller, t, z, n, None, guard)
+        return np.full(2 * n, _OUTSIDE)
 
     def outfcn(t, z, u_in, params):
         try:
             u, _ = law(t, z[:n], z[n:])
         except OverflowError:
             u = math.nan
+        except Exception as exc:
+            _rare(controller, t, z, n, exc, None)
         return np.array([z[0], u])
 
     return control.nlsys(
@@ -201,7 +286,8 @@ def controller_iosys(controller: PPTC, name: str | None = None) -> control.Nonli
                          name=name if name is not None else "pptc_controller", dt=0)
 
 
-def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **solve_ivp_kwargs):
+def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, *, max_nfev: int = 200_000,
+                   stall_nfev: int = 20_000, near_boundary: float = 1e-3, **solve_ivp_kwargs):
     """Simulate :func:`closed_loop_iosys` with :func:`control.input_output_response`.
 
     Parameters
@@ -215,6 +301,14 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
     dt : float, optional
         Spacing of the output samples (s), default 0.01 (the samples are the grid of
         :func:`pptc.simulate.simulate`: :func:`pptc.simulate.sample_grid`).
+    max_nfev : int, optional
+        Budget of right-hand-side evaluations (default 200000, some seconds): beyond it the call
+        raises RuntimeError. The runs of the paper need about 15000.
+    stall_nfev : int, optional
+        Evaluations without advancing in time after which the call raises (default 20000).
+    near_boundary : float, optional
+        Mapping margin Hm_i in (0, 1) below which the furthest state reached counts as on its
+        boundary when a trial state lands outside the bounds (default 1e-3, as simulate).
     **solve_ivp_kwargs
         Passed to :func:`scipy.integrate.solve_ivp` through ``input_output_response``.
         ``method`` (default ``"LSODA"``, as :func:`pptc.simulate.simulate`; python-control's
@@ -239,7 +333,9 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
     RuntimeError
         If the solver fails, or returns a sample that is non-finite or on or outside a
         stretched bound (typically because the trajectory reached a stretched boundary: this
-        closed loop has no boundary event; use :func:`pptc.simulate.simulate` then).
+        closed loop has no boundary event; use :func:`pptc.simulate.simulate` then); if the
+        evaluation budget is spent or the solver stalls; if a user function raises or returns
+        NaN/inf (the message names it, with t and x).
 
     Notes
     -----
@@ -250,30 +346,52 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, **sol
     _check_controller(controller)
     n = controller.n
     x0 = validate_x0(x0, n)
-    if not (isinstance(t_final, (int, float)) and math.isfinite(t_final) and t_final > 0):
+    t_final, dt = real(t_final, "t_final"), real(dt, "dt")
+    if not (math.isfinite(t_final) and t_final > 0):
         raise ValueError(f"`t_final` must be positive and finite; got t_final={t_final!r}.")
-    if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0 < dt <= t_final):
+    if not (math.isfinite(dt) and 0 < dt <= t_final):
         raise ValueError(f"`dt` must be positive, finite and at most t_final={t_final!r}; got dt={dt!r}.")
+    max_nfev, stall_nfev = integer(max_nfev, "max_nfev"), integer(stall_nfev, "stall_nfev")
+    near_boundary = real(near_boundary, "near_boundary")
+    if not (0 < near_boundary < 1):
+        raise ValueError(f"`near_boundary` must lie in (0, 1); got near_boundary={near_boundary!r}.")
     for bad in ("t_eval", "events", "vectorized"):
         if bad in solve_ivp_kwargs:
             raise ValueError(f"`{bad}` cannot be passed to simulate_iosys; got {bad}={solve_ivp_kwargs[bad]!r}.")
     kw = {"rtol": 1e-6, "atol": 1e-8}
     kw.update(solve_ivp_kwargs)
     method = kw.pop("method", "LSODA")
+    if not isinstance(method, str) or method not in METHODS:
+        raise ValueError(f"`method` must be one of {', '.join(METHODS)}; got method={method!r}.")
+    for k in ("rtol", "atol"):
+        v = real(kw[k], k)
+        if not (math.isfinite(v) and v > 0):
+            raise ValueError(f"`{k}` must be positive and finite; got {k}={kw[k]!r}.")
     grid = sample_grid(float(t_final), dt)
     z0 = np.concatenate([x0, np.asarray(controller.theta0, dtype=float)])
-    sys = closed_loop_iosys(controller)
+    guard = _Guard(controller, max_nfev, stall_nfev, near_boundary)
+    sys = _closed_loop(controller, "pptc_closed_loop", guard)
     with np.errstate(all="ignore"):
         try:
             resp = control.input_output_response(
                 sys, timepts=grid, inputs=0.0, initial_state=z0, return_states=True,
                 solve_ivp_method=method, solve_ivp_kwargs=kw, squeeze=False,
             )
+        except IOSimulationError as exc:
+            raise RuntimeError(
+                f"simulate_iosys: {exc} (solver {method}, [0, {t_final!r}], {guard.nfev} evaluations); this closed loop "
+                "has no boundary event: use pptc.simulate.simulate for a run that may leave its constraints or fail."
+            ) from None
         except RuntimeError as exc:
             raise RuntimeError(
                 f"simulate_iosys: the solver ({method}) failed on [0, {t_final!r}] ({exc}); this closed loop "
                 "has no boundary event, so a run that reaches a stretched boundary fails here: use "
                 "pptc.simulate.simulate for it."
+            ) from exc
+        except Exception as exc:  # an exception of the law itself at a wild trial state, say
+            raise RuntimeError(
+                f"simulate_iosys: the right-hand side raised {type(exc).__name__}: {exc} (solver {method}, "
+                f"[0, {t_final!r}], furthest t = {guard.t_best:.6g} s); use pptc.simulate.simulate for this run."
             ) from exc
     t, y, x = np.asarray(resp.time), np.asarray(resp.outputs), np.asarray(resp.states)
     # A solver may step past a barrier and still report success (LSODA does): accept only

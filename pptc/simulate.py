@@ -36,6 +36,7 @@ _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bound
 # boundaries whose validated parameters make them positive and finite for every t > 0 (their own
 # __post_init__ checks it): the grid check before a run skips them (subclasses are checked)
 _POSITIVE_BY_CONSTRUCTION = (Constant, Sinusoid, ExpApproach, Hyperbolic)
+USER_BOUNDARY_DT = 1e-3  # spacing of the check of a user's boundary (Custom, subclasses) before a run
 # arrays of an 'ok' result that hold only finite numbers (lo/hi are -inf/inf where there is no
 # bound, L/H/Ldot/Hdot NaN for a state without constraint: those are markers, not failures)
 FINITE_SIGNALS = ("t", "x", "theta", "u", "yd", "e1", "z", "alpha", "chi", "S", "Hm", "kappa")
@@ -381,18 +382,22 @@ def _check_boundaries(controller, t_final, dt):
     H_2(0) = 0) makes the run infeasible, which is a finding about the data, not bad input.
     """
     t = np.arange(dt, t_final + dt / 2, dt)
-    where = "(checked on the output grid where its constraint is active, before integrating)"
+    fine = min(dt, USER_BOUNDARY_DT)
+    tf = np.arange(fine, t_final + fine / 2, fine) if fine < dt else t
+    where = "(checked every {:g} s where its constraint is active, before integrating)"
     for i, con in enumerate(controller.constraints):
         if not con.active:
             continue
         for ts, te in con.intervals:
-            tt = t[(t >= ts) & (t <= te)].tolist()
-            if not tt:
-                continue
             vals = {}
             for sym, bnd in (("L", con.lower), ("H", con.upper)):
                 if type(bnd) in _POSITIVE_BY_CONSTRUCTION:
                     continue
+                grid = tf if isinstance(bnd, Custom) or type(bnd) not in _POSITIVE_BY_CONSTRUCTION else t
+                tt = grid[(grid >= ts) & (grid <= te)].tolist()
+                if not tt:
+                    continue
+                step = fine if grid is tf else dt
                 try:
                     v = np.array([bnd(tk) for tk in tt], dtype=float)
                     if v.shape != (len(tt), 2) or not np.all(np.isfinite(v)):
@@ -403,15 +408,16 @@ def _check_boundaries(controller, t_final, dt):
                             r = bnd(tk)
                             val, rate = r
                         except Exception as exc:
-                            return f"{_boundary_name(i, sym)} raised {type(exc).__name__}: {exc} at t = {tk:.6g} s {where}"
+                            return (f"{_boundary_name(i, sym)} raised {type(exc).__name__}: {exc} at t = {tk:.6g} s "
+                                    + where.format(step))
                         bad, bad_r = _bad_value(val), _bad_value(rate)
                         if bad or bad_r:
                             who = _boundary_name(i, sym) + ("" if bad else " (its rate)")
-                            return f"{who} {bad or bad_r} at t = {tk:.6g} s {where}"
+                            return f"{who} {bad or bad_r} at t = {tk:.6g} s " + where.format(step)
                     continue
-                vals[sym] = v[:, 0]
+                vals[sym] = (v[:, 0], tt)
             for sym in ("L", "H"):  # L first, as the message has always named it first
-                v = vals.get(sym)
+                v, tt = vals.get(sym, (None, None))
                 if v is not None and not np.all(v > 0):
                     k = int(np.argmax(~(v > 0)))
                     raise ValueError(
@@ -436,12 +442,15 @@ def _check_rates(controller, t_final):
     ref = controller.reference
     items.append(("`reference`", "the reference y_d", "derivative dy_d/dt", ref, tuple(getattr(ref, "breaks", ()))))
     for arg, who, rate_name, pair, breaks in items:
-        pts = check_points(t_final, breaks)
-        try:
-            bad = derivative_mismatch(pair, pts)
-        except Exception as exc:
-            return (f"{who} raised {type(exc).__name__}: {exc} while its {rate_name} was checked at a t in "
-                    f"(0, {t_final:g}] (before integrating)")
+        bad = None
+        for tp in check_points(t_final, breaks):
+            try:
+                bad = derivative_mismatch(pair, [tp])
+            except Exception as exc:
+                return (f"{who} raised {type(exc).__name__}: {exc} near t = {tp:.6g} s (while its {rate_name} was "
+                        "checked against central differences, before integrating)")
+            if bad is not None:
+                break
         if bad is None:
             continue
         t, r, fd, h = bad
@@ -675,7 +684,7 @@ def simulate(
             m = min(margins(t, xl))
         except Exception as exc:
             rare(t, list(xl) + [0.0] * n, exc)
-        if m != m:  # NaN: a user function returned one
+        if not m > boundary_tol:  # at or beyond a boundary, or NaN: is a user function or a boundary to blame?
             rare(t, list(xl) + [0.0] * n, None)
         return m
 
@@ -718,7 +727,7 @@ def simulate(
                     sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
             except _UserFault as uf:
                 progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-                t_end = _samples_before_fault(uf, rhs, a, y0, te, events, rtol, atol, max_step, ts, ys)
+                t_end = _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys)
                 status, message = "failed", f"{uf.text}; the run stops there."
                 break
             keep = slice(1, None) if ts and te[0] == a else slice(None)
@@ -800,7 +809,7 @@ def simulate(
     return res
 
 
-def _samples_before_fault(uf, rhs, a, y0, te, events, rtol, atol, max_step, ts, ys):
+def _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys):
     """After a user fault at uf.t in a segment starting at a: integrate [a, t) again (solve_ivp
     stops at its end point, so the fault is not met while t creeps down to where it starts) and
     keep the samples. Returns the time of the fault."""
@@ -815,7 +824,7 @@ def _samples_before_fault(uf, rhs, a, y0, te, events, rtol, atol, max_step, ts, 
         try:
             with np.errstate(all="ignore"), warnings.catch_warnings():
                 warnings.simplefilter("ignore")
-                sol = solve_ivp(rhs, (a, stop), y0, method="Radau", t_eval=tev, events=events, rtol=rtol,
+                sol = solve_ivp(rhs, (a, stop), y0, method=method, t_eval=tev, events=events, rtol=rtol,
                                 atol=atol, max_step=max_step)
         except _UserFault as again:
             t_fault = min(t_fault, again.t)
