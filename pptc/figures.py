@@ -330,12 +330,10 @@ def _colors(n):
 
 
 def _new_figure(height, fig=None):
+    """A figure with no layout engine: pptc.plotting places the axes itself (fast and reproducible)."""
     import matplotlib.pyplot as plt
 
-    if fig is None:
-        return plt.figure(figsize=(_FIGSIZE_WIDTH, height), layout="constrained")
-    fig.set_layout_engine("constrained")
-    return fig
+    return plt.figure(figsize=(_FIGSIZE_WIDTH, height)) if fig is None else fig
 
 
 def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
@@ -348,7 +346,7 @@ def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
         ``{run name: SimulationResult}`` (or one result per run in the figure's order), e.g. from
         :func:`simulate_figure`; simulated here when None. Ignored by Figs. 1 and 2.
     fig : matplotlib Figure, optional
-        Drawn into (given constrained layout); a new figure otherwise.
+        Drawn into (best without a layout engine: the axes are placed here); a new figure otherwise.
     title : bool
         Put the figure's title above it (the book puts it in the caption instead).
 
@@ -357,16 +355,27 @@ def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
     FigureDrawing
     """
     figure = _figure(name)
+    heading = figure.title if title else None
     if figure.kind == "stretching":
-        d = _draw_stretching(figure, fig)
+        d = _draw_stretching(figure, fig, heading)
     elif figure.kind == "diagram":
-        d = _draw_diagram(figure, fig)
+        d = _draw_diagram(figure, fig, heading)
     else:
-        d = _draw_simulation(figure, _results_dict(figure, results), fig)
+        d = _draw_simulation(figure, _results_dict(figure, results), fig, heading)
     d.title = figure.title
-    if title:
-        d.figure.suptitle(figure.title, fontsize=11)
     return d
+
+
+_TITLE_IN = 0.45  # inches above a figure for its title (draw(..., title=True))
+
+
+def _container(fig, height, heading):
+    """(figure, the (sub)figure to draw in): room for ``heading`` above when it is given."""
+    fig = _new_figure(height + (_TITLE_IN if heading else 0.0), fig)
+    if not heading:
+        return fig, fig
+    fig.suptitle(heading, fontsize=11, y=1.0 - 0.12 / (height + _TITLE_IN), va="top")
+    return fig, fig.subfigures(2, 1, height_ratios=[_TITLE_IN, height])[1]
 
 
 def _groups(figure, layout):
@@ -401,21 +410,7 @@ def _coincident(results, drawn, tol=0.025):
     return out
 
 
-def _wide_rows(results, rows, zoom, guides, T, t_final):
-    """The state rows that plotting.plot_runs would draw symmetric-log over the whole horizon."""
-    import matplotlib.pyplot as plt
-
-    probe = plt.figure()
-    try:
-        clean = [{k: v for k, v in q.items() if k not in ("nums", "why", "state")} for q in guides]
-        h = plotting.plot_runs(results, rows=rows, zoom=zoom, guides=clean, fig=probe, T=T, t_final=t_final,
-                               legend=False)
-        return {row for (row, col), sc in h["scales"].items() if col == "whole" and sc == "symlog" and row != "u"}
-    finally:
-        plt.close(probe)
-
-
-def _draw_simulation(figure, results, fig):
+def _draw_simulation(figure, results, fig, heading=None):
     layout = LAYOUTS.get(figure.name, Layout(figure.title))
     groups = _groups(figure, layout)
     number = {run.name: k for k, run in enumerate(figure.runs, start=1)}
@@ -479,9 +474,9 @@ def _draw_simulation(figure, results, fig):
     heights = [row_h * len(rows) + 0.9 + (0.35 if len(plans) > 1 else 0.0) + 0.2 * math.ceil((len(gd) + len(gu) + 4) / 2)
                for g, _, gd, rows, gu in plans]
     extra = 2.6 if layout.input_panels else 0.0
-    fig = _new_figure(sum(heights) + extra, fig)
+    fig, box = _container(fig, sum(heights) + extra, heading)
     parts = len(plans) + (1 if extra else 0)
-    subs = [fig] if parts == 1 else list(np.atleast_1d(fig.subfigures(parts, 1, height_ratios=heights + (
+    subs = [box] if parts == 1 else list(np.atleast_1d(box.subfigures(parts, 1, height_ratios=heights + (
         [extra] if extra else []))))
     axes, handles = {}, {}
     wide = None
@@ -489,7 +484,7 @@ def _draw_simulation(figure, results, fig):
         wide = set()
         for g, runs, g_drawn, rows, guides in plans:
             if g_drawn:
-                wide |= _wide_rows([results[r.name] for r in g_drawn], rows, zoom, guides, T, t_final)
+                wide |= plotting.wide_rows([results[r.name] for r in g_drawn], rows, zoom, dict(g.overlays), guides)
     for (g, runs, g_drawn, rows, guides), sub in zip(plans, subs):
         if len(plans) > 1 and g.title:
             sub.suptitle(g.title, x=0.01, ha="left", fontsize=10.5, fontweight="bold")
@@ -692,9 +687,10 @@ def _scalar(v):
 
 
 # --------------------------------------------------------------------------- Figs. 1 and 2
-def _draw_stretching(figure, fig):
-    fig = _new_figure(3.8, fig)
-    ax = fig.add_subplot(111)
+def _draw_stretching(figure, fig, heading=None):
+    fig, box = _container(fig, 3.8, heading)
+    ax = box.add_subplot(111)
+    box.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.96)
     h = plotting.plot_stretching(FIG1_SIGMAS, FIG1_INTERVALS, FIG1_Q, FIG1_T, ax=ax)
     # the half-value distance before the first interval, per sigma: what "converges faster" means
     ts = FIG1_INTERVALS[0][0]
@@ -717,7 +713,7 @@ def _draw_stretching(figure, fig):
     return FigureDrawing(figure.name, fig, cap, axes={"stretching": ax}, handles={"stretching": h})
 
 
-def _draw_diagram(figure, fig):
+def _draw_diagram(figure, fig, heading=None):
     run = RUNS["fig3"]
     ctrl = run.build()
     st = plotting.diagram_structure(ctrl)
@@ -726,6 +722,8 @@ def _draw_diagram(figure, fig):
         fig = h["ax"].figure
     else:
         h = plotting.plot_block_diagram(ctrl, ax=fig.add_subplot(111))
+    if heading:  # the diagram leaves room at its top
+        fig.suptitle(heading, fontsize=11)
     steps = "; ".join(f"step {s['step']} ({s['state']}): "
                       + ("no constraint" if s["constraint"] == "none" else
                          f"{s['constraint']} on " + ", ".join(f"[{a:g}, {'inf' if b is None else f'{b:g}'}]"
@@ -733,8 +731,8 @@ def _draw_diagram(figure, fig):
                       for s in st["steps"])
     cap = "\n\n".join([
         _title_sentence(figure),
-        f"Drawn from the controller of run {run.name} ({st['system']}, n = {st['n']}, T = {st['T']:g} s), not copied from the paper: one column per backstepping step with the stretching S_i "
-        f"(15) and eta_i (16), the NMF chi_i (17)-(19), z_i, the virtual control alpha_i (24) with Lambda_i (25), "
+        f"Drawn from the controller of run {run.name} ({st['system']}, n = {st['n']}, T = {st['T']:g} s), not copied "
+        f"from the paper: one column per backstepping step with the stretching S_i (15) and eta_i (16), the NMF chi_i (17)-(19), z_i, the virtual control alpha_i (24) with Lambda_i (25), "
         f"and the fuzzy basis with the adaptive law (26); kappa(t) of (6) feeds every step; u = alpha_n drives the "
         f"plant (1), whose states are fed back. Constraints read from the run: {steps}.",
     ])

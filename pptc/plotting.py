@@ -22,7 +22,7 @@ import textwrap
 import numpy as np
 
 __all__ = ["plot_runs", "plot_result", "plot_input_log", "row_keys", "constrained_states", "choose_zoom",
-           "transient_end", "plot_stretching", "plot_block_diagram", "diagram_structure", "status_label",
+           "transient_end", "wide_rows", "plot_stretching", "plot_block_diagram", "diagram_structure", "status_label",
            "short_message", "ZOOM_LADDER"]
 
 ZOOM_LADDER = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)  # widths (s) the zoom column may take
@@ -154,7 +154,7 @@ def _same_spans(spans, ref, t_end, tol=0.05):
     return len(cut) == len(spans) and all(abs(a - c) <= tol and abs(b - d) <= tol for (a, b), (c, d) in zip(spans, cut))
 
 
-def _thin(t, y, n_bins: int = 1500):
+def _thin(t, y, n_bins: int = 800):
     """(t, y) with at most about 4 samples per bin of ``n_bins`` equal bins in time: each bin keeps its
     first sample, its minimum and its maximum, so spikes survive; NaN runs keep their ends (the gaps)."""
     t, y = np.asarray(t, float), np.asarray(y, float)
@@ -241,6 +241,57 @@ def choose_zoom(results, rows=None, overlays=None, T=None, ladder=ZOOM_LADDER):
 
 
 # --------------------------------------------------------------------------- runs on rows, two time scales
+_GAPS = {"left": 0.85, "right": 0.2, "wgap": 0.8, "top": 0.3, "title": 0.32, "hgap": 0.3, "xlabel": 0.5}  # inches
+
+
+def _root(fig):
+    get = getattr(fig, "get_figure", None)
+    try:
+        return get(root=True) if get is not None else fig
+    except TypeError:  # matplotlib < 3.10: SubFigure.figure is the root
+        return getattr(fig, "figure", fig)
+
+
+def _size_in(fig):
+    """(width, height) of a Figure or SubFigure in inches."""
+    dpi = _root(fig).dpi
+    return fig.bbox.width / dpi, fig.bbox.height / dpi
+
+
+def _renderer(fig):
+    root = _root(fig)
+    get = getattr(root.canvas, "get_renderer", None)
+    return get() if get is not None else root._get_renderer()
+
+
+def _grid_kw(fig, n_rows, n_cols, bottom_in, width_ratios=None, top_extra=0.0, gaps=_GAPS):
+    """GridSpec keywords that place n_rows x n_cols axes with margins and gaps given in inches."""
+    W, H = _size_in(fig)
+    top_in = gaps["top"] + top_extra
+    ax_h = max((H - top_in - bottom_in - (n_rows - 1) * gaps["hgap"]) / n_rows, 0.3)
+    ax_w = max((W - gaps["left"] - gaps["right"] - (n_cols - 1) * gaps["wgap"]) / n_cols, 0.5)
+    kw = {"left": gaps["left"] / W, "right": 1.0 - gaps["right"] / W, "top": 1.0 - top_in / H,
+          "bottom": min(bottom_in / H, 1.0 - top_in / H - 0.05), "hspace": gaps["hgap"] / ax_h,
+          "wspace": gaps["wgap"] / ax_w}
+    if width_ratios is not None:
+        kw["width_ratios"] = width_ratios
+    return kw
+
+
+def _bottom_legend(fig, handles, names, ncols, fontsize=8):
+    """A legend centred at the bottom of ``fig``, in fewer columns when it would not fit; (legend, height in)."""
+    W, _ = _size_in(fig)
+    renderer = _renderer(fig)
+    for nc in range(max(1, ncols), 0, -1):
+        leg = fig.legend(handles, names, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncols=nc, fontsize=fontsize,
+                         frameon=False, borderaxespad=0.2)
+        bb = leg.get_window_extent(renderer)
+        dpi = _root(fig).dpi
+        if bb.width / dpi <= W - 0.1 or nc == 1:
+            return leg, bb.height / dpi
+        leg.remove()
+
+
 def _set_symlog(ax, linthresh, ylim):
     """Symmetric-log y-axis, linear on [-linthresh, linthresh], ticks at 0 and +-powers of ten."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
@@ -284,6 +335,35 @@ def _validate_rows(rows, results):
             raise ValueError(f"`rows` entries must be 'y', 'u', 'e1' or 'x2'..'x{n}'; got {key!r}.") from None
         if i >= n:
             raise ValueError(f"`rows` names state {key!r}, but the results have only {n} states.")
+
+
+def wide_rows(results, rows, zoom=None, overlays=None, guides=()) -> set:
+    """The state rows whose unstretched boundaries lie more than 20 times farther from 0 than the
+    state itself after the first ``zoom`` seconds: :func:`plot_runs` draws them symmetric-log over
+    the whole horizon, so that a wide box does not flatten the state."""
+    overlays = overlays or {}
+    out = set()
+    for key in rows:
+        if key in ("y", "u"):
+            continue
+        sig, bnd = [], []
+        for r in results:
+            t = np.asarray(r.t, float)
+            late = t >= (zoom or 0.0) - 1e-12
+            for s in [_signal(r, key)] + [_overlay(r, nm) for nm in overlays.get(key, ())]:
+                sig.append(_range(s[late]))
+            b = _bounds(r, key)
+            if b is not None:
+                bnd.append(_range(-b[3][b[2]], b[4][b[2]]))
+        for g in guides:
+            if g["row"] == key and g.get("on") is not None:
+                on = np.asarray(g["on"], bool)
+                bnd.append(_range(np.asarray(g["lo"], float)[on], np.asarray(g["hi"], float)[on]))
+        sig_r, bnd_r = _union(*sig), _union(*bnd)
+        if sig_r is not None and bnd_r is not None:
+            if max(abs(bnd_r[0]), abs(bnd_r[1])) > _WIDE * max(abs(sig_r[0]), abs(sig_r[1]), 1e-12):
+                out.add(key)
+    return out
 
 
 def _limits(core, full, zoom_col, settled=None, symlog=False):
@@ -380,9 +460,6 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     ``legend`` and ``legend_entries`` (labels).
     """
     plt = _plt()
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
     results = list(results)
     if not results:
         raise ValueError("`results` must hold at least one result.")
@@ -414,11 +491,26 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
         colors = [cyc[k % len(cyc)] for k in range(len(results))]
     linestyles = list(linestyles) if linestyles is not None else ["-"] * len(results)
 
+    guides = [dict(g) for g in guides]
+    for g_index, g in enumerate(guides):
+        g.setdefault("color", GUIDE_COLORS[g_index % len(GUIDE_COLORS)])
+    handles, names = _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final)
+
     own_axes = axes is None
+    legend_artist = None
     if axes is None:
         if fig is None:
-            fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4), layout="constrained")
-        kw = {"width_ratios": [2.3, 1.0]} if zoom else {}
+            fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4))
+        ratios = [2.3, 1.0] if zoom else None
+        if _root(fig).get_layout_engine() is None:  # place everything here: fast, and the same each time
+            bottom = _GAPS["xlabel"]
+            if legend:
+                legend_artist, h_leg = _bottom_legend(fig, handles, names, legend_ncols or 2)
+                bottom += h_leg + 0.05
+            top_extra = _GAPS["title"] if getattr(fig, "_suptitle", None) is not None else 0.0
+            kw = _grid_kw(fig, len(rows), len(cols), bottom, ratios, top_extra)
+        else:
+            kw = {"width_ratios": ratios} if ratios else {}
         axs = fig.subplots(len(rows), len(cols), sharex="col", squeeze=False, gridspec_kw=kw)
     else:
         axs = np.asarray(axes, dtype=object)
@@ -431,10 +523,8 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     out = {"figure": fig, "axes": {}, "rows": rows, "columns": cols, "zoom": zoom, "lines": {}, "bounds": {},
            "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {}}
     windows = {"whole": (0.0, t_final), "zoom": (0.0, zoom)}
+    wide = wide_rows(results, rows, zoom, overlays, guides) if wide is None else set(wide)
     split = zoom or 0.0
-    guides = [dict(g) for g in guides]
-    for g_index, g in enumerate(guides):
-        g.setdefault("color", GUIDE_COLORS[g_index % len(GUIDE_COLORS)])
 
     for ri, key in enumerate(rows):
         bnds = [_bounds(r, key) for r in results]
@@ -450,7 +540,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
             out["axes"][(key, col)] = ax
             w0, w1 = windows[col]
             # ---- ranges
-            core, full, settled, core_sig, core_bnd = [], [], [], [], []
+            core, full, settled, core_sig = [], [], [], []
             for k, r in enumerate(results):
                 t = np.asarray(r.t, float)
                 sigs = [_signal(r, key)] + [_overlay(r, nm) for nm in overlays.get(key, ())]
@@ -467,13 +557,13 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                 if bnds[k] is not None:  # the unstretched boundaries, where they hold
                     on = bnds[k][2] & inwin
                     rb = _range(-bnds[k][3][on], bnds[k][4][on])
-                    core.append(rb), full.append(rb), settled.append(rb), core_bnd.append(rb)
+                    core.append(rb), full.append(rb), settled.append(rb)
             for _, g in row_guides:
                 if g.get("on") is not None:
                     gt = np.asarray(g["t"], float)
                     on = np.asarray(g["on"], bool) & (gt <= w1 + 1e-12)
                     rb = _range(np.asarray(g["lo"], float)[on], np.asarray(g["hi"], float)[on])
-                    core.append(rb), full.append(rb), settled.append(rb), core_bnd.append(rb)
+                    core.append(rb), full.append(rb), settled.append(rb)
                 if g.get("start") is not None:
                     rs = (float(g["start"][1]), float(g["start"][1]))
                     core.append(rs), full.append(rs), settled.append(rs)
@@ -484,15 +574,12 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                 ylim, scale, lt, clipped = _limits(None, full_r, True, late, True)
             else:
                 ylim, scale, lt, clipped = _limits(core_r, full_r, col == "zoom", settled_r, key in symlog)
-            sig_r, bnd_r = _union(*core_sig), _union(*core_bnd)
-            if col == "whole" and key not in ("y", "u") and sig_r is not None:
-                a_sig = max(abs(sig_r[0]), abs(sig_r[1]), 1e-12)
-                is_wide = bnd_r is not None and max(abs(bnd_r[0]), abs(bnd_r[1])) > _WIDE * a_sig
-                if (is_wide if wide is None else key in wide):  # a wide box: symlog keeps both in view
-                    lt = 10.0 ** math.ceil(math.log10(a_sig))
-                    lo, hi = core_r
-                    ylim = (lo * 1.5 if lo < -lt else -1.2 * lt, hi * 1.5 if hi > lt else 1.2 * lt)
-                    scale = "symlog"
+            sig_r = _union(*core_sig)
+            if col == "whole" and key in wide and sig_r is not None:  # a wide box: symlog keeps both in view
+                lt = 10.0 ** math.ceil(math.log10(max(abs(sig_r[0]), abs(sig_r[1]), 1e-12)))
+                lo, hi = core_r
+                ylim = (lo * 1.5 if lo < -lt else -1.2 * lt, hi * 1.5 if hi > lt else 1.2 * lt)
+                scale = "symlog"
             if scale == "symlog":
                 _set_symlog(ax, lt, ylim)
             ax.set_ylim(*ylim)
@@ -581,15 +668,32 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     for ci in range(len(cols)):
         axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
 
-    # ---- the legend: runs, then the meaning of the styles
+    out["legend_entries"] = names
+    out["legend"] = legend_artist
+    if legend and legend_artist is None:
+        if own_axes:
+            out["legend"] = fig.legend(handles, names, loc="outside lower center", ncols=legend_ncols or 2,
+                                       fontsize=8, frameon=False)
+        else:
+            out["legend"] = axs[-1, 0].legend(handles, names, fontsize=7, loc="best")
+    return out
+
+
+def _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final):
+    """(handles, labels) of the legend: the runs, then what the line styles and the shading mean."""
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
+
     handles = [Line2D([], [], color=colors[k], lw=1.8, ls=linestyles[k]) for k in range(len(results))]
     names = [lab + status_label(r) for lab, r in zip(labels, results)]
     if "y" in rows:
         handles.append(Line2D([], [], color="k", ls="--", lw=1.0)), names.append(r"$y_d$")
-    if any(b for b in out["bounds"]):
+    state_rows = [k for k in rows if k not in ("y", "u")]
+    bounded = [b for r in results for k in state_rows if (b := _bounds(r, k)) is not None]
+    if bounded:
         handles.append(Line2D([], [], color="0.3", ls=(0, (5, 2)), lw=1.0))
         names.append(r"stretched bounds $-L_i/S_i$, $H_i/S_i$ (21)")
-    if any(out["spans"].values()):
+    if any(b[2].any() for b in bounded):
         handles.append(Patch(color="0.88")), names.append(r"constraint interval ($S_i = 1$)")
     for nm in sorted({nm for v in overlays.values() for nm in v}):
         handles.append(Line2D([], [], color="0.3", ls="-.", lw=1.1))
@@ -598,20 +702,11 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
         handles.append(Line2D([], [], color=g["color"], ls=":", lw=1.5,
                               marker="o" if g.get("start") is not None else None, mfc="none", mec=g["color"]))
         names.append(g["label"])
-    if out["T"]:
+    if T is not None and T <= t_final:
         handles.append(Line2D([], [], color="0.25", ls=":", lw=1.1)), names.append(f"prescribed time T = {T:g} s")
-    if out["stop"]:
+    if any(r.status != "ok" and r.t.size > 1 for r in results):
         handles.append(Line2D([], [], color="0.3", ls="none", marker="x", ms=7, mew=2)), names.append("run stopped")
-    out["legend_entries"] = names
-    out["legend"] = None
-    if legend:
-        ncols = legend_ncols or (2 if max(len(s) for s in names) > 45 else 3)
-        if own_axes:
-            out["legend"] = fig.legend(handles, names, loc="outside lower center", ncols=ncols, fontsize=8,
-                                       frameon=False)
-        else:
-            out["legend"] = axs[-1, 0].legend(handles, names, fontsize=7, loc="best")
-    return out
+    return handles, names
 
 
 def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=None, fig=None, T=None,
@@ -633,8 +728,9 @@ def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=N
     linestyles = list(linestyles) if linestyles is not None else ["-"] * len(results)
     if axes is None:
         if fig is None:
-            fig = plt.figure(figsize=(10.0, 2.8), layout="constrained")
-        ax_u, ax_e = fig.subplots(1, 2)
+            fig = plt.figure(figsize=(10.0, 2.8))
+        kw = _grid_kw(fig, 1, 2, _GAPS["xlabel"]) if _root(fig).get_layout_engine() is None else {}
+        ax_u, ax_e = fig.subplots(1, 2, gridspec_kw=kw)
     else:
         ax_u, ax_e = axes
         fig = ax_u.figure
@@ -649,13 +745,15 @@ def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=N
             continue
         energy = np.concatenate(([0.0], np.cumsum(0.5 * (u[1:] ** 2 + u[:-1] ** 2) * np.diff(t))))
         lab = None if labels is None else labels[k]
-        out["lines"][(k, "abs_u")], = ax_u.loglog(t[keep], np.maximum(np.abs(u[keep]), 1e-12), color=colors[k],
-                                                  lw=1.3, ls=linestyles[k], label=lab)
-        out["lines"][(k, "energy")], = ax_e.loglog(t[keep], np.maximum(energy[keep], 1e-300), color=colors[k],
-                                                   lw=1.3, ls=linestyles[k])
+        # thinned on log t, where the samples crowd at the start
+        lt, au = _thin(np.log10(t[keep]), np.maximum(np.abs(u[keep]), 1e-12))
+        le, en = _thin(np.log10(t[keep]), np.maximum(energy[keep], 1e-300))
+        out["lines"][(k, "abs_u")], = ax_u.loglog(10.0 ** lt, au, color=colors[k], lw=1.3, ls=linestyles[k], label=lab)
+        out["lines"][(k, "energy")], = ax_e.loglog(10.0 ** le, en, color=colors[k], lw=1.3, ls=linestyles[k])
         lows.append(float(np.max(energy)) * 1e-8)
         t_hi = max(t_hi, float(t[-1]))
     for ax in (ax_u, ax_e):
+        ax.minorticks_off()  # a tick per decade is enough, and minor ticks cost most of the drawing time
         ax.set_xlim(t_min, t_hi)
         ax.grid(True, which="major", alpha=0.3)
         ax.tick_params(labelsize=8)
@@ -724,7 +822,7 @@ def plot_stretching(sigmas, intervals, q, t_range, ax=None, n_samples: int = 400
     ax.set_xlabel(r"$t$ (s)")
     ax.set_ylabel(r"$S_i(t)$")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, loc="upper right", framealpha=0.9)
+    ax.legend(fontsize=8, loc="best", framealpha=0.9)
     return {"ax": ax, "lines": lines, "spans": spans}
 
 
