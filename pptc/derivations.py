@@ -13,7 +13,8 @@ Sections
 * Assumptions 1-2 and the stretched bounds (21): :func:`reference_kinks`,
   :func:`reference_bounds`, :func:`g_range`, :func:`stretched_bounds`;
 * the scaling function (6) and Remark 3: :func:`kappa_expr`, :func:`kappa_smoothness`,
-  :func:`kappa_log_rate_peak`, :func:`kappa_log_rate_peak_symbolic`, :func:`singular_scaling`;
+  :func:`kappa_derivative_table`, :func:`kappa_log_rate_peak`, :func:`kappa_log_rate_peak_symbolic`,
+  :func:`kappa_log_rate_peak_width`, :func:`kappa_log_rate_smoothness`, :func:`singular_scaling`;
 * Lemma 1 (7)-(10): :func:`lemma1_derivation` (each step with a residual that simplifies to 0)
   and :class:`Lemma1Case`, a V(t) meeting (7) with equality, against the printed and corrected
   bounds;
@@ -42,7 +43,8 @@ __all__ = [
     "one_sided_derivatives", "smoothness",
     "Kink", "reference_kinks", "reference_bounds", "g_range", "stretched_bounds",
     "kappa_expr", "kappa_rate_expr", "kappa_smoothness", "kappa_log_rate_peak",
-    "kappa_log_rate_peak_symbolic", "singular_scaling",
+    "kappa_log_rate_peak_symbolic", "kappa_log_rate_expr", "kappa_log_rate_smoothness", "kappa_log_rate_peak_width",
+    "kappa_derivative_table", "singular_scaling",
     "lemma1_derivation", "Lemma1Case",
     "log_stretch", "stretch_smoothness", "Fall", "stretch_fall_times", "underflow_time",
     "LOG_TINY",
@@ -306,6 +308,56 @@ def kappa_log_rate_peak_symbolic(h: int = 2) -> tuple[sp.Expr, sp.Expr]:
     return s_star, sp.simplify(rate.subs(_s, s_star))
 
 
+def kappa_log_rate_expr(h: int = 2) -> sp.Expr:
+    """kappa_dot/kappa on [0, T) (the term of kbar_i in (25)): ``h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h))``; 0 after T."""
+    h = _pos_int("h", h)
+    return h * (1 - t / T) ** (h - 1) / (T * (eps + (1 - t / T) ** h))
+
+
+def kappa_log_rate_smoothness(h: int = 2, max_order: int = 2) -> Smoothness:
+    """One-sided derivatives of kappa_dot/kappa at T (right: 0). For h = 1 it jumps from 1/(T eps)
+    to 0; for h = 2 it is continuous and its slope jumps from -2/(T^2 eps) to 0; for h >= 3 it is C^1."""
+    h = _pos_int("h", h)
+    return smoothness(kappa_log_rate_expr(h), sp.Integer(0), t, T, max_order)
+
+
+def kappa_log_rate_peak_width(T: float, eps: float, h: int = 2, fraction: float = 0.5) -> tuple[float, float]:
+    """The interval (t_lo, t_hi) on which kappa_dot/kappa is at least ``fraction`` of its peak.
+
+    For h = 1 the rate increases up to T, so t_hi = T. Found by root finding on both sides of
+    the peak (:func:`kappa_log_rate_peak`).
+    """
+    from scipy.optimize import brentq
+
+    from .functions import kappa_log_rate
+
+    T, eps, h = _pos("T", T), _unit("eps", eps), _pos_int("h", h)
+    fraction = _unit("fraction", fraction)
+    tp, peak = kappa_log_rate_peak(T, eps, h)
+    g = lambda s: float(kappa_log_rate(s, T, eps, h)) - fraction * peak  # noqa: E731
+    t_left = T * (1 - 1e-15)  # the rate is 0 at T itself (the right branch of (6))
+    lo = brentq(g, 0.0, tp if h > 1 else t_left) if g(0.0) < 0 else 0.0
+    if h == 1:
+        return lo, T
+    return lo, brentq(g, tp, t_left)
+
+
+def kappa_derivative_table(hs=(1, 2, 3, 4)) -> str:
+    """Markdown table: for each exponent h of (6), the one-sided derivatives of kappa at T that differ.
+
+    Columns: h; the smoothness order (C^k); the order of the first derivative that jumps; its
+    value from the left (sympy) and from the right. Each row comes from :func:`kappa_smoothness`.
+    """
+    rows = ["| $h$ (printed $n$) | $\\kappa$ is $C^k$ at $T$, $k =$ | first jumping derivative | from the left | "
+            "from the right |", "|---|---|---|---|---|"]
+    for h in hs:
+        sm = kappa_smoothness(h)
+        j = sm.first_jump
+        rows.append(f"| {h} | {sm.continuous_up_to} | $\\kappa^{{({j.order})}}$ | ${sp.latex(j.left)}$ | "
+                    f"${sp.latex(j.right)}$ |")
+    return "\n".join(rows)
+
+
 def singular_scaling(t, T: float):
     """The scaling ``T/(T - t)`` of [39], [40] (Remark 3) and its log-rate ``1/(T - t)``.
 
@@ -385,7 +437,7 @@ def lemma1_derivation() -> dict:
     sol = sp.dsolve(sp.Eq(w(t).diff(t), -c * w(t) + rho / eps), w(t), ics={w(0): V0 / (1 + eps)}).rhs
     corrected = V0 * sp.exp(-c * t) / (1 + eps) + rho / (c * eps) * (1 - sp.exp(-c * t))
     steps["comparison"] = Step("comparison", "w' = -c w + rho/eps, w(0) = V0/(1+eps) has w = V0 e^{-ct}/(1+eps) + rho(1-e^{-ct})/(c eps)",
-                               sp.simplify(sol), sp.simplify(sol - corrected))
+                               corrected, sp.simplify(sol - corrected))
 
     printed9 = V0 * sp.exp(-t) / (1 + eps) + rho / (c * eps)
     minimal9 = V0 * sp.exp(-c * t) / (1 + eps) + rho / (c * eps)
@@ -398,9 +450,10 @@ def lemma1_derivation() -> dict:
     margin = eps * V0 * (1 - sp.exp(-c * t) / (1 + eps)) + rho * sp.exp(-c * t) / c
     steps["after T"] = Step("after T", "eps V0 + rho/c - [eps V0 e^{-ct}/(1+eps) + rho(1-e^{-ct})/c] = "
                             "eps V0 (1 - e^{-ct}/(1+eps)) + rho e^{-ct}/c, a sum of positive terms",
-                            sp.simplify(after), sp.simplify(claim - after - margin))
+                            eps * V0 * sp.exp(-c * t) / (1 + eps) + rho / c * (1 - sp.exp(-c * t)),
+                            sp.simplify(claim - after - margin))
 
-    lim = sp.limit(after, t, sp.oo)
+    lim = sp.cancel(sp.limit(after, t, sp.oo))
     steps["limit"] = Step("limit", "the bound of (10) tends to rho/c as t -> oo", lim, sp.simplify(lim - rho / c))
 
     kk = kappa_expr(2)
@@ -479,6 +532,14 @@ class Lemma1Case:
         after = (self.eps * np.exp(-self.c * t) * (self.V0 / (1 + self.eps) + self.rho * IT)
                  + self.rho / self.c * (1.0 - np.exp(-self.c * (t - self.T))))
         return np.where(t <= self.T, before, after)
+
+    def V_homogeneous(self, t):
+        """V0 e^{-ct} / ((1+eps) kappa(t)): (7) with equality for rho = 0, so strictly for this case's rho > 0.
+
+        It tends to 0, not to rho/c: the lemma's "V -> rho/c" can only mean limsup V <= rho/c.
+        """
+        t = np.asarray(t, dtype=float)
+        return self.V0 * np.exp(-self.c * t) / ((1 + self.eps) * _kappa_num(t, self.T, self.eps, self.h))
 
     def bound(self, t, form: str = "corrected"):
         """The right-hand side of (10).

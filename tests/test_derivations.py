@@ -354,3 +354,41 @@ def test_nmf_roundtrip():
     for S in (1.0, 0.5, 1e-3):
         r = D.nmf_roundtrip_errors(chi, S, 1.2, 0.8, 2)
         assert r["max_rel_error"] < 1e-6 and r["inside"] and r["increasing"]
+
+
+# =========================================================================== the gain term kappa_dot/kappa
+def test_log_rate_smoothness_at_T():
+    assert D.kappa_log_rate_smoothness(1).continuous_up_to == -1  # jumps from 1/(T eps) to 0
+    j2 = D.kappa_log_rate_smoothness(2)
+    assert j2.continuous_up_to == 0 and sp.simplify(j2.first_jump.left + 2 / (D.T**2 * D.eps)) == 0
+    assert D.kappa_log_rate_smoothness(3).continuous_up_to == 1
+    assert sp.simplify(sp.diff(sp.log(D.kappa_expr(3)), D.t) - D.kappa_log_rate_expr(3)) == 0
+
+
+def test_log_rate_half_peak_window_h2_closed_form():
+    T_, e_ = 4.0, 1e-4
+    lo, hi = D.kappa_log_rate_peak_width(T_, e_, 2)
+    # 2s/(T(eps + s^2)) = 1/(2 T sqrt(eps))  <=>  s = sqrt(eps) (2 -/+ sqrt(3))
+    r = math.sqrt(e_)
+    assert hi == pytest.approx(T_ * (1 - r * (2 - math.sqrt(3))), rel=1e-10)
+    assert lo == pytest.approx(T_ * (1 - r * (2 + math.sqrt(3))), rel=1e-10)
+    lo1, hi1 = D.kappa_log_rate_peak_width(T_, e_, 1)
+    assert hi1 == T_ and float(F.kappa_log_rate(lo1, T_, e_, 1)) == pytest.approx(0.5 / (T_ * e_), rel=1e-8)
+
+
+def test_kappa_derivative_table_has_one_row_per_exponent():
+    rows = D.kappa_derivative_table((1, 2, 5)).splitlines()
+    assert len(rows) == 5
+    assert rows[2].startswith("| 1 | 0 |") and rows[4].startswith("| 5 | 4 |")
+    assert r"\frac{120}{T^{5} \varepsilon^{2}}" in rows[4]
+
+
+def test_homogeneous_solution_meets_7_strictly_and_tends_to_0(case):
+    tt = np.linspace(0.05, 60.0, 300)
+    d = 1e-6
+    Vh = case.V_homogeneous
+    dV = (Vh(tt + d) - Vh(tt - d)) / (2 * d)
+    rhs = -case.c * Vh(tt) - F.kappa_log_rate(tt, case.T, case.eps, case.h) * Vh(tt)
+    np.testing.assert_allclose(dV, rhs, rtol=1e-5, atol=1e-12)  # (7) with rho = 0 ...
+    assert np.all(dV < rhs + case.rho)  # ... so strictly with rho > 0
+    assert float(Vh(100.0)) < 1e-3 * case.rho / case.c
