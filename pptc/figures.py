@@ -290,7 +290,9 @@ def _measured(run, res) -> str:
     margins = [(i, v) for i, v in enumerate(m.get("min_margin") or []) if v is not None]
     if margins:
         kept = all(v > 0 for _, v in margins)
-        parts.append(("constraints kept" if kept else "a constraint violated") + ", smallest margin "
+        what = ("constraints kept" if res.status == "ok" else "no constraint crossed before the stop") if kept \
+            else "a constraint violated"
+        parts.append(what + ", smallest margin "
                      + ", ".join(f"{_fmt(v)} ({_state_word(i)})" for i, v in margins))
     if not parts:
         return ""
@@ -471,8 +473,8 @@ def _draw_simulation(figure, results, fig, heading=None):
     # sizes: about 14 inches at most, whatever the number of rows
     n_rows = sum(len(p[3]) for p in plans)
     row_h = min(_ROW_HEIGHT, 11.5 / max(n_rows, 1))
-    heights = [row_h * len(rows) + 0.9 + (0.35 if len(plans) > 1 else 0.0) + 0.2 * math.ceil((len(gd) + len(gu) + 4) / 2)
-               for g, _, gd, rows, gu in plans]
+    heights = [row_h * len(rows) + 0.9 + (0.35 if len(plans) > 1 else 0.0)
+               + 0.2 * math.ceil((len(gd) + len(gu) + 4) / 2) for g, _, gd, rows, gu in plans]
     extra = 2.6 if layout.input_panels else 0.0
     fig, box = _container(fig, sum(heights) + extra, heading)
     parts = len(plans) + (1 if extra else 0)
@@ -541,11 +543,12 @@ def _energy_sentence(results, drawn, number):
     for run in drawn:
         m = compute_metrics(results[run.name])
         complete = m.get("complete", results[run.name].status == "ok")
-        bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, peak |u| = {_fmt(m.get('peak_abs_u'))}, "
-                    f"energy {_fmt(m.get('energy'))}" + ("" if complete else " (truncated run)"))
+        bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, "
+                    f"peak |u| = {_fmt(m.get('peak_abs_u'))}, energy {_fmt(m.get('energy'))}"
+                    + ("" if complete else f" (over [0, {float(results[run.name].t[-1]):.4g}] s only: the run stopped)"))
     return ("Bottom row: |u| and the control energy int_0^t u^2 ds against t on logarithmic axes (from 1 microsecond "
             "on), so that the initial peaks, which the linear axes merge at t = 0, can be told apart; same colours. "
-            "Measured over the whole run: " + "; ".join(bits) + ".")
+            "Measured (over the whole run unless marked): " + "; ".join(bits) + ".")
 
 
 def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, zoom, handles, on_top):
@@ -613,8 +616,8 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
             text += (f" It lies on {_num(number[a])} (within {100 * dev:.2g}% of the range of every state and of u at "
                      f"every sample), so it is drawn dashed.")
         if res.status != "ok":
-            text += (f" Stopped at t = {float(res.t[-1]):.4g} s, status {res.status}: {_short(res.message)}; drawn up to "
-                     f"there, where the x marks the stop.")
+            text += (f" Stopped at t = {float(res.t[-1]):.4g} s, status {res.status}: {_short(res.message)}; "
+                     f"drawn up to there, where the x marks the stop.")
         meas = _measured(run, res)
         if meas:
             text += " " + meas
@@ -647,12 +650,15 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
 
     # how to read the panels
     T = runs[0].params.T if runs else None
-    read = ["solid: the runs, numbered as in the legend",
-            "dashed (thin): the stretched bounds -L_i/S_i and H_i/S_i of (21), in the colour of their run (grey when "
-            "the runs of a subgraph share them), drawn where finite: outside the constraint intervals S_i is small "
-            "and they leave the view",
-            "shaded: the constraint intervals, where S_i = 1 (tinted in a run's colour when the runs of a panel "
-            "differ)"]
+    shared = any(k[0] == "shared" for h in handles.values() for k in h.get("bounds", {}))
+    tinted = any(h.get("tinted") for h in handles.values())
+    dashed = [r.name for r in drawn if r.name in on_top]
+    read = ["solid: the runs, numbered as in the legend" + (" (dashed: a run that lies on another)" if dashed else ""),
+            "thin dashed: the stretched bounds -L_i/S_i and H_i/S_i of (21), in the colour of their run"
+            + (" (grey where the runs of a subgraph share them)" if shared else "")
+            + ", drawn where finite: outside the constraint intervals S_i is small and they leave the view",
+            "shaded: the constraint intervals, where S_i = 1"
+            + (" (tinted in each run's colour where the runs of a panel differ)" if tinted else "")]
     if any(h.get("guides") for h in handles.values()):
         read.append("dotted, with a hollow circle at t = 0: the constraint of a run that could not start, and the "
                     "initial value it excludes")
@@ -732,9 +738,10 @@ def _draw_diagram(figure, fig, heading=None):
     cap = "\n\n".join([
         _title_sentence(figure),
         f"Drawn from the controller of run {run.name} ({st['system']}, n = {st['n']}, T = {st['T']:g} s), not copied "
-        f"from the paper: one column per backstepping step with the stretching S_i (15) and eta_i (16), the NMF chi_i (17)-(19), z_i, the virtual control alpha_i (24) with Lambda_i (25), "
-        f"and the fuzzy basis with the adaptive law (26); kappa(t) of (6) feeds every step; u = alpha_n drives the "
-        f"plant (1), whose states are fed back. Constraints read from the run: {steps}.",
+        f"from the paper: one column per backstepping step with the stretching S_i (15) and eta_i (16), the NMF "
+        f"chi_i (17)-(19), z_i, the virtual control alpha_i (24) with Lambda_i (25), and the fuzzy basis with the "
+        f"adaptive law (26); kappa(t) of (6) feeds every step; u = alpha_n drives the plant (1), whose states are fed "
+        f"back. Constraints read from the run: {steps}.",
     ])
     return FigureDrawing(figure.name, fig, cap, axes={"diagram": h["ax"]}, handles={"diagram": h})
 

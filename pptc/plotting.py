@@ -11,8 +11,14 @@ with results, labels and layouts. This module imports neither :mod:`pptc.scenari
   and ``"u"`` -- over the whole horizon and, beside it, a zoom on the first instants, so that
   an initial spike and the later behaviour are both readable.
 * :func:`plot_result`: one run with every constrained state (what ``SimulationResult.plot`` draws).
+* :func:`plot_input_log`: |u| and the control energy against t on log axes (initial inputs compared).
 * :func:`plot_stretching`: S_i(t) of (15) for several sigmas (the drawing of Fig. 1).
 * :func:`plot_block_diagram`: a controller's structure as a block diagram (the drawing of Fig. 2).
+
+When the figure has no layout engine (the default here), the axes are placed with margins in
+inches and the legend is measured first: no constrained-layout pass at every draw.
+``pptc.plotting.plot_figure`` still resolves, to :func:`pptc.figures.plot_figure`, for the
+command line of before (a lazy hook; importing this module imports nothing above it).
 """
 from __future__ import annotations
 
@@ -22,8 +28,8 @@ import textwrap
 import numpy as np
 
 __all__ = ["plot_runs", "plot_result", "plot_input_log", "row_keys", "constrained_states", "choose_zoom",
-           "transient_end", "wide_rows", "plot_stretching", "plot_block_diagram", "diagram_structure", "status_label",
-           "short_message", "ZOOM_LADDER"]
+           "transient_end", "wide_rows", "plot_stretching", "plot_block_diagram", "diagram_structure",
+           "status_label", "short_message", "ZOOM_LADDER"]
 
 ZOOM_LADDER = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)  # widths (s) the zoom column may take
 _MARGIN = 0.1  # fraction of the span added above and below a panel's data
@@ -31,7 +37,7 @@ _CLIP = 0.3  # the whole-horizon panel is clipped when the first instants exceed
 _SYMLOG = 30.0  # a zoom panel turns symmetric-log when its range exceeds the settled range this many times
 _WIDE = 20.0  # a state panel turns symmetric-log when its boundaries lie this many times farther out than it
 _ON = 1.0 - 1e-12  # S_i = 1 exactly on every constraint interval (15)
-GUIDE_COLORS = ("0.35", "#a0522d", "#6b8e23", "#8b008b")
+GUIDE_COLORS = ("0.35", "#a0522d", "#6b8e23", "#8b008b")  # dotted guides (constraints of runs not drawn)
 
 
 def _plt():
@@ -185,15 +191,6 @@ def _thin(t, y, n_bins: int = 800):
     return t[keep], y[keep]
 
 
-def _nice_ceil(v):
-    """The smallest of 1, 2, 5 times a power of ten that is >= v (v > 0)."""
-    e = 10.0 ** math.floor(math.log10(v))
-    for m in (1.0, 2.0, 5.0, 10.0):
-        if m * e >= v * (1 - 1e-9):
-            return m * e
-    return 10.0 * e
-
-
 # --------------------------------------------------------------------------- the zoom width
 def transient_end(t, y, t_late: float) -> float:
     """Last time at which ``y`` lies outside its range on [t_late, end] widened by that range's span
@@ -314,7 +311,6 @@ def _set_symlog(ax, linthresh, ylim):
         return ("$-" if v < 0 else "$") + (f"10^{{{k}}}$" if k not in (0, 1) else f"{10 ** k}$")
 
     ax.yaxis.set_major_formatter(FuncFormatter(fmt))
-
 
 
 _ROW_LABELS = {"y": r"$y = x_1$, $y_d$", "u": r"$u$"}
@@ -456,6 +452,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     ``columns``, ``zoom``, ``lines`` ({(k, row, col): Line2D} for result k), ``bounds``
     ({(k or "shared", row, col): (lower, upper)}), ``overlays`` ({(k, row, name, col): Line2D}),
     ``guides`` ({(g, col): (lower, upper)}), ``yd`` ({col: Line2D}), ``spans`` ({(row, col): [patches]}),
+    ``tinted`` (the (row, col) whose runs differ in their intervals, shaded each in its colour),
     ``T`` (lines), ``stop`` (markers), ``notes`` ({(row, col): str}), ``scales`` ({(row, col): str}),
     ``legend`` and ``legend_entries`` (labels).
     """
@@ -521,7 +518,8 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                              f"{', '.join(rows)} x {', '.join(cols)}); got shape {axs.shape}.")
         fig = axs[0, 0].figure
     out = {"figure": fig, "axes": {}, "rows": rows, "columns": cols, "zoom": zoom, "lines": {}, "bounds": {},
-           "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {}}
+           "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {},
+           "tinted": set()}
     windows = {"whole": (0.0, t_final), "zoom": (0.0, zoom)}
     wide = wide_rows(results, rows, zoom, overlays, guides) if wide is None else set(wide)
     split = zoom or 0.0
@@ -597,6 +595,8 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                 per = {k: _active_spans(results[k].t, bnds[k][2]) for k in constrained}
                 ref_k = max(constrained, key=lambda k: results[k].t[-1])
                 same = all(_same_spans(per[k], per[ref_k], float(results[k].t[-1])) for k in constrained)
+                if not same:
+                    out["tinted"].add((key, col))
                 for k in ([ref_k] if same else constrained):
                     for a, b in per[k]:
                         if a > w1:

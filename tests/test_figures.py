@@ -185,7 +185,7 @@ def test_input_comparisons_get_log_axes_of_u_and_energy(name, drawings):
     h = d.handles["input"]
     assert h["axes"]["abs_u"].get_xscale() == "log" and h["axes"]["energy"].get_yscale() == "log"
     assert len([k for k in h["lines"] if k[1] == "energy"]) == len(d.runs_drawn)
-    assert "Measured over the whole run" in d.caption and "energy" in d.caption
+    assert "Measured (over the whole run unless marked)" in d.caption and "energy" in d.caption
 
 
 def test_a_run_that_lies_on_another_is_dashed_and_said_so(drawings):
@@ -250,7 +250,8 @@ def test_draw_fig1_and_fig2():
     for s in (0.01, 0.02, 0.03):  # the half-value distance, in closed form (sigma ln 2)^(1/(2q))
         assert f"{(s * np.log(2)) ** 0.25:.3g} s" in d1.caption
     d2 = figures.draw("fig2")
-    assert set(d2.axes) == {"diagram"} and "run fig3" in d2.caption and "intermittent on [8, 18], [32, 42]" in d2.caption
+    assert set(d2.axes) == {"diagram"} and "run fig3" in d2.caption
+    assert "intermittent on [8, 18], [32, 42]" in d2.caption
 
 
 def test_draw_accepts_a_list_and_refuses_missing_runs(results):
