@@ -25,10 +25,13 @@ from __future__ import annotations
 import argparse
 import difflib
 import os
+import re
 import shutil
+import signal
 import sys
 import tempfile
 import textwrap
+import threading
 import time
 import traceback
 from collections import Counter
@@ -45,6 +48,56 @@ STATUS_ORDER = ("ok", "boundary", "infeasible", "failed")
 
 class UsageError(Exception):
     """A bad command-line argument: printed as one sentence, exit code 2, nothing done."""
+
+
+# --------------------------------------------------------------------------- Ctrl-C
+# Python raises KeyboardInterrupt wherever the main thread is when SIGINT arrives, also inside a
+# weakref callback or __del__ (matplotlib has many), where it is printed as "Exception ignored"
+# and then lost: the run would go on and end 0. So the handler also sets a flag, the commands
+# check it between runs and files (_check_interrupt), and a KeyboardInterrupt that Python could
+# only report as "unraisable" is not printed (the flag stands for it).
+_interrupted = False
+
+
+def _on_sigint(signum, frame):
+    global _interrupted
+    _interrupted = True
+    raise KeyboardInterrupt
+
+
+def _check_interrupt():
+    """Raise the KeyboardInterrupt of a Ctrl-C that was swallowed where it landed."""
+    if _interrupted:
+        raise KeyboardInterrupt
+
+
+def _quiet_unraisable(default):
+    def hook(unraisable):
+        if unraisable.exc_type is not None and issubclass(unraisable.exc_type, KeyboardInterrupt):
+            return  # our Ctrl-C, raised in a callback: honoured at the next _check_interrupt
+        default(unraisable)
+
+    return hook
+
+
+class _CtrlC:
+    """While active (main thread only): SIGINT handled as above; the previous state restored after."""
+
+    def __enter__(self):
+        global _interrupted
+        _interrupted = False
+        self.active = threading.current_thread() is threading.main_thread()
+        if self.active:
+            self.old_handler = signal.signal(signal.SIGINT, _on_sigint)
+            self.old_hook = sys.unraisablehook
+            sys.unraisablehook = _quiet_unraisable(self.old_hook)
+        return self
+
+    def __exit__(self, *exc):
+        if self.active:
+            signal.signal(signal.SIGINT, self.old_handler)
+            sys.unraisablehook = self.old_hook
+        return False
 
 
 # --------------------------------------------------------------------------- progress and output
@@ -230,7 +283,8 @@ def _status_with_verdict(status: str, metrics: dict) -> str:
     verdict = metrics.get("verdict")
     if not verdict:
         return status
-    return verdict if verdict.split(";")[0].split()[0] == status else f"{status}; {verdict}"
+    first = re.match(r"[a-z]+", verdict)
+    return verdict if first and first.group() == status else f"{status}; {verdict}"
 
 
 def _tracking_counts(metrics_list) -> str:
@@ -305,6 +359,7 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
             if bar is not None:
                 bar.set_postfix_str(run.name)
             res = simulate_run(run)
+            _check_interrupt()
             results[run.name] = res
             csv_file = records.csv_name(run, figure.name)
             rows = records.write_csv(out / csv_file, res)
@@ -336,7 +391,9 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
             written.append(table)
     if figure.kind != "simulation" and bar is not None:
         bar.update(1)
+    _check_interrupt()
     pictures = _save(h["figure"], out, name, dpi, written)
+    _check_interrupt()
     wall = time.perf_counter() - start
     rec["wall_time_s"] = wall
     records.write_json(out / f"{name}.json", rec)
@@ -406,6 +463,7 @@ def cmd_reproduce(args) -> int:
             done.append(name)
             summaries.append(s)
             _emit(bar, _summary_line(s))
+            _check_interrupt()
     except KeyboardInterrupt:
         bar.close()
         print(_interrupted_summary(out, names, done, current, written), file=sys.stderr, flush=True)
@@ -451,9 +509,11 @@ def cmd_list(args) -> int:
                 if args.run:
                     bar.set_postfix_str(run.name)
                     res = simulate_run(run)
+                    _check_interrupt()
                     bar.update(1)
-                    lines.append(_wrap(_status_with_verdict(res.status, compute_metrics(res)), " " * 8, head))
-                    if res.status != "ok" and res.message:
+                    text = _status_with_verdict(res.status, compute_metrics(res))
+                    lines.append(_wrap(text, " " * 8, head))
+                    if res.status != "ok" and res.message and " ".join(res.message.split()) not in " ".join(text.split()):
                         lines.append(_wrap(res.message, " " * 8))
                 else:
                     verdict, issues = _feasibility_text(run)
@@ -534,9 +594,14 @@ def cmd_sensitivity(args) -> int:
     out = _prepare_out(_check_out(args.out), args.out)
     start = time.perf_counter()
     written = []
+    n_sims = len(runs) * sum(len(v) for v in PLAN.values())
+    print(_wrap(f"pptc sensitivity: {n_sims} simulations of {', '.join(r.name for r in runs)} (the plan of "
+                f"pptc.sensitivity.PLAN) and the g_lower rule; this takes a minute or more.", "    ", ""),
+          file=sys.stderr, flush=True)
     try:
         rows = run_sensitivity(runs, PLAN)
         rules = {r.name: choose_g_lower(r) for r in runs}
+        _check_interrupt()
         doc = {"plan": {k: list(v) for k, v in PLAN.items()}, "rows": rows,
                "g_lower_rule": {k: {"chosen": v, "rows": rr} for k, (v, rr) in rules.items()}}
         records.write_text(out / "sensitivity.json", json.dumps(sanitize(doc), indent=1, allow_nan=False))
@@ -614,7 +679,10 @@ def main(argv=None) -> int:
         parser.print_help(sys.stderr)
         return 2
     try:
-        return args.func(args)
+        with _CtrlC():
+            code = args.func(args)
+            _check_interrupt()
+            return code
     except UsageError as exc:
         print(_wrap(f"pptc {args.cmd}: error: {exc}", "    ", ""), file=sys.stderr)
         return 2
@@ -637,4 +705,6 @@ def main(argv=None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    code = main()
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # a late Ctrl-C must not turn the exit code into a traceback
+    sys.exit(code)

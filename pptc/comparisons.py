@@ -157,12 +157,18 @@ def verdict_sentence(v: dict) -> str:
 
 
 def _ends(results, name) -> str:
-    """'ok; tracks within ...': the status of run ``name`` and its tracking verdict."""
+    """How run ``name`` ended, with its tracking verdict: 'ok and tracks within 0.109 after T,
+    max |e_1| = 0.0961', 'boundary at t = 8.49e-06 s', 'infeasible'."""
     res = results[name]
-    verdict = compute_metrics(res).get("verdict")
-    if not verdict:
-        return res.status
-    return verdict if verdict.split(";")[0].split()[0] == res.status else f"{res.status}; {verdict}"
+    m = compute_metrics(res)
+    tracks, e, tol = m.get("tracks"), m.get("max_abs_e1_after_T"), m.get("tolerance")
+    if res.status == "ok" and tracks is True:
+        return f"ok and tracks within {_g(tol)} after T, max |e_1| = {_g(e)}"
+    if res.status == "ok" and tracks is False:
+        return f"ok but does not track within {_g(tol)} after T, max |e_1| = {_g(e)}"
+    if res.status in ("boundary", "failed") and res.t_final > 0:
+        return f"{res.status} at t = {_g(res.t_final)} s"
+    return res.status
 
 
 def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outside_what):
@@ -174,14 +180,16 @@ def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outsi
     c2 = f"[20] does not work from {outside_what}, outside the constraints"
     c3 = f"the proposed scheme works from {outside_what} as well"
     h1, h2 = st[inside] == "ok", st[outside] == "infeasible"
-    later = f"run {deferred} (constraints from t = 1) ends {_ends(results, deferred)}"
-    t0 = f"run {full} (constraints from t = 0) ends {_ends(results, full)}"
+    later = f"run {deferred} ends {_ends(results, deferred)}"
+    t0 = f"run {full} ends {_ends(results, full)}"
     if holds is True:
-        s3 = f"Holds: {c3}: {later}, and {t0}."
+        s3 = f"Holds: {c3}, with its constraints from t = 0 ({t0}) and from t = 1 ({later})."
     elif holds is False:
-        s3 = f"Does not hold: {c3} neither way: {later}, and {t0}."
+        s3 = (f"Does not hold: the proposed scheme does not work from {outside_what}, with its constraints from "
+              f"t = 0 ({t0}) nor from t = 1 ({later}).")
     else:
-        s3 = f"{_lead(holds)}: {c3} with its constraints deferred ({later}), not from t = 0 ({t0})."
+        s3 = (f"{_lead(holds)}: the proposed scheme works from {outside_what} with its constraints from t = 1 "
+              f"({later}), not with them from t = 0 ({t0}).")
     return [
         {"claim": c1, "numbers": {inside: st[inside]}, "holds": h1,
          "sentence": f"{_lead(h1)}: {c1}: run {inside} ends {_ends(results, inside)}."},

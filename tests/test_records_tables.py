@@ -96,8 +96,8 @@ def test_fig6_verdicts_say_which_run_ended_how(fig6):
     assert "run fig6-case2-ref20-boxB ends infeasible" in vs[1]["sentence"]
     s = vs[2]["sentence"]
     assert s.startswith("Holds only with a deferred start of the constraints (Remark 9(3)):")
-    assert "fig6-case2-deferred-boxB (constraints from t = 1) ends ok" in s
-    assert "fig6-case2-boxA (constraints from t = 0) ends boundary" in s
+    assert "with its constraints from t = 1 (run fig6-case2-deferred-boxB ends ok" in s
+    assert "not with them from t = 0 (run fig6-case2-boxA ends boundary at t = " in s
 
 
 def test_a_verdict_without_a_sentence_still_reads_as_one():

@@ -186,6 +186,24 @@ def test_interrupt_between_figures_reports_what_is_complete(monkeypatch, tmp_pat
     assert (tmp_path / "fig1.json").is_file() and _no_tmp(tmp_path) == []
 
 
+def test_a_ctrl_c_lost_in_a_callback_still_stops_the_run(monkeypatch, tmp_path, capsys):
+    """Python reports a KeyboardInterrupt raised in a weakref callback as 'ignored' and goes on;
+    the SIGINT handler's flag makes the command stop at its next check all the same."""
+    real = cli.reproduce_figure
+
+    def swallowed(name, out, **kw):
+        s = real(name, out, **kw)
+        cli._interrupted = True  # what _on_sigint leaves behind when its exception is lost
+        return s
+
+    monkeypatch.setattr(cli, "reproduce_figure", swallowed)
+    handler, hook = signal.getsignal(signal.SIGINT), sys.unraisablehook
+    assert main(["reproduce", "fig1", "fig2", "--out", str(tmp_path), "--no-progress"]) == 130
+    err = " ".join(capsys.readouterr().err.split())
+    assert "complete (every file of the figure written): fig1" in err and "not started: fig2" in err
+    assert signal.getsignal(signal.SIGINT) is handler and sys.unraisablehook is hook  # restored
+
+
 def _complete(path: Path) -> bool:
     data = path.read_bytes()
     return {".png": lambda: data.rstrip().endswith(b"IEND\xaeB`\x82"),

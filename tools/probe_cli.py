@@ -54,7 +54,7 @@ class Case:
     files: tuple = ()  # files an 'ok' case must write
     setup: object = None  # callable(cwd) run before the case
     env: dict = field(default_factory=dict)
-    after: str | None = None
+    after: str | None = None  # wait for this text on stdout/stderr, then ``delay`` s more, then SIGINT
     delay: float = 0.0
     timeout: float = TIMEOUT
 
@@ -143,7 +143,7 @@ def cases() -> list[Case]:
     add(Case("reproduce interrupted in its first figure", ["reproduce", "fig1", "fig2", "--out", "d"],
              expect="interrupt", after="reproduce:"))
     add(Case("sensitivity interrupted", ["sensitivity", "--runs", "fig8", "--out", "d"], expect="interrupt",
-             delay=3.0))
+             after="pptc sensitivity:", delay=0.5))
     return c
 
 
@@ -204,12 +204,13 @@ def _run(case: Case, python: str) -> Outcome:
             t.start()
         if case.expect == "interrupt":
             deadline = time.perf_counter() + case.timeout
+            # a Ctrl-C while Python is still importing numpy and scipy (before pptc's own code
+            # runs) gets Python's own traceback: wait for a line the command prints once started
             if case.after:
                 while (p.poll() is None and time.perf_counter() < deadline
                        and not any(case.after in s for s in chunks["out"] + chunks["err"])):
                     time.sleep(0.02)
-            else:
-                time.sleep(case.delay)
+            time.sleep(case.delay)
             if p.poll() is None:
                 p.send_signal(signal.SIGINT)
         try:
