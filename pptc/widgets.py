@@ -1,0 +1,953 @@
+"""What-ifs as ipywidgets: live controls in Jupyter, precomputed sliders for the static book.
+
+The model is kept apart from the view, so that it can be tested without a browser:
+
+* :class:`Controls` holds every value a reader can change (frozen, validated);
+  :func:`controls_of` reads them off a scenario :class:`~pptc.scenarios.Run`, and
+  :func:`build_run` maps them back to a validated ``Run`` (a ``ValueError`` naming the control
+  otherwise: that sentence is what the widget shows, never a traceback);
+* :func:`evaluate` simulates a run and computes its metrics (:class:`Outcome`, with timings);
+  :func:`draw` renders a result with :mod:`pptc.plotting` to PNG bytes (a compact figure: y with
+  y_d, every constrained state with its stretched bounds and shaded intervals, u, the whole
+  horizon beside a zoom on the first instants, u symmetric-log there so that the initial spike
+  and the rest are both readable); :func:`summary` and :func:`metrics_html` say it in words.
+
+The views:
+
+* :func:`whatif` (:class:`WhatIf`): the live widget. Controls for the controller (PPTC, [47],
+  [20]), T, eps, g_lower, the stretching sigma, the horizon and, per state, x_i(0), p_i (a
+  choice of odd ratios), c_i, the constraint intervals and the boundary scale. A change is
+  taken on release (``continuous_update=False``); the status line says "computing" while the
+  run is simulated in a background thread; changes made meanwhile are not lost: when the run
+  finishes, the latest values are simulated (intermediate ones are skipped). Works for any
+  ``Run``, so for a user's own system of any order.
+* :func:`precomputed` (:class:`StaticWhatIf`): what-ifs that work in the static HTML without a
+  kernel. Every position of every slider is simulated and drawn at build time; a
+  ``SelectionSlider`` is linked in the browser (``jslink`` of its ``index``) to a ``Stack`` of
+  (label, image) pairs. Classes ``pptc-whatif``, ``pptc-whatif-slider`` and
+  ``pptc-whatif-label`` are what the browser check (tools/check_site.py) looks for.
+
+Widget texts are plain text (the static page's MathJax does not read widget labels).
+"""
+from __future__ import annotations
+
+import html
+import io
+import math
+import re
+import threading
+import time
+from dataclasses import dataclass, field, replace
+from fractions import Fraction
+from typing import Sequence
+
+import numpy as np
+
+from .constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint
+from .functions import odd_exponent, real
+from .metrics import compute_metrics
+from .scenarios import CONTROLLERS, Run, get_run
+
+__all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "draw", "summary", "metrics_html",
+           "scale_boundary", "parse_intervals", "check_intervals", "render", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
+           "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES", "PARAMETERS"]
+
+INF = math.inf
+CONTROLLER_NAMES = {"pptc": "PPTC (proposed)", "ref47": "[47]", "ref20": "[20]"}
+# odd ratios q1/q2 >= 1 offered for p_i (the base run's own value is added when it is not here)
+P_CHOICES = ("1", "9/7", "7/5", "5/3", "3", "5", "7")
+LIVE_DPI = 80
+STATIC_DPI = 64
+FIG_WIDTH = 7.0  # inches
+ROW_HEIGHT = 1.15  # inches per row of panels
+# which controls a controller uses (the others are disabled in the live widget)
+_NOT_USED = {
+    "pptc": (),
+    "ref20": ("eps", "sigma"),  # no kappa, S_i = 1 on [0, inf): eps and sigma play no part
+    "ref47": ("eps", "c", "sigma", "intervals", "scale"),  # unconstrained, its own gains
+}
+_NOTES = {
+    "pptc": "",
+    "ref20": ("[20] is the paper's degenerate case: the PPTC law without kappa (kbar_i = c_i, so T only "
+              "marks where max |e_1| after T is measured) and every constrained state constrained on "
+              "[0, inf); eps and sigma play no part."),
+    "ref47": ("[47] is unconstrained (its class has no state constraints) and uses its own gains (c = 6 "
+              "unless the scenario says otherwise; pptc.baselines.ref47); it needs every p_i = 1. "
+              "eps, c_i, sigma, the intervals and the boundary scales play no part."),
+}
+
+
+def _state(i: int) -> str:
+    """Name of the constrained signal of state i (0-based): e_1, x_2, ..."""
+    return "e_1" if i == 0 else f"x_{i + 1}"
+
+
+def _g(v, digits: int = 3) -> str:
+    return f"{v:.{digits}g}"
+
+
+# --------------------------------------------------------------------------- intervals as text
+_NUM = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
+_END = rf"(?:{_NUM}|inf)"
+_IV = re.compile(rf"^\s*(-?{_NUM})\s*(?:-|to|\.\.)\s*(-?{_END})\s*$")
+
+
+def check_intervals(pairs, state: str = "e_1", text=None) -> tuple:
+    """Constraint intervals of ``state`` as float pairs (t_s, t_e), t_e = inf for no end: each with
+    0 <= t_s <= t_e, ordered and disjoint. ValueError naming the state and the interval otherwise."""
+    got = text if text is not None else pairs
+    out, prev = [], 0.0
+    for j, iv in enumerate(pairs, start=1):
+        try:
+            ts, te = (INF if v is None else real(v, "t") for v in iv)
+        except (TypeError, ValueError):
+            raise ValueError(f"the constraint intervals of {state}: interval {j} must be a pair (start, end); "
+                             f"got {got!r}.") from None
+        if not math.isfinite(ts) or math.isnan(te):
+            raise ValueError(f"the constraint intervals of {state}: interval {j} must start at a finite t >= 0; "
+                             f"got {got!r}.")
+        if ts < 0:
+            raise ValueError(f"the constraint intervals of {state}: interval {j} starts at t = {ts:g} s < 0; "
+                             f"got {got!r}.")
+        if te < ts:
+            raise ValueError(f"the constraint intervals of {state}: interval {j} ends at t = {te:g} s, before it "
+                             f"starts at t = {ts:g} s; got {got!r}.")
+        if j > 1 and not math.isfinite(prev):
+            raise ValueError(f"the constraint intervals of {state}: interval {j} follows an interval that never "
+                             f"ends; got {got!r}.")
+        if j > 1 and ts < prev:
+            raise ValueError(f"the constraint intervals of {state} must be ordered and disjoint: interval {j} starts "
+                             f"at t = {ts:g} s, before interval {j - 1} ends at t = {prev:g} s; got {got!r}.")
+        out.append((float(ts), float(te)))
+        prev = te
+    return tuple(out)
+
+
+def parse_intervals(text: str, state: str = "e_1") -> tuple:
+    """Constraint intervals from text: ``"8-18, 32-42"``, ``"8-inf"``; ``""`` or ``"none"``: no interval.
+
+    Each interval is ``start-end`` (also ``start to end``); ``inf`` is no end. Returns float pairs
+    as :class:`~pptc.constraints.StateConstraint` takes them; ValueError naming the state and the
+    interval otherwise (an end before its start, a negative start, overlapping intervals, text
+    that is not an interval).
+    """
+    if not isinstance(text, str):
+        raise ValueError(f"the constraint intervals of {state} must be text such as '8-18, 32-42'; got {text!r}.")
+    s = text.strip().lower()
+    if s in ("", "none", "-"):
+        return ()
+    pairs = []
+    for j, part in enumerate(s.split(","), start=1):
+        m = _IV.match(part)
+        if not m:
+            raise ValueError(f"the constraint intervals of {state}: interval {j} {part.strip()!r} is not of the form "
+                             f"start-end (e.g. '8-18', or '8-inf' for no end); got {text!r}.")
+        pairs.append((float(m.group(1)), INF if m.group(2) == "inf" else float(m.group(2))))
+    return check_intervals(pairs, state, text)
+
+
+def format_intervals(intervals) -> str:
+    """The text :func:`parse_intervals` reads back: ``"8-18, 32-42"``; ``"none"`` without intervals."""
+    if not intervals:
+        return "none"
+    return ", ".join(f"{a:g}-{'inf' if not math.isfinite(b) else f'{b:g}'}" for a, b in intervals)
+
+
+# --------------------------------------------------------------------------- boundaries
+def scale_boundary(b, k: float):
+    """Boundary ``b`` times ``k > 0``: the same kind with scaled offset and amplitude when it is one of
+    pptc's own kinds (Constant, Sinusoid, ExpApproach, Hyperbolic), a :class:`Custom` otherwise."""
+    k = real(k, "k")
+    if not (math.isfinite(k) and k > 0):
+        raise ValueError(f"a boundary scale must be positive and finite; got k={k!r}.")
+    if b is None or k == 1.0:
+        return b
+    kind = type(b)
+    if kind is Constant:
+        return Constant(k * b.c)
+    if kind is Sinusoid:
+        return Sinusoid(k * b.offset, k * b.amp, b.freq, b.phase)
+    if kind is ExpApproach:
+        return ExpApproach(k * b.offset, k * b.amp, b.base, b.rate)
+    if kind is Hyperbolic:
+        return Hyperbolic(k * b.offset, k * b.amp, b.shift)
+    return Custom(lambda t: k * b(t)[0], lambda t: k * b(t)[1], label=f"{k:g} x ({b.describe()})")
+
+
+# --------------------------------------------------------------------------- the model: values -> Run
+def _per_state(name, v, n, convert):
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__len__"):
+        raise ValueError(f"`{name}` must hold one value per state ({n}); got {name}={v!r}.")
+    if len(v) != n:
+        raise ValueError(f"`{name}` must hold one value per state ({n}); got {len(v)}: {name}={v!r}.")
+    return tuple(convert(x, i) for i, x in enumerate(v))
+
+
+@dataclass(frozen=True)
+class Controls:
+    """Every value the what-if widget lets a reader change, for a system of order n.
+
+    Per-state fields hold n entries (state i = 1..n); ``intervals[0]`` and ``scale[0]`` are those of
+    e_1 = x_1 - y_d, the others of x_i, as in (2). Checked here: the controller's name, the lengths,
+    finite numbers, positive boundary scales and horizon, ordered intervals. The rest (T > 0,
+    0 < eps < 1, g_lower within the system's bound, odd exponents, ...) is checked by the library
+    when :func:`build_run` builds the run and its controller.
+    """
+
+    controller: str  # "pptc", "ref47" or "ref20" (pptc.scenarios.CONTROLLERS)
+    T: float  # prescribed time of (6)
+    eps: float  # epsilon of (6)
+    g_lower: float  # design lower bound of g_i in (25)
+    sigma: float  # stretching sigma_j of (15), every gap of every state
+    t_final: float  # horizon (s)
+    x0: tuple  # x_i(0)
+    p: tuple  # exponents p_i of (1), as text ("1", "5/3")
+    c: tuple  # c_i of (25)
+    intervals: tuple  # constraint intervals of e_1, x_2, ..., x_n: pairs (t_s, t_e)
+    scale: tuple  # boundary scale per state: L_i and H_i times this factor
+
+    def __post_init__(self):
+        if self.controller not in CONTROLLERS:
+            raise ValueError(f"`controller` must be one of {sorted(CONTROLLERS)}; got controller={self.controller!r}.")
+        for k in ("T", "eps", "g_lower", "sigma", "t_final"):
+            v = real(getattr(self, k), k)
+            if not math.isfinite(v):
+                raise ValueError(f"`{k}` must be a finite number; got {k}={v!r}.")
+            object.__setattr__(self, k, v)
+        if not self.t_final > 0:
+            raise ValueError(f"the horizon `t_final` must be positive; got t_final={self.t_final!r}.")
+        n = len(self.x0) if hasattr(self.x0, "__len__") else 0
+        if n < 1:
+            raise ValueError(f"`x0` must hold one initial value per state; got x0={self.x0!r}.")
+
+        def num(x, i, name):
+            v = real(x, f"{name}_{i + 1}")
+            if not math.isfinite(v):
+                raise ValueError(f"`{name}_{i + 1}` must be a finite number; got {name}_{i + 1}={x!r}.")
+            return v
+
+        def scale(x, i):
+            v = num(x, i, "scale")
+            if not v > 0:
+                raise ValueError(f"the boundary scale of {_state(i)} must be positive (it multiplies L_{i + 1} and "
+                                 f"H_{i + 1}); got {v:g}.")
+            return v
+
+        def ivs(x, i):
+            return parse_intervals(x, _state(i)) if isinstance(x, str) else check_intervals(x, _state(i))
+
+        object.__setattr__(self, "x0", _per_state("x0", self.x0, n, lambda x, i: num(x, i, "x")))
+        object.__setattr__(self, "p", _per_state("p", self.p, n, lambda x, i: str(x).strip()))
+        object.__setattr__(self, "c", _per_state("c", self.c, n, lambda x, i: num(x, i, "c")))
+        object.__setattr__(self, "intervals", _per_state("intervals", self.intervals, n, ivs))
+        object.__setattr__(self, "scale", _per_state("scale", self.scale, n, scale))
+
+    @property
+    def n(self) -> int:
+        return len(self.x0)
+
+
+def _sigma_of(run: Run) -> float:
+    for con in run.constraints:
+        if con.active:
+            return float(np.ravel(con.sigma)[0])
+    return 0.01
+
+
+def _g_lower_of(run: Run) -> float:
+    gl = dict(run.baseline).get("g_lower") if run.controller == "ref47" else None
+    gl = gl if gl is not None else run.params.g_lower
+    gl = gl if gl is not None else run.system.g_lower
+    if gl is None:
+        raise ValueError(f"run {run.name!r} gives no g_lower (neither PPTCParams.g_lower nor the system's known bound "
+                         "HighOrderSystem.g_lower): set one of them.")
+    return float(gl)
+
+
+def _per(v, n):
+    return tuple(float(a) for a in v) if isinstance(v, tuple) else (float(v),) * n
+
+
+def controls_of(run: Run) -> Controls:
+    """The control values of a scenario run (what the widget starts from)."""
+    if not isinstance(run, Run):
+        raise ValueError(f"`run` must be a pptc.scenarios.Run (or the name of one); got run={run!r}.")
+    n = run.system.n
+    return Controls(
+        controller=run.controller, T=run.params.T, eps=run.params.eps, g_lower=_g_lower_of(run),
+        sigma=_sigma_of(run), t_final=run.t_final, x0=tuple(float(v) for v in run.x0),
+        p=tuple(str(v) for v in run.system.p), c=_per(run.params.c, n),
+        intervals=tuple(con.intervals for con in run.constraints), scale=(1.0,) * n)
+
+
+def _tup(v):
+    return "(" + ", ".join(f"{a:g}" if isinstance(a, float) else str(a) for a in v) + ")"
+
+
+def _renamed(name: str, p) -> str:
+    txt = "p=(" + ", ".join(str(v) for v in p) + ")"
+    return re.sub(r"p=\([^)]*\)", txt, name) if re.search(r"p=\([^)]*\)", name) else f"{name}, {txt}"
+
+
+def build_run(base: Run, controls: Controls) -> Run:
+    """The run that ``controls`` describe, as a variant of ``base`` listing its changes.
+
+    Returns ``base`` itself when nothing changed. The run is validated by building its controller,
+    so every error surfaces here as a ValueError that names the control and its value: an exponent
+    that is not an odd ratio, a g_lower above the system's bound, [47] with some p_i != 1, a state
+    given intervals without boundaries, ...
+    """
+    if not isinstance(base, Run):
+        raise ValueError(f"`base` must be a pptc.scenarios.Run; got base={base!r}.")
+    if not isinstance(controls, Controls):
+        raise ValueError(f"`controls` must be a pptc.widgets.Controls; got controls={controls!r}.")
+    n = base.system.n
+    if controls.n != n:
+        raise ValueError(f"`controls` are for a system of order {controls.n}; run {base.name!r} has order {n}.")
+    ref = controls_of(base)
+    if controls == ref:
+        return base
+    changes = []
+    system = base.system
+    if controls.p != ref.p:
+        ps = tuple(odd_exponent(v, f"p_{i + 1}") for i, v in enumerate(controls.p))
+        system = replace(system, p=ps, name=_renamed(system.name, ps))
+        changes.append(f"p = {_tup(ps)} (base {_tup(ref.p)})")
+    kw = {}
+    for k in ("T", "eps"):
+        if getattr(controls, k) != getattr(ref, k):
+            kw[k] = getattr(controls, k)
+            changes.append(f"{k} = {getattr(controls, k):g} (base {getattr(ref, k):g})")
+    baseline = dict(base.baseline)
+    if controls.g_lower != ref.g_lower:
+        kw["g_lower"] = controls.g_lower
+        if "g_lower" in baseline:  # [47]'s own value, when the scenario set one
+            baseline["g_lower"] = controls.g_lower
+        changes.append(f"g_lower = {controls.g_lower:g} (base {ref.g_lower:g})")
+    if controls.c != ref.c:
+        kw["c"] = controls.c if len(set(controls.c)) > 1 else controls.c[0]
+        changes.append(f"c_i = {_tup(controls.c)} (base {_tup(ref.c)})")
+    params = replace(base.params, **kw) if kw else base.params  # PPTCParams validates T, eps, g_lower, c
+    constraints = list(base.constraints)
+    sigma_changed = controls.sigma != ref.sigma
+    if sigma_changed:
+        changes.append(f"sigma = {controls.sigma:g} (base {ref.sigma:g})")
+    for i, con in enumerate(base.constraints):
+        ivs, k = controls.intervals[i], controls.scale[i]
+        if ivs == ref.intervals[i] and k == 1.0 and not sigma_changed:
+            continue
+        if ivs and (con.lower is None or con.upper is None):
+            raise ValueError(f"{_state(i)} has no boundaries L_{i + 1}, H_{i + 1} in run {base.name!r}, so it cannot "
+                             f"be given constraint intervals; got {format_intervals(ivs)!r}.")
+        sigma = con.sigma if (ivs == ref.intervals[i] and not sigma_changed) else controls.sigma
+        constraints[i] = StateConstraint(scale_boundary(con.lower, k), scale_boundary(con.upper, k), ivs, sigma, con.q)
+        if ivs != ref.intervals[i]:
+            changes.append(f"intervals of {_state(i)}: {format_intervals(ivs)} (base {format_intervals(ref.intervals[i])})")
+        if k != 1.0:
+            changes.append(f"boundaries of {_state(i)} times {k:g}")
+    if controls.x0 != ref.x0:
+        changes.append(f"x0 = {_tup(controls.x0)} (base {_tup(ref.x0)})")
+    if controls.t_final != ref.t_final:
+        changes.append(f"horizon {controls.t_final:g} s (base {ref.t_final:g} s)")
+    if controls.controller != ref.controller:
+        changes.append(f"controller {CONTROLLER_NAMES[controls.controller]} (base {CONTROLLER_NAMES[ref.controller]})")
+    run = replace(base, name=f"{base.name} what-if", label=f"what-if on {base.name}: " + "; ".join(changes),
+                  system=system, params=params, constraints=tuple(constraints), x0=controls.x0,
+                  t_final=controls.t_final, controller=controls.controller, as_printed=False,
+                  changes=tuple(base.changes) + tuple(changes), baseline=tuple(baseline.items()),
+                  printed_twin=base.printed_twin or (base.name if base.as_printed else None))
+    run.build()  # the controller validates the rest (g_lower bound, exponents for [47], ...)
+    return run
+
+
+# --------------------------------------------------------------------------- simulate, measure, draw
+@dataclass
+class Outcome:
+    """What one what-if produced: the run, its result and metrics, or the reason it was refused.
+
+    ``error`` is None for a run that was simulated (whatever its status); otherwise the sentence
+    that says why the controls make no valid scenario (``run``, ``result`` and ``metrics`` None).
+    ``seconds`` holds the wall times of ``"simulate"`` (with the metrics) and, once drawn
+    (:func:`render`), ``"draw"``; ``cpu`` the same as CPU time of the thread that did the work.
+    """
+
+    controls: Controls | None
+    run: Run | None = None
+    result: object = None
+    metrics: dict | None = None
+    error: str | None = None
+    png: bytes | None = None
+    seconds: dict = field(default_factory=dict)
+    cpu: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        return self.error is None
+
+
+def evaluate(run: Run, controls: Controls | None = None) -> Outcome:
+    """Simulate ``run`` on its own horizon and compute its metrics (no drawing).
+
+    A ValueError raised while simulating (a boundary that is not positive where it is active, a
+    reference whose derivative is wrong, ...) becomes the outcome's ``error``: such a run is not a
+    valid scenario. Faults of user functions are statuses of the result (see :func:`pptc.simulate`).
+    """
+    t0, c0 = time.perf_counter(), time.thread_time()
+    try:
+        res = run.simulate()
+    except ValueError as exc:
+        return Outcome(controls, run=run, error=str(exc), seconds={"simulate": time.perf_counter() - t0},
+                       cpu={"simulate": time.thread_time() - c0})
+    met = compute_metrics(res)
+    return Outcome(controls, run=run, result=res, metrics=met, seconds={"simulate": time.perf_counter() - t0},
+                   cpu={"simulate": time.thread_time() - c0})
+
+
+def render(outcome: Outcome, **kw) -> Outcome:
+    """Draw the outcome's result (:func:`draw`, keywords passed on) into ``outcome.png``, timed; returns it."""
+    if outcome.error is None and outcome.result is not None:
+        t0, c0 = time.perf_counter(), time.thread_time()
+        outcome.png = draw(outcome.result, **kw)
+        outcome.seconds["draw"] = time.perf_counter() - t0
+        outcome.cpu["draw"] = time.thread_time() - c0
+    return outcome
+
+
+def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: float = ROW_HEIGHT,
+         colors: int | None = 32) -> bytes:
+    """A compact PNG of one result, drawn by :func:`pptc.plotting.plot_result`.
+
+    Rows: y with y_d, every constrained state with its stretched bounds -L_i/S_i, H_i/S_i of (21)
+    (dashed) and its constraint intervals (shaded), u; the whole horizon on the left, a zoom on
+    the first instants on the right (:func:`pptc.plotting.choose_zoom`; u symmetric-log there, so
+    that the initial spike and the rest are both readable); T dotted. No legend (the widget's text
+    explains the styles). A run that did not integrate at all gives a one-line figure that says
+    so. Drawn on a bare matplotlib Figure with fixed margins (no pyplot state, no layout engine:
+    a constrained layout would double the drawing time), so that it may run in a background
+    thread. ``colors``: the PNG is reduced to that many colours (a quarter of the bytes; None
+    keeps full colour).
+    """
+    from matplotlib.figure import Figure
+
+    from .plotting import choose_zoom, plot_result, row_keys, short_message
+
+    t = np.asarray(result.t)
+    if t.size < 2:
+        fig = Figure(figsize=(width, 0.5))
+        fig.text(0.01, 0.5, f"{result.status}: nothing to draw ({short_message(result.message, 110)})",
+                 fontsize=8, va="center")
+    else:
+        rows = row_keys(result)
+        zoom = choose_zoom([result], rows, None, result.meta.get("T"))
+        h = row_height * len(rows) + 0.5
+        fig = Figure(figsize=(width, h))
+        axs = fig.subplots(len(rows), 2 if zoom else 1, sharex="col", squeeze=False,
+                           gridspec_kw=dict(width_ratios=[2.3, 1.0] if zoom else [1.0], left=0.1, right=0.985,
+                                            top=1.0 - 0.25 / h, bottom=0.42 / h, wspace=0.2, hspace=0.32))
+        plot_result(result, axes=axs, rows=rows, zoom=zoom, legend=False)
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=dpi)
+    if colors is None:
+        return buf.getvalue()
+    from PIL import Image
+
+    buf.seek(0)
+    img = Image.open(buf).convert("RGB").quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
+                                                  dither=Image.Dither.NONE)
+    out = io.BytesIO()
+    img.save(out, format="PNG", optimize=True)
+    return out.getvalue()
+
+
+def _margin_text(m: dict, n: int) -> str:
+    parts = []
+    mm = m.get("min_margin_refined") or [None] * n
+    ms = m.get("min_margin") or [None] * n
+    for i in range(n):
+        v = mm[i] if mm[i] is not None else ms[i]
+        if v is not None:
+            parts.append(f"{_state(i)} {_g(v)}")
+    return ", ".join(parts) if parts else "none (no state constrained on the run)"
+
+
+def summary(outcome: Outcome) -> dict:
+    """The run's status and numbers as short plain-text strings (what the labels and the table show).
+
+    Keys: ``status``, ``tracks`` ("tracks", "does not track", "not judged"), ``verdict`` (the line of
+    :func:`pptc.metrics.tracking`), ``settling`` (s, or "never"/"n/a"), ``max_e1`` (max |e_1| after T),
+    ``margins`` (smallest margin per constrained state, between the samples), ``u0`` (|u(0)|),
+    ``energy`` (integral of u^2 over the part that was run), ``horizon``, ``message``.
+    """
+    if outcome.error is not None:
+        return {"status": "refused", "message": outcome.error}
+    m, res = outcome.metrics, outcome.result
+    tr = m["tracks"]
+    st = m["settling_time"]
+    out = {
+        "status": m["status"],
+        "tracks": "tracks" if tr else ("does not track" if tr is False else "not judged"),
+        "verdict": m["verdict"],
+        "settling": f"{_g(st)} s" if st is not None else ("never" if m["status"] == "ok" else "n/a (run stopped)"),
+        "max_e1": _g(m["max_abs_e1_after_T"]) if m["max_abs_e1_after_T"] is not None else "n/a",
+        "margins": _margin_text(m, res.n),
+        "u0": _g(m["abs_u0"]) if m["abs_u0"] is not None else "n/a",
+        "energy": _g(m["energy"]) if m["energy"] is not None else "n/a",
+        "horizon": f"[0, {_g(m['horizon'][1])}] s" + ("" if m["complete"] else " (stopped early)"),
+        "message": res.message,
+    }
+    return out
+
+
+_TABLE_ROWS = (("status", "status"), ("tracks", "tracks within 5% of max |y_d| after T"),
+               ("settling", "settling time (to 5% of max |y_d|)"), ("max_e1", "max |e_1| after T"),
+               ("margins", "smallest margin to a boundary, per constrained state"), ("u0", "|u(0)|"),
+               ("energy", "energy: integral of u^2 dt"), ("horizon", "horizon run"))
+
+
+def metrics_html(outcome: Outcome) -> str:
+    """A small HTML table of the outcome's status and metrics (plain text, no math)."""
+    s = summary(outcome)
+    if outcome.error is not None:
+        return ""
+    rows = "".join(f"<tr><td style='padding:0 12px 0 0'>{html.escape(lab)}</td><td>{html.escape(s[k])}</td></tr>"
+                   for k, lab in _TABLE_ROWS)
+    msg = "" if s["status"] == "ok" else (f"<tr><td style='padding:0 12px 0 0'>why it stopped</td>"
+                                          f"<td>{html.escape(s['message'][:400])}</td></tr>")
+    return f"<table style='font-size:90%'>{rows}{msg}</table>"
+
+
+# --------------------------------------------------------------------------- the live widget
+_LEGEND = ("Solid: the run. Black dashed: y_d. Dashed: the stretched bounds -L_i/S_i and H_i/S_i of (21); "
+           "grey shading: the constraint intervals (S_i = 1). Dotted vertical: T. Left: the whole horizon "
+           "(with what the first instants reach off its scale named above a panel); right: a zoom on the first "
+           "instants, u symmetric-log.")
+
+
+def _log_slider(w, value, lo, hi, description, tip):
+    lo, hi = min(lo, value / 10.0), max(hi, value * 10.0)
+    return w.FloatLogSlider(value=value, base=10, min=math.log10(lo), max=math.log10(hi), step=0.05,
+                            description=description, tooltip=tip, continuous_update=False, readout_format=".3g",
+                            style={"description_width": "70px"}, layout=w.Layout(width="330px"))
+
+
+class WhatIf:
+    """Marker base; the widget class is made on first use so that importing pptc.widgets needs no ipywidgets."""
+
+
+def _whatif_class():
+    import ipywidgets as w
+
+    class _WhatIf(w.VBox, WhatIf):
+        """The live what-if widget of one base run (see :func:`whatif`)."""
+
+        def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True):
+            self.base = run
+            self.dpi = dpi
+            self.background = background
+            self.outcome = None  # the last outcome shown (a refusal included)
+            self.outcomes = []  # every outcome computed, in order
+            self._lock = threading.Lock()
+            self._busy = False
+            self._pending = False
+            self._idle = threading.Event()
+            self._idle.set()
+            self._thread = None
+            ref = controls_of(run)
+            self.initial = ref
+            n = ref.n
+            sw = {"description_width": "70px"}
+            c = {}
+            c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
+                                              value=ref.controller, description="controller", style=sw)
+            c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
+                                   continuous_update=False, readout_format=".3g", style=sw,
+                                   layout=w.Layout(width="330px"))
+            c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1")
+            c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
+                                       "design lower bound of g_i in (25)")
+            c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap")
+            c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
+                                              continuous_update=False, style=sw, layout=w.Layout(width="200px"))
+            cell = w.Layout(width="95%")
+            c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
+            opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
+            c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
+            c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
+            c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
+                                     placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
+            c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(n)]
+            self.controls = c
+            head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
+            grid = [w.HTML(f"<b>{h}</b>") for h in head]
+            for i in range(n):
+                grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}"))
+                grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
+            table = w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
+                                                    grid_gap="2px 6px", width="100%"))
+            self.status = w.HTML()
+            self.status.add_class("pptc-live-status")
+            self.notes = w.HTML()
+            self.image = w.Image(format="png", layout=w.Layout(max_width="100%"))
+            self.table = w.HTML()
+            legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>")
+            title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
+                           f"{html.escape(run.system.name)})")
+            top = w.VBox([c["controller"],
+                          w.HBox([c["T"], c["eps"]], layout=w.Layout(flex_flow="row wrap")),
+                          w.HBox([c["g_lower"], c["sigma"]], layout=w.Layout(flex_flow="row wrap")),
+                          c["t_final"]])
+            super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
+            self.add_class("pptc-live-whatif")
+            for ctl in self._all_controls():
+                ctl.observe(self._changed, names="value")
+            self._apply_controller(ref.controller)
+            self._compute_and_show()  # the base run, before the widget is returned
+
+        # ---- reading the controls
+        def _all_controls(self):
+            c = self.controls
+            out = [c[k] for k in ("controller", "T", "eps", "g_lower", "sigma", "t_final")]
+            for k in ("x0", "p", "c", "intervals", "scale"):
+                out += c[k]
+            return out
+
+        def values(self) -> Controls:
+            """The current control values as :class:`Controls` (ValueError: no valid scenario)."""
+            c = self.controls
+            return Controls(controller=c["controller"].value, T=c["T"].value, eps=c["eps"].value,
+                            g_lower=c["g_lower"].value, sigma=c["sigma"].value, t_final=c["t_final"].value,
+                            x0=tuple(x.value for x in c["x0"]), p=tuple(x.value for x in c["p"]),
+                            c=tuple(x.value for x in c["c"]),
+                            # the text of an untouched interval field stands for the base run's exact intervals
+                            intervals=tuple(self.initial.intervals[i] if x.value == format_intervals(
+                                self.initial.intervals[i]) else x.value for i, x in enumerate(c["intervals"])),
+                            scale=tuple(x.value for x in c["scale"]))
+
+        def set_values(self, **values):
+            """Set several controls at once (one recomputation), e.g. ``set_values(T=2.0, x0=(1, 0))``."""
+            c = self.controls
+            items = list(values.items())
+            for k, v in items:
+                if k not in c:
+                    raise ValueError(f"`{k}` is not a control; the controls are {sorted(c)}.")
+            self._quiet = True
+            try:
+                for k, v in items:
+                    if isinstance(c[k], list):
+                        v = [format_intervals(x) if k == "intervals" and not isinstance(x, str) else x for x in v]
+                        if len(v) != len(c[k]):
+                            raise ValueError(f"`{k}` needs {len(c[k])} values; got {v!r}.")
+                        for ctl, x in zip(c[k], v):
+                            ctl.value = x
+                    else:
+                        c[k].value = v
+            finally:
+                self._quiet = False
+            self._changed(None)
+
+        def _apply_controller(self, name):
+            unused = _NOT_USED[name]
+            for k in ("eps", "sigma", "c", "intervals", "scale"):
+                for ctl in (self.controls[k] if isinstance(self.controls[k], list) else [self.controls[k]]):
+                    ctl.disabled = k in unused
+            self.notes.value = (f"<span style='font-size:90%;color:#555'>{html.escape(_NOTES[name])}</span>"
+                                if _NOTES[name] else "")
+
+        # ---- computing
+        _quiet = False
+
+        def _changed(self, change):
+            if self._quiet:
+                return
+            if change is not None and change["owner"] is self.controls["controller"]:
+                self._apply_controller(change["new"])
+            with self._lock:
+                if self._busy:
+                    self._pending = True
+                    self.status.value = self._status_html("computing", queued=True)
+                    return
+                self._busy = True
+                self._idle.clear()
+            self.status.value = self._status_html("computing")
+            if self.background:
+                self._thread = threading.Thread(target=self._work, daemon=True, name="pptc-whatif")
+                self._thread.start()
+            else:
+                self._work()
+
+        def _work(self):
+            while True:
+                with self._lock:
+                    self._pending = False
+                try:
+                    self._compute_and_show()
+                except Exception as exc:  # noqa: BLE001 - shown in the widget, never lost in a thread
+                    self.outcome = Outcome(None, error=f"internal error: {type(exc).__name__}: {exc}")
+                    self.outcomes.append(self.outcome)
+                    self.status.value = self._status_html("refused")
+                with self._lock:
+                    if not self._pending:
+                        self._busy = False
+                        self._idle.set()
+                        return
+                self.status.value = self._status_html("computing")
+
+        def _compute_and_show(self):
+            try:
+                controls = self.values()
+                run = build_run(self.base, controls)
+            except ValueError as exc:
+                out = Outcome(None, error=str(exc))
+            else:
+                out = render(evaluate(run, controls), dpi=self.dpi)
+            self.outcomes.append(out)
+            self.outcome = out
+            if out.error is None:
+                self.image.value = out.png
+                self.table.value = metrics_html(out)
+            self.status.value = self._status_html("done")
+
+        def _status_html(self, state, queued=False):
+            if state == "computing":
+                more = " (a newer change is queued: it is simulated next)" if queued else ""
+                return (f"<div style='padding:2px 6px;background:#fff3cd;border-left:4px solid #e0a800'>"
+                        f"computing ...{more}</div>")
+            out = self.outcome
+            if out is None or out.error is not None:
+                msg = out.error if out is not None else "no run"
+                return ("<div style='padding:2px 6px;background:#f8d7da;border-left:4px solid #c82333'>"
+                        f"<b>Not a valid scenario</b>: {html.escape(msg)} The figure below still shows the last "
+                        "valid run.</div>")
+            s = summary(out)
+            secs = sum(out.seconds.values())
+            return ("<div style='padding:2px 6px;background:#e7f3e7;border-left:4px solid #2e7d32'>"
+                    f"<b>{html.escape(s['verdict'])}</b> (simulated and drawn in {secs:.2f} s)</div>")
+
+        # ---- for scripts and tests
+        def wait(self, timeout: float = 120.0) -> bool:
+            """Block until no run is computing; True unless ``timeout`` (s) passed first."""
+            return self._idle.wait(timeout)
+
+        @property
+        def computing(self) -> bool:
+            return not self._idle.is_set()
+
+    return _WhatIf
+
+
+def _is_ratio(s: str) -> bool:
+    try:
+        Fraction(s)
+        return True
+    except (ValueError, ZeroDivisionError):
+        return False
+
+
+_WHATIF_CLASS = None
+
+
+def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True):
+    """The live what-if widget of a scenario: a ``Run``, or the name of one (``"fig3-variant"``).
+
+    Works for any run, so for a user's own system of any order: build a
+    :class:`pptc.scenarios.Run` with the system, reference, constraints, parameters, x0 and horizon,
+    and pass it. Returns an ``ipywidgets.VBox`` (also a :class:`WhatIf`) whose attributes are
+    ``controls`` (the control widgets by name; per-state ones are lists), ``status``, ``image``,
+    ``table``, ``outcome`` (the last :class:`Outcome`), ``outcomes`` (all), ``values()``,
+    ``set_values(**values)`` and ``wait()``. The base run is simulated before it returns.
+    ``background=False`` computes in the caller's thread (changes are then never concurrent).
+    """
+    global _WHATIF_CLASS
+    if isinstance(run, str):
+        run = get_run(run)
+    if not isinstance(run, Run):
+        raise ValueError(f"`run` must be a pptc.scenarios.Run or the name of one; got run={run!r}.")
+    if _WHATIF_CLASS is None:
+        _WHATIF_CLASS = _whatif_class()
+    return _WHATIF_CLASS(run, dpi=dpi, background=background)
+
+
+# --------------------------------------------------------------------------- precomputed what-ifs
+PARAMETERS = {
+    "T": "T",
+    "x0": "initial state x0",
+    "start": "constraints from",
+    "g_lower": "g_lower",
+    "eps": "eps",
+    "sigma": "sigma",
+    "c": "c_i",
+}
+
+
+def _first_start(controls: Controls):
+    starts = [ivs[0][0] for ivs in controls.intervals if ivs]
+    return min(starts) if starts else None
+
+
+def vary(controls: Controls, parameter: str, value) -> Controls:
+    """``controls`` with one parameter changed.
+
+    ``"T"``, ``"eps"``, ``"g_lower"``, ``"sigma"``: that number; ``"c"``: every c_i; ``"x0"``: the
+    initial state (n numbers); ``"start"``: every constraint interval shifted by the same amount, so
+    that the earliest one starts at ``value`` (the intervals keep their lengths; a run constrained
+    from t = 0 is a full-state run at the start).
+    """
+    if parameter in ("T", "eps", "g_lower", "sigma"):
+        return replace(controls, **{parameter: value})
+    if parameter == "c":
+        return replace(controls, c=(float(value),) * controls.n)
+    if parameter == "x0":
+        return replace(controls, x0=tuple(value))
+    if parameter == "start":
+        first = _first_start(controls)
+        if first is None:
+            raise ValueError("`start` needs a constrained state; this scenario has no constraint interval.")
+        d = real(value, "start") - first
+        return replace(controls, intervals=tuple(tuple((a + d, b + d) for a, b in ivs) for ivs in controls.intervals))
+    raise ValueError(f"`parameter` must be one of {sorted(PARAMETERS)}; got parameter={parameter!r}.")
+
+
+def value_text(parameter: str, value) -> str:
+    """The slider's readout for one value: ``"4 s"``, ``"(5, 4.2)"``, ``"8 s"``, ``"0.1"``."""
+    if parameter in ("T", "start"):
+        return f"{float(value):.3g} s"
+    if parameter == "x0":
+        return _tup(tuple(float(f"{float(v):.3g}") for v in value))
+    return f"{float(value):.3g}"
+
+
+def _values_text(controls: Controls, parameters) -> str:
+    parts = []
+    for p in parameters:
+        if p == "T":
+            parts.append(f"T = {value_text('T', controls.T)}")
+        elif p == "x0":
+            parts.append(f"x0 = {value_text('x0', controls.x0)}")
+        elif p == "start":
+            first = _first_start(controls)
+            parts.append("no constraint" if first is None else f"constraints from {value_text('start', first)}")
+        elif p == "c":
+            parts.append(f"c_i = {value_text('c', controls.c[0])}" if len(set(controls.c)) == 1
+                         else f"c_i = {_tup(controls.c)}")
+        else:
+            parts.append(f"{p} = {value_text(p, getattr(controls, p))}")
+    return ", ".join(parts)
+
+
+def _label_html(controls: Controls, parameters, outcome: Outcome) -> str:
+    vals = html.escape(_values_text(controls, parameters))
+    if outcome.error is not None:
+        return f"<b>{vals}</b><br>not a valid scenario: {html.escape(outcome.error)}"
+    s = summary(outcome)
+    head = f"{s['status']}, {s['tracks']}" if s["status"] == "ok" else f"{s['status']}: {s['verdict']}"
+    nums = (f"settling time {s['settling']}; max |e_1| after T {s['max_e1']}; smallest margin {s['margins']}; "
+            f"|u(0)| {s['u0']}; energy {s['energy']}")
+    return f"<b>{vals}</b><br>{html.escape(head)}<br><span style='font-size:90%'>{html.escape(nums)}</span>"
+
+
+@dataclass
+class StaticWhatIf:
+    """Precomputed what-ifs of one base run (see :func:`precomputed`).
+
+    ``widget``: the ipywidgets box (one ``pptc-whatif`` per parameter); ``positions``: per
+    parameter, a list of ``(value text, Controls, Outcome)``; ``runs``: the number of runs
+    simulated (the base once); ``seconds``: the wall time of simulating and drawing them;
+    ``png_bytes``: the total size of the distinct images (what the page carries, before base64);
+    ``sliders``, ``stacks`` and ``links``: per parameter, its slider, its Stack and their jslink.
+    """
+
+    base: Run
+    widget: object
+    positions: dict
+    runs: int
+    seconds: float
+    png_bytes: int
+    sliders: dict = field(default_factory=dict)
+    stacks: dict = field(default_factory=dict)
+    links: dict = field(default_factory=dict)
+
+
+def _grid_key(c: Controls):
+    return (c.controller, c.T, c.eps, c.g_lower, c.sigma, c.t_final, c.x0, c.p, c.c, c.intervals, c.scale)
+
+
+def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_WIDTH, row_height: float = ROW_HEIGHT,
+                columns: int = 1) -> StaticWhatIf:
+    """What-ifs of ``base`` that need no kernel: one slider per parameter, every position precomputed.
+
+    ``grid`` maps a parameter of :data:`PARAMETERS` to the values its slider offers, one at a time
+    around the base run (the other parameters keep the base values), e.g.
+    ``{"T": (1, 2, 4, 8), "g_lower": (0.05, 0.1, 0.5)}``. The base value is added where missing.
+    Each slider is a ``SelectionSlider`` (class ``pptc-whatif-slider``) whose readouts are
+    :func:`value_text`; its ``index`` is linked in the browser (``jslink``) to a ``Stack`` of
+    positions, each a box of an HTML label (class ``pptc-whatif-label``: every varied parameter's
+    value, the status, whether the run tracks, its metrics) and the figure. A run that is refused
+    shows why in its label. Identical runs (the base position of every slider) are simulated and
+    drawn once and share one widget.
+    """
+    import ipywidgets as w
+
+    if isinstance(base, str):
+        base = get_run(base)
+    ref = controls_of(base)
+    params = list(grid)
+    for p in params:
+        if p not in PARAMETERS:
+            raise ValueError(f"`grid` keys must be among {sorted(PARAMETERS)}; got {p!r}.")
+    cache = {}
+    t0 = time.perf_counter()
+    positions, boxes, sliders, stacks, links = {}, [], {}, {}, {}
+
+    def cell(controls):
+        key = _grid_key(controls)
+        if key not in cache:
+            try:
+                run = build_run(base, controls)
+            except ValueError as exc:
+                out = Outcome(controls, error=str(exc))
+            else:
+                out = render(evaluate(run, controls), dpi=dpi, width=width, row_height=row_height)
+            # the label is read off the run that was simulated (the requested values when it was refused)
+            lab = w.HTML(_label_html(controls_of(out.run) if out.run is not None else controls, params, out))
+            lab.add_class("pptc-whatif-label")
+            kids = [lab] + ([w.Image(value=out.png, format="png", layout=w.Layout(max_width="100%"))]
+                            if out.png else [])
+            cache[key] = (out, w.VBox(kids))
+        return cache[key]
+
+    base_value = {"T": ref.T, "x0": ref.x0, "start": _first_start(ref), "g_lower": ref.g_lower, "eps": ref.eps,
+                  "sigma": ref.sigma, "c": ref.c[0]}
+    for p in params:
+        vals = list(grid[p])
+        bv = base_value[p]
+        if bv is None:
+            raise ValueError(f"`grid` asks for {p!r}, which run {base.name!r} does not have.")
+        if not any(value_text(p, v) == value_text(p, bv) for v in vals):
+            vals.append(bv)
+        if p != "x0":
+            vals = sorted(vals, key=float)
+        texts = [value_text(p, v) for v in vals]
+        if len(set(texts)) != len(texts):
+            raise ValueError(f"the values of {p!r} must differ in their readouts; got {texts!r}.")
+        rows, kids = [], []
+        for v, txt in zip(vals, texts):
+            ctl = vary(ref, p, v)
+            out, box = cell(ctl)
+            rows.append((txt, ctl, out))
+            kids.append(box)
+        positions[p] = rows
+        k0 = texts.index(value_text(p, bv))
+        stack = w.Stack(kids, selected_index=k0)
+        slider = w.SelectionSlider(options=[(txt, k) for k, txt in enumerate(texts)], value=k0,
+                                   description=PARAMETERS[p], continuous_update=True,
+                                   style={"description_width": "120px"}, layout=w.Layout(width="420px"))
+        slider.add_class("pptc-whatif-slider")
+        links[p] = w.jslink((slider, "index"), (stack, "selected_index"))
+        sliders[p], stacks[p] = slider, stack
+        box = w.VBox([slider, stack], layout=w.Layout(border="1px solid #ddd", padding="4px", margin="2px"))
+        box.add_class("pptc-whatif")
+        boxes.append(box)
+    seconds = time.perf_counter() - t0
+    outer = w.GridBox(boxes, layout=w.Layout(grid_template_columns=" ".join(["1fr"] * columns), width="100%"))
+    png = sum(len(o.png) for o, _ in cache.values() if o.png)
+    return StaticWhatIf(base, outer, positions, len(cache), seconds, png, sliders, stacks, links)
