@@ -182,14 +182,23 @@ def design_constants(p_tuple: Sequence, params: PPTCParams) -> dict:
     delta = _as_tuple("delta", params.delta, n)
     nu = _as_tuple("nu", params.nu, n)
     P = [p - pi + 2.0 for pi in ps]
-    return {
-        "p": p,
-        "P": P,
-        "sigma": [lemma4_sigma(pi, p, nu[i]) for i, pi in enumerate(ps)],
-        "Xi": [pi * (2.0 ** (pi - 2.0) + 2.0) for pi in ps],  # Lemma 3 (13)
-        "phi_exp": [(p + 1.0) / (P[i] - 1.0) for i in range(n)],
-        "phi_coef": [(ps[i] / ((P[i] - 1.0) * delta[i])) ** (ps[i] / (P[i] - 1.0)) for i in range(n)],
-    }
+    try:
+        out = {
+            "p": p,
+            "P": P,
+            "sigma": [lemma4_sigma(pi, p, nu[i]) for i, pi in enumerate(ps)],
+            "Xi": [pi * (2.0 ** (pi - 2.0) + 2.0) for pi in ps],  # Lemma 3 (13)
+            "phi_exp": [(p + 1.0) / (P[i] - 1.0) for i in range(n)],
+            "phi_coef": [(ps[i] / ((P[i] - 1.0) * delta[i])) ** (ps[i] / (P[i] - 1.0)) for i in range(n)],
+        }
+    except (OverflowError, ZeroDivisionError):
+        out = None
+    if out is None or not all(math.isfinite(v) and v > 0 for v in out["sigma"] + out["phi_coef"]):
+        raise ValueError(
+            f"the constants of (25) and (29) (sigma_i of Lemma 4, the factor of phi_i) are not finite positive numbers "
+            f"for `delta`={params.delta!r}, `nu`={params.nu!r} with p={[str(v) for v in p_tuple]}: a value beyond the "
+            "range of double precision.")
+    return out
 
 
 def check_system(system):

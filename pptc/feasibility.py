@@ -88,6 +88,11 @@ def escape_threshold(system, x2_max: float, lo: float = -50.0):
 
 def check_run(run, dt: float = 0.01) -> Feasibility:
     """Check one :class:`~pptc.scenarios.Run` against its own constraints (no simulation)."""
+    for k in ("name", "system", "params", "constraints", "reference", "x0", "t_final"):
+        if not hasattr(run, k):
+            raise ValueError(f"`run` must be a pptc.scenarios.Run (with .{k}); got run={run!r}.")
+    if not (isinstance(dt, (int, float)) and not isinstance(dt, bool) and 0 < dt <= 0.1):
+        raise ValueError(f"`dt` must lie in (0, 0.1]; got dt={dt!r}.")
     ctrl = PPTC(run.system, run.params, run.constraints, run.reference)
     fz = Feasibility(run.name, True)
     status, msg = check_initial_state(ctrl, run.x0)

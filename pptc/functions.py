@@ -75,7 +75,7 @@ def real(v, name: str) -> float:
     bool (``True`` is not a time or an exponent), strings, None, complex numbers and
     containers. NaN and inf pass through: the caller states the range it needs.
     """
-    if isinstance(v, float):  # the common case first
+    if v.__class__ is float:  # the common case first (np.float64, a float subclass, is made a float below)
         return v
     ok = False
     if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes)):
@@ -248,6 +248,7 @@ def odd_exponent(p, name: str = "p") -> Fraction:
         naming ``name`` and the value, if the exponent is below one, even, or not a ratio of
         odd integers.
     """
+    shown = p  # messages show the value as given
     try:
         if isinstance(p, (bool, np.bool_)) or p is None:
             raise ValueError
@@ -266,13 +267,13 @@ def odd_exponent(p, name: str = "p") -> Fraction:
             f = Fraction(p)
     except (ValueError, TypeError, ZeroDivisionError):
         raise ValueError(
-            f"`{name}` must be a ratio q1/q2 of positive odd integers with q1 >= q2; got {name}={p!r}."
+            f"`{name}` must be a ratio q1/q2 of positive odd integers with q1 >= q2; got {name}={shown!r}."
         ) from None
     if f < 1:
-        raise ValueError(f"`{name}` must be at least 1 (q1 >= q2 in (1)); got {name}={p!r}.")
+        raise ValueError(f"`{name}` must be at least 1 (q1 >= q2 in (1)); got {name}={shown!r}.")
     if f.numerator % 2 == 0 or f.denominator % 2 == 0:
         raise ValueError(
-            f"`{name}` must be a ratio of odd integers (odd numerator and denominator); got {name}={p!r}."
+            f"`{name}` must be a ratio of odd integers (odd numerator and denominator); got {name}={shown!r}."
         )
     return f
 

@@ -10,7 +10,9 @@ margin H_i - xi_i (and xi_i + L_i) is the cubic Hermite interpolant of its sampl
 exact rates (dxi_i/dt from (1) at the samples, dL_i/dt and dH_i/dt from the boundaries), which is
 what a solver's own dense output does between its steps; its minimum is found in closed form.
 The error is O(dt^4); a minimum that falls between two 0.01 s samples is found, where the
-samples alone miss it by O(dt^2).
+samples alone miss it by O(dt^2) (Fig. 10's x_2: sampled 0.064193, refined 0.0641733, a run
+sampled every 0.2 ms 0.0641733). A transient shorter than one sample interval (the restart at a
+kink of y_d, Fig. 8 at 2 pi) is not resolved by a cubic: simulate with a smaller ``dt`` there.
 """
 from __future__ import annotations
 
@@ -189,6 +191,8 @@ def tracking(result, tol: float | None = None, T: float | None = None):
     An ``ok`` run with warnings (Assumption 2) appends ``"; warning: ..."``. ``tol`` defaults to
     ``meta['tolerance']``, else 0.05; ``T`` to ``meta['T']``, else 0.
     """
+    _check_result(result)
+    tol, T = _check_tol_T(tol, T)
     if T is None:
         T = result.meta.get("T")
     if tol is None:
@@ -218,6 +222,26 @@ def tracking(result, tol: float | None = None, T: float | None = None):
     return tracks, text
 
 
+def _check_result(result):
+    for k in ("t", "e1", "u", "x", "S", "L", "H", "status", "t_final", "meta"):
+        if not hasattr(result, k):
+            raise ValueError(f"`result` must be a pptc.SimulationResult (from pptc.simulate); got result={result!r}.")
+
+
+def _check_tol_T(tol, T):
+    from .functions import real
+
+    if tol is not None:
+        tol = real(tol, "tol")
+        if not (math.isfinite(tol) and tol > 0):
+            raise ValueError(f"`tol` must be positive and finite; got tol={tol!r}.")
+    if T is not None:
+        T = real(T, "T")
+        if not (math.isfinite(T) and T >= 0):
+            raise ValueError(f"`T` must be finite and >= 0; got T={T!r}.")
+    return tol, T
+
+
 def _finite_or_none(d: dict) -> dict:
     """Non-finite floats become None (a metric that overflowed is not a number to report)."""
     for k, v in d.items():
@@ -243,6 +267,8 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     ``verdict`` (:func:`tracking`); ``warnings`` (Assumption 2). No metric is NaN or inf: a value
     that is not finite is None.
     """
+    _check_result(result)
+    tol, T = _check_tol_T(tol, T)
     if T is None:
         T = result.meta.get("T")
     if tol is None:  # the scenario's own tolerance (5% of max |y_d|), else 0.05

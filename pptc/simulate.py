@@ -15,6 +15,8 @@ evaluated one by one only after the right-hand side went non-finite or raised.
 from __future__ import annotations
 
 import math
+import numbers
+import re
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -36,6 +38,7 @@ _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bound
 # boundaries whose validated parameters make them positive and finite for every t > 0 (their own
 # __post_init__ checks it): the grid check before a run skips them (subclasses are checked)
 _POSITIVE_BY_CONSTRUCTION = (Constant, Sinusoid, ExpApproach, Hyperbolic)
+G_CHECK_NFEV = 20_000  # during a run, g_i > 0 is checked at the current state every this many evaluations
 USER_BOUNDARY_DT = 1e-3  # spacing of the check of a user's boundary (Custom, subclasses) before a run
 # arrays of an 'ok' result that hold only finite numbers (lo/hi are -inf/inf where there is no
 # bound, L/H/Ldot/Hdot NaN for a state without constraint: those are markers, not failures)
@@ -218,7 +221,13 @@ def _fmt(x) -> str:
 
 
 def _bad_value(v):
-    """None for a finite real number, else what was wrong with it (for a message)."""
+    """None for a finite real number, else what was wrong with it (for a message).
+
+    A real number is what (1) can add and multiply with floats: int, float, NumPy real scalars,
+    Fraction (numbers.Real); a string, None, a complex number, a Decimal or an array is not.
+    """
+    if not isinstance(v, numbers.Real):
+        return f"returned {v!r} (a {type(v).__name__}), not a real number"
     try:
         f = float(v)
     except Exception:
@@ -279,6 +288,25 @@ def _culprit(controller, t: float, x) -> tuple[str, str] | None:
             if bad:
                 return "state", f"{name}_{i + 1} {bad} {at}"
     return None
+
+
+def _rhs_parts(controller, t, y) -> str:
+    """The terms of (1) at a state, for a failure message: which of f_i, g_i, u is extreme."""
+    n = controller.n
+    x = [float(v) for v in y[:n]]
+    parts = []
+    with np.errstate(all="ignore"):
+        for name, fns in (("f", controller.system.f), ("g", controller.system.g)):
+            for i, fn in enumerate(fns):
+                try:
+                    parts.append(f"{name}_{i + 1} = {float(fn(list(x))):.3g}")
+                except Exception as exc:
+                    parts.append(f"{name}_{i + 1} raised {type(exc).__name__}")
+        try:
+            parts.append(f"u = {float(controller.law(t, x, [float(v) for v in y[n:]])[0]):.3g}")
+        except Exception as exc:
+            parts.append(f"u: the law raised {type(exc).__name__}")
+    return ", ".join(parts)
 
 
 def _inside(controller, t, x, escape_limit) -> bool:
@@ -467,11 +495,13 @@ def _check_rates(controller, t_final):
 
 def _law_at_start(controller, x0):
     """None, or why the law gives no finite u and dTheta/dt at t = 0 inside the bounds."""
+    hint = ("a design value is beyond the range of double precision: check the extreme ones among `T`, `eps`, `c`, "
+            "`a`, `r`, `delta`, `nu`, `g_lower`, `theta0` and the fuzzy `width`")
     try:
         with np.errstate(all="ignore"):
             s = controller.law(0.0, list(x0), list(controller.theta0), full=True)
     except Exception as exc:
-        return f"the law (24)-(26) raised {type(exc).__name__}: {exc} at t = 0 s, x = {_fmt(x0)}"
+        return f"the law (24)-(26) raised {type(exc).__name__}: {exc} at t = 0 s, x = {_fmt(x0)}; {hint}"
     vals = [s["u"]] + list(s.get("dtheta", []))
     if all(math.isfinite(v) for v in vals):
         return None
@@ -481,9 +511,7 @@ def _law_at_start(controller, x0):
             if not math.isfinite(v):
                 parts.append(f"{key}_{i + 1} = {v!r}")
     return (f"the law (24)-(26) is not finite at t = 0 s although x0 = {_fmt(x0)} lies inside every bound: "
-            f"u(0) = {s['u']!r} ({', '.join(parts[:6]) or 'no intermediate is non-finite'}); a design value is "
-            "beyond the range of double precision: check the extreme ones among `T`, `eps`, `c`, `a`, `r`, `delta`, "
-            "`nu`, `g_lower`, `theta0` and the fuzzy `width`")
+            f"u(0) = {s['u']!r} ({', '.join(parts[:6]) or 'no intermediate is non-finite'}); {hint}")
 
 
 # --------------------------------------------------------------------------- the solve
@@ -643,8 +671,28 @@ def simulate(
         if exc is not None:
             raise _RHSError(exc) from exc
 
+    g_check = [G_CHECK_NFEV]  # next evaluation count at which g_i is checked (a long run only)
+
+    def check_g(t, y):
+        """Assumption 2 during a long run: a g_i <= 0 at a real state stops it (chattering where g_i
+        changes sign would otherwise run until max_nfev)."""
+        xl = y[:n].tolist()
+        if not _inside(controller, t, xl, escape_limit):
+            return
+        for i, gi in enumerate(system.g):
+            try:
+                v = float(gi(list(xl)))
+            except Exception:
+                return  # a raising g_i is found by the right-hand side itself
+            if v <= 0.0:
+                raise _UserFault(f"g_{i + 1}(x) = {v:.6g} is not positive at t = {t:.6g} s, x = {_fmt(xl)} (checked "
+                                 f"every {G_CHECK_NFEV} evaluations): Assumption 2 needs g_i > 0", t, y.tolist())
+
     def rhs(t, y):
         nfev[0] += 1
+        if nfev[0] > g_check[0]:
+            g_check[0] += G_CHECK_NFEV
+            check_g(t, y)
         if t > progress[0] + 1e-9:
             progress[0], progress[1] = t, nfev[0]
             progress[2] = y
@@ -670,10 +718,10 @@ def simulate(
             return np.full(2 * n, _OUTSIDE)
         try:
             d = system.rhs(x, u) + dth
-        except Exception as exc:
+            if all(map(math.isfinite, d)):
+                return np.array(d)
+        except Exception as exc:  # also a user function that returned a non-number (str, complex, array)
             rare(t, yl, exc)
-        if all(map(math.isfinite, d)):
-            return np.array(d)
         rare(t, yl, None)
         return np.full(2 * n, _OUTSIDE)
 
@@ -775,7 +823,7 @@ def simulate(
                 else:
                     status = "failed"
                     message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
-                               f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}.")
+                               f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}; there {_rhs_parts(controller, t_end, y_last)}.")
                     if last_bad[0] is not None and last_bad[0][2] is not None:
                         tb, yb, found = last_bad[0]
                         message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
@@ -789,14 +837,16 @@ def simulate(
         ts, ys = [np.array([0.0])], [np.concatenate([x0, controller.theta0])[:, None]]
     t = np.concatenate(ts)
     Y = np.concatenate(ys, axis=1)
-    res, problem = _signals(controller, t, Y)
+    res, problem = _signals(controller, t, Y, keep_going=status != "ok")
     if problem is not None:
         k, why = problem
+        redo = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why}; the samples before "
+                f"t = {t[k]:.6g} s are kept")
+        if status == "ok":
+            message, t_end = redo + ".", float(t[k])
+        else:  # the solve's own failure comes first; its samples are kept, NaN where not recomputed
+            message = f"{message.rstrip('.')} (then {redo.replace('are kept', 'are complete')})."
         status = "failed"
-        message = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why}; the samples "
-                   f"before t = {t[k]:.6g} s are kept" + ("" if message in ("", "ok") or message is None
-                                                           else f" (the solve itself: {message})") + ".")
-        t_end = float(t[k])
     res.status, res.message, res.nfev = status, message or "ok", nfev[0]
     res.t_final = t_end
     _assumption2(controller, res)
@@ -854,6 +904,8 @@ def _assumption2(controller, res):
                "no effect)")
         if res.status == "ok":
             res.message = msg + f"; the run itself reached t = {res.t_final:.6g} s."
+        elif re.match(r"g_\d+\(x\) = \S+ is not positive", res.message):  # stopped by the check during the run
+            res.message = msg + f"; the run stopped at t = {res.t_final:.6g} s."
         else:
             res.message = msg + "; then: " + res.message
         res.status = "failed"
@@ -975,12 +1027,13 @@ def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
             return _Failed(span[0], y0, exc)
 
 
-def _signals(controller, t, Y):
+def _signals(controller, t, Y, keep_going: bool = False):
     """Recompute every signal from the solution by the controller's own law.
 
     Returns ``(result, problem)``: ``problem`` is None, or ``(k, text)`` when sample k could not
     be recomputed (a user function raised or returned a non-number, or the law overflowed); the
-    result then holds the samples before k (one NaN sample at t[0] when k = 0). Never raises.
+    result then holds the samples before k (one NaN sample at t[0] when k = 0), or, with
+    ``keep_going``, every sample, with NaN signals where they could not be recomputed. Never raises.
     """
     n = controller.n
     N = t.size
@@ -1004,9 +1057,17 @@ def _signals(controller, t, Y):
                     BV.append([bd[i] or con.bounds(tk) for i, con in active])
             except Exception as exc:
                 del FV[len(U):], GV[len(U):], BV[len(U):]
-                found = _culprit(controller, tk, x)
-                problem = (k, found[1] if found else f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
-                break
+                if problem is None:
+                    found = _culprit(controller, tk, x)
+                    problem = (k, found[1] if found else f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
+                if not keep_going:
+                    break
+                nan, nn = math.nan, [math.nan] * n
+                U.append(nan), YD.append(nan), YDD.append(nan), KA.append(nan)
+                Zl.append(nn), AL.append(nn), CH.append(nn), SS.append(nn), HM.append(nn), FV.append(nn), GV.append(nn)
+                if active:
+                    BV.append([(nan,) * 4] * len(active))
+                continue
             U.append(s["u"]), YD.append(s["yd"]), YDD.append(s["yd_dot"]), KA.append(s["kappa"])
             Zl.append(s["z"]), AL.append(s["alpha"]), CH.append(s["chi"]), SS.append(s["S"]), HM.append(s["Hm"])
         K = len(U)
