@@ -185,12 +185,12 @@ def _closed_loop(controller, name, guard):
             return np.full(2 * n, _OUTSIDE)
         try:
             d = rhs(x, u) + dth
+            if all(map(math.isfinite, d)):
+                if guard is not None:
+                    guard.good(t, x)
+                return np.array(d)
         except Exception as exc:
             _rare(controller, t, z, n, exc, guard)
-        if all(map(math.isfinite, d)):
-            if guard is not None:
-                guard.good(t, x)
-            return np.array(d)
         _rare(controller, t, z, n, None, guard)
         return np.full(2 * n, _OUTSIDE)
 
