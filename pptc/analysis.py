@@ -39,7 +39,6 @@ Theta_tilde_j^2; (45) with e^{-ct}.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 
@@ -63,6 +62,7 @@ __all__ = [
     "inequality_row",
     "inequality_table",
     "inequality_markdown",
+    "misprints_markdown",
     "rho_along",
     "lyapunov_chain",
     "u_at_T",
@@ -587,9 +587,9 @@ class ThetaPoly:
     Every side of (28)-(44) is such a sum in the constants Theta_j (through Theta_tilde_j =
     Theta_j - Theta_hat_j and the rho of (43)). With Theta_j ~ 1e15 (a least-squares fit on an
     ill-conditioned basis) evaluating each side first would lose every digit of the margin to
-    rounding. So each term carries a key: adding two sums adds the coefficients of equal keys,
-    and a key whose coefficients cancel exactly (a term that appears on both sides, computed the
-    same way) leaves the sum. :meth:`size` is the magnitude of the terms left (each with the
+    rounding. So each term carries a key (its monomial Theta_j^k, or a name for a constant):
+    adding two sums adds the coefficients of equal keys, and a key whose coefficients cancel
+    exactly (a term that appears on both sides, computed the same way) leaves the sum. :meth:`size` is the magnitude of the terms left (each with the
     magnitude ``mag`` of what was summed to make its coefficient): the scale of the rounding of
     :meth:`value`.
     """
@@ -602,9 +602,15 @@ class ThetaPoly:
 
     @classmethod
     def term(cls, coef, n, N, *, j: int = 0, k: int = 0, key=None, mag=None):
+        """One term ``coef * Theta_j^k``. Terms in Theta (k >= 1) share the key of their monomial, so
+        that all coefficients of Theta_j^k are summed together (and cancel where they are exact
+        opposites); a constant (k = 0) keeps ``key`` (a fresh one when None)."""
         coef = np.broadcast_to(np.asarray(coef, dtype=float), (N,)).astype(float)
         mag = np.abs(coef) if mag is None else np.broadcast_to(np.asarray(mag, dtype=float), (N,)).astype(float)
-        key = ("leaf", next(cls._ids)) if key is None else key
+        if k:
+            key = ("Theta", int(j), int(k))
+        elif key is None:
+            key = ("leaf", next(cls._ids))
         return cls({key: (int(j), int(k), coef, mag)}, n, N)
 
     def _wrap(self, o):
@@ -650,7 +656,7 @@ class ThetaPoly:
     def value(self, Theta):
         Th = np.asarray(Theta, dtype=float)
         out = np.zeros(self.N)
-        for j, k, c, _ in self.terms.values():
+        for j, k, c, _ in sorted(self.terms.values(), key=lambda v: v[1]):  # constants, then Theta, Theta^2
             out = out + c * Th[j] ** k
         return out
 
@@ -934,10 +940,20 @@ def _fmt(v, spec=".3g"):
     return format(v, spec)
 
 
+def _cell(text) -> str:
+    """Text for a Markdown table cell: pipes escaped (|z_1| would end the cell)."""
+    return str(text).replace("|", "\\|")
+
+
 def inequality_markdown(rows, caption: str = "") -> str:
-    """The rows of :func:`inequality_table` as a Markdown table (equation numbers link to their targets)."""
-    head = ("| inequality | step | what is bounded | form | holds at (samples) | worst margin RHS - LHS | "
-            "worst relative margin | at t (s) |\n|---|---|---|---|---|---|---|---|\n")
+    """The rows of :func:`inequality_table` as a Markdown table (equation numbers link to their targets).
+
+    Columns: the inequality (linked) and its step; what it bounds; corrected or printed form;
+    samples at which it holds (and how many of them only within the rounding allowance); the
+    worst margin RHS - LHS, its relative size, and the time at which it occurs.
+    """
+    head = ("| eq. (step) | what is bounded | form | holds at | worst RHS - LHS | relative | t (s) |\n"
+            "|---|---|---|---|---|---|---|\n")
     lines = []
     for rw in rows:
         eq = rw["eq"]
@@ -945,15 +961,22 @@ def inequality_markdown(rows, caption: str = "") -> str:
         link = f"[{eq}](eq-{num})" if num.isdigit() else eq
         held = f"{rw['holds']} of {rw['samples']}"
         if rw.get("within_rounding"):
-            held += f" ({rw['within_rounding']} within the rounding allowance)"
+            held += f" ({rw['within_rounding']} only within rounding)"
         if rw["not_evaluable"]:
             held += f" ({rw['not_evaluable']} not evaluable)"
         if rw["kind"] == "==":
             held += f" (equality to {rw['rtol']:.0e})"
-        lines.append(f"| {link} | {rw['step']} | {rw['what']} | {rw['form']} | {held} | {_fmt(rw['worst_margin'])} | "
-                     f"{_fmt(rw['worst_rel_margin'])} | {_fmt(rw['t_worst'], '.4g')} |")
+        lines.append(f"| {link} ({rw['step']}) | {_cell(rw['what'])} | {rw['form']} | {held} | "
+                     f"{_fmt(rw['worst_margin'])} | {_fmt(rw['worst_rel_margin'], '.2g')} | {_fmt(rw['t_worst'], '.4g')} |")
     cap = f"{caption}\n\n" if caption else ""
     return cap + head + "\n".join(lines) + "\n"
+
+
+def misprints_markdown(misprints: dict | None = None) -> str:
+    """:data:`MISPRINTS_III` (or another {where: what} dict) as a two-column Markdown table."""
+    items = (MISPRINTS_III if misprints is None else misprints).items()
+    return "| where | as printed, corrected, and why |\n|---|---|\n" + "\n".join(
+        f"| {_cell(k)} | {_cell(v)} |" for k, v in items) + "\n"
 
 
 # --------------------------------------------------------------------------- rho of (43), the chain (44)-(47)
@@ -1068,7 +1091,7 @@ def bound47_floor(terms: dict) -> dict:
             "max_abs_e1_after_T": float(np.max(np.abs(terms["e1"][after]))) if after.any() else None}
 
 
-def v_jumps(source, result=None, terms: dict | None = None, eta: float = 1e-12) -> list:
+def v_jumps(source, result=None, *, eta: float = 1e-12) -> list:
     """Jumps of z_i and V_n at the kinks of y_d (Example 2 at 2 pi and 6 pi).
 
     The law's alpha_1 depends on dy_d/dt through ||Pi_1(Z_1)|| (Z_1 contains dy_d/dt), so where
