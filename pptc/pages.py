@@ -1,0 +1,550 @@
+"""What the book's example and comparison pages show: tables, stories and claim numbers.
+
+Results in, Markdown and numbers out; nothing here integrates anything. The pages
+``book/example1.ipynb``, ``book/example2.ipynb`` and ``book/comparisons.ipynb`` simulate each
+figure once (:func:`pptc.figures.simulate_figure`) and pass the results here.
+
+* :func:`metrics_table`: one row per run of a figure (status, tracking, settling time,
+  max |e_1| after T, the margin of every state, |u(0)|, peak |u|, energy, horizon), as a
+  captioned MyST table with its legend; :func:`run_row` gives one row's values.
+* :func:`choices_table`: what the paper does not print for a set of figures and what the
+  scenarios chose (:data:`pptc.scenarios.COMMON_CHOICES` and each run's ``choices``).
+* :func:`feasibility_story`: why a run cannot work as printed, with the numbers of
+  :func:`pptc.feasibility.check_run` and how the simulated run ended;
+  :func:`feasibility_numbers` flattens the check's numbers for glue.
+* Claim numbers measured on a result: :func:`alpha_outside_box` (Fig. 5: the virtual control
+  alpha_1 outside x_2's box while x_2 stays inside), :func:`funnel_entry` (Fig. 7: when e_1
+  enters its funnel and how far inside it stays), :func:`error_spread` (how much the errors of
+  several runs differ after T), :func:`stop_summary` (which state ended a run at its boundary).
+* The comparisons: :func:`ref47_gain_table` (the constants of the [47]-class law per run),
+  :func:`tradeoff_table` and :func:`plot_tradeoff` (|u(0)| against max |e_1| after T for both
+  laws over g_lower), :func:`verdict_list` (verdict sentences as a Markdown list).
+
+Marks used in every table here: ``[v]`` a number taken over the part of a run that was
+integrated (the run stopped before its horizon); ``—`` not run (refused at t = 0, nothing
+integrated); ``none`` a quantity that does not exist for a complete run (it never settles);
+``n/a`` not measurable because the run stopped first (no sample after T, a signal not finite);
+``free`` the state is not constrained in that run.
+"""
+from __future__ import annotations
+
+import math
+import re
+
+import numpy as np
+
+from .feasibility import check_run
+from .metrics import compute_metrics
+from .report import markdown_table
+
+__all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
+           "feasibility_numbers", "escape_window", "alpha_outside_box", "funnel_entry", "error_spread", "stop_summary",
+           "ref47_gain_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
+           "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure"]
+
+NOT_RUN = "—"
+METRICS_LEGEND = (
+    "Marks: `[v]` a number taken over the part of the run that was integrated only (the run stopped before its "
+    "horizon), not comparable with a complete run ($\\lvert u(0)\\rvert$, a value at t = 0, is never bracketed); `—` not run (the initial state was refused at t = 0, nothing "
+    "was integrated); `none` the quantity does not exist for this complete run (it never settles within the "
+    "tolerance); `n/a` not measurable because the run stopped first (no sample after T, or a signal not finite); "
+    "`free` the state is not constrained in this run."
+)
+_CONTROLLER = {"pptc": "proposed", "ref47": "[47]", "ref20": "[20]"}
+
+
+def fmt(v, digits: int = 3) -> str:
+    """``v`` to ``digits`` significant digits: 0.0959, 17.8, 1150, 1.19e+06 (exponent from 1e5 on)."""
+    if v is None:
+        return "none"
+    v = float(v)
+    if not math.isfinite(v):
+        return str(v)
+    x = float(f"{v:.{digits}g}")
+    if x != 0 and (abs(x) >= 1e5 or abs(x) < 1e-3):
+        return f"{x:.{digits - 1}e}"
+    return f"{x:g}"
+
+
+def md_escape(text: str) -> str:
+    """``text`` with the characters Markdown reads as emphasis, code or escapes (``\\ ` * _``) escaped."""
+    return re.sub(r"([\\`*_])", r"\\\1", str(text))
+
+
+def _state(i: int) -> str:
+    return "e_1" if i == 0 else f"x_{i + 1}"
+
+
+def run_row(run, result, number: int | None = None) -> dict:
+    """One run's numbers and how to read them (the values behind a row of :func:`metrics_table`).
+
+    Returns a dict with ``number``, ``name``, ``label``, ``controller``, ``as_printed``, ``status``,
+    ``has_data`` (False for a run refused at t = 0), ``complete`` (the run reached its horizon),
+    ``horizon`` ([0, t_end]), ``tracks``, ``settling_time``, ``max_abs_e1_after_T``, ``margins``
+    (per state: a number, ``"free"`` for a state the run does not constrain, or None), ``abs_u0``,
+    ``peak_abs_u``, ``energy``, ``tolerance``, ``t_end``.
+    """
+    m = compute_metrics(result)
+    has_data = bool(result.status != "infeasible" and result.t.size > 1)
+    complete = m.get("complete")
+    if complete is None:
+        complete = result.status == "ok"
+    margins = []
+    mm = m.get("min_margin") or [None] * result.n
+    for i in range(result.n):
+        con = run.constraints[i]
+        margins.append("free" if not getattr(con, "active", True) else mm[i])
+    return {"number": number, "name": run.name, "label": run.label, "controller": run.controller,
+            "as_printed": run.as_printed, "status": result.status, "has_data": has_data, "complete": bool(complete),
+            "horizon": m.get("horizon") or [0.0, float(result.t_final)], "tracks": m.get("tracks"),
+            "settling_time": m.get("settling_time"), "max_abs_e1_after_T": m.get("max_abs_e1_after_T"),
+            "margins": margins, "abs_u0": m.get("abs_u0"), "peak_abs_u": m.get("peak_abs_u"),
+            "energy": m.get("energy"), "tolerance": m.get("tolerance"), "t_end": float(result.t_final),
+            "message": result.message}
+
+
+def _cell(v, row) -> str:
+    if not row["has_data"]:
+        return NOT_RUN
+    if isinstance(v, str):
+        return v
+    if v is None:
+        return "none" if row["complete"] else "n/a"
+    return f"[{fmt(v)}]" if not row["complete"] else fmt(v)
+
+
+def _u0_cell(row) -> str:
+    """|u(0)| is a value at t = 0: complete even for a run that stopped later (never bracketed)."""
+    if not row["has_data"]:
+        return NOT_RUN
+    return fmt(row["abs_u0"]) if row["abs_u0"] is not None else "n/a"
+
+
+def _status_cell(row) -> str:
+    if row["status"] == "infeasible":
+        return "infeasible (not run)"
+    if row["status"] == "ok":
+        return "ok"
+    return f"{row['status']} at t = {fmt(row['t_end'])} s"
+
+
+def _tracks_cell(row) -> str:
+    if not row["has_data"]:
+        return NOT_RUN
+    return {True: "yes", False: "no"}.get(row["tracks"], "n/a")
+
+
+def _horizon_cell(row) -> str:
+    if not row["has_data"]:
+        return NOT_RUN
+    a, b = row["horizon"]
+    return f"[{fmt(a)}, {fmt(b)}]" + ("" if row["complete"] else " only")
+
+
+def metrics_table(figure, results, *, caption: str, name: str | None = None, runs=None,
+                  layout: str = "columns") -> str:
+    """A captioned MyST table of the runs of ``figure`` (a :class:`pptc.scenarios.Figure`), with its legend.
+
+    Parameters
+    ----------
+    figure : Figure
+        Its runs, in order; runs are numbered as the figure's legend numbers them.
+    results : dict
+        ``{run name: SimulationResult}`` (:func:`pptc.figures.simulate_figure`).
+    caption : str
+        The table's caption (MyST, one line).
+    name : str, optional
+        The table's label, for ``{numref}``.
+    runs : sequence of str, optional
+        Only these runs (numbers stay those of the figure).
+    layout : {"columns", "rows"}
+        "columns": one column per run, one row per measure (narrow, for a few runs); "rows": one
+        row per run.
+
+    Returns
+    -------
+    str
+        A ``:::{table}`` block followed by a paragraph with the marks' legend.
+    """
+    if layout not in ("columns", "rows"):
+        raise ValueError(f"`layout` must be 'columns' or 'rows'; got layout={layout!r}.")
+    n = max(r.system.n for r in figure.runs)
+    measures = (["what", "status", "tracks", "settling time (s)", r"$\max\lvert e_1\rvert$ after $T$"]
+                + [f"margin ${_state(i)}$" for i in range(n)]
+                + [r"$\lvert u(0)\rvert$", r"peak $\lvert u\rvert$", r"energy $\int u^2\,dt$", "horizon (s)"])
+    heads, cols = [], []
+    for k, run in enumerate(figure.runs, start=1):
+        if runs is not None and run.name not in runs:
+            continue
+        row = run_row(run, results[run.name], k)
+        margins = row["margins"] + ["free"] * (n - len(row["margins"]))
+        heads.append(f"({k}) `{run.name}`")
+        cols.append([md_escape(run.label), _status_cell(row), _tracks_cell(row), _cell(row["settling_time"], row),
+                     _cell(row["max_abs_e1_after_T"], row)] + [_cell(v, row) for v in margins]
+                    + [_u0_cell(row)] + [_cell(row[key], row) for key in ("peak_abs_u", "energy")]
+                    + [_horizon_cell(row)])
+    if layout == "columns":
+        table = markdown_table(["measure"] + heads, [[m] + [c[j] for c in cols] for j, m in enumerate(measures)])
+    else:
+        table = markdown_table(["run"] + measures, [[h] + c for h, c in zip(heads, cols)])
+    return f"{_wide_table(table, caption, name)}\n\n{METRICS_LEGEND}"
+
+
+def _wide_table(table: str, caption: str, name: str | None) -> str:
+    """A captioned MyST ``table`` directive."""
+    opts = f":name: {name}\n" if name else ""
+    return f":::{{table}} {caption}\n{opts}\n{table}\n:::"
+
+
+def choices_table(figures, *, caption: str, name: str | None = None, common=None) -> str:
+    """What the paper does not print for ``figures`` and what the scenarios chose, as a captioned MyST table.
+
+    One row per choice: the choice as the scenarios state it and the runs that use it ("every run"
+    for :data:`pptc.scenarios.COMMON_CHOICES`, which ``common`` replaces when given).
+    """
+    from .scenarios import COMMON_CHOICES
+
+    common = COMMON_CHOICES if common is None else common
+    runs = [r for f in figures for r in f.runs]
+    seen = {}
+    for r in runs:
+        for c in r.choices:
+            seen.setdefault(c, []).append(r.name)
+    rows = [[md_escape(c), "every run of every figure"] for c in common]
+    everyone = {r.name for r in runs}
+    for c, names in seen.items():
+        who = "every run of these figures" if set(names) == everyone else ", ".join(f"`{x}`" for x in names)
+        rows.append([md_escape(c), who])
+    table = markdown_table(["not printed by the paper: the value used here", "runs"], rows)
+    opts = f":name: {name}\n" if name else ""
+    return f":::{{table}} {caption}\n{opts}\n{table}\n:::"
+
+
+def feasibility_story(run, result=None) -> str:
+    """Why ``run`` cannot work as printed, in Markdown: every conflict :func:`pptc.feasibility.check_run` finds
+    from the data alone (no simulation), its notes, and how the simulated run ended (``result``)."""
+    fz = check_run(run)
+    who = f"Run `{run.name}` ({md_escape(run.label)})"
+    if fz.ok:
+        lines = [f"{who}: `pptc.feasibility.check_run` finds no conflict in its data."]
+    else:
+        lines = [f"{who} cannot work as printed. From its data alone (no simulation), "
+                 f"`pptc.feasibility.check_run` finds:", ""]
+        lines += [f"- {md_escape(s)}" for s in fz.issues]
+    if fz.notes:
+        lines += ["", "Notes (facts that do not stop the run):", ""] + [f"- {md_escape(s)}" for s in fz.notes]
+    if result is not None:
+        if result.status == "ok":
+            end = "ends ok"
+        elif result.status == "infeasible":
+            end = "is refused at t = 0 (status infeasible), nothing is integrated"
+        else:
+            end = f"stops at t = {fmt(result.t_final)} s (status {result.status})"
+        lines += ["", f"Simulated, the run {end}: {md_escape(result.message)}"]
+    return "\n".join(lines)
+
+
+def feasibility_numbers(run) -> dict:
+    """The numbers of :func:`pptc.feasibility.check_run` as a flat dict (for glue and checks).
+
+    Keys: ``ok``, ``n_issues``, ``x1_escape_threshold``, ``yd_below_threshold_fraction`` (when
+    computed) and per constrained state i (1-based) ``ideal_min_i``, ``ideal_max_i`` (the range of
+    the exactly tracking x_i* while constrained), ``exact_margin_i`` (its worst margin, negative:
+    outside) and ``incompatible_fraction_i`` (the share of the constrained time it is outside).
+    """
+    fz = check_run(run)
+    out = {"ok": fz.ok, "n_issues": len(fz.issues)}
+    for key in ("x1_escape_threshold", "yd_below_threshold_fraction"):
+        if key in fz.numbers:
+            out[key] = fz.numbers[key]
+    for rec in fz.numbers.get("per_state", []):
+        i = rec["state"]
+        if "ideal_range" in rec:
+            out[f"ideal_min_{i}"], out[f"ideal_max_{i}"] = rec["ideal_range"]
+        if "exact_tracking_min_margin" in rec:
+            out[f"exact_margin_{i}"] = rec["exact_tracking_min_margin"]
+            out[f"incompatible_fraction_{i}"] = rec["exact_tracking_incompatible_fraction"]
+    return out
+
+
+def escape_window(run, dt: float = 0.01) -> dict | None:
+    """When y_d goes below the escape threshold of x_1 while x_2 is constrained (Example 1's failure).
+
+    The threshold is :func:`pptc.feasibility.escape_threshold` for the largest H_2 while x_2 is
+    constrained: below it dx_1/dt < 0 for every admissible x_2, so x_1 cannot follow y_d down.
+    Returns None when x_2 is never constrained or there is no threshold; else ``threshold``,
+    ``h2_max``, ``t_first`` (the first sample, on a ``dt`` grid over the run's horizon, with x_2
+    constrained and y_d below the threshold; None if never), ``yd_min`` (the least y_d while x_2
+    is constrained) and ``fraction`` (the share of the constrained samples below the threshold).
+    """
+    from .feasibility import escape_threshold
+
+    if run.system.n < 2 or not run.constraints[1].active:
+        return None
+    con = run.constraints[1]
+    t = np.linspace(0.0, run.t_final, int(round(run.t_final / dt)) + 1)
+    active = np.zeros(t.size, bool)
+    for ts, te in con.intervals:
+        active |= (t >= ts) & (t <= te)
+    if not active.any():
+        return None
+    H = np.asarray(con.upper.values(t)[0], float)
+    h2 = float(H[active].max())
+    thr = escape_threshold(run.system, h2)
+    if thr is None:
+        return None
+    yd = np.asarray(run.reference.values(t)[0], float)
+    below = active & (yd < thr)
+    return {"threshold": thr, "h2_max": h2, "t_first": float(t[np.argmax(below)]) if below.any() else None,
+            "yd_min": float(yd[active].min()), "fraction": float(below.sum() / active.sum())}
+
+
+def _spans(t, mask):
+    """[(t_first, t_last)] of the runs of consecutive True samples of ``mask``."""
+    out, k = [], 0
+    idx = np.flatnonzero(mask)
+    if idx.size == 0:
+        return out
+    start = prev = idx[0]
+    for k in idx[1:]:
+        if k != prev + 1:
+            out.append((float(t[start]), float(t[prev])))
+            start = k
+        prev = k
+    out.append((float(t[start]), float(t[prev])))
+    return out
+
+
+def alpha_outside_box(result, state: int = 2) -> dict:
+    """Where the virtual control alpha_{state-1} of (24) lies outside the box of x_state, and whether x_state stays in.
+
+    Only samples where x_state is constrained (S_state = 1) count. The box is (-L, H) of x_state
+    at each sample. Returns ``samples`` (how many constrained samples have alpha outside the box),
+    ``samples_constrained``, ``spans`` ([(t_first, t_last)] of those samples), ``t_last``,
+    ``largest_excursion`` (how far beyond its boundary alpha gets, >= 0), ``alpha_extreme``,
+    ``t_extreme`` and ``bound_at_extreme`` (the boundary it passes there, -L or H), ``x_inside``
+    (x_state strictly inside the box at every constrained sample) and ``x_min_margin``.
+    """
+    i = state - 1
+    t = np.asarray(result.t, float)
+    a = np.asarray(result.alpha[i - 1], float)
+    x = np.asarray(result.x[i], float)
+    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
+    on = (np.asarray(result.S[i], float) >= 1.0 - 1e-12) & np.isfinite(L) & np.isfinite(H)
+    below = on & np.isfinite(a) & (a <= -L)
+    above = on & np.isfinite(a) & (a >= H)
+    out = below | above
+    exc = np.where(below, -L - a, np.where(above, a - H, -np.inf))
+    k = int(np.argmax(exc)) if out.any() else None
+    xm = np.minimum(H - x, x + L)[on]
+    return {"samples": int(out.sum()), "samples_constrained": int(on.sum()), "spans": _spans(t, out),
+            "t_last": float(t[out][-1]) if out.any() else None,
+            "largest_excursion": float(exc[k]) if k is not None else 0.0,
+            "alpha_extreme": float(a[k]) if k is not None else None, "t_extreme": float(t[k]) if k is not None else None,
+            "bound_at_extreme": (float(-L[k]) if below[k] else float(H[k])) if k is not None else None,
+            "x_inside": bool(on.any() and np.all(xm > 0)), "x_min_margin": float(xm.min()) if on.any() else None}
+
+
+def funnel_entry(result, state: int = 1) -> dict:
+    """When e_1 (``state`` = 1) or x_state enters the band (-L, H) of its boundaries for good, and how far inside it stays.
+
+    The band is the raw boundary pair (-L_i(t), H_i(t)) at every sample, also before the constraint
+    starts (for a deferred funnel: does the state enter the funnel before it is imposed?).
+    Returns ``entry_time`` (the first sample time from which the state is strictly inside at every
+    later sample; None if it ends outside), ``t_constraint`` (the first sample with S_i = 1),
+    ``margin_constrained`` (the smallest margin over the samples with S_i = 1, negative: violated)
+    and ``initial`` (the state at t = 0) with ``initial_inside``.
+    """
+    i = state - 1
+    t = np.asarray(result.t, float)
+    xi = np.asarray(result.e1 if i == 0 else result.x[i], float)
+    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
+    m = np.minimum(H - xi, xi + L)
+    inside = np.isfinite(m) & (m > 0)
+    bad = np.flatnonzero(~inside)
+    if bad.size == 0:
+        entry = float(t[0])
+    elif bad[-1] + 1 < t.size:
+        entry = float(t[bad[-1] + 1])
+    else:
+        entry = None
+    on = np.asarray(result.S[i], float) >= 1.0 - 1e-12
+    return {"entry_time": entry, "t_constraint": float(t[on][0]) if on.any() else None,
+            "margin_constrained": float(np.min(m[on])) if on.any() else None,
+            "initial": float(xi[0]), "initial_inside": bool(inside[0])}
+
+
+def error_spread(results, names, T: float) -> float:
+    """max over t >= T of (max_k e_1^k(t) - min_k e_1^k(t)) across the runs ``names`` of ``results``.
+
+    The other runs are interpolated linearly onto the sample times of the first one.
+    """
+    first = results[names[0]]
+    t = np.asarray(first.t, float)
+    keep = t >= T - 1e-12
+    tt = t[keep]
+    E = np.vstack([np.interp(tt, np.asarray(results[n].t, float), np.asarray(results[n].e1, float)) for n in names])
+    return float(np.max(E.max(axis=0) - E.min(axis=0)))
+
+
+def stop_summary(result) -> dict:
+    """Which state ended a run, where: ``status``, ``t_stop``, ``state`` (1-based: the smallest script-H_i at
+    the last sample, 0 on a boundary), ``signal`` ("e_1" or "x_i"), ``side`` ("upper"/"lower"), ``value``
+    (the state there) and ``bound`` (its stretched boundary there)."""
+    k = -1
+    Hm = np.asarray(result.Hm, float)[:, k]
+    Hm = np.where(np.isfinite(Hm), Hm, np.inf)
+    i = int(np.argmin(Hm))
+    xi = float((result.e1 if i == 0 else result.x[i])[k])
+    side = "upper" if xi > 0 else "lower"
+    bound = float((result.hi if side == "upper" else result.lo)[i][k])
+    return {"status": result.status, "t_stop": float(result.t_final), "state": i + 1, "signal": _state(i),
+            "side": side, "value": xi, "bound": bound, "script_H": float(Hm[i])}
+
+
+def ref47_gain_table(runs, *, caption: str, name: str | None = None, theta: float = 0.5) -> str:
+    """The constants of the [47]-class law of every ``run`` (controller "ref47") as a captioned MyST table.
+
+    Columns: g_lower, c, K = pi/(rT), k_a, k_b, s, s2 (step 1; every step has the same values in
+    these runs when c, gamma are scalars), and the settling bound T/theta.
+    """
+    from .baselines.ref47 import gain_constants, settling_bound
+
+    rows = []
+    for run in runs:
+        ctrl = run.build()
+        p, n = ctrl.params, run.system.n
+        k = gain_constants(p, n)
+        same = all(len(set(k[key])) == 1 for key in ("k_a", "k_b", "s", "s2"))
+        rows.append([f"`{run.name}`", fmt(p.g_lower if p.g_lower is not None else run.system.g_lower), fmt(k["c"][0]),
+                     fmt(p.r), fmt(k["K"]), fmt(k["k_a"][0]), fmt(k["k_b"][0]), fmt(k["s"][0]), fmt(k["s2"][0]),
+                     fmt(settling_bound(p.T, theta)) + ("" if same else " (step 1; steps differ)")])
+    head = ["run", r"$\underline g$", "$c_i$", "$r$", r"$K = \pi/(rT)$", r"$k_{a,i}$", r"$k_{b,i}$", "$s_i$",
+            r"$s_{2,i}$", rf"$T/\theta$, $\theta = {theta:g}$ (s)"]
+    opts = f":name: {name}\n" if name else ""
+    return f":::{{table}} {caption}\n{opts}\n{markdown_table(head, rows)}\n:::"
+
+
+def tradeoff_table(trades: dict, *, caption: str, name: str | None = None, tolerances: dict | None = None) -> str:
+    """The points of :func:`pptc.comparisons.tradeoff` for each figure of ``trades`` ({figure: trade}) as a table."""
+    rows = []
+    for fig, trade in trades.items():
+        for key in ("pptc", "ref47"):
+            for r in trade[key]:
+                ok = r["status"] == "ok"
+                e = r["max_abs_e1_after_T"]
+                within = ""
+                if tolerances and ok and e is not None:
+                    within = " (within)" if e <= tolerances[fig] else " (above)"
+                rows.append([fig.replace("fig", "Fig. "), _CONTROLLER[key], fmt(r["g_lower"]), r["status"],
+                             (fmt(e) + within) if ok else "n/a", fmt(r["abs_u0"]) if ok else "n/a",
+                             fmt(r["energy"]) if ok else "n/a"])
+    head = ["figure", "law", r"$\underline g$", "status", r"$\max\lvert e_1\rvert$ after $T$", r"$\lvert u(0)\rvert$",
+            r"energy $\int u^2\,dt$"]
+    opts = f":name: {name}\n" if name else ""
+    return f":::{{table}} {caption}\n{opts}\n{markdown_table(head, rows)}\n:::"
+
+
+def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict | None = None, titles=None,
+                  fig=None) -> dict:
+    """|u(0)| against max |e_1| after T, both on log axes, one panel per figure of ``trades``.
+
+    Parameters
+    ----------
+    trades : dict
+        ``{figure name: pptc.comparisons.tradeoff(...)}``.
+    matched : dict, optional
+        ``{figure name: pptc.comparisons.matched_accuracy(trade)}``: each matched point is drawn as a
+        star on the proposed curve at [47]'s error, joined to [47]'s point by a vertical line.
+    tolerances : dict, optional
+        ``{figure name: tolerance}``, drawn as a dotted vertical line.
+    titles : dict, optional
+        ``{figure name: panel title}``.
+
+    Returns
+    -------
+    dict
+        ``figure`` and ``axes`` ({figure name: Axes}).
+    """
+    import matplotlib.pyplot as plt
+
+    names = list(trades)
+    if fig is None:
+        fig = plt.figure(figsize=(10.0, 4.2), layout="constrained")
+    axs = np.atleast_1d(fig.subplots(1, len(names)))
+    axes = {}
+    styles = {"pptc": dict(color="C0", marker="o", label="proposed (unconstrained), over $\\underline g$"),
+              "ref47": dict(color="C3", marker="s", label="[47]-class law, over $\\underline g$")}
+    for ax, name in zip(axs, names):
+        for key in ("pptc", "ref47"):
+            pts = [r for r in trades[name][key] if r["status"] == "ok" and r["max_abs_e1_after_T"] and r["abs_u0"]]
+            if not pts:
+                continue
+            e = [r["max_abs_e1_after_T"] for r in pts]
+            u = [r["abs_u0"] for r in pts]
+            ax.plot(e, u, ls="-", lw=1.3, ms=6, **styles[key])
+            for r, ee, uu in zip(pts, e, u):
+                ax.annotate(f"{r['g_lower']:g}", (ee, uu), textcoords="offset points", xytext=(5, 4), fontsize=8,
+                            color=styles[key]["color"])
+        for m in (matched or {}).get(name, []):
+            ax.plot([m["max_abs_e1_after_T"]] * 2, [m["ref47_abs_u0"], m["pptc_abs_u0_interpolated"]], color="0.3",
+                    ls=":", lw=1.2)
+            ax.plot(m["max_abs_e1_after_T"], m["pptc_abs_u0_interpolated"], marker="*", ms=12, color="C0", mec="k",
+                    ls="none", label="proposed at [47]'s error (interpolated)")
+        if tolerances and name in tolerances:
+            ax.axvline(tolerances[name], color="0.5", ls="--", lw=1.0, label="tolerance (5% of max $|y_d|$)")
+        ax.set_xscale("log")
+        ax.set_yscale("log")
+        ax.grid(True, which="both", alpha=0.3)
+        ax.set_xlabel(r"$\max|e_1|$ after $T$ (log)")
+        ax.set_ylabel(r"$|u(0)|$ (log)")
+        ax.set_title((titles or {}).get(name, name), fontsize=10, loc="left")
+        axes[name] = ax
+    h, lab = axs[0].get_legend_handles_labels()
+    uniq = dict(zip(lab, h))
+    fig.legend(list(uniq.values()), list(uniq.keys()), loc="outside lower center", ncols=2, fontsize=9, frameon=False)
+    return {"figure": fig, "axes": axes}
+
+
+BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
+
+
+def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
+    """Figure ``name`` drawn by :func:`pptc.figures.draw` for the book: ``(drawing, head, rest)``.
+
+    The figure is resized to ``width`` inches (same height; its constrained layout re-flows), and
+    its caption (Markdown-escaped) is split into its first paragraph ``head`` (the figure's title)
+    and the remaining paragraphs ``rest``.
+    """
+    from . import figures
+
+    d = figures.draw(name, results)
+    if width:
+        d.figure.set_size_inches(width, d.figure.get_size_inches()[1])
+    cap = d.caption_markdown
+    cap = cap() if callable(cap) else cap
+    head, _, rest = cap.partition("\n\n")
+    return d, head, rest
+
+
+def glue_figure(name, results, width: float = BOOK_FIGURE_WIDTH):
+    """Glue figure ``name`` for a book page: the figure as ``name``, its caption's first paragraph as
+    text ``<name>_caption`` and the rest as Markdown ``<name>_legend``; the figure is then closed.
+    Returns the :class:`pptc.figures.FigureDrawing`."""
+    import matplotlib.pyplot as plt
+    from IPython.display import Markdown
+    from myst_nb import glue
+
+    d, head, rest = figure_parts(name, results, width)
+    glue(name, d.figure, display=False)
+    glue(f"{name}_caption", head, display=False)
+    glue(f"{name}_legend", Markdown(rest), display=False)
+    plt.close(d.figure)
+    return d
+
+
+def verdict_list(verdicts) -> str:
+    """Verdict dicts (:func:`pptc.comparisons.verdicts`) as a Markdown list of their sentences."""
+    from .comparisons import verdict_sentence
+
+    return "\n".join(f"- {md_escape(verdict_sentence(v))}" for v in verdicts)
