@@ -648,7 +648,9 @@ def build_parser() -> argparse.ArgumentParser:
                         help="can each run work as printed? feasibility with numbers, no simulation")
     pc.add_argument("figures", nargs="*", help="figure names (default: all)")
     pc.set_defaults(func=cmd_check)
-    pr = sub.add_parser("reproduce", parents=[common], help="write DIR/figN.{png,pdf,json} and the CSV of every run")
+    pr = sub.add_parser("reproduce", parents=[common], help="write DIR/figN.{png,pdf,json} and the CSV of every run",
+                        epilog="Every file is written as NAME.<random>.tmp and renamed once complete, the figure's "
+                               "JSON last; Ctrl-C stops with exit code 130 and says which figures are complete.")
     pr.add_argument("figures", nargs="*", default=["all"], help="fig1 ... fig12 or all (default: all)")
     pr.add_argument("--out", default="out", metavar="DIR", help="output directory, created if missing (default: ./out)")
     pr.add_argument("--dpi", default="150", metavar="N",

@@ -60,8 +60,8 @@ def test_reproduce_writes_every_file(out):
 def test_summary_lines(out, capsys, tmp_path):
     assert main(["reproduce", "fig8", "--out", str(tmp_path), "--no-progress"]) == 0
     text = capsys.readouterr().out
-    assert "fig8: 1 runs (" in text and " s -> fig8.png/.pdf/.json, 1 CSV" in text
-    assert "reproduced 1 of 1 figures" in text
+    assert "fig8: 1 runs (ok 1; tracking: 1 tracks, 0 do not)" in text and " s -> fig8.png/.pdf/.json, 1 CSV" in text
+    assert "reproduced 1 of 1 figures" in text and "tracking: 1 tracks, 0 do not" in text
 
 
 @pytest.mark.parametrize("name", ["fig3", "fig8"])
@@ -93,6 +93,8 @@ def test_json_follows_the_spec(out, name):
         for key in ("settling_time", "max_abs_e1_after_T", "peak_abs_u", "abs_u0", "energy"):
             assert m[key] is None or isinstance(m[key], (int, float))
         assert isinstance(m["rhs_evals"], int) and isinstance(m["wall_time_s"], float)
+        assert m["status"] == r["status"] and isinstance(m["verdict"], str) and m["verdict"]
+        assert m["tracks"] in (True, False, None) and isinstance(m["complete"], bool) and len(m["horizon"]) == 2
         assert r["csv"] == f"{name}__{run.name}.csv" and (out / r["csv"]).is_file()
 
 
@@ -235,7 +237,11 @@ def test_list_with_running_shows_statuses_and_wrapped_messages(capsys):
     line = [ln for ln in text.splitlines() if ln.strip().startswith("fig3 ")][0]
     assert any(s in line for s in STATUSES)
     res = RUNS["fig3"].simulate()
-    assert res.status == "boundary" and " ".join(res.message.split()) in " ".join(text.split())
+    flat = " ".join(text.split())
+    assert res.status == "boundary" and " ".join(res.message.split()) in flat
+    assert " ".join(res.verdict().split()) in flat  # the tracking verdict beside the status
+    ok = [ln for ln in text.splitlines() if ln.strip().startswith("fig3-variant ")][0]
+    assert "ok; tracks: max |e_1| after T = " in ok
     assert all(len(ln) <= 110 for ln in text.splitlines())
 
 

@@ -63,15 +63,31 @@ def test_marks_truncated_no_data_and_undefined():
 
 
 def test_fig6_table_marks_the_runs_that_stopped(fig6):
+    """Fig. 6 has runs stopped at a boundary within 1e-5 s (energy 71 beside complete runs' 79.6)."""
     rows = comparison_table(FIGURES["fig6"], fig6)
     md = table_markdown(rows)
+    seen = set()
     for r in rows:
         cells = _cells(md, r["run"])
         res = fig6[r["run"]]
+        assert r["horizon"] == [0.0, res.t_final] and r["status"] == res.status
         if res.status == "infeasible":
-            assert cells[9] == "-"
-        if r.get("complete") is False and res.t.size > 1 and r["energy"] is not None:
-            assert cells[9].startswith("[") and cells[9].endswith("]")
+            assert r["has_data"] is False and r["complete"] is False and cells[4] == "-" and cells[9] == "-"
+            seen.add("infeasible")
+        elif res.status == "boundary":
+            assert r["complete"] is False and r["tracks"] is None and cells[3] == "n/a"
+            assert cells[4].endswith(" only")
+            for c in cells[5:]:  # every number of the truncated run is bracketed
+                for part in c.split(", "):
+                    assert part == "n/a" or (part.startswith("[") and part.endswith("]")), (r["run"], c)
+            seen.add("boundary")
+        else:
+            assert r["complete"] is True and r["tracks"] is True and cells[3] == "yes"
+            assert cells[4] == f"[0, {res.t_final:.4g}]" and not cells[9].startswith("[")
+            seen.add("ok")
+    assert seen == {"infeasible", "boundary", "ok"}
+    cut = _cells(md, "fig6-case2-boxA")
+    assert cut[9] == "[71]"  # the issue's example: no longer a bare 71 beside 79.6
 
 
 def test_fig4_verdicts_are_sentences_with_numbers_and_runs(fig4):
@@ -103,3 +119,22 @@ def test_fig6_verdicts_say_which_run_ended_how(fig6):
 def test_a_verdict_without_a_sentence_still_reads_as_one():
     assert verdict_sentence({"claim": "x is small", "holds": False, "against": "r"}) == \
         "Does not hold: x is small (against r)."
+
+
+def test_written_table_and_json_carry_the_sentences(tmp_path):
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from pptc.__main__ import reproduce_figure
+
+    reproduce_figure("fig11", tmp_path)
+    md = (tmp_path / "fig11_table.md").read_text()
+    rec = json.loads((tmp_path / "fig11.json").read_text())
+    assert rec["verdicts"] and all(v["sentence"] for v in rec["verdicts"])
+    for v in rec["verdicts"]:
+        assert f"- {v['sentence']}" in md
+    assert "{" not in md and "}" not in md  # no dict repr
+    assert MARK_LEGEND in md
+    assert all("tracks" in r and "horizon" in r and "complete" in r for r in rec["comparison_table"])
