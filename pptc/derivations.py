@@ -19,13 +19,15 @@ Sections
   and :class:`Lemma1Case`, a V(t) meeting (7) with equality, against the printed and corrected
   bounds;
 * the stretching function (15): :func:`log_stretch` (ln S_i, exact where S_i underflows),
-  :func:`stretch_smoothness`, :func:`stretch_fall_times`, :func:`underflow_time`;
+  :func:`stretch_smoothness` (and its table), :func:`stretch_fall_times` (and its table),
+  :func:`underflow_time`, :func:`underflow_intervals`;
 * the mapping (16)-(22): :func:`nmf_derivation` (mu_i, upsilon_i and b_i2 by differentiating
   (19)), :func:`nmf_smoothness`, :func:`nmf_mu_upsilon_symbolic`, :func:`nmf_rate_check`
   ((22) against central differences), :func:`nmf_roundtrip_errors` (Remark 7).
 """
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass, field
 
@@ -46,7 +48,8 @@ __all__ = [
     "kappa_log_rate_peak_symbolic", "kappa_log_rate_expr", "kappa_log_rate_smoothness", "kappa_log_rate_peak_width",
     "kappa_derivative_table", "singular_scaling",
     "lemma1_derivation", "Lemma1Case",
-    "log_stretch", "stretch_smoothness", "Fall", "stretch_fall_times", "underflow_time",
+    "log_stretch", "stretch_smoothness", "stretch_smoothness_table", "Fall", "stretch_fall_times",
+    "fall_times_table", "underflow_time", "underflow_intervals",
     "LOG_TINY",
     "nmf_derivation", "nmf_smoothness", "nmf_mu_upsilon_symbolic", "RateCheck", "nmf_rate_check",
     "nmf_roundtrip_errors",
@@ -278,7 +281,12 @@ def kappa_smoothness(h: int = 2, max_order: int | None = None) -> Smoothness:
     jumps by ``-(-1)^h h!/(T^h eps^2)`` (the paper's property 2 says C^h).
     """
     h = _pos_int("h", h)
-    return smoothness(kappa_expr(h), 1 / eps, t, T, h + 1 if max_order is None else max_order)
+    return _kappa_smoothness(h, h + 1 if max_order is None else int(max_order))
+
+
+@functools.lru_cache(maxsize=None)
+def _kappa_smoothness(h, max_order):
+    return smoothness(kappa_expr(h), 1 / eps, t, T, max_order)
 
 
 def kappa_log_rate_peak(T: float, eps: float, h: int = 2) -> tuple[float, float]:
@@ -417,6 +425,11 @@ def lemma1_derivation() -> dict:
         V = V0 e^{-ct}/((1+eps) kappa) meets (7) with rho = 0 with equality and so, for every
         rho > 0, with strict inequality; it tends to 0, not to rho/c.
     """
+    return dict(_lemma1_steps())
+
+
+@functools.lru_cache(maxsize=None)
+def _lemma1_steps():
     kap = sp.Function("kappa", positive=True)(t)
     V = sp.Function("V", positive=True)(t)
     kd = sp.diff(kap, t)
@@ -461,7 +474,7 @@ def lemma1_derivation() -> dict:
     res = sp.diff(Vc, t) - (-c * Vc - sp.diff(kk, t) / kk * Vc)
     steps["counterexample"] = Step("counterexample", "V = V0 e^{-ct}/((1+eps) kappa) meets (7) with rho = 0 with equality "
                                    "(h = 2; every h alike); it tends to 0", Vc, sp.simplify(res))
-    return steps
+    return tuple(steps.items())
 
 
 def _kappa_int(a, b, c_, T_, eps_, h):
@@ -717,6 +730,73 @@ def underflow_time(intervals, sigma=0.01, q: int = 2) -> float | None:
     return tu if tu > 0 else None
 
 
+def underflow_intervals(intervals, sigma=0.01, q: int = 2, t_final: float | None = None) -> tuple:
+    """Where S_i of (15) is below the smallest positive double: ``((a, b), ...)`` with Gamma < :data:`LOG_TINY`.
+
+    There S_i evaluates to 0 (within ln 2 of an edge, rounding may still give 4.9e-324).
+
+    Before the first interval that is [0, t_u) (:func:`underflow_time`); inside a gap of half-length
+    |half| it is |t - mid| < (half^{2q} + sigma ln tiny)^{1/(2q)} when that is real; after the last
+    interval it is (t_e + (-sigma ln tiny)^{1/(2q)}, t_final) (``t_final`` None: inf). On these
+    intervals the stretched bounds (21) are infinite and the constraint is numerically absent.
+    """
+    ivs = _intervals(intervals)
+    q = _pos_int("q", q)
+    sig = _sigmas(sigma, len(ivs))
+    tf = math.inf if t_final is None else _pos("t_final", t_final)
+    e = 2 * q
+    out = []
+    if not ivs:
+        return ((0.0, tf),)
+    tu = underflow_time(ivs, sig, q)
+    if tu is not None:
+        out.append((0.0, tu))
+    for j, (a, b) in enumerate(ivs):
+        if not math.isfinite(b):
+            break
+        if j + 1 < len(ivs):
+            a2 = ivs[j + 1][0]
+            mid, half = 0.5 * (b + a2), 0.5 * (a2 - b)
+            rhs = half ** e + sig[j + 1] * LOG_TINY
+            if rhs > 0:
+                r = rhs ** (1.0 / e)
+                out.append((mid - r, mid + r))
+        else:
+            d = (-sig[-1] * LOG_TINY) ** (1.0 / e)
+            if b + d < tf:
+                out.append((b + d, tf))
+    return tuple((lo, min(hi, tf)) for lo, hi in out if lo < tf)
+
+
+def fall_times_table(intervals, sigmas=(0.01, 0.02, 0.03), qs=(2,), level: float = 0.01) -> str:
+    """Markdown table of :func:`stretch_fall_times`: one row per break point, one column per (sigma, q).
+
+    Entries are the time (s) for S_i to go between 1 at the break and ``level``; "never" when S_i
+    stays above ``level`` in that gap.
+    """
+    cols = [(s_, q_) for q_ in qs for s_ in sigmas]
+    per = [stretch_fall_times(intervals, s_, q_, level) for s_, q_ in cols]
+    head = " | ".join((f"$\\sigma = {s_:g}$" if len(qs) == 1 else f"$\\sigma = {s_:g}$, $2n = {2 * q_}$")
+                      for s_, q_ in cols)
+    rows = [f"| break point | where | {head} |", "|---|---|" + "---|" * len(cols)]
+    for k, f0 in enumerate(per[0]):
+        cells = " | ".join("never" if p[k].duration is None else f"{p[k].duration:.3g}" for p in per)
+        rows.append(f"| $t = {f0.t_break:g}$ | {f0.kind} | {cells} |")
+    return "\n".join(rows)
+
+
+def stretch_smoothness_table(intervals, sigma=0.01, q: int = 2) -> str:
+    """Markdown table of :func:`stretch_smoothness`: per break point, the order k of C^k and the
+    first derivative of S_i that jumps, with its values from the left and the right."""
+    rows = ["| break point | where | $\\mathscr S_i$ is $C^k$, $k =$ | first jumping derivative | from the left | "
+            "from the right |", "|---|---|---|---|---|---|"]
+    for kind, sm in stretch_smoothness(intervals, sigma, q):
+        j = sm.first_jump
+        rows.append(f"| $t = {float(sm.at):g}$ | {kind} | {sm.continuous_up_to} | $\\mathscr S_i^{{({j.order})}}$ | "
+                    f"{float(j.left):.4g} | {float(j.right):.4g} |")
+    return "\n".join(rows)
+
+
 # =========================================================================== NMF (16)-(22)
 def nmf_derivation(m: int = 2) -> dict:
     r"""(22) derived by differentiating (19) with sympy, for one branch of N_i.
@@ -735,7 +815,11 @@ def nmf_derivation(m: int = 2) -> dict:
                would follow, and its difference from (22)'s mu (the residual is that nonzero difference,
                kept in ``expr``; ``holds`` is False on purpose).
     """
-    m = _pos_int("m", m)
+    return dict(_nmf_steps(_pos_int("m", m)))
+
+
+@functools.lru_cache(maxsize=None)
+def _nmf_steps(m):
     xi, S, B = (sp.Function(nm)(t) for nm in ("xi", "S", "B"))
     eta = xi * S
     Hm = 1 - (eta / B) ** (2 * m)
@@ -760,7 +844,7 @@ def nmf_derivation(m: int = 2) -> dict:
         "mu if (18) as printed", "with (eta/H) to the power 1 in (18), the coefficient of dxi/dt is not (22)'s mu_i",
         mu18, sp.simplify(mu18 - mu_printed))
     steps["b2"] = Step("b2", "b_i2 = xi (xi S_dot B - eta B_dot)/B^{2m+1} on the branch", b2, sp.Integer(0))
-    return steps
+    return tuple(steps.items())
 
 
 def nmf_smoothness(m: int = 2, printed_18: bool = False) -> Smoothness:

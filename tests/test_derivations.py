@@ -392,3 +392,30 @@ def test_homogeneous_solution_meets_7_strictly_and_tends_to_0(case):
     np.testing.assert_allclose(dV, rhs, rtol=1e-5, atol=1e-12)  # (7) with rho = 0 ...
     assert np.all(dV < rhs + case.rho)  # ... so strictly with rho > 0
     assert float(Vh(100.0)) < 1e-3 * case.rho / case.c
+
+
+# =========================================================================== underflow and tables
+def test_underflow_intervals_example1_e1():
+    ivs = ((8.0, 18.0), (32.0, 42.0))
+    out = D.underflow_intervals(ivs, 0.01, 2, 50.0)
+    assert len(out) == 3 and out[0][0] == 0.0 and out[-1][1] == 50.0
+    for a, b in out:  # S is 0 inside each (1 ms from an edge), positive outside
+        mid = 0.5 * (a + b)
+        assert float(F.stretch(mid, ivs, 0.01, 2)) == 0.0
+        for edge, side in ((a, -1), (b, 1)):
+            if 0 < edge < 50:
+                assert float(F.stretch(edge + side * 1e-3, ivs, 0.01, 2)) > 0.0
+                assert float(F.stretch(edge - side * 1e-3, ivs, 0.01, 2)) == 0.0
+    fig1 = D.underflow_intervals(FIG1, 0.01, 2, 8.0)  # Fig. 1's short gap never underflows; the ends do
+    assert len(fig1) == 2 and fig1[0][0] == 0.0 and fig1[0][1] < 2.0 and fig1[1][0] > 6.0 and fig1[1][1] == 8.0
+    assert D.underflow_intervals((), 0.01, 2, 5.0) == ((0.0, 5.0),)
+
+
+def test_fall_times_table_and_smoothness_table():
+    tab = D.fall_times_table(FIG1, (0.01, 0.03), (2,), 0.01).splitlines()
+    assert len(tab) == 2 + 4
+    assert "| 0.0117 | 0.0365 |" in tab[3]
+    tq = D.fall_times_table(FIG1, (0.01,), (1, 3), 0.01).splitlines()
+    assert "$2n = 2$" in tq[0] and "$2n = 6$" in tq[0]
+    sm = D.stretch_smoothness_table(FIG1, 0.01, 2).splitlines()
+    assert len(sm) == 2 + 4 and "| 0 | -400 |" in sm[3] and "| 3 |" in sm[2]
