@@ -30,7 +30,7 @@ __all__ = ["FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw
            "simulate_run", "caption_markdown", "plot_figure"]
 
 STOPPED_EARLY = 1e-3  # s: runs that stopped before this are named in the caption, not drawn as lines
-_FIGSIZE_WIDTH = 10.0
+WIDTH = 10.0  # inches, the default width of a figure (the book may ask for less: draw(..., width=8))
 _ROW_HEIGHT = 1.7
 
 
@@ -154,8 +154,8 @@ class FigureDrawing:
 
 
 def caption_markdown(text: str) -> str:
-    """``text`` with the characters Markdown would read as emphasis or code (``* _ ` \\``) escaped."""
-    return re.sub(r"([\\`*_])", r"\\\1", text)
+    """``text`` with the characters Markdown would read as emphasis, code or links (``* _ ` [ ] \\``) escaped."""
+    return re.sub(r"([\\`*_\[\]])", r"\\\1", text)
 
 
 def simulate_run(run: Run):
@@ -331,14 +331,14 @@ def _colors(n):
     return [cyc[k % len(cyc)] for k in range(n)]
 
 
-def _new_figure(height, fig=None):
+def _new_figure(height, fig=None, width=WIDTH):
     """A figure with no layout engine: pptc.plotting places the axes itself (fast and reproducible)."""
     import matplotlib.pyplot as plt
 
-    return plt.figure(figsize=(_FIGSIZE_WIDTH, height)) if fig is None else fig
+    return plt.figure(figsize=(width, height)) if fig is None else fig
 
 
-def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
+def draw(name, results=None, *, fig=None, title: bool = False, width: float = WIDTH) -> FigureDrawing:
     """Draw figure ``name`` ('fig1' .. 'fig12', or a :class:`pptc.scenarios.Figure`).
 
     Parameters
@@ -351,6 +351,9 @@ def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
         Drawn into (best without a layout engine: the axes are placed here); a new figure otherwise.
     title : bool
         Put the figure's title above it (the book puts it in the caption instead).
+    width : float
+        Width of a new figure in inches (the height follows the number of rows). The axes are
+        placed for that width: ask for the width wanted rather than resizing the figure after.
 
     Returns
     -------
@@ -358,12 +361,14 @@ def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
     """
     figure = _figure(name)
     heading = figure.title if title else None
+    if not (isinstance(width, (int, float)) and 4.0 <= width <= 30.0):
+        raise ValueError(f"`width` must be a number of inches in [4, 30]; got width={width!r}.")
     if figure.kind == "stretching":
-        d = _draw_stretching(figure, fig, heading)
+        d = _draw_stretching(figure, fig, heading, width)
     elif figure.kind == "diagram":
         d = _draw_diagram(figure, fig, heading)
     else:
-        d = _draw_simulation(figure, _results_dict(figure, results), fig, heading)
+        d = _draw_simulation(figure, _results_dict(figure, results), fig, heading, width)
     d.title = figure.title
     return d
 
@@ -371,9 +376,9 @@ def draw(name, results=None, *, fig=None, title: bool = False) -> FigureDrawing:
 _TITLE_IN = 0.45  # inches above a figure for its title (draw(..., title=True))
 
 
-def _container(fig, height, heading):
+def _container(fig, height, heading, width=WIDTH):
     """(figure, the (sub)figure to draw in): room for ``heading`` above when it is given."""
-    fig = _new_figure(height + (_TITLE_IN if heading else 0.0), fig)
+    fig = _new_figure(height + (_TITLE_IN if heading else 0.0), fig, width)
     if not heading:
         return fig, fig
     fig.suptitle(heading, fontsize=11, y=1.0 - 0.12 / (height + _TITLE_IN), va="top")
@@ -412,7 +417,7 @@ def _coincident(results, drawn, tol=0.025):
     return out
 
 
-def _draw_simulation(figure, results, fig, heading=None):
+def _draw_simulation(figure, results, fig, heading=None, width=WIDTH):
     layout = LAYOUTS.get(figure.name, Layout(figure.title))
     groups = _groups(figure, layout)
     number = {run.name: k for k, run in enumerate(figure.runs, start=1)}
@@ -476,7 +481,7 @@ def _draw_simulation(figure, results, fig, heading=None):
     heights = [row_h * len(rows) + 0.9 + (0.35 if len(plans) > 1 else 0.0)
                + 0.2 * math.ceil((len(gd) + len(gu) + 4) / 2) for g, _, gd, rows, gu in plans]
     extra = 2.6 if layout.input_panels else 0.0
-    fig, box = _container(fig, sum(heights) + extra, heading)
+    fig, box = _container(fig, sum(heights) + extra, heading, width)
     parts = len(plans) + (1 if extra else 0)
     subs = [box] if parts == 1 else list(np.atleast_1d(box.subfigures(parts, 1, height_ratios=heights + (
         [extra] if extra else []))))
@@ -693,10 +698,10 @@ def _scalar(v):
 
 
 # --------------------------------------------------------------------------- Figs. 1 and 2
-def _draw_stretching(figure, fig, heading=None):
-    fig, box = _container(fig, 3.8, heading)
+def _draw_stretching(figure, fig, heading=None, width=WIDTH):
+    fig, box = _container(fig, 3.8, heading, width)
     ax = box.add_subplot(111)
-    box.subplots_adjust(left=0.08, right=0.98, bottom=0.14, top=0.96)
+    box.subplots_adjust(left=0.8 / width, right=1.0 - 0.2 / width, bottom=0.14, top=0.96)
     h = plotting.plot_stretching(FIG1_SIGMAS, FIG1_INTERVALS, FIG1_Q, FIG1_T, ax=ax)
     # the half-value distance before the first interval, per sigma: what "converges faster" means
     ts = FIG1_INTERVALS[0][0]

@@ -275,18 +275,95 @@ def _grid_kw(fig, n_rows, n_cols, bottom_in, width_ratios=None, top_extra=0.0, g
     return kw
 
 
-def _bottom_legend(fig, handles, names, ncols, fontsize=8):
-    """A legend centred at the bottom of ``fig``, in fewer columns when it would not fit; (legend, height in)."""
+def _fit_legend(fig, state, fontsize=8):
+    """Create or re-fit ``state['legend']`` at the bottom of ``fig``: as many columns (up to
+    ``state['ncols']``) as fit in its width. Returns the legend's height in inches."""
     W, _ = _size_in(fig)
-    renderer = _renderer(fig)
-    for nc in range(max(1, ncols), 0, -1):
-        leg = fig.legend(handles, names, loc="lower center", bbox_to_anchor=(0.5, 0.0), ncols=nc, fontsize=fontsize,
-                         frameon=False, borderaxespad=0.2)
-        bb = leg.get_window_extent(renderer)
-        dpi = _root(fig).dpi
-        if bb.width / dpi <= W - 0.1 or nc == 1:
-            return leg, bb.height / dpi
-        leg.remove()
+    renderer, dpi = _renderer(fig), _root(fig).dpi
+    leg = state.get("legend")
+    for nc in range(max(1, state["ncols"]), 0, -1):
+        if leg is None:
+            leg = fig.legend(state["handles"], state["names"], loc="lower center", bbox_to_anchor=(0.5, 0.0),
+                             ncols=nc, fontsize=fontsize, frameon=False, borderaxespad=0.2)
+            state["legend"] = leg
+        elif leg._ncols != nc:
+            try:  # rebuild the box with fewer columns (the same Legend, so that a draw in progress shows it)
+                leg.set_ncols(nc)
+                leg._init_legend_box(state["handles"], state["names"])
+                leg._set_loc(leg._loc_real)  # the new box must be told where the legend goes
+            except AttributeError:  # pragma: no cover - a matplotlib without these: keep the legend as it is
+                break
+        if leg.get_window_extent(renderer).width / dpi <= W - 0.1:
+            break
+    return leg.get_window_extent(renderer).height / dpi
+
+
+def _inch_layout():
+    """The class of the layout engine below, made on first use (importing this module imports no matplotlib)."""
+    global _InchLayout
+    if _InchLayout is None:
+        from matplotlib.layout_engine import LayoutEngine
+
+        class InchLayout(LayoutEngine):
+            """Places the axes of pptc's drawings with margins in inches; again when the figure's size changes.
+
+            Cheap (no text extents but the legends'), so a figure resized after drawing (for a book's
+            narrower column, say) keeps its margins, gaps and legend inside the figure.
+            """
+
+            _adjust_compatible = True
+            _colorbar_gridspec = False
+
+            def __init__(self):
+                super().__init__()
+                self._places, self._size = [], None
+
+            def set(self, **kwargs):
+                pass
+
+            def add(self, place):
+                self._places.append(place)
+                place()
+
+            def execute(self, fig):
+                size = tuple(np.round(fig.get_size_inches(), 6))
+                if size != self._size:
+                    self._size = size
+                    for place in self._places:
+                        place()
+
+        _InchLayout = InchLayout
+    return _InchLayout
+
+
+_InchLayout = None
+
+
+def _inch_engine(fig):
+    """The InchLayout of ``fig``'s root figure, installed when it has no layout engine; None when it has another."""
+    root = _root(fig)
+    engine = root.get_layout_engine()
+    cls = _inch_layout()
+    if engine is None:
+        engine = cls()
+        root.set_layout_engine(engine)
+        engine._size = tuple(np.round(root.get_size_inches(), 6))
+    return engine if isinstance(engine, cls) else None
+
+
+def _place_grid(fig, axs, n_rows, n_cols, top_extra, legend_state=None):
+    """A function that puts ``axs`` (their GridSpec) and the bottom legend where the inches say."""
+    def place():
+        bottom = _GAPS["xlabel"]
+        if legend_state is not None:
+            bottom += _fit_legend(fig, legend_state) + 0.05
+        kw = _grid_kw(fig, n_rows, n_cols, bottom, None, top_extra)
+        gs = axs.flat[0].get_subplotspec().get_gridspec()
+        gs.update(**kw)
+        for ax in axs.flat:
+            ax.set_position(ax.get_subplotspec().get_position(fig))
+
+    return place
 
 
 def _set_symlog(ax, linthresh, ylim):
@@ -494,21 +571,18 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     handles, names = _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final)
 
     own_axes = axes is None
-    legend_artist = None
+    legend_state = None
     if axes is None:
         if fig is None:
             fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4))
         ratios = [2.3, 1.0] if zoom else None
-        if _root(fig).get_layout_engine() is None:  # place everything here: fast, and the same each time
-            bottom = _GAPS["xlabel"]
-            if legend:
-                legend_artist, h_leg = _bottom_legend(fig, handles, names, legend_ncols or 2)
-                bottom += h_leg + 0.05
+        engine = _inch_engine(fig)  # None when the caller's figure has its own layout engine
+        axs = fig.subplots(len(rows), len(cols), sharex="col", squeeze=False,
+                           gridspec_kw={"width_ratios": ratios} if ratios else {})
+        if engine is not None:  # margins in inches, the legend measured: fast, and the same at any size
+            legend_state = {"handles": handles, "names": names, "ncols": legend_ncols or 2} if legend else None
             top_extra = _GAPS["title"] if getattr(fig, "_suptitle", None) is not None else 0.0
-            kw = _grid_kw(fig, len(rows), len(cols), bottom, ratios, top_extra)
-        else:
-            kw = {"width_ratios": ratios} if ratios else {}
-        axs = fig.subplots(len(rows), len(cols), sharex="col", squeeze=False, gridspec_kw=kw)
+            engine.add(_place_grid(fig, axs, len(rows), len(cols), top_extra, legend_state))
     else:
         axs = np.asarray(axes, dtype=object)
         if axs.ndim == 1:
@@ -669,8 +743,8 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
         axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
 
     out["legend_entries"] = names
-    out["legend"] = legend_artist
-    if legend and legend_artist is None:
+    out["legend"] = legend_state["legend"] if legend_state is not None else None
+    if legend and out["legend"] is None:
         if own_axes:
             out["legend"] = fig.legend(handles, names, loc="outside lower center", ncols=legend_ncols or 2,
                                        fontsize=8, frameon=False)
@@ -729,8 +803,11 @@ def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=N
     if axes is None:
         if fig is None:
             fig = plt.figure(figsize=(10.0, 2.8))
-        kw = _grid_kw(fig, 1, 2, _GAPS["xlabel"]) if _root(fig).get_layout_engine() is None else {}
-        ax_u, ax_e = fig.subplots(1, 2, gridspec_kw=kw)
+        axs = fig.subplots(1, 2, squeeze=False)
+        ax_u, ax_e = axs.flat
+        engine = _inch_engine(fig)
+        if engine is not None:
+            engine.add(_place_grid(fig, axs, 1, 2, 0.0))
     else:
         ax_u, ax_e = axes
         fig = ax_u.figure

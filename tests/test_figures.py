@@ -218,7 +218,7 @@ def test_caption_is_plain_text_and_markdown_safe(name, drawings):
     text = drawings[name].caption
     assert "$" not in text and "\\" not in text
     md = drawings[name].caption_markdown
-    assert not re.search(r"(?<!\\)[*_`]", md)  # every emphasis character escaped
+    assert not re.search(r"(?<!\\)[*_`\[\]]", md)  # every emphasis and link character escaped
     assert md.replace("\\", "") == text
 
 

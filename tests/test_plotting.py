@@ -292,3 +292,21 @@ def test_block_diagram_reads_the_constraints_and_order():
     assert [s["constraint"] for s in st["steps"]] == ["intermittent", "none", "none", "full-state"]
     text = " ".join(t.get_text() for t in h["ax"].texts)
     assert "plant four" in text and "$p_4 = 5/3$" in text and "S_{2} \\equiv 0" in text
+
+
+def test_axes_and_legend_are_placed_in_inches_again_after_a_resize(res1):
+    long = ["a run with a long label " * 3, "another run with a long label " * 3]
+    h = plotting.plot_runs([res1, res1], long, zoom=0.5)
+    fig = h["figure"]
+    assert fig.get_layout_engine() is not None  # pptc's own: margins in inches, no constrained layout
+    for width in (10.0, 6.0):
+        fig.set_size_inches(width, fig.get_size_inches()[1])
+        fig.canvas.draw()
+        r = fig.canvas.get_renderer()
+        bb = h["legend"].get_window_extent(r)
+        assert 0 <= bb.x0 and bb.x1 <= fig.bbox.width + 1 and bb.y0 >= -1  # inside the figure
+        ax = h["axes"][("y", "whole")]
+        left_in = ax.get_position().x0 * width
+        assert left_in == pytest.approx(plotting._GAPS["left"], abs=0.01)
+        assert h["axes"][("u", "whole")].get_position().y0 * fig.get_size_inches()[1] > bb.y1 / fig.dpi
+    assert h["legend"]._ncols == 1  # too wide for two columns at 6 inches
