@@ -39,6 +39,7 @@ from .report import markdown_table
 
 __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
            "feasibility_numbers", "escape_window", "alpha_outside_box", "funnel_entry", "error_spread", "stop_summary",
+           "peak_input_after",
            "ref47_gain_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
            "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure"]
 
@@ -385,6 +386,17 @@ def error_spread(results, names, T: float) -> float:
     tt = t[keep]
     E = np.vstack([np.interp(tt, np.asarray(results[n].t, float), np.asarray(results[n].e1, float)) for n in names])
     return float(np.max(E.max(axis=0) - E.min(axis=0)))
+
+
+def peak_input_after(result, t0: float) -> dict:
+    """The largest |u| on [t0, end]: ``t``, ``abs_u`` and ``u`` there (None when no sample after t0)."""
+    t = np.asarray(result.t, float)
+    u = np.asarray(result.u, float)
+    sel = (t >= t0 - 1e-12) & np.isfinite(u)
+    if not sel.any():
+        return {"t": None, "abs_u": None, "u": None}
+    k = np.flatnonzero(sel)[int(np.argmax(np.abs(u[sel])))]
+    return {"t": float(t[k]), "abs_u": float(abs(u[k])), "u": float(u[k])}
 
 
 def stop_summary(result) -> dict:
