@@ -1,0 +1,429 @@
+"""The claims registry: one test per claim (named in the claims page's 'checked in' column),
+the misprints, the unprinted values, the slips and the data conflicts.
+
+Each test computes the verdict through :func:`pptc.claims.evaluate` and asserts what it says,
+with an independent look at the numbers where one is cheap. The verdicts computed on the
+parameters page (``page='parameters'``) run their studies here too, once per session.
+"""
+import math
+import sys
+import warnings
+
+import numpy as np
+import pytest
+
+from pptc import claims, paramstudy as ps
+from pptc.functions import MISPRINTS as FUNCTION_MISPRINTS
+from pptc.scenarios import RUNS
+
+
+@pytest.fixture(autouse=True)
+def _quiet():
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        yield
+
+
+@pytest.fixture(scope="module")
+def ev():
+    return claims.Evidence()
+
+
+def V(ev, cid):
+    return claims.evaluate(claims.get_claim(cid), ev)
+
+
+# --------------------------------------------------------------------------- the registry itself
+def test_every_claim_has_its_test_and_a_check():
+    mod = sys.modules[__name__]
+    ids = [c.id for c in claims.CLAIMS]
+    assert len(ids) == len(set(ids))
+    for c in claims.CLAIMS:
+        assert c.check is not None, c.id
+        name = c.test.split("::")[1]
+        assert hasattr(mod, name), f"{c.id}: no {name} in {c.test.split('::')[0]}"
+    for u in claims.UNPRINTED:
+        if u.page == "claims":
+            assert hasattr(mod, f"test_unprinted_{u.id.replace('-', '_')}"), u.id
+
+
+def test_every_function_misprint_is_covered_or_listed():
+    rows = claims.misprint_rows(claims.Evidence())
+    covered = {k for m in claims.MISPRINTS for k in m.covers} | {r["where"] for r in rows}
+    slips = {"Section IV, Fig. 7", "Fig. 1 caption text"}
+    assert set(FUNCTION_MISPRINTS) <= covered | slips
+
+
+def test_claim_ids_and_pages_are_validated():
+    with pytest.raises(ValueError, match="`id` must be lowercase"):
+        claims.Claim("Bad_Id", claims.SECTIONS[0], "s", "says", "about", "how")
+    with pytest.raises(ValueError, match="`section` must be one of"):
+        claims.Claim("ok", "nowhere", "s", "says", "about", "how")
+    with pytest.raises(ValueError, match="`page` must be"):
+        claims.Claim("ok", claims.SECTIONS[0], "s", "says", "about", "how", page="elsewhere")
+    with pytest.raises(ValueError, match="`claim_id` must be one of"):
+        claims.get_claim("nope")
+
+
+def test_check_targets_are_found_in_markdown_cells(tmp_path):
+    import json
+
+    nb = {"cells": [{"cell_type": "markdown", "source": ["(check-a-b)=\n", "text"]},
+                    {"cell_type": "code", "source": ["(check-not-this)=\n"]}], "metadata": {}, "nbformat": 4,
+          "nbformat_minor": 5}
+    (tmp_path / "page.ipynb").write_text(json.dumps(nb))
+    assert claims.find_check_targets(tmp_path) == {"check-a-b": "page"}
+
+
+def test_tables_link_targets_only_where_they_exist():
+    c = claims.get_claim("fig3")
+    md = claims.claims_markdown({"fig3": ps.Verdict(True, "Holds: 1.")}, c.section, {"check-fig3-x": "example1"})
+    assert "{ref}`check-fig3-x <check-fig3-x>`" in md and "tests/test_claims.py::test_fig3" in md
+    md = claims.claims_markdown({}, claims.get_claim("remark10").section, {})
+    assert "{glue:text}`parameters.ipynb::verdict_remark10:s`" in md
+
+
+def test_check_lines_print_numbers_only_for_own_sentences():
+    v = {"fig3": ps.Verdict(True, "Holds: 0.0961 and 1150."), "fig4-u0": ps.Verdict(False, "Does not hold: 13 times.")}
+    lines = claims.check_lines(v)
+    assert "fig3: holds: 0.0961 1150" in lines and "fig4-u0: does not hold" in lines
+
+
+# --------------------------------------------------------------------------- abstract and contributions
+def test_abstract_intermittent(ev):
+    v = V(ev, "abstract-intermittent")
+    assert v.holds == "only with the listed changes"
+    assert v.numbers["fig3"]["status"] == "boundary" and v.numbers["fig3-variant"]["tracks"]
+
+
+def test_abstract_fc(ev):
+    v = V(ev, "abstract-fc")
+    d = v.numbers["fig5-variant"]
+    assert v.holds is True and d["x_inside"] and d["extreme"]["alpha"] < d["extreme"]["bound"] < 0
+
+
+def test_abstract_boundaries(ev):
+    v = V(ev, "abstract-boundaries")
+    assert v.holds == "only for wide boundaries"
+    widest = max(ps.BOUND_SCALES)
+    assert all(abs(d["rel_change"][widest]) < 1e-3 for d in v.numbers.values())
+    assert any(abs(min(d["rel_change"].items())[1]) > 0.02 for d in v.numbers.values())
+
+
+def test_abstract_unified(ev):
+    v = V(ev, "abstract-unified")
+    assert v.holds == "only with the listed changes" and v.numbers["same_class"]
+
+
+def test_abstract_settling_x0(ev):
+    v = V(ev, "abstract-settling-x0")
+    assert v.holds is True
+    assert all(st <= T for _, _, st, T, _ in v.numbers["runs"])
+
+
+def test_abstract_settling_params(ev):
+    v = V(ev, "abstract-settling-params")
+    assert v.holds == "for the time, not for the accuracy"
+    ex1 = v.numbers["Example 1"]
+    assert ex1["tracking_c"] == [25.0] and not ex1["late"]
+    r = ex1["residual_by_c"]
+    assert min(r[0.2]) > 10 * max(r[25.0])  # the accuracy after T is set by c_i
+    assert ex1["spread_over_T"] < 0.01  # and not by T
+
+
+def test_abstract_singularity(ev):
+    v = V(ev, "abstract-singularity")
+    assert v.holds is True and v.numbers["kappa_max"] <= 1 / RUNS["fig3"].params.eps * (1 + 1e-12)
+    assert math.isfinite(v.numbers["abs_u_max"])
+
+
+def test_abstract_initial_input(ev):
+    v = V(ev, "abstract-initial-input")
+    assert v.holds == "partly"
+    assert v.numbers["words"] == {"fig4": "does not hold", "fig9": "holds"}
+
+
+# --------------------------------------------------------------------------- Theorem
+def test_thm_o1(ev):
+    v = V(ev, "thm-o1")
+    assert v.holds is False and "fig3" in v.numbers["not_ok"]
+    assert ev.result("fig3").status == "boundary"
+
+
+def test_thm_o2(ev):
+    v = V(ev, "thm-o2")
+    assert v.holds == "partly" and not v.numbers["crossed"] and "fig3" in v.numbers["reached"]
+
+
+def test_thm_o3(ev):
+    v = V(ev, "thm-o3")
+    assert v.holds is True and v.numbers["tracks"] == v.numbers["ok"]
+
+
+def test_thm_rho(ev):
+    v = V(ev, "thm-rho")
+    assert v.holds is False
+    d = v.numbers["fig3-variant"]
+    # kbar = c + kappa_dot/kappa: c = 25 after T, c + 1/(T sqrt(eps)) = 25 + 25 at its peak (h = 2)
+    assert d["kbar_min"] == 25.0 and d["kbar_max"] == pytest.approx(25.0 + 1.0 / (4.0 * math.sqrt(1e-4)))
+
+
+def test_thm_chain(ev):
+    v = V(ev, "thm-chain")
+    if claims.optional_module("analysis") is None:
+        assert v.holds is None
+    else:
+        assert v.holds == "only in the corrected forms"
+        assert all(not d["corrected_failing"] for d in v.numbers.values())
+
+
+def test_lemma1_run(ev):
+    v = V(ev, "lemma1-run")
+    if claims.optional_module("analysis") is None:
+        assert v.holds is None
+    else:
+        assert v.holds == "holds, but the bound is vacuous"
+        assert all(d["bound47_over_e1"] > 1e3 for d in v.numbers.values())
+
+
+# --------------------------------------------------------------------------- Lemma 1 and Remarks
+def test_lemma1_bound(ev):
+    v = V(ev, "lemma1-bound")
+    assert v.holds is True and all(d <= 1e-12 for _, d, _ in v.numbers["cases"])
+
+
+def test_lemma1_limit(ev):
+    assert V(ev, "lemma1-limit").holds is False
+
+
+def test_kappa_properties(ev):
+    v = V(ev, "kappa-properties")
+    assert v.holds is True and v.numbers["kappa0"] == pytest.approx(1 / (1 + 1e-4))
+    assert v.numbers["kappaT"] == pytest.approx(1e4)
+
+
+def test_remark3(ev):
+    assert V(ev, "remark3").holds is True
+
+
+def test_remark4(ev):
+    assert V(ev, "remark4").holds is None
+
+
+def test_remark5(ev):
+    v = V(ev, "remark5")
+    assert v.holds is True and 0 < v.numbers["underflow"] < 8.0
+
+
+def test_s_properties(ev):
+    v = V(ev, "s-properties")
+    assert v.holds == "partly"
+    jumps = v.numbers["gap_jumps"]
+    assert [t for t, _, _ in jumps] == [3.0, 5.0] and jumps[0][2] == "-400"
+
+
+def test_fig1_sigma(ev):
+    v = V(ev, "fig1-sigma")
+    assert v.holds is True
+    falls = [ds for _, ds in v.numbers["fall_times"]]
+    # closed form before the first interval: (sigma ln 100)^(1/4)
+    assert falls[0][0] == pytest.approx((0.01 * math.log(100)) ** 0.25)
+
+
+def test_remark7(ev):
+    v = V(ev, "remark7")
+    assert v.holds is True and v.numbers["max_rel_error"] < 1e-9
+
+
+def test_remark8(ev):
+    assert V(ev, "remark8").holds is True
+
+
+def test_remark9_1(ev):
+    v = V(ev, "remark9-1")
+    assert v.holds is True and v.numbers["after_T"] == 0.0 and v.numbers["before_T"] > 0
+
+
+def test_remark9_2(ev):
+    v = V(ev, "remark9-2")
+    assert v.numbers["S0"] == 1.0 and v.numbers["status"] == "infeasible"
+
+
+def test_remark9_3(ev):
+    assert V(ev, "remark9-3").holds is True
+
+
+def test_remark9_4_funnel(ev):
+    v = V(ev, "remark9-4-funnel")
+    assert v.holds is True and all(r[4] > 0 for r in v.numbers["runs"])
+
+
+def test_remark9_4_arbitrary(ev):
+    v = V(ev, "remark9-4-arbitrary")
+    assert v.holds is False
+    assert (-10.0, -5.2) in [x for x, _ in v.numbers["not"]]
+
+
+def test_remark10(ev):
+    v = V(ev, "remark10")
+    assert v.holds is False
+    nu = v.numbers["nu"]["fig3-variant"]
+    assert nu["e1T"][0] > nu["e1T"][-1]  # smaller nu, larger error: the opposite of Remark 10
+    lo, hi, n, k = v.numbers["grid"]["fig8"]
+    assert (hi - lo) / lo < 1e-3 and n == k
+
+
+def test_remark11_u_at_t(ev):
+    v = V(ev, "remark11-u-at-t")
+    d3, d4 = v.numbers["fig3-variant"], v.numbers["fig4-variant"]
+    assert v.holds == "partly"
+    assert d3["ratio_to_later"] < 1.1 < d4["ratio_to_later"]  # Fig. 3: none visible; Fig. 4: a swing at T
+    assert max(d3["max_before"], d4["max_before"]) < 0.01 * min(d3["abs_u0"], d4["abs_u0"])  # small against u(0)
+
+
+def test_remark11_smooth(ev):
+    v = V(ev, "remark11-smooth")
+    assert v.numbers["smoothness"] == [(1, 0), (2, 1), (3, 2)]
+
+
+def test_asm2(ev):
+    v = V(ev, "asm2")
+    assert v.holds is True and v.numbers["ex2"][2][0] == pytest.approx(20.0)
+
+
+# --------------------------------------------------------------------------- Section IV
+def test_fig3(ev):
+    v = V(ev, "fig3")
+    assert v.holds == "only with the listed changes" and 17.0 < ev.result("fig3").t_final < 19.0
+
+
+def test_fig4_tracking(ev):
+    assert V(ev, "fig4-tracking").holds is True
+
+
+def test_fig4_u0(ev):
+    v = V(ev, "fig4-u0")
+    assert v.holds is False
+    assert ev.metrics("fig4-unconstrained")["abs_u0"] > ev.metrics("fig4-ref47-g1")["abs_u0"]
+
+
+def test_fig5(ev):
+    assert V(ev, "fig5").holds == "only with the listed changes" and ev.result("fig5").status == "infeasible"
+
+
+def test_fig5_ref20_settling(ev):
+    v = V(ev, "fig5-ref20-settling")
+    assert v.holds == "only for T below the gains' own settling time"
+
+
+def test_fig6_inside(ev):
+    assert V(ev, "fig6-inside").holds is True
+
+
+def test_fig6_outside(ev):
+    assert V(ev, "fig6-outside").holds is True and ev.result("fig6-case2-ref20-boxB").status == "infeasible"
+
+
+def test_fig6_any_x0(ev):
+    assert str(V(ev, "fig6-any-x0").holds).startswith("only with a deferred start")
+
+
+def test_fig7_upper(ev):
+    assert V(ev, "fig7-upper").holds is True
+
+
+def test_fig8(ev):
+    assert V(ev, "fig8").holds is True
+
+
+def test_fig9_tracking(ev):
+    assert V(ev, "fig9-tracking").holds is True
+
+
+def test_fig9_energy(ev):
+    assert V(ev, "fig9-energy").holds is True
+
+
+def test_fig10(ev):
+    assert V(ev, "fig10").holds is True
+
+
+def test_fig11_inside(ev):
+    assert V(ev, "fig11-inside").holds is True
+
+
+def test_fig11_outside(ev):
+    assert V(ev, "fig11-outside").holds is True
+
+
+def test_fig11_any_x0(ev):
+    assert str(V(ev, "fig11-any-x0").holds).startswith("only with a deferred start")
+
+
+def test_fig12(ev):
+    assert V(ev, "fig12").holds is True
+
+
+# --------------------------------------------------------------------------- misprints, unprinted values, conflicts
+def test_misprint_demonstrations(ev):
+    rows = {r["id"]: r for r in claims.misprint_rows(ev)}
+    assert rows["eq9"]["verdict"].holds is False and rows["eq9"]["verdict"].numbers["printed_violations"] > 0
+    assert rows["eq9"]["verdict"].numbers["corrected_max"] <= 0
+    assert rows["eq6"]["verdict"].numbers == {2: 1, 3: 2}
+    assert rows["eq18"]["verdict"].holds is False
+    assert rows["eq19"]["verdict"].holds is True and rows["eq22-b12"]["verdict"].holds is True
+    assert rows["eq22-b12"]["verdict"].numbers["max_rel_error"] < 1e-6
+    assert rows["lemma2"]["verdict"].holds is True
+
+
+def test_unprinted_fig4_x2_bounds(ev):
+    u = next(u for u in claims.UNPRINTED if u.id == "fig4-x2-bounds")
+    assert claims.evaluate(u, ev).holds is False and ev.result("fig4").status == "infeasible"
+
+
+def test_unprinted_solver(ev):
+    u = next(u for u in claims.UNPRINTED if u.id == "solver")
+    v = claims.evaluate(u, ev)
+    assert v.holds is True and v.numbers["rel_e1T"] < 1e-3
+
+
+@pytest.mark.parametrize("uid", [u.id for u in claims.UNPRINTED if u.page == "parameters"])
+def test_unprinted_value_verdicts_are_computed(ev, uid):
+    u = next(u for u in claims.UNPRINTED if u.id == uid)
+    v = claims.evaluate(u, ev)
+    assert v.sentence and any(ch.isdigit() for ch in v.sentence), uid
+
+
+def test_unprinted_g_lower_rule_gives_the_chosen_values(ev):
+    v = claims.evaluate(next(u for u in claims.UNPRINTED if u.id == "g-lower"), ev)
+    assert v.holds is True
+    assert v.numbers["Example 1"]["largest_tracking"] == 0.1 and v.numbers["Example 2"]["largest_tracking"] == 0.5
+
+
+def test_data_conflicts(ev):
+    out = {d.id: d.check(ev) for d in claims.DATA_CONFLICTS}
+    assert set(out["h2-zero"].numbers.values()) == {"infeasible"}
+    assert [round(t, 6) for t, _ in out["yd-kinks"].numbers["jumps"]] == [round(2 * math.pi, 6), round(6 * math.pi, 6)]
+    assert any("escapes" in s for s in out["fig3-infeasible"].numbers["issues"])
+
+
+def test_alpha_outside_box_on_a_made_up_result():
+    class R:
+        t = np.array([0.0, 1.0, 2.0, 3.0])
+        alpha = np.array([[-5.0, -0.5, 0.2, 3.0]])
+        x = np.array([[0.0] * 4, [0.1, 0.1, 0.1, 0.1]])
+        S = np.array([[1.0] * 4, [1.0, 1.0, 1.0, 1.0]])
+        L = np.array([[1.0] * 4, [1.0] * 4])
+        H = np.array([[1.0] * 4, [2.0] * 4])
+
+    d = claims.alpha_outside_box(R())
+    assert d["spans"] == [(0.0, 1.0), (3.0, 3.0)] and d["extreme"]["alpha"] == -5.0 and d["x_inside"]
+
+
+def test_u_near_t_measures_around_T():
+    class R:
+        t = np.linspace(0, 10, 1001)
+        u = np.where(np.abs(t - 4.0) < 0.05, 5.0, 1.0)
+
+    d = claims.u_near_T(R(), 4.0)
+    assert d["max_before"] == 5.0 and d["max_late"] == 1.0
