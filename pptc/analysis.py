@@ -839,41 +839,41 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     lemma3_eq = {"1": "(31)", "i": "(36)"}
     for i in range(n):
         sn, st = names[i], i + 1
-        rows.append(inequality_row("(23)", st, "dz_i/dt of (23) (mu_i, upsilon_i, G_i, dalpha_{i-1}/dt) equals the "
-                                   "law's z_i differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
+        rows.append(inequality_row("(23)", st, r"$\dot z_i$ of (23) equals the law's $z_i$ "
+                                   "differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
                                    kind="==", rtol=FD_RTOL, atol=1e-9 * float(np.max(np.abs(T_["zdot"][i])))))
         if i == 0:  # (28): dV_1/dt = z^{P-1} F_1 + G(chi^p - alpha^p) z^{P-1} - tt dThat/r - (P-1)/P z^P - G psi z^{p+1} + G z^{P-1} alpha^p
             rhs28 = AF(0) + Gx(0) - Ga(0) - tt_thd[0] * (1.0 / r[0]) - Pz(0) + Ga(0)
             if n > 1:
                 rhs28 = rhs28 - Gpsi(0)
-            rows.append(row("(28)", 1, "dV_1/dt equals its expansion (last term z_1^{p+1})", dV[0], rhs28, t,
+            rows.append(row("(28)", 1, r"$\dot V_1$ equals its expansion (last term $z_1^{p+1}$)", dV[0], rhs28, t,
                             kind="=="))
         rhs = (tt[i] * (_zabs(z[i], P[i] - 1) * T_["pi2"][i] / (4 * a[i])) + Delta[i] ** P[i] / P[i] + Pz(i)
                + ph[i] * zq[i] + delta[i])
-        rows.append(row(young_eq[sn], st, "z_i^{P_i-1} F_i by the FLS and Young's inequality", AF(i), rhs, t))
-        rows.append(inequality_row("(30)", st, "G_i z_i^{P_i-1} alpha_i^{p_i} <= -(sigma_i kbar_i/P_i + phi_i) "
-                                   "z_i^{p+1} (uses g_i >= g_lower)", G[i] * A[i] * spow(alph[i], pf[i]),
+        rows.append(row(young_eq[sn], st, r"$z_i^{P_i-1}\mathscr F_i$ by the FLS and Young's inequality", AF(i), rhs, t))
+        rows.append(inequality_row("(30)", st, r"$G_i z_i^{P_i-1}\alpha_i^{p_i}$ by the gain (25) (uses $g_i \ge \underline g$)", G[i] * A[i] * spow(alph[i], pf[i]),
                                    -(sig[i] * kbar[i] / P[i] + ph[i]) * zq[i], t))
         if i < n - 1:
             zn = z[i + 1]
             dpow = spow(nextv[i], pf[i]) - spow(alph[i], pf[i])
-            rows.append(inequality_row("(13)", st, "Lemma 3 (13) at (chi_{i+1}, alpha_i)", np.abs(dpow),
+            rows.append(inequality_row("(13)", st, r"Lemma 3 at $(\chi_{i+1}, \alpha_i)$", np.abs(dpow),
                                        T_["Xi"][i] * np.abs(zn) * (np.abs(zn) ** (pf[i] - 1)
                                                                    + np.abs(alph[i]) ** (pf[i] - 1)), t))
             rhs = (pf[i] + 1) / (p + 1) * G[i] * zq[i + 1] + G[i] * T_["psi"][i] * zq[i]
-            rows.append(inequality_row(lemma3_eq[sn], st, "G_i z_i^{P_i-1}(chi_{i+1}^{p_i} - alpha_i^{p_i})",
+            rows.append(inequality_row(lemma3_eq[sn], st, r"$G_i z_i^{P_i-1}(\chi_{i+1}^{p_i} - \alpha_i^{p_i})$",
                                        G[i] * A[i] * dpow, rhs, t))
-            rows.append(inequality_row(lemma3_eq[sn], st, "as printed: z_i^{p_i-1} in place of z_i^{P_i-1} "
-                                       "(psi_i corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t,
+            rows.append(inequality_row(lemma3_eq[sn], st, r"as printed: $z_i^{p_i-1}$ in place of $z_i^{P_i-1}$ "
+                                       r"($\psi_i$ corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t,
                                        form="printed"))
         if i >= 1:  # (34) for a middle step, (39) for step n
             rhs = closed(i - 1) - tt_thd[i] * (1.0 / r[i]) + AF(i) - Pz(i) + Ga(i)
             if i < n - 1:
                 rhs = rhs + Gx(i) - Ga(i) - Gpsi(i)
-            rows.append(row("(34)" if i < n - 1 else "(39)", st, f"dV_{st}/dt with Steps 1..{st - 1} closed",
+            closed_steps = "Step 1" if st == 2 else f"Steps 1 to {st - 1}"
+            rows.append(row("(34)" if i < n - 1 else "(39)", st, f"$\\dot V_{st}$ with {closed_steps} closed",
                             dV[i], rhs, t))
         if i < n - 1:  # (32) / (37)
-            rows.append(row("(32)" if i == 0 else "(37)", st, f"dV_{st}/dt, Step {st} closed", dV[i],
+            rows.append(row("(32)" if i == 0 else "(37)", st, f"$\\dot V_{st}$, Step {st} closed", dV[i],
                             closed(i) + cross(i), t, atol=fd_atol[i]))
     rc = rho_along(T_)
     dVn = dV[-1]
@@ -885,12 +885,12 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     C4 = K(rc["lemma4_corrected"], "lemma4")
     C4p = K(rc["lemma4_printed"], "lemma4 printed")
     r42, r42p = base42 + C4, base42 + C4p
-    rows.append(row("(41)", "n", "dV_n/dt after the n steps", dVn, r41, t, atol=fa))
-    rows.append(row("(42)", "n", "dV_n/dt, Lemma 4 with the constant kbar_j nu_j/P_j", dVn, r42, t, atol=fa))
-    rows.append(row("(42)", "n", "the step RHS(41) <= RHS(42)", r41, r42, t))
-    rows.append(row("(42)", "n", "as printed (constant nu_j/sigma_j): dV_n/dt", dVn, r42p, t, form="printed",
+    rows.append(row("(41)", "n", r"$\dot V_n$ after the $n$ steps", dVn, r41, t, atol=fa))
+    rows.append(row("(42)", "n", r"$\dot V_n$, Lemma 4 with the constant $\bar\kappa_j\nu_j/P_j$", dVn, r42, t, atol=fa))
+    rows.append(row("(42)", "n", r"the step RHS(41) $\le$ RHS(42)", r41, r42, t))
+    rows.append(row("(42)", "n", r"as printed (constant $\nu_j/\sigma_j$): $\dot V_n$", dVn, r42p, t, form="printed",
                     atol=fa))
-    rows.append(row("(42)", "n", "as printed: the step RHS(41) <= RHS(42)", r41, r42p, t, form="printed"))
+    rows.append(row("(42)", "n", r"as printed: the step RHS(41) $\le$ RHS(42)", r41, r42p, t, form="printed"))
     # (43): rho(t) = sum(rho_j + C_j) + sum kbar_j Theta_j^2/(2 r_j)
     rho_poly = C4
     for j in range(n):
@@ -899,10 +899,10 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     for j in range(n):
         r43 = r43 - kz(j) - tt2[j] * (kbar[j] / (2 * r[j]))
         r43p = r43p + rho(j) + th2[j] * (kbar[j] / (2 * r[j])) - kz(j) - th2[j] * (kbar[j] / (2 * r[j]))
-    rows.append(row("(43)", "n", "dV_n/dt with Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2", dVn, r43, t,
+    rows.append(row("(43)", "n", r"$\dot V_n$ with $\tilde\Theta_j\hat\Theta_j \le -\tilde\Theta_j^2/2 + \Theta_j^2/2$", dVn, r43, t,
                     atol=fa))
-    rows.append(row("(43)", "n", "the step RHS(42) <= RHS(43)", r42, r43, t))
-    rows.append(row("(43)", "n", "as printed (-sum kbar_j Theta_j^2/(2 r_j), printed rho): dV_n/dt", dVn, r43p, t,
+    rows.append(row("(43)", "n", r"the step RHS(42) $\le$ RHS(43)", r42, r43, t))
+    rows.append(row("(43)", "n", r"as printed ($\Theta_j^2$ for $\tilde\Theta_j^2$, printed $\varrho$): $\dot V_n$", dVn, r43p, t,
                     form="printed", atol=fa))
     # (44): -(c + kappa_dot/kappa) V_n + rho(t); (c + lr) in the same floating-point form as kbar_j, so
     # that where c_j = c the terms equal those of (43) bit for bit
@@ -911,23 +911,23 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     r44 = rho_poly
     for j in range(n):
         r44 = r44 - kz(j, cl) - tt2[j] * (cl / (2 * r[j]))
-    rows.append(row("(44)", "n", "dV_n/dt <= -c V_n - (kappa_dot/kappa) V_n + rho(t)", dVn, r44, t, atol=fa))
-    rows.append(row("(44)", "n", "the step RHS(43) <= RHS(44)", r43, r44, t))
+    rows.append(row("(44)", "n", r"$\dot V_n \le -(c + \dot\kappa/\kappa) V_n + \varrho(t)$", dVn, r44, t, atol=fa))
+    rows.append(row("(44)", "n", r"the step RHS(43) $\le$ RHS(44)", r43, r44, t))
     ch = lyapunov_chain(T_, rho=rc)
     Vn = T_["V"][-1]
-    rows.append(inequality_row("(45)", "n", "V_n(t) <= Lemma 1's bound, e^{-ct}, rho := sup rho(t)", Vn,
+    rows.append(inequality_row("(45)", "n", r"$V_n \le$ Lemma 1's bound, $e^{-ct}$, $\varrho := \sup_t\varrho(t)$", Vn,
                                ch["bound45"], t))
-    rows.append(inequality_row("(45)", "n", "as printed (e^{-t}), rho := sup rho(t)", Vn, ch["bound45_printed"], t,
+    rows.append(inequality_row("(45)", "n", r"as printed ($e^{-t}$), $\varrho := \sup_t\varrho(t)$", Vn, ch["bound45_printed"], t,
                                form="printed"))
     after = t >= T_["T"] - 1e-12
-    rows.append(inequality_row("(46)", "n", "V_n <= eps V_n(0) + sup rho / c for t >= T", Vn,
+    rows.append(inequality_row("(46)", "n", r"$V_n \le \varepsilon V_n(0) + \bar\varrho/c$ for $t \ge T$", Vn,
                                np.full(t.shape, ch["bound46"]), t, mask=after))
-    rows.append(inequality_row("(47)", 1, "|z_1| <= [P_1 (eps V_n(0) + sup rho / c)]^{1/P_1} for t >= T",
+    rows.append(inequality_row("(47)", 1, r"$\lvert z_1\rvert \le [P_1(\varepsilon V_n(0) + \bar\varrho/c)]^{1/P_1}$ for $t \ge T$",
                                np.abs(z[0]), np.full(t.shape, ch["bound47"]), t, mask=after))
-    rows.append(inequality_row("Remark 8", 1, "|e_1| <= |z_1|", np.abs(T_["e1"]), np.abs(z[0]), t))
+    rows.append(inequality_row("Remark 8", 1, r"$\lvert e_1\rvert \le \lvert z_1\rvert$", np.abs(T_["e1"]), np.abs(z[0]), t))
     for i in range(n):
         if pf[i] > 1:
-            rows.append(inequality_row("(14)", i + 1, "Lemma 4 as used in (42): z_i^{P_i} <= nu_i + sigma_i z_i^{p+1}",
+            rows.append(inequality_row("(14)", i + 1, r"Lemma 4 as used in (42): $z_i^{P_i} \le \nu_i + \sigma_i z_i^{p+1}$",
                                        zP[i], T_["nu"][i] + sig[i] * zq[i], t))
     return rows
 
@@ -948,12 +948,12 @@ def _cell(text) -> str:
 def inequality_markdown(rows, caption: str = "") -> str:
     """The rows of :func:`inequality_table` as a Markdown table (equation numbers link to their targets).
 
-    Columns: the inequality (linked) and its step; what it bounds; corrected or printed form;
-    samples at which it holds (and how many of them only within the rounding allowance); the
+    Columns: the inequality (linked) and its step; what it bounds (rows of a printed form say
+    "as printed"); samples at which it holds (and how many of them only within the rounding allowance); the
     worst margin RHS - LHS, its relative size, and the time at which it occurs.
     """
-    head = ("| eq. (step) | what is bounded | form | holds at | worst RHS - LHS | relative | t (s) |\n"
-            "|---|---|---|---|---|---|---|\n")
+    head = ("| eq. (step) | what is bounded | holds at | worst RHS - LHS | relative | t (s) |\n"
+            "|---|---|---|---|---|---|\n")
     lines = []
     for rw in rows:
         eq = rw["eq"]
@@ -965,8 +965,9 @@ def inequality_markdown(rows, caption: str = "") -> str:
         if rw["not_evaluable"]:
             held += f" ({rw['not_evaluable']} not evaluable)"
         if rw["kind"] == "==":
-            held += f" (equality to {rw['rtol']:.0e})"
-        lines.append(f"| {link} ({rw['step']}) | {_cell(rw['what'])} | {rw['form']} | {held} | "
+            held += f" (equality, relative {rw['rtol']:.0e})"
+        what = rw["what"] if rw["form"] == "corrected" or rw["what"].startswith("as printed") else f"as printed: {rw['what']}"
+        lines.append(f"| {link} ({rw['step']}) | {_cell(what)} | {held} | "
                      f"{_fmt(rw['worst_margin'])} | {_fmt(rw['worst_rel_margin'], '.2g')} | {_fmt(rw['t_worst'], '.4g')} |")
     cap = f"{caption}\n\n" if caption else ""
     return cap + head + "\n".join(lines) + "\n"

@@ -356,7 +356,7 @@ def test_markdown_tables_escape_pipes():
     row = A.inequality_row("(47)", 1, "|z_1| <= bound", np.zeros(2), np.ones(2), np.arange(2.0))
     md = A.inequality_markdown([row], "caption")
     body = md.splitlines()[-1]
-    assert "\\|z_1\\|" in body and body.count(" | ") == 6  # 7 cells, none split by the pipes of |z_1|
+    assert "\\|z_1\\|" in body and body.count(" | ") == 5  # 6 cells, none split by the pipes of |z_1|
     assert body.startswith("| [(47)](eq-47) (1) |")
     mp = A.misprints_markdown({"(x)": "a |b| c"})
     assert mp.splitlines()[-1] == "| (x) | a \\|b\\| c |"
