@@ -94,6 +94,8 @@ class _CtrlC:
         return self
 
     def __exit__(self, *exc):
+        global _interrupted
+        _interrupted = False  # handled by now; a later reproduce_figure outside main() must not see it
         if self.active:
             signal.signal(signal.SIGINT, self.old_handler)
             sys.unraisablehook = self.old_hook

@@ -202,6 +202,7 @@ def test_a_ctrl_c_lost_in_a_callback_still_stops_the_run(monkeypatch, tmp_path, 
     err = " ".join(capsys.readouterr().err.split())
     assert "complete (every file of the figure written): fig1" in err and "not started: fig2" in err
     assert signal.getsignal(signal.SIGINT) is handler and sys.unraisablehook is hook  # restored
+    assert cli._interrupted is False  # and the flag cleared, for library callers of reproduce_figure
 
 
 def _complete(path: Path) -> bool:
