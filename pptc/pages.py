@@ -40,7 +40,7 @@ from .report import markdown_table
 __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
            "feasibility_numbers", "escape_window", "alpha_outside_box", "funnel_entry", "error_spread", "stop_summary",
            "peak_input_after",
-           "ref47_gain_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
+           "ref47_gain_table", "comparison_table", "transpose_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
            "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure"]
 
 NOT_RUN = "—"
@@ -52,6 +52,7 @@ METRICS_LEGEND = (
     "`free` the state is not constrained in this run."
 )
 _CONTROLLER = {"pptc": "proposed", "ref47": "[47]", "ref20": "[20]"}
+BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
 
 
 def fmt(v, digits: int = 3) -> str:
@@ -414,6 +415,65 @@ def stop_summary(result) -> dict:
             "side": side, "value": xi, "bound": bound, "script_H": float(Hm[i])}
 
 
+def _split_row(line: str) -> list:
+    """The cells of one Markdown table row (``\\|`` inside a cell is kept)."""
+    cells, cur, k = [], "", 1
+    body = line.strip()
+    while k < len(body) - 1:
+        ch = body[k]
+        if ch == "\\" and body[k + 1] == "|":
+            cur += "\\|"
+            k += 2
+            continue
+        if ch == "|":
+            cells.append(cur.strip())
+            cur = ""
+        else:
+            cur += ch
+        k += 1
+    cells.append(cur.strip())
+    return cells
+
+
+def transpose_table(md: str) -> str:
+    """A Markdown table (header, separator, rows) with rows and columns swapped."""
+    lines = [ln for ln in md.strip().splitlines() if ln.strip().startswith("|")]
+    rows = [_split_row(ln) for ln in lines if not set(ln.replace("|", "").strip()) <= {"-", ":"}]
+    width = len(rows[0])
+    if any(len(r) != width for r in rows):
+        raise ValueError("`md` must be a table whose rows all have the same number of cells.")
+    cols = list(zip(*rows))
+    return markdown_table_raw(list(cols[0]), [list(c) for c in cols[1:]])
+
+
+def markdown_table_raw(header, rows) -> str:
+    """A GFM table of cells already made safe for a table (no escaping)."""
+    out = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
+    out += ["| " + " | ".join(r) + " |" for r in rows]
+    return "\n".join(out)
+
+
+def comparison_table(figure, results, *, caption: str, name: str | None = None, runs=None) -> str:
+    """The :mod:`pptc.comparisons` table of ``figure``, one column per run, captioned, with its legend.
+
+    The cells are those of :func:`pptc.comparisons.table_markdown` (its marks ``[v]``, ``-``,
+    ``n/a``); the table is transposed so that a figure of a few runs fits a page, the columns are
+    numbered as the figure's legend numbers its runs, and ``runs`` selects some of them.
+    """
+    from . import comparisons
+
+    rows = comparisons.comparison_table(figure, results)
+    number = {r.name: k for k, r in enumerate(figure.runs, start=1)}
+    if runs is not None:
+        rows = [r for r in rows if r["run"] in runs]
+    body = transpose_table(comparisons.table_markdown(rows, legend=False))
+    lines = body.splitlines()
+    names = _split_row(lines[0])[1:]
+    head = ["measure"] + [f"({number[r['run']]})" for r in rows]
+    table = "\n".join([markdown_table_raw(head, [["run"] + names])] + lines[2:])
+    return f"{_wide_table(table, caption, name)}\n\n{comparisons.table_legend(rows)}"
+
+
 def ref47_gain_table(runs, *, caption: str, name: str | None = None, theta: float = 0.5) -> str:
     """The constants of the [47]-class law of every ``run`` (controller "ref47") as a captioned MyST table.
 
@@ -482,11 +542,11 @@ def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict
 
     names = list(trades)
     if fig is None:
-        fig = plt.figure(figsize=(10.0, 4.2), layout="constrained")
+        fig = plt.figure(figsize=(BOOK_FIGURE_WIDTH, 4.0), layout="constrained")
     axs = np.atleast_1d(fig.subplots(1, len(names)))
     axes = {}
-    styles = {"pptc": dict(color="C0", marker="o", label="proposed (unconstrained), over $\\underline g$"),
-              "ref47": dict(color="C3", marker="s", label="[47]-class law, over $\\underline g$")}
+    styles = {"pptc": dict(color="C0", marker="o", label="proposed (unconstrained), over $\\underline{g}$"),
+              "ref47": dict(color="C3", marker="s", label="[47]-class law, over $\\underline{g}$")}
     for ax, name in zip(axs, names):
         for key in ("pptc", "ref47"):
             pts = [r for r in trades[name][key] if r["status"] == "ok" and r["max_abs_e1_after_T"] and r["abs_u0"]]
@@ -507,6 +567,10 @@ def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict
             ax.axvline(tolerances[name], color="0.5", ls="--", lw=1.0, label="tolerance (5% of max $|y_d|$)")
         ax.set_xscale("log")
         ax.set_yscale("log")
+        from matplotlib.ticker import NullFormatter
+
+        ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks overlap on a short decade
+        ax.yaxis.set_minor_formatter(NullFormatter())
         ax.grid(True, which="both", alpha=0.3)
         ax.set_xlabel(r"$\max|e_1|$ after $T$ (log)")
         ax.set_ylabel(r"$|u(0)|$ (log)")
@@ -518,15 +582,12 @@ def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict
     return {"figure": fig, "axes": axes}
 
 
-BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
-
-
 def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
     """Figure ``name`` drawn by :func:`pptc.figures.draw` for the book: ``(drawing, head, rest)``.
 
     The figure is resized to ``width`` inches (same height; its constrained layout re-flows), and
-    its caption (Markdown-escaped) is split into its first paragraph ``head`` (the figure's title)
-    and the remaining paragraphs ``rest``.
+    its caption is split into its first paragraph ``head`` (the figure's title, plain text, for
+    ``{glue:text}``) and the remaining paragraphs ``rest`` (Markdown-escaped, for ``{glue:md}``).
     """
     from . import figures
 
@@ -535,7 +596,8 @@ def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
         d.figure.set_size_inches(width, d.figure.get_size_inches()[1])
     cap = d.caption_markdown
     cap = cap() if callable(cap) else cap
-    head, _, rest = cap.partition("\n\n")
+    head = d.caption.partition("\n\n")[0]  # pasted as plain text: not escaped
+    rest = cap.partition("\n\n")[2]
     return d, head, rest
 
 

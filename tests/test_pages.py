@@ -206,8 +206,11 @@ def test_tradeoff_table_and_plot():
     # two laws, one matched star (the failed [47] point is not drawn)
     drawn = [ln for ln in ax.get_lines() if ln.get_marker() in ("o", "s", "*")]
     assert sorted(len(ln.get_xdata()) for ln in drawn) == [1, 1, 2]
+    import io
+
     import matplotlib.pyplot as plt
 
+    h["figure"].savefig(io.BytesIO(), format="png")  # the labels render (mathtext parses)
     plt.close(h["figure"])
 
 
@@ -217,7 +220,7 @@ def test_figure_parts_splits_the_caption():
     results = {r.name: r.simulate() for r in sc.FIGURES["fig5"].runs}
     d, head, rest = pages.figure_parts("fig5", results, width=8.0)
     assert tuple(d.figure.get_size_inches()) [0] == 8.0
-    assert head.startswith("Fig. 5, recomputed") and "\n\n" not in head
+    assert head == d.caption.split("\n\n")[0] and head.startswith("Fig. 5, recomputed")
     assert "Not drawn" in rest and r"x\_2" in rest  # Markdown-escaped
     plt.close(d.figure)
 
@@ -225,3 +228,36 @@ def test_figure_parts_splits_the_caption():
 def test_verdict_list_is_one_line_per_verdict():
     vs = [{"sentence": "Holds: a_b."}, {"claim": "c", "holds": False}]
     assert pages.verdict_list(vs) == "- Holds: a\\_b.\n- Does not hold: c."
+
+
+def test_transpose_table_swaps_rows_and_columns_and_keeps_escaped_pipes():
+    md = "| a | b |\n|---|---|\n| 1 | x \\| y |\n| 2 | z |"
+    t = pages.transpose_table(md)
+    assert _table_rows(t) == [["a", "1", "2"], ["b", "x \\| y", "z"]]
+    with pytest.raises(ValueError, match="same number of cells"):
+        pages.transpose_table("| a | b |\n|---|---|\n| 1 |")
+
+
+def test_comparison_table_is_the_comparisons_table_transposed():
+    from pptc import comparisons
+
+    runs = (sc.get_run("fig11-outside"), replace(sc.get_run("fig11-inside"), t_final=4.0))
+    fig = Figure("fig11", "t", runs)
+    results = {r.name: r.simulate() for r in runs}
+    md = pages.comparison_table(fig, results, caption="c", name="t")
+    rows = _table_rows(md)
+    assert rows[0] == ["measure", "(1)", "(2)"] and rows[1] == ["run", "fig11-outside", "fig11-inside"]
+    flat = _table_rows(comparisons.table_markdown(comparisons.comparison_table(fig, results), legend=False))
+    assert [r[1:] for r in rows[2:]] == [list(c) for c in zip(*[r[1:] for r in flat[1:]])]
+    assert comparisons.table_legend() in md
+    only = _table_rows(pages.comparison_table(fig, results, caption="c", runs=["fig11-inside"]))
+    assert only[0] == ["measure", "(2)"]
+
+
+def test_peak_input_after():
+    t = np.linspace(0.0, 10.0, 11)
+    u = np.array([100.0, 0, 0, 1, -7, 2, 0, 0, 0, 0, np.nan])
+    r = _fake(t, u=u)
+    assert pages.peak_input_after(r, 3.0) == {"t": 4.0, "abs_u": 7.0, "u": -7.0}
+    assert pages.peak_input_after(r, 0.0)["abs_u"] == 100.0
+    assert pages.peak_input_after(r, 11.0)["t"] is None
