@@ -31,6 +31,7 @@ Widget texts are plain text (the static page's MathJax does not read widget labe
 """
 from __future__ import annotations
 
+import collections
 import html
 import io
 import math
@@ -49,7 +50,7 @@ from .metrics import compute_metrics
 from .scenarios import CONTROLLERS, Run, get_run
 
 __all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "draw", "summary", "metrics_html",
-           "scale_boundary", "parse_intervals", "check_intervals", "render", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
+           "scale_boundary", "parse_intervals", "check_intervals", "render", "text_png", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
            "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES", "PARAMETERS"]
 
 INF = math.inf
@@ -57,7 +58,7 @@ CONTROLLER_NAMES = {"pptc": "PPTC (proposed)", "ref47": "[47]", "ref20": "[20]"}
 # odd ratios q1/q2 >= 1 offered for p_i (the base run's own value is added when it is not here)
 P_CHOICES = ("1", "9/7", "7/5", "5/3", "3", "5", "7")
 LIVE_DPI = 80
-STATIC_DPI = 64
+STATIC_DPI = 72
 FIG_WIDTH = 7.0  # inches
 ROW_HEIGHT = 1.15  # inches per row of panels
 # which controls a controller uses (the others are disabled in the live widget)
@@ -414,18 +415,18 @@ def render(outcome: Outcome, **kw) -> Outcome:
 
 
 def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: float = ROW_HEIGHT,
-         colors: int | None = 32) -> bytes:
+         colors: int | None = 16) -> bytes:
     """A compact PNG of one result, drawn by :func:`pptc.plotting.plot_result`.
 
     Rows: y with y_d, every constrained state with its stretched bounds -L_i/S_i, H_i/S_i of (21)
     (dashed) and its constraint intervals (shaded), u; the whole horizon on the left, a zoom on
     the first instants on the right (:func:`pptc.plotting.choose_zoom`; u symmetric-log there, so
     that the initial spike and the rest are both readable); T dotted. No legend (the widget's text
-    explains the styles). A run that did not integrate at all gives a one-line figure that says
-    so. Drawn on a bare matplotlib Figure with fixed margins (no pyplot state, no layout engine:
-    a constrained layout would double the drawing time), so that it may run in a background
-    thread. ``colors``: the PNG is reduced to that many colours (a quarter of the bytes; None
-    keeps full colour).
+    explains the styles). A run that did not integrate at all gives a line of text that says so
+    (:func:`text_png`). Drawn on a bare matplotlib Figure with fixed margins (no pyplot state, no
+    layout engine: a constrained layout would double the drawing time), so that it may run in a
+    background thread. ``colors``: the PNG is reduced to that many colours (a quarter of the
+    bytes of a full-colour PNG; None keeps full colour).
     """
     from matplotlib.figure import Figure
 
@@ -433,18 +434,34 @@ def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: f
 
     t = np.asarray(result.t)
     if t.size < 2:
-        fig = Figure(figsize=(width, 0.5))
-        fig.text(0.01, 0.5, f"{result.status}: nothing to draw ({short_message(result.message, 110)})",
-                 fontsize=8, va="center")
-    else:
-        rows = row_keys(result)
-        zoom = choose_zoom([result], rows, None, result.meta.get("T"))
-        h = row_height * len(rows) + 0.5
-        fig = Figure(figsize=(width, h))
-        axs = fig.subplots(len(rows), 2 if zoom else 1, sharex="col", squeeze=False,
-                           gridspec_kw=dict(width_ratios=[2.3, 1.0] if zoom else [1.0], left=0.1, right=0.985,
-                                            top=1.0 - 0.25 / h, bottom=0.42 / h, wspace=0.2, hspace=0.32))
-        plot_result(result, axes=axs, rows=rows, zoom=zoom, legend=False)
+        return text_png(f"{result.status}: nothing to draw ({short_message(result.message, 300)})", dpi=dpi,
+                        width=width, colors=colors)
+    rows = row_keys(result)
+    zoom = choose_zoom([result], rows, None, result.meta.get("T"))
+    h = row_height * len(rows) + 0.5
+    fig = Figure(figsize=(width, h))
+    axs = fig.subplots(len(rows), 2 if zoom else 1, sharex="col", squeeze=False,
+                       gridspec_kw=dict(width_ratios=[2.3, 1.0] if zoom else [1.0], left=0.1, right=0.985,
+                                        top=1.0 - 0.25 / h, bottom=0.42 / h, wspace=0.2, hspace=0.32))
+    out = plot_result(result, axes=axs, rows=rows, zoom=zoom, legend=False)
+    if out["notes"].get(("y", "whole")):  # the note and the column title would overlap: the note says more
+        out["axes"][("y", "whole")].set_title("", loc="left")
+    return _png(fig, dpi, colors)
+
+
+def text_png(text: str, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, colors: int | None = 16) -> bytes:
+    """A PNG of one short text, wrapped (what a position shows when there is no run to draw)."""
+    import textwrap
+
+    from matplotlib.figure import Figure
+
+    lines = textwrap.wrap(text, width=int(12 * width)) or [""]
+    fig = Figure(figsize=(width, 0.25 + 0.17 * len(lines)))
+    fig.text(0.01, 0.5, "\n".join(lines), fontsize=8, va="center", color="0.25")
+    return _png(fig, dpi, colors)
+
+
+def _png(fig, dpi, colors):
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     if colors is None:
@@ -545,7 +562,7 @@ def _whatif_class():
             self.dpi = dpi
             self.background = background
             self.outcome = None  # the last outcome shown (a refusal included)
-            self.outcomes = []  # every outcome computed, in order
+            self.outcomes = collections.deque(maxlen=50)  # the outcomes computed, in order (the last 50)
             self._lock = threading.Lock()
             self._busy = False
             self._pending = False
@@ -587,7 +604,7 @@ def _whatif_class():
             self.status = w.HTML()
             self.status.add_class("pptc-live-status")
             self.notes = w.HTML()
-            self.image = w.Image(format="png", layout=w.Layout(max_width="100%"))
+            self.image = w.Image(format="png", layout=w.Layout(max_width="100%", align_self="flex-start"))
             self.table = w.HTML()
             legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>")
             title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
@@ -753,7 +770,7 @@ def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True):
     :class:`pptc.scenarios.Run` with the system, reference, constraints, parameters, x0 and horizon,
     and pass it. Returns an ``ipywidgets.VBox`` (also a :class:`WhatIf`) whose attributes are
     ``controls`` (the control widgets by name; per-state ones are lists), ``status``, ``image``,
-    ``table``, ``outcome`` (the last :class:`Outcome`), ``outcomes`` (all), ``values()``,
+    ``table``, ``outcome`` (the last :class:`Outcome`), ``outcomes`` (the last 50, in order), ``values()``,
     ``set_values(**values)`` and ``wait()``. The base run is simulated before it returns.
     ``background=False`` computes in the caller's thread (changes are then never concurrent).
     """
@@ -839,7 +856,7 @@ def _label_html(controls: Controls, parameters, outcome: Outcome) -> str:
     if outcome.error is not None:
         return f"<b>{vals}</b><br>not a valid scenario: {html.escape(outcome.error)}"
     s = summary(outcome)
-    head = f"{s['status']}, {s['tracks']}" if s["status"] == "ok" else f"{s['status']}: {s['verdict']}"
+    head = f"{s['status']}, {s['tracks']}" if s["status"] == "ok" else s["verdict"]
     nums = (f"settling time {s['settling']}; max |e_1| after T {s['max_e1']}; smallest margin {s['margins']}; "
             f"|u(0)| {s['u0']}; energy {s['energy']}")
     return f"<b>{vals}</b><br>{html.escape(head)}<br><span style='font-size:90%'>{html.escape(nums)}</span>"
@@ -865,6 +882,49 @@ class StaticWhatIf:
     sliders: dict = field(default_factory=dict)
     stacks: dict = field(default_factory=dict)
     links: dict = field(default_factory=dict)
+    outcomes: list = field(default_factory=list)  # one per distinct run, in the order simulated
+
+    def change_seconds(self) -> list:
+        """Wall time (s) of each distinct run that was drawn: build, simulate, metrics and draw, what
+        one change of the live widget costs."""
+        return [sum(o.seconds.values()) for o in self.outcomes if o.png is not None and o.result.t.size > 1]
+
+    def rows(self) -> list:
+        """One dict per slider position: ``parameter``, ``value`` (the readout), ``status``, ``tracks``
+        (True/False/None), ``settling_time``, ``max_abs_e1_after_T``, ``abs_u0``, ``energy``, ``t_end``
+        (None where not defined), ``error`` (the refusal, if any) and ``outcome``."""
+        out = []
+        for p, positions in self.positions.items():
+            for txt, _, o in positions:
+                m = o.metrics or {}
+                out.append({"parameter": p, "value": txt, "status": m.get("status", "refused"),
+                            "tracks": m.get("tracks"), "settling_time": m.get("settling_time"),
+                            "max_abs_e1_after_T": m.get("max_abs_e1_after_T"), "abs_u0": m.get("abs_u0"),
+                            "energy": m.get("energy"), "t_end": m.get("t_final"), "error": o.error, "outcome": o})
+        return out
+
+    def text(self) -> str:
+        """Every position as a fixed-width table, numbers at 3 significant digits (for printing)."""
+        def g(v):
+            return "-" if v is None else f"{v:.3g}"
+
+        tr = {True: "tracks", False: "does not", None: "not judged"}
+        lines = [f"{'parameter':10s} {'value':19s} {'status':10s} {'tracks':10s} {'settling':>9s} "
+                 f"{'max|e1|>T':>9s} {'|u(0)|':>9s} {'energy':>9s} {'t_end':>6s}"]
+        for r in self.rows():
+            st = "never" if r["status"] == "ok" and r["settling_time"] is None else g(r["settling_time"])
+            lines.append(f"{r['parameter']:10s} {r['value']:19s} {r['status']:10s} {tr[r['tracks']]:10s} "
+                         f"{st:>9s} {g(r['max_abs_e1_after_T']):>9s} {g(r['abs_u0']):>9s} "
+                         f"{g(r['energy']):>9s} {g(r['t_end']):>6s}")
+        return "\n".join(lines)
+
+    def position(self, parameter: str, value: str) -> Outcome:
+        """The outcome shown at the position whose readout is ``value`` (e.g. ``"1 s"``) of a slider."""
+        for txt, _, o in self.positions[parameter]:
+            if txt == value:
+                return o
+        raise ValueError(f"slider {parameter!r} has no position {value!r}; its positions are "
+                         f"{[t for t, _, _ in self.positions[parameter]]}.")
 
 
 def _grid_key(c: Controls):
@@ -897,6 +957,11 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
     cache = {}
     t0 = time.perf_counter()
     positions, boxes, sliders, stacks, links = {}, [], {}, {}, {}
+    # one Layout and one style shared by all the positions: each widget's own would weigh about 1 KB in the page
+    img_layout = w.Layout(max_width="100%", align_self="flex-start")  # native size, never stretched
+    from ipywidgets.widgets.widget_string import HTMLStyle
+
+    box_layout, label_layout, label_style = w.Layout(), w.Layout(), HTMLStyle()
 
     def cell(controls):
         key = _grid_key(controls)
@@ -907,12 +972,14 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
                 out = Outcome(controls, error=str(exc))
             else:
                 out = render(evaluate(run, controls), dpi=dpi, width=width, row_height=row_height)
+            if out.png is None:  # refused: every position shows an image, so that moving the slider changes it
+                out.png = text_png(f"not a valid scenario: {out.error}", dpi=dpi, width=width)
             # the label is read off the run that was simulated (the requested values when it was refused)
-            lab = w.HTML(_label_html(controls_of(out.run) if out.run is not None else controls, params, out))
+            lab = w.HTML(_label_html(controls_of(out.run) if out.run is not None else controls, params, out),
+                         layout=label_layout, style=label_style)
             lab.add_class("pptc-whatif-label")
-            kids = [lab] + ([w.Image(value=out.png, format="png", layout=w.Layout(max_width="100%"))]
-                            if out.png else [])
-            cache[key] = (out, w.VBox(kids))
+            img = w.Image(value=out.png, format="png", layout=img_layout)
+            cache[key] = (out, w.VBox([lab, img], layout=box_layout))
         return cache[key]
 
     base_value = {"T": ref.T, "x0": ref.x0, "start": _first_start(ref), "g_lower": ref.g_lower, "eps": ref.eps,
@@ -950,4 +1017,5 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
     seconds = time.perf_counter() - t0
     outer = w.GridBox(boxes, layout=w.Layout(grid_template_columns=" ".join(["1fr"] * columns), width="100%"))
     png = sum(len(o.png) for o, _ in cache.values() if o.png)
-    return StaticWhatIf(base, outer, positions, len(cache), seconds, png, sliders, stacks, links)
+    return StaticWhatIf(base, outer, positions, len(cache), seconds, png, sliders, stacks, links,
+                        [o for o, _ in cache.values()])

@@ -325,3 +325,27 @@ def test_precomputed_refuses_unknown_parameters_and_duplicate_readouts():
         W.precomputed(short(), {"K": (1, 2)})
     with pytest.raises(ValueError, match="must differ in their readouts"):
         W.precomputed(short(), {"T": (1.0, 1.0001)})
+
+
+def test_precomputed_positions_as_rows_and_text():
+    st = W.precomputed(short(t_final=6.0), {"start": (0.0, 2.0)}, dpi=30)
+    rows = st.rows()
+    assert [(r["parameter"], r["value"], r["status"]) for r in rows] == [
+        ("start", "0 s", "infeasible"), ("start", "2 s", "ok"), ("start", "8 s", "ok")]
+    assert st.position("start", "2 s") is rows[1]["outcome"]
+    with pytest.raises(ValueError, match=r"slider 'start' has no position '3 s'"):
+        st.position("start", "3 s")
+    text = st.text().splitlines()
+    assert len(text) == 4 and text[1].split()[:4] == ["start", "0", "s", "infeasible"]
+    assert f"{rows[1]['abs_u0']:.3g}" in text[2]
+    assert len(st.change_seconds()) == 2 and all(s > 0 for s in st.change_seconds())  # the infeasible one is not drawn
+
+
+def test_a_refused_position_says_why_in_its_label_and_image():
+    st = W.precomputed(short(t_final=6.0), {"g_lower": (2.0,)}, dpi=30)
+    refused = st.position("g_lower", "2")
+    assert refused.error and "exceeds the known lower bound" in refused.error and refused.run is None
+    assert refused.png.startswith(PNG)  # an image too: moving the slider always changes the one shown
+    label = st.stacks["g_lower"].children[1].children[0].value
+    assert "g_lower = 2" in label and "not a valid scenario" in label
+    assert [r["status"] for r in st.rows()] == ["ok", "refused"]
