@@ -43,7 +43,7 @@ __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence",
            "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
            "find_check_targets", "claims_markdown", "misprints_markdown", "unprinted_markdown", "slips_markdown",
            "conflicts_markdown", "waiting", "waiting_markdown", "optional_module", "misprint_rows",
-           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines"]
+           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations"]
 
 TEST_FILE = "tests/test_claims.py"
 
@@ -151,6 +151,21 @@ def optional_module(name: str):
         return importlib.import_module(f"pptc.{name}")
     except Exception:  # noqa: BLE001 - absent or mid-edit: the rows that need it say so
         return None
+
+
+def _guarded(fn):
+    """A check that uses an optional module: an exception from that module becomes 'not decided here'
+    (the module is being written elsewhere; its failure must not take the page down)."""
+    import functools
+
+    @functools.wraps(fn)
+    def check(ev):
+        try:
+            return fn(ev)
+        except Exception as exc:  # noqa: BLE001
+            return Verdict(None, f"Not decided here: the check raised {type(exc).__name__}: {_short(exc, 120)} "
+                                 "(it uses pptc.analysis, which is being written).", {"error": repr(exc)})
+    return check
 
 
 def _has(dotted: str) -> bool:
@@ -524,6 +539,18 @@ def _kbar_range(run):
     return c, c + peak
 
 
+def _rho_along_text(an, ev, nums) -> str:
+    if an is None or not hasattr(an, "rho_along"):
+        return ""
+    out = ""
+    for n in ("fig3-variant", "fig8"):
+        r = an.rho_along(ev.terms(n))
+        nums[n].update({"rho_sup": r["rho_sup"], "rho_inf": r["rho_inf"], "t_sup": r["t_sup"]})
+        out += (f" Along {n} (pptc.analysis.rho_along, FLS weights fitted on the run): rho(t) runs from "
+                f"{fmt(r['rho_inf'])} to {fmt(r['rho_sup'])}, largest at t = {fmt(r['t_sup'])} s.")
+    return out
+
+
 def _v_rho(ev):
     parts, nums = [], {}
     for n in ("fig3-variant", "fig8"):
@@ -532,13 +559,10 @@ def _v_rho(ev):
         parts.append(f"for {n}, kbar_i = c_i + kappa_dot/kappa ranges over [{fmt(lo)}, {fmt(hi)}]")
     an = optional_module("analysis")
     along = ""
-    if an is not None and hasattr(an, "rho_along"):
-        for n in ("fig3-variant", "fig8"):
-            terms = ev.terms(n)
-            r = an.rho_along(terms)
-            nums[n].update({"rho_sup": r["rho_sup"], "rho_inf": r["rho_inf"], "t_sup": r["t_sup"]})
-            along += (f" Along {n} (pptc.analysis.rho_along, FLS weights fitted on the run): rho(t) runs from "
-                      f"{fmt(r['rho_inf'])} to {fmt(r['rho_sup'])}, largest at t = {fmt(r['t_sup'])} s.")
+    try:
+        along = _rho_along_text(an, ev, nums)
+    except Exception as exc:  # noqa: BLE001 - pptc.analysis is being written
+        along = f" (pptc.analysis.rho_along raised {type(exc).__name__}; the range above stands.)"
     s = ("Does not hold: rho of (43) contains sum_j kbar_j Theta_j^2/(2 r_j) and, with (42) corrected, sum_j kbar_j "
          "nu_j/P_j, and " + "; ".join(parts) + " (the peak of kappa_dot/kappa lies just before T). Lemma 1 needs a "
          "constant; it still applies with rho replaced by its supremum, which is finite, so the gap is repairable."
@@ -546,6 +570,7 @@ def _v_rho(ev):
     return Verdict(False, s, nums)
 
 
+@_guarded
 def _v_chain(ev):
     an = optional_module("analysis")
     if an is None or not hasattr(an, "inequality_table"):
@@ -570,6 +595,7 @@ def _v_chain(ev):
                    + "; ".join(parts) + ".", nums)
 
 
+@_guarded
 def _v_lemma1_run(ev):
     an = optional_module("analysis")
     if an is None or not hasattr(an, "lyapunov_chain"):
@@ -618,8 +644,11 @@ def _v_u_at_T(ev):
                      f"|du/dt| near T is {fmt(d['max_rate_near_T'])} against {fmt(d['max_rate_late'])} later")
     an = optional_module("analysis")
     extra = ""
-    if an is not None and hasattr(an, "u_at_T"):
-        d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant"))
+    try:
+        d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant")) if an is not None and hasattr(an, "u_at_T") else None
+    except Exception:  # noqa: BLE001 - pptc.analysis is being written; the measure above stands
+        d = None
+    if d is not None:
         got = {k: d[k] for k in ("du_dt_left", "du_dt_right", "u_T_left", "u_T_right") if k in d}
         nums["fig3-variant"]["analysis"] = got
         if {"du_dt_left", "du_dt_right"} <= set(got):
@@ -1127,6 +1156,7 @@ def _m_b12(ev):
 
 
 def _m_analysis_row(eq_prefix, form="printed"):
+    @_guarded
     def check(ev):
         an = optional_module("analysis")
         if an is None or not hasattr(an, "inequality_table"):
@@ -1142,6 +1172,7 @@ def _m_analysis_row(eq_prefix, form="printed"):
     return check
 
 
+@_guarded
 def _m_lemma3(ev):
     an = optional_module("analysis")
     if an is None or not hasattr(an, "lemma3_check"):
@@ -1189,7 +1220,7 @@ MISPRINTS = (
              check=_m_step("8", "Corrected form holds")),
     Misprint("eq9", "(9), (10), (45)", "... V(0) e^(-t) ...", "... V(0) e^(-ct) ...",
              "the comparison lemma applied to (8) gives e^(-ct); as printed the bound holds only for c >= 1",
-             "pptc.derivations.Lemma1Case; pptc.analysis.lyapunov_chain", check=_m_lemma1_9, covers=("(9)",)),
+             "pptc.derivations.Lemma1Case; pptc.analysis.lyapunov_chain", check=_m_lemma1_9, covers=("(9)", "analysis:(45)")),
     Misprint("lemma1-limit", "Lemma 1; (10)", "V(t) -> rho/c as t -> inf", "limsup V(t) <= rho/c",
              "(10) is an upper bound; a V meeting (7) can tend to 0", "pptc.derivations.lemma1_derivation",
              check=_m_step("counterexample", "A V meeting (7) tends to 0"), covers=("Lemma 1",)),
@@ -1200,7 +1231,8 @@ MISPRINTS = (
     Misprint("eq12", "(12), Lemma 3", "beta gamma^(-overline beta)/(alpha + beta) |psi|^(alpha+beta)",
              "beta gamma^(-alpha/beta)/(alpha + beta) |psi|^(alpha+beta)",
              "weighted Young's inequality; the numerator of the exponent is lost in print",
-             "pptc.analysis (the law does not use (12))", check=_m_lemma3, needs="pptc.analysis.lemma3_check"),
+             "pptc.analysis (the law does not use (12))", check=_m_lemma3, needs="pptc.analysis.lemma3_check",
+             covers=("analysis:(12)",)),
     Misprint("eq18", "(18)", "hbar_i2 = -Nbar_i (eta_i/H_i) + 1", "hbar_i2 = -Nbar_i (eta_i/H_i)^(2m) + 1",
              "(22) uses H_i^(2m); as printed the product is not C^n at eta = 0", "pptc.functions.nmf",
              check=_m_18, covers=("(18)",)),
@@ -1218,27 +1250,29 @@ MISPRINTS = (
     Misprint("theta-tilde", "below (23); (28), (39)", "Let Theta_hat_i = Theta_i - Theta_hat_i; -Theta_tilde_1 Theta_hat_1/r_1",
              "Theta_tilde_i = Theta_i - Theta_hat_i; -Theta_tilde_1 (dTheta_hat_1/dt)/r_1",
              "the estimation error needs its own symbol; the derivative of (27) brings dTheta_hat/dt",
-             "pptc.analysis.step_terms", "typesetting"),
+             "pptc.analysis.step_terms", "typesetting", covers=("analysis:(28), (39)",)),
     Misprint("eq28", "(28)", "... - G_1 psi_1 z_1^(P_1+1)", "... - G_1 psi_1 z_1^(p+1)",
              "F_1 contains G_1 psi_1 z_1^(p_1), and z_1^(P_1-1) z_1^(p_1) = z_1^(p+1)", "pptc.analysis.step_terms",
-             check=_m_analysis_row("(28)", "corrected"), needs="pptc.analysis.inequality_table"),
-    Misprint("eq31", "(31), (36)", "G_i z_i^(p_i-1) (chi_(i+1)^(p_i) - alpha_i^(p_i)) <= ...",
-             "G_i z_i^(P_i-1) (...) <= ...", "the factor of (28) and (34) is z_i^(P_i-1)", "pptc.analysis.step_terms",
-             check=_m_analysis_row("(31)"), needs="pptc.analysis.inequality_table"),
+             check=_m_analysis_row("(28)", "corrected"), needs="pptc.analysis.inequality_table", covers=("analysis:(28)",)),
+    Misprint("eq31", "(31), (36)", "G_i z_i^(p_i-1) (chi_(i+1)^(p_i) - alpha_i^(p_i)) <= ...; in (31), psi_1 with "
+             "Xi_1^((p+1)/(p_1-1))", "G_i z_i^(P_i-1) (...) <= ...; psi_1 with Xi_1^((p+1)/(P_1-1)), as (36) prints",
+             "the factor of (28) and (34) is z_i^(P_i-1); (p+1)/(p_1-1) is undefined for p_1 = 1",
+             "pptc.analysis.step_terms", check=_m_analysis_row("(31)"), needs="pptc.analysis.inequality_table",
+             covers=("analysis:(31), (36)",)),
     Misprint("eq35", "(35)", "||Pi_i(script-Z_i)||^2", "||Pi_i(Z_i)||^2", "script-Z_i names the rule centres of "
              "Lemma 2; the input is Z_i", "pptc.controller.PPTC.law", "typesetting"),
     Misprint("eq37", "(37)", "sum_{j=1}^{l}", "sum_{j=1}^{i}", "l is not defined; Step i sums over its i steps",
              "pptc.analysis.step_terms", "typesetting"),
     Misprint("eq40", "(40)", "Psi_n = sqrt(1 + Theta_hat_n^2) ||Pi_n||^2/(4 a_n) + a_n",
              "Psi_n = sqrt(1 + Theta_hat_n^2 ||Pi_n||^2)/(4 a_n) + a_n", "as in (29) and (35)", "pptc.functions.Psi",
-             covers=("(40)",)),
+             covers=("(40)", "analysis:(40)")),
     Misprint("eq42", "(42), (43)", "constant sum_j (rho_j + nu_i/sigma_j)", "sum_j (rho_j + kbar_j nu_j/P_j)",
              "from Lemma 4, -sigma kbar/P z^(p+1) <= -kbar/P z^P + kbar nu/P (and the index i is j)",
-             "pptc.analysis.rho_along", check=_m_42, covers=("(42)",)),
+             "pptc.analysis.rho_along", check=_m_42, covers=("(42)", "analysis:(42)")),
     Misprint("eq43", "(43)", "... - sum_j kbar_j Theta_j^2/(2 r_j) + rho", "... - sum_j kbar_j Theta_tilde_j^2/(2 r_j) + rho",
              "from Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2; with Theta_j it cancels the same sum inside "
              "rho and (44) does not follow", "pptc.analysis.inequality_table", check=_m_analysis_row("(43)"),
-             needs="pptc.analysis.inequality_table"),
+             needs="pptc.analysis.inequality_table", covers=("analysis:(43)",)),
     Misprint("remark4", "Remark 4", "V < V - kappa_1(t) V", "dV/dt <= -kappa_1(t) V", "the condition of [42], [43] "
              "as the Introduction states it", kind="typesetting"),
     Misprint("ex1-comma", "Section IV, Example 1", "f_1(x_1) = x_1 e^(-0.5 x_1) f_2(x_2) = -3x_1 - 0.5x_2",
@@ -1265,13 +1299,23 @@ def misprint_rows(ev: Evidence | None = None) -> list[dict]:
         v = m.check(ev) if m.check is not None else None
         rows.append({"id": m.id, "where": m.where, "printed": m.printed, "corrected": m.corrected, "why": m.why,
                      "in_code": m.in_code, "kind": m.kind, "verdict": v, "needs": m.needs})
-    for k, text in FUNCTION_MISPRINTS.items():
-        if k in covered or k in slipped:
-            continue
-        rows.append({"id": "functions-" + re.sub(r"[^a-z0-9]+", "-", k.lower()).strip("-"), "where": k,
-                     "printed": "see the reason", "corrected": "see the reason", "why": text,
-                     "in_code": "pptc.functions (MISPRINTS)", "kind": "misprint", "verdict": None, "needs": ""})
+    sources = [("functions", "", FUNCTION_MISPRINTS)]
+    an = optional_module("analysis")
+    if an is not None and isinstance(getattr(an, "MISPRINTS_III", None), dict):
+        sources.append(("analysis", "analysis:", an.MISPRINTS_III))
+    for mod, prefix, table in sources:
+        for k, text in table.items():
+            if prefix + k in covered or k in slipped or prefix + k in ANALYSIS_AS_CLAIMS:
+                continue
+            rows.append({"id": f"{mod}-" + re.sub(r"[^a-z0-9]+", "-", k.lower()).strip("-"), "where": k,
+                         "printed": "see the reason", "corrected": "see the reason", "why": text,
+                         "in_code": f"pptc.{mod} (MISPRINTS{'_III' if mod == 'analysis' else ''})", "kind": "misprint",
+                         "verdict": None, "needs": ""})
     return rows
+
+
+#: entries of pptc.analysis.MISPRINTS_III that are claims of this registry rather than misprints
+ANALYSIS_AS_CLAIMS = {"analysis:(43) rho": "thm-rho"}
 
 
 # =========================================================================== unprinted values
@@ -1280,6 +1324,14 @@ def _choice(prefix):
         if c.startswith(prefix):
             return c
     raise ValueError(f"no common choice starts with {prefix!r}.")
+
+
+def run_horizons() -> str:
+    """'50 s (Figs. 3, 5, 6), 20 s (Figs. 4, 7), 25 s (Figs. 8-12)': the horizons of the runs, by figure."""
+    by = {}
+    for r in RUNS.values():
+        by.setdefault(r.t_final, set()).add(int(r.figure[3:]))
+    return ", ".join(f"{t:g} s (Figs. {', '.join(str(k) for k in sorted(f))})" for t, f in by.items())
 
 
 def _run_choice(run, word):
@@ -1342,12 +1394,12 @@ UNPRINTED = (
               "Example 1's, as the text does not restate them", _u_fig4_bounds, page="claims"),
     Unprinted("solver", "solver and sampling", "every run", _choice("solver"),
               "tolerances at which the reported numbers converge", _u_solver, page="claims"),
-    Unprinted("horizon", "the horizon of each run", "every run", "50 s (Example 1), 20 s (Figs. 4, 7), 25 s (Example 2, "
-              "y_d is printed on [0, 25])", "long enough for every constraint interval of the figure",
+    Unprinted("horizon", "the horizon of each run", "every run", run_horizons(),
+              "long enough for every constraint interval of the figure (Example 2's y_d is printed on [0, 25])",
               _p("horizon", "verdict_horizon"), target="check-horizon"),
     Unprinted("tolerance", "the settling tolerance", "'tracks within T' in every verdict", _choice("settling"),
               "a conventional 5% band", _p("tolerance", "verdict_tolerance"), target="check-tolerance"),
-    Unprinted("ref47-gains", "[47]'s design values", "Figs. 4 and 9", RUNS["fig4-ref47"].choices[-2],
+    Unprinted("ref47-gains", "[47]'s design values", "Figs. 4 and 9", _run_choice("fig4-ref47", "[47] is unconstrained"),
               "the smallest c on 1, 2, 3, 4, 5, 6, 8 that tracks within 5%; g_lower as the proposed run's, or 1",
               _p("ref47", "verdict_ref47"), target="check-ref47"),
 )
@@ -1418,11 +1470,10 @@ DATA_CONFLICTS = (
 
 
 # =========================================================================== check targets on the book's pages
-_TARGET = re.compile(r"^\((check-[A-Za-z0-9_-]+)\)=\s*$", re.M)
-
-
-def find_check_targets(book_dir) -> dict:
-    """{label: page} for every ``(check-...)=`` target in the Markdown cells of the book's notebooks."""
+def find_check_targets(book_dir, prefix: str = "check-") -> dict:
+    """{label: page} for every ``(<prefix>...)=`` target in the Markdown cells of the book's notebooks
+    (``prefix="eq-"``: the equation targets)."""
+    target = re.compile(r"^\((" + re.escape(prefix) + r"[A-Za-z0-9_-]+)\)=\s*$", re.M)
     out = {}
     for path in sorted(Path(book_dir).glob("*.ipynb")):
         try:
@@ -1433,9 +1484,15 @@ def find_check_targets(book_dir) -> dict:
             if cell.get("cell_type") != "markdown":
                 continue
             src = "".join(cell.get("source", ""))
-            for lab in _TARGET.findall(src):
+            for lab in target.findall(src):
                 out[lab] = path.stem
     return out
+
+
+def link_equations(text: str, eq_targets: dict) -> str:
+    """``text`` with each '(N)' that has an equation target ``eq-N`` made a link to it."""
+    return re.sub(r"(?<![\w])\((\d{1,2})\)", lambda m: f"[({m.group(1)})](eq-{m.group(1)})" if f"eq-{m.group(1)}" in eq_targets
+                  else m.group(0), text)
 
 
 def _ref(label: str) -> str:
@@ -1479,25 +1536,28 @@ def _verdict_cell(claim, verdicts: dict, here: str) -> str:
     return f"*Computed on the {claim.page} page:* {{glue:text}}`{claim.page}.ipynb::{glue_key(claim.id)}:s`"
 
 
-def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims") -> str:
-    """The claims of one section as a Markdown table (verdicts computed elsewhere are glued)."""
-    targets = targets or {}
+def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims",
+                    eq_targets: dict | None = None) -> str:
+    """The claims of one section as a Markdown table (verdicts computed elsewhere are glued); equation
+    numbers in the source column link to their targets where ``eq_targets`` has them."""
+    targets, eq_targets = targets or {}, eq_targets or {}
     rows = [c for c in CLAIMS if c.section == section]
     lines = ["| claim: where the paper says what | about | verdict | checked in |", "|---|---|---|---|"]
     for c in rows:
         tag = " *(reviewer)*" if c.reviewer else ""
-        lines.append(f"| `{c.id}`{tag} ({_cell(c.source)}): {_cell(c.says)} | {_cell(c.about)} | "
+        lines.append(f"| `{c.id}`{tag} ({link_equations(_cell(c.source), eq_targets)}): {_cell(c.says)} | {_cell(c.about)} | "
                      f"{_verdict_cell(c, verdicts, here)} | {_where(c, targets, here)} |")
     return "\n".join(lines)
 
 
-def misprints_markdown(rows) -> str:
+def misprints_markdown(rows, eq_targets: dict | None = None) -> str:
+    eq_targets = eq_targets or {}
     lines = ["| where (kind) | as printed | corrected | why; used in | demonstration |", "|---|---|---|---|---|"]
     for r in rows:
         v = r["verdict"]
         demo = "none (the meaning is clear)" if v is None and not r["needs"] else (
             f"waits on `{r['needs']}`" if v is None or v.holds is None else _cell(v.sentence))
-        lines.append(f"| {_cell(r['where'])} ({r['kind']}) | {_cell(r['printed'])} | {_cell(r['corrected'])} | "
+        lines.append(f"| {link_equations(_cell(r['where']), eq_targets)} ({r['kind']}) | {_cell(r['printed'])} | {_cell(r['corrected'])} | "
                      f"{_cell(r['why'])}; `{_cell(r['in_code'])}` | {demo} |")
     return "\n".join(lines)
 

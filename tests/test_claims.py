@@ -54,6 +54,21 @@ def test_every_function_misprint_is_covered_or_listed():
     assert set(FUNCTION_MISPRINTS) <= covered | slips
 
 
+def test_every_analysis_misprint_is_covered_or_a_claim():
+    an = claims.optional_module("analysis")
+    if an is None or not hasattr(an, "MISPRINTS_III"):
+        pytest.skip("pptc.analysis is not importable")
+    covered = {k for m in claims.MISPRINTS for k in m.covers}
+    for k in an.MISPRINTS_III:
+        assert "analysis:" + k in covered or "analysis:" + k in claims.ANALYSIS_AS_CLAIMS, k
+    assert all(claims.get_claim(c) for c in claims.ANALYSIS_AS_CLAIMS.values())
+
+
+def test_equation_numbers_link_only_to_existing_targets():
+    assert claims.link_equations("(9), (10); Remark 9(4)", {"eq-9": "lemma1", "eq-4": "problem"}) == \
+        "[(9)](eq-9), (10); Remark 9(4)"
+
+
 def test_claim_ids_and_pages_are_validated():
     with pytest.raises(ValueError, match="`id` must be lowercase"):
         claims.Claim("Bad_Id", claims.SECTIONS[0], "s", "says", "about", "how")
