@@ -585,15 +585,21 @@ def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict
 def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
     """Figure ``name`` drawn by :func:`pptc.figures.draw` for the book: ``(drawing, head, rest)``.
 
-    The figure is resized to ``width`` inches (same height; its constrained layout re-flows), and
+    The figure is drawn ``width`` inches wide (``figures.draw(..., width=)``; resized after drawing
+    where that argument does not exist), and
     its caption is split into its first paragraph ``head`` (the figure's title, plain text, for
     ``{glue:text}``) and the remaining paragraphs ``rest`` (Markdown-escaped, for ``{glue:md}``).
     """
     from . import figures
 
-    d = figures.draw(name, results)
-    if width:
-        d.figure.set_size_inches(width, d.figure.get_size_inches()[1])
+    import inspect
+
+    if width and "width" in inspect.signature(figures.draw).parameters:
+        d = figures.draw(name, results, width=width)  # axes placed for that width
+    else:
+        d = figures.draw(name, results)
+        if width:
+            d.figure.set_size_inches(width, d.figure.get_size_inches()[1])
     cap = d.caption_markdown
     cap = cap() if callable(cap) else cap
     head = d.caption.partition("\n\n")[0]  # pasted as plain text: not escaped
