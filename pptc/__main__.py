@@ -37,7 +37,6 @@ import traceback
 from collections import Counter
 from pathlib import Path
 
-import numpy as np
 
 __all__ = ["main", "build_parser", "simulate_run", "reproduce_figure", "UsageError", "MAX_DPI", "DEBUG_ENV"]
 
@@ -264,20 +263,11 @@ def _prepare_out(out: Path, text) -> Path:
 
 # --------------------------------------------------------------------------- runs and verdicts
 def simulate_run(run, dt: float = 0.01):
-    """Simulate ``run``; an exception becomes a result with status 'failed' and its message."""
-    try:
-        return run.simulate(dt=dt)
-    except Exception as exc:  # a crash of one run is a finding about that run, not the end of the reproduction
-        from .simulate import SimulationResult
+    """Simulate ``run``; an exception becomes a result with status 'failed' and its message
+    (:func:`pptc.figures.simulate_run`)."""
+    from .figures import simulate_run as _simulate_run
 
-        n = run.system.n
-        z = np.full((n, 1), np.nan)
-        nan = np.array([np.nan])
-        return SimulationResult(
-            t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=nan, yd=nan, e1=nan, z=z,
-            alpha=z, chi=z, S=z, lo=z, hi=z, L=z, H=z, Hm=z, kappa=nan.copy(), status="failed",
-            message=f"the simulation raised {type(exc).__name__}: {exc}", controller=run.controller,
-            meta={"T": run.params.T, "run": run.name})
+    return _simulate_run(run, dt=dt)
 
 
 def _status_with_verdict(status: str, metrics: dict) -> str:
@@ -329,14 +319,9 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
     each path as soon as that file is in place, so that an interrupted caller knows what is there.
     """
     from . import records
+    from .figures import draw
     from .metrics import compute_metrics
-    from .plotting import plot_block_diagram
     from .scenarios import RUNS
-
-    try:  # the figures' own module, where there is one; else the plotting module's
-        from .figures import plot_figure
-    except ImportError:
-        from .plotting import plot_figure
 
     figure = _figures()[name]
     written = [] if written is None else written
@@ -347,14 +332,11 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
         records.write_fig1_csv(out / "fig1.csv")
         files.append(out / "fig1.csv")
         written.append(files[-1])
-        h = plot_figure(figure)
+        drawing = draw(name, title=True)
         rec = records.fig1_record(figure, "fig1.csv")
     elif figure.kind == "diagram":
-        controller = RUNS["fig3"].build()
-        h = plot_block_diagram(controller)
-        h["ax"].figure.suptitle(figure.title, fontsize=11)
-        h["figure"] = h["ax"].figure
-        rec = records.fig2_record(figure, controller, "fig3")
+        drawing = draw(name, title=True)
+        rec = records.fig2_record(figure, RUNS["fig3"].build(), "fig3")
     else:
         results, run_recs = {}, []
         for run in figure.runs:
@@ -373,7 +355,7 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
             statuses.append(res.status)
             if bar is not None:
                 bar.update(1)
-        h = plot_figure(figure, results)
+        drawing = draw(name, results, title=True)
         rec = records.figure_record(figure, run_recs)
         from .comparisons import COMPARISON_FIGURES, comparison_table, table_markdown, verdicts
 
@@ -393,8 +375,15 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
             written.append(table)
     if figure.kind != "simulation" and bar is not None:
         bar.update(1)
+    # the caption the book shows under the same figure: what each run is, its changes, what was not drawn
+    rec["caption"] = drawing.caption
+    rec["runs_not_drawn"] = [{"run": r.name, "status": st, "message": msg} for r, st, msg in drawing.runs_not_drawn]
+    caption = out / f"{name}_caption.md"
+    records.write_text(caption, drawing.caption_markdown + "\n")
+    files.append(caption)
+    written.append(caption)
     _check_interrupt()
-    pictures = _save(h["figure"], out, name, dpi, written)
+    pictures = _save(drawing.figure, out, name, dpi, written)
     _check_interrupt()
     wall = time.perf_counter() - start
     rec["wall_time_s"] = wall
@@ -413,7 +402,7 @@ def _summary_line(s: dict) -> str:
         what = (f"{len(s['statuses'])} runs (" + ", ".join(f"{k} {c[k]}" for k in STATUS_ORDER if c[k])
                 + _tracking_counts(s.get("metrics", ())) + ")")
     csvs = sum(1 for f in s["files"] if f.suffix == ".csv")
-    return f"{s['figure']:>5}: {what} in {s['wall_time_s']:.1f} s -> {s['figure']}.png/.pdf/.json, {csvs} CSV"
+    return f"{s['figure']:>5}: {what} in {s['wall_time_s']:.1f} s -> {s['figure']}.png/.pdf/.json/_caption.md, {csvs} CSV"
 
 
 def _interrupted_summary(out: Path, names, done, current, written) -> str:

@@ -27,7 +27,7 @@ from .metrics import compute_metrics
 from .scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
 __all__ = ["FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw", "simulate_figure",
-           "simulate_run", "caption_markdown", "plot_figure"]
+           "simulate_run", "caption_markdown"]
 
 STOPPED_EARLY = 1e-3  # s: runs that stopped before this are named in the caption, not drawn as lines
 WIDTH = 10.0  # inches, the default width of a figure (the book may ask for less: draw(..., width=8))
@@ -158,10 +158,11 @@ def caption_markdown(text: str) -> str:
     return re.sub(r"([\\`*_\[\]])", r"\\\1", text)
 
 
-def simulate_run(run: Run):
-    """``run.simulate()``; an exception becomes a result with status 'failed' and its message."""
+def simulate_run(run: Run, **simulate_options):
+    """``run.simulate(**simulate_options)``; an exception becomes a result with status 'failed' and
+    its message (a crash of one run is a finding about that run, not the end of a reproduction)."""
     try:
-        return run.simulate()
+        return run.simulate(**simulate_options)
     except Exception as exc:  # a crash of one run is a finding about that run
         from .simulate import SimulationResult
 
@@ -749,15 +750,3 @@ def _draw_diagram(figure, fig, heading=None):
         f"back. Constraints read from the run: {steps}.",
     ])
     return FigureDrawing(figure.name, fig, cap, axes={"diagram": h["ax"]}, handles={"diagram": h})
-
-
-# --------------------------------------------------------------------------- the command line's old entry point
-def plot_figure(figure, results=None, fig=None):
-    """Compatibility: :func:`draw` with the figure's title, returned as the dict the command line reads.
-
-    Returns a dict with ``figure``, ``axes`` (a list), ``caption`` and ``drawing`` (the
-    :class:`FigureDrawing`).
-    """
-    d = draw(figure, results, fig=fig, title=True)
-    return {"figure": d.figure, "axes": list(d.axes.values()), "caption": d.caption, "drawing": d,
-            "runs": d.handles}

@@ -17,8 +17,6 @@ with results, labels and layouts. This module imports neither :mod:`pptc.scenari
 
 When the figure has no layout engine (the default here), the axes are placed with margins in
 inches and the legend is measured first: no constrained-layout pass at every draw.
-``pptc.plotting.plot_figure`` still resolves, to :func:`pptc.figures.plot_figure`, for the
-command line of before (a lazy hook; importing this module imports nothing above it).
 """
 from __future__ import annotations
 
@@ -1074,14 +1072,3 @@ def plot_block_diagram(controller, ax=None):
 def con_iv(intervals):
     """Interval pairs with None (JSON's infinity) turned back into inf."""
     return [(a, math.inf if b is None else b) for a, b in intervals]
-
-
-def __getattr__(name):
-    # compatibility for the command line until it calls pptc.figures.draw: the old entry point
-    # lives in pptc.figures now, imported on first use only (importing this module imports neither
-    # pptc.figures nor pptc.scenarios)
-    if name == "plot_figure":
-        from .figures import plot_figure
-
-        return plot_figure
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

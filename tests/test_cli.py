@@ -60,7 +60,7 @@ def test_reproduce_writes_every_file(out):
 def test_summary_lines(out, capsys, tmp_path):
     assert main(["reproduce", "fig8", "--out", str(tmp_path), "--no-progress"]) == 0
     text = capsys.readouterr().out
-    assert "fig8: 1 runs (ok 1; tracking: 1 tracks, 0 do not)" in text and " s -> fig8.png/.pdf/.json, 1 CSV" in text
+    assert "fig8: 1 runs (ok 1; tracking: 1 tracks, 0 do not)" in text and " s -> fig8.png/.pdf/.json/_caption.md, 1 CSV" in text
     assert "reproduced 1 of 1 figures" in text and "tracking: 1 tracks, 0 do not" in text
 
 
@@ -275,3 +275,13 @@ def test_sensitivity_table_shows_tracking_and_marks_truncated_runs():
     assert lines[1].split(" | ")[3:9] == ["boundary", "n/a", "n/a", "[3]", "[9.5]", "[0.1], n/a, [2] |"]
     assert lines[2].split(" | ")[3:9] == ["infeasible", "-", "-", "-", "-", "-, -, - |"]
     assert "`[v]`" in md and "`n/a`" in md
+
+
+def test_reproduce_writes_the_books_caption(out):
+    """The CLI draws through pptc.figures.draw, as the book does: same figure, same caption."""
+    rec = _strict_load(out / "fig3.json")
+    text = (out / "fig3_caption.md").read_text()
+    assert rec["caption"].startswith("Fig. 3, recomputed")
+    for change in RUNS["fig3-variant"].changes:  # every change of the variant, verbatim
+        assert change in rec["caption"]
+    assert "recomputed" in text and rec["runs_not_drawn"] == []

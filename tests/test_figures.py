@@ -264,12 +264,6 @@ def test_draw_accepts_a_list_and_refuses_missing_runs(results):
         figures.draw("fig13")
 
 
-def test_plot_figure_compatibility_for_the_command_line(results):
-    h = figures.plot_figure(FIGURES["fig8"], results["fig8"])
-    assert h["figure"] is h["drawing"].figure and h["figure"]._suptitle.get_text() == FIGURES["fig8"].title
-    assert h["caption"] == h["drawing"].caption
-
-
 def test_drawing_is_fast(results):
     import time
 

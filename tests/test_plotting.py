@@ -58,16 +58,12 @@ def test_import_selects_no_backend_and_knows_no_scenario():
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
 
-def test_source_imports_neither_scenarios_nor_figures_outside_the_compatibility_hook():
+def test_source_imports_neither_scenarios_nor_figures():
     tree = ast.parse(PLOTTING.read_text())
-    hook = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "__getattr__")
-    inside_hook = {id(n) for n in ast.walk(hook)}
     for node in ast.walk(tree):
         if isinstance(node, (ast.Import, ast.ImportFrom)):
             names = [getattr(node, "module", None) or ""] + [a.name for a in node.names]
-            assert not any("scenarios" in n for n in names), ast.unparse(node)
-            if any("figures" in n for n in names):
-                assert id(node) in inside_hook, ast.unparse(node)
+            assert not any("scenarios" in n or "figures" in n for n in names), ast.unparse(node)
 
 
 def test_drawing_a_result_imports_no_scenario():
@@ -78,14 +74,6 @@ def test_drawing_a_result_imports_no_scenario():
             "p.plot_result(r); p.plot_stretching((0.01,), ((1.0, 2.0),), 2, (0.0, 3.0)); "
             "assert 'pptc.scenarios' not in sys.modules and 'pptc.figures' not in sys.modules")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=PLOTTING.parents[1])
-
-
-def test_old_plot_figure_name_still_resolves():
-    from pptc.figures import plot_figure
-
-    assert plotting.plot_figure is plot_figure
-    with pytest.raises(AttributeError, match="no attribute 'nothing_here'"):
-        plotting.nothing_here
 
 
 # --------------------------------------------------------------------------- one run
