@@ -28,7 +28,7 @@ html:
   use_repository_button: false
   use_issues_button: false
   use_edit_page_button: false
-  use_multitoc_numbering: false
+  use_multitoc_numbering: true
   home_page_in_navbar: true
 
 launch_buttons:
@@ -56,6 +56,10 @@ sphinx:
     nb_merge_streams: true
     nb_render_markdown_format: myst
     numfig: true
+    # the book's own figures and tables are numbered per chapter (Figure 6.2, Table 3.1), so that they
+    # cannot be mistaken for the paper's Figs. 1-12, which every caption names ("Fig. 3, recomputed")
+    numfig_secnum_depth: 1
+    numfig_format: {figure: "Figure %s", table: "Table %s", code-block: "Listing %s", section: "Section %s"}
     math_numfig: true
     math_eqref_format: "({number})"
     suppress_warnings: ["mystnb.unknown_mime_type"]

@@ -6,6 +6,7 @@
   :func:`_drop_repeated_scripts` keeps the first of identical scripts.
 * The ipywidgets HTML manager calls the MathJax 2 API; ``mathjax2-shim.js`` (loaded before
   MathJax 3, not deferred) answers it. See that file.
+* ``pptc.css``: glued text in captions is not bold; wide tables scroll.
 """
 from __future__ import annotations
 
@@ -31,5 +32,6 @@ def _drop_repeated_scripts(app, pagename, templatename, context, doctree):
 def setup(app):
     app.config.html_static_path.append(str(STATIC))
     app.add_js_file("mathjax2-shim.js", priority=100)
+    app.add_css_file("pptc.css")
     app.connect("html-page-context", _drop_repeated_scripts, priority=1000)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
