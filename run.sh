@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # pptc-book: one script, one job per first argument.
-#   ./run.sh                 set everything up, then reproduce every figure of the paper into out/
+#   ./run.sh                 set everything up, reproduce every figure of the paper into out/ and
+#                            build the book into _build/html
 #   ./run.sh reproduce       the same
-#   ./run.sh test [ARGS]     set everything up, then run the test suite (ARGS go to pytest)
+#   ./run.sh test [ARGS]     set everything up, then everything CI checks: the unit tests (ARGS go
+#                            to pytest), the stored notebook outputs, nbval over every notebook, the
+#                            book build (-W) and the browser check of the built book
+#
+# Besides Python, the book needs npm (to vendor MathJax and the widget JavaScript from the npm
+# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium; both
+# are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
 #
 # Set-up: a local virtual environment .venv with the pinned requirements.txt and the library
 # installed editable, made with $PYTHON (default python3; Python >= 3.11 is needed, as numpy 2.4
@@ -28,8 +35,8 @@ die() { say "$*"; exit 1; }
 usage() {
   cat <<EOF
 usage: ./run.sh [reproduce | test [PYTEST ARGS]]
-  reproduce   set up .venv, then write every figure of the paper into out/ (the default)
-  test        set up .venv, then run the test suite (what CI runs)
+  reproduce   set up, write every figure of the paper into out/ and build the book (the default)
+  test        set up, then the unit tests, nbval, the book build and the browser check (what CI runs)
 Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed; set PYTHON=/path/to/python3.x to choose the interpreter.
 EOF
 }
@@ -100,15 +107,32 @@ setup() {
   die "set-up failed; the full log is $LOG. $VENV is left without its completion marker, so the next ./run.sh starts the set-up again."
 }
 
+# The book's system packages (npm; chromium with --browser) and the vendored JavaScript.
+setup_book() { bash tools/book.sh sysdeps "$@" && bash tools/book.sh vendor; }
+
 # --------------------------------------------------------------------------- jobs
-job_reproduce() { .venv/bin/python -m pptc reproduce all --out out; }
-job_test() { MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; }
+stage() { say "== $1"; STAGE_START=$SECONDS; }
+stage_done() { say "   done in $((SECONDS - STAGE_START)) s"; }
+
+job_reproduce() {
+  stage "reproduce the paper's figures into out/"; .venv/bin/python -m pptc reproduce all --out out; stage_done
+  stage "build the book into _build/html"; bash tools/book.sh build; stage_done
+  say "open _build/html/index.html in a browser (everything it needs is in _build/html)"
+}
+
+job_test() {
+  stage "unit tests"; MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; stage_done
+  stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
+  stage "nbval: every notebook executed, checked outputs compared"; bash tools/book.sh nbval; stage_done
+  stage "book build (-W)"; bash tools/book.sh build; stage_done
+  stage "browser check of the built book"; bash tools/book.sh browser; stage_done
+}
 
 job=${1:-reproduce}
 if [ $# -gt 0 ]; then shift; fi
 case "$job" in
-  reproduce) setup; job_reproduce ;;
-  test) setup; job_test "$@" ;;
+  reproduce) setup; setup_book; job_reproduce ;;
+  test) setup; setup_book --browser; job_test "$@" ;;
   -h | --help | help) usage ;;
   *) usage >&2; exit 2 ;;
 esac
