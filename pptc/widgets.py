@@ -7,7 +7,7 @@ The model is kept apart from the view, so that it can be tested without a browse
   :func:`build_run` maps them back to a validated ``Run`` (a ``ValueError`` naming the control
   otherwise: that sentence is what the widget shows, never a traceback);
 * :func:`evaluate` simulates a run and computes its metrics (:class:`Outcome`, with timings);
-  :func:`draw` renders a result with :mod:`pptc.plotting` to PNG bytes (a compact figure: y with
+  :func:`draw` renders a result with :mod:`pptc.plotting` to image bytes (a compact figure: y with
   y_d, every constrained state with its stretched bounds and shaded intervals, u, the whole
   horizon beside a zoom on the first instants, u symmetric-log there so that the initial spike
   and the rest are both readable); :func:`summary` and :func:`metrics_html` say it in words.
@@ -50,7 +50,7 @@ from .metrics import compute_metrics
 from .scenarios import CONTROLLERS, Run, get_run
 
 __all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "draw", "summary", "metrics_html",
-           "scale_boundary", "parse_intervals", "check_intervals", "render", "text_png", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
+           "scale_boundary", "parse_intervals", "check_intervals", "render", "text_image", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
            "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES", "PARAMETERS"]
 
 INF = math.inf
@@ -377,7 +377,8 @@ class Outcome:
     result: object = None
     metrics: dict | None = None
     error: str | None = None
-    png: bytes | None = None
+    image: bytes | None = None  # the drawn figure, in ``image_format``
+    image_format: str = "png"
     seconds: dict = field(default_factory=dict)
     cpu: dict = field(default_factory=dict)
 
@@ -405,28 +406,30 @@ def evaluate(run: Run, controls: Controls | None = None) -> Outcome:
 
 
 def render(outcome: Outcome, **kw) -> Outcome:
-    """Draw the outcome's result (:func:`draw`, keywords passed on) into ``outcome.png``, timed; returns it."""
+    """Draw the outcome's result (:func:`draw`, keywords passed on) into ``outcome.image``, timed; returns it."""
     if outcome.error is None and outcome.result is not None:
         t0, c0 = time.perf_counter(), time.thread_time()
-        outcome.png = draw(outcome.result, **kw)
+        outcome.image = draw(outcome.result, **kw)
+        outcome.image_format = kw.get("fmt", "png")
         outcome.seconds["draw"] = time.perf_counter() - t0
         outcome.cpu["draw"] = time.thread_time() - c0
     return outcome
 
 
 def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: float = ROW_HEIGHT,
-         colors: int | None = 16) -> bytes:
-    """A compact PNG of one result, drawn by :func:`pptc.plotting.plot_result`.
+         colors: int | None = 16, fmt: str = "png") -> bytes:
+    """A compact image of one result (PNG, or lossless WebP), drawn by :func:`pptc.plotting.plot_result`.
 
     Rows: y with y_d, every constrained state with its stretched bounds -L_i/S_i, H_i/S_i of (21)
     (dashed) and its constraint intervals (shaded), u; the whole horizon on the left, a zoom on
     the first instants on the right (:func:`pptc.plotting.choose_zoom`; u symmetric-log there, so
     that the initial spike and the rest are both readable); T dotted. No legend (the widget's text
     explains the styles). A run that did not integrate at all gives a line of text that says so
-    (:func:`text_png`). Drawn on a bare matplotlib Figure with fixed margins (no pyplot state, no
+    (:func:`text_image`). Drawn on a bare matplotlib Figure with fixed margins (no pyplot state, no
     layout engine: a constrained layout would double the drawing time), so that it may run in a
-    background thread. ``colors``: the PNG is reduced to that many colours (a quarter of the
-    bytes of a full-colour PNG; None keeps full colour).
+    background thread. ``colors``: the image is reduced to that many colours (a quarter of the
+    bytes of a full-colour PNG; None keeps full colour). ``fmt``: ``"png"`` or ``"webp"`` (lossless,
+    about a quarter lighter than the PNG of the same colours; every current browser shows it).
     """
     from matplotlib.figure import Figure
 
@@ -434,8 +437,8 @@ def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: f
 
     t = np.asarray(result.t)
     if t.size < 2:
-        return text_png(f"{result.status}: nothing to draw ({short_message(result.message, 300)})", dpi=dpi,
-                        width=width, colors=colors)
+        return text_image(f"{result.status}: nothing to draw ({short_message(result.message, 300)})", dpi=dpi,
+                          width=width, colors=colors, fmt=fmt)
     rows = row_keys(result)
     zoom = choose_zoom([result], rows, None, result.meta.get("T"))
     h = row_height * len(rows) + 0.5
@@ -446,11 +449,12 @@ def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: f
     out = plot_result(result, axes=axs, rows=rows, zoom=zoom, legend=False)
     if out["notes"].get(("y", "whole")):  # the note and the column title would overlap: the note says more
         out["axes"][("y", "whole")].set_title("", loc="left")
-    return _png(fig, dpi, colors)
+    return _encode(fig, dpi, colors, fmt)
 
 
-def text_png(text: str, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, colors: int | None = 16) -> bytes:
-    """A PNG of one short text, wrapped (what a position shows when there is no run to draw)."""
+def text_image(text: str, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, colors: int | None = 16,
+               fmt: str = "png") -> bytes:
+    """An image of one short text, wrapped (what a position shows when there is no run to draw)."""
     import textwrap
 
     from matplotlib.figure import Figure
@@ -458,21 +462,27 @@ def text_png(text: str, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, colors
     lines = textwrap.wrap(text, width=int(12 * width)) or [""]
     fig = Figure(figsize=(width, 0.25 + 0.17 * len(lines)))
     fig.text(0.01, 0.5, "\n".join(lines), fontsize=8, va="center", color="0.25")
-    return _png(fig, dpi, colors)
+    return _encode(fig, dpi, colors, fmt)
 
 
-def _png(fig, dpi, colors):
+def _encode(fig, dpi, colors, fmt):
+    if fmt not in ("png", "webp"):
+        raise ValueError(f"`fmt` must be 'png' or 'webp'; got fmt={fmt!r}.")
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
-    if colors is None:
+    if colors is None and fmt == "png":
         return buf.getvalue()
     from PIL import Image
 
     buf.seek(0)
-    img = Image.open(buf).convert("RGB").quantize(colors=colors, method=Image.Quantize.MEDIANCUT,
-                                                  dither=Image.Dither.NONE)
+    img = Image.open(buf).convert("RGB")
+    if colors is not None:
+        img = img.quantize(colors=colors, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     out = io.BytesIO()
-    img.save(out, format="PNG", optimize=True)
+    if fmt == "png":
+        img.save(out, format="PNG", optimize=True)
+    else:  # lossless; method 4 is as small as 6 here for a twentieth of the time
+        img.convert("RGB").save(out, format="WEBP", lossless=True, method=4, quality=50)
     return out.getvalue()
 
 
@@ -540,11 +550,11 @@ _LEGEND = ("Solid: the run. Black dashed: y_d. Dashed: the stretched bounds -L_i
            "instants, u symmetric-log.")
 
 
-def _log_slider(w, value, lo, hi, description, tip):
+def _log_slider(w, value, lo, hi, description, tip, style, layout):
     lo, hi = min(lo, value / 10.0), max(hi, value * 10.0)
     return w.FloatLogSlider(value=value, base=10, min=math.log10(lo), max=math.log10(hi), step=0.05,
                             description=description, tooltip=tip, continuous_update=False, readout_format=".3g",
-                            style={"description_width": "70px"}, layout=w.Layout(width="330px"))
+                            style=style, layout=layout)
 
 
 class WhatIf:
@@ -557,7 +567,7 @@ def _whatif_class():
     class _WhatIf(w.VBox, WhatIf):
         """The live what-if widget of one base run (see :func:`whatif`)."""
 
-        def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True):
+        def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
             self.base = run
             self.dpi = dpi
             self.background = background
@@ -573,16 +583,19 @@ def _whatif_class():
             self.initial = ref
             n = ref.n
             sw = {"description_width": "70px"}
+            # shared Layouts and styles: in a saved page each widget's own would weigh about 1 KB
+            plain, sl_layout = w.Layout(), w.Layout(width="330px")
+            sl_style = w.SliderStyle(description_width="70px")
             c = {}
             c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
                                               value=ref.controller, description="controller", style=sw)
             c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
-                                   continuous_update=False, readout_format=".3g", style=sw,
-                                   layout=w.Layout(width="330px"))
-            c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1")
+                                   continuous_update=False, readout_format=".3g", style=sl_style, layout=sl_layout)
+            c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1", sl_style, sl_layout)
             c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
-                                       "design lower bound of g_i in (25)")
-            c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap")
+                                       "design lower bound of g_i in (25)", sl_style, sl_layout)
+            c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap",
+                                     sl_style, sl_layout)
             c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
                                               continuous_update=False, style=sw, layout=w.Layout(width="200px"))
             cell = w.Layout(width="95%")
@@ -595,24 +608,29 @@ def _whatif_class():
             c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(n)]
             self.controls = c
             head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
-            grid = [w.HTML(f"<b>{h}</b>") for h in head]
+            from ipywidgets.widgets.widget_string import HTMLStyle
+
+            html_style = HTMLStyle()  # one style for every HTML of the widget
+            grid = [w.HTML(f"<b>{h}</b>", layout=plain, style=html_style) for h in head]
             for i in range(n):
-                grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}"))
+                grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}", layout=plain,
+                                   style=html_style))
                 grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
             table = w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
                                                     grid_gap="2px 6px", width="100%"))
-            self.status = w.HTML()
+            self.status = w.HTML(layout=plain, style=html_style)
             self.status.add_class("pptc-live-status")
-            self.notes = w.HTML()
-            self.image = w.Image(format="png", layout=w.Layout(max_width="100%", align_self="flex-start"))
-            self.table = w.HTML()
-            legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>")
+            self.notes = w.HTML(layout=plain, style=html_style)
+            self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
+            self.fmt = fmt
+            self.table = w.HTML(layout=plain, style=html_style)
+            legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
+                            style=html_style)
             title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
-                           f"{html.escape(run.system.name)})")
-            top = w.VBox([c["controller"],
-                          w.HBox([c["T"], c["eps"]], layout=w.Layout(flex_flow="row wrap")),
-                          w.HBox([c["g_lower"], c["sigma"]], layout=w.Layout(flex_flow="row wrap")),
-                          c["t_final"]])
+                           f"{html.escape(run.system.name)})", layout=plain, style=html_style)
+            row = w.Layout(flex_flow="row wrap")
+            top = w.VBox([c["controller"], w.HBox([c["T"], c["eps"]], layout=row),
+                          w.HBox([c["g_lower"], c["sigma"]], layout=row), c["t_final"]], layout=plain)
             super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
             self.add_class("pptc-live-whatif")
             for ctl in self._all_controls():
@@ -716,11 +734,11 @@ def _whatif_class():
             except ValueError as exc:
                 out = Outcome(None, error=str(exc))
             else:
-                out = render(evaluate(run, controls), dpi=self.dpi)
+                out = render(evaluate(run, controls), dpi=self.dpi, fmt=self.fmt)
             self.outcomes.append(out)
             self.outcome = out
             if out.error is None:
-                self.image.value = out.png
+                self.image.value = out.image
                 self.table.value = metrics_html(out)
             self.status.value = self._status_html("done")
 
@@ -763,7 +781,7 @@ def _is_ratio(s: str) -> bool:
 _WHATIF_CLASS = None
 
 
-def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True):
+def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
     """The live what-if widget of a scenario: a ``Run``, or the name of one (``"fig3-variant"``).
 
     Works for any run, so for a user's own system of any order: build a
@@ -773,6 +791,7 @@ def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True):
     ``table``, ``outcome`` (the last :class:`Outcome`), ``outcomes`` (the last 50, in order), ``values()``,
     ``set_values(**values)`` and ``wait()``. The base run is simulated before it returns.
     ``background=False`` computes in the caller's thread (changes are then never concurrent).
+    ``dpi`` and ``fmt`` ("webp" or "png") are those of the figure (:func:`draw`).
     """
     global _WHATIF_CLASS
     if isinstance(run, str):
@@ -781,7 +800,9 @@ def whatif(run, *, dpi: int = LIVE_DPI, background: bool = True):
         raise ValueError(f"`run` must be a pptc.scenarios.Run or the name of one; got run={run!r}.")
     if _WHATIF_CLASS is None:
         _WHATIF_CLASS = _whatif_class()
-    return _WHATIF_CLASS(run, dpi=dpi, background=background)
+    if fmt not in ("png", "webp"):
+        raise ValueError(f"`fmt` must be 'png' or 'webp'; got fmt={fmt!r}.")
+    return _WHATIF_CLASS(run, dpi=dpi, background=background, fmt=fmt)
 
 
 # --------------------------------------------------------------------------- precomputed what-ifs
@@ -869,7 +890,7 @@ class StaticWhatIf:
     ``widget``: the ipywidgets box (one ``pptc-whatif`` per parameter); ``positions``: per
     parameter, a list of ``(value text, Controls, Outcome)``; ``runs``: the number of runs
     simulated (the base once); ``seconds``: the wall time of simulating and drawing them;
-    ``png_bytes``: the total size of the distinct images (what the page carries, before base64);
+    ``image_bytes``: the total size of the distinct images (what the page carries, before base64);
     ``sliders``, ``stacks`` and ``links``: per parameter, its slider, its Stack and their jslink.
     """
 
@@ -878,7 +899,7 @@ class StaticWhatIf:
     positions: dict
     runs: int
     seconds: float
-    png_bytes: int
+    image_bytes: int
     sliders: dict = field(default_factory=dict)
     stacks: dict = field(default_factory=dict)
     links: dict = field(default_factory=dict)
@@ -887,7 +908,15 @@ class StaticWhatIf:
     def change_seconds(self) -> list:
         """Wall time (s) of each distinct run that was drawn: build, simulate, metrics and draw, what
         one change of the live widget costs."""
-        return [sum(o.seconds.values()) for o in self.outcomes if o.png is not None and o.result.t.size > 1]
+        return [sum(o.seconds.values()) for o in self.outcomes if self._drawn(o)]
+
+    @staticmethod
+    def _drawn(o) -> bool:
+        return o.result is not None and o.result.t.size > 1 and "draw" in o.seconds
+
+    def simulate_seconds(self) -> list:
+        """Wall time (s) of simulating (with the metrics) each distinct run that was drawn."""
+        return [o.seconds["simulate"] for o in self.outcomes if self._drawn(o)]
 
     def rows(self) -> list:
         """One dict per slider position: ``parameter``, ``value`` (the readout), ``status``, ``tracks``
@@ -904,18 +933,23 @@ class StaticWhatIf:
         return out
 
     def text(self) -> str:
-        """Every position as a fixed-width table, numbers at 3 significant digits (for printing)."""
+        """Every position as a fixed-width table under one heading per slider (78 characters wide),
+        numbers at 3 significant digits; "-": not defined for that run (it stopped, or never started)."""
         def g(v):
             return "-" if v is None else f"{v:.3g}"
 
-        tr = {True: "tracks", False: "does not", None: "not judged"}
-        lines = [f"{'parameter':10s} {'value':19s} {'status':10s} {'tracks':10s} {'settling':>9s} "
-                 f"{'max|e1|>T':>9s} {'|u(0)|':>9s} {'energy':>9s} {'t_end':>6s}"]
+        tr = {True: "yes", False: "no", None: "-"}
+        lines = [f"  {'value':18s} {'status':10s} {'tracks':6s} {'settle':>7s} {'max|e1|':>7s} {'|u(0)|':>8s} "
+                 f"{'energy':>8s} {'t_end':>5s}"]
+        last = None
         for r in self.rows():
+            if r["parameter"] != last:
+                last = r["parameter"]
+                lines.append(f"{PARAMETERS[last]}:")
             st = "never" if r["status"] == "ok" and r["settling_time"] is None else g(r["settling_time"])
-            lines.append(f"{r['parameter']:10s} {r['value']:19s} {r['status']:10s} {tr[r['tracks']]:10s} "
-                         f"{st:>9s} {g(r['max_abs_e1_after_T']):>9s} {g(r['abs_u0']):>9s} "
-                         f"{g(r['energy']):>9s} {g(r['t_end']):>6s}")
+            lines.append(f"  {r['value']:18s} {r['status']:10s} {tr[r['tracks']]:6s} {st:>7s} "
+                         f"{g(r['max_abs_e1_after_T']):>7s} {g(r['abs_u0']):>8s} {g(r['energy']):>8s} "
+                         f"{g(r['t_end']):>5s}")
         return "\n".join(lines)
 
     def position(self, parameter: str, value: str) -> Outcome:
@@ -932,7 +966,7 @@ def _grid_key(c: Controls):
 
 
 def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_WIDTH, row_height: float = ROW_HEIGHT,
-                columns: int = 1) -> StaticWhatIf:
+                columns: int = 1, fmt: str = "webp") -> StaticWhatIf:
     """What-ifs of ``base`` that need no kernel: one slider per parameter, every position precomputed.
 
     ``grid`` maps a parameter of :data:`PARAMETERS` to the values its slider offers, one at a time
@@ -943,7 +977,8 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
     positions, each a box of an HTML label (class ``pptc-whatif-label``: every varied parameter's
     value, the status, whether the run tracks, its metrics) and the figure. A run that is refused
     shows why in its label. Identical runs (the base position of every slider) are simulated and
-    drawn once and share one widget.
+    drawn once and share one widget. Images: ``dpi``, ``width`` and ``row_height`` of :func:`draw`,
+    lossless WebP by default (``fmt="png"`` for PNG), shown at their native size.
     """
     import ipywidgets as w
 
@@ -962,6 +997,8 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
     from ipywidgets.widgets.widget_string import HTMLStyle
 
     box_layout, label_layout, label_style = w.Layout(), w.Layout(), HTMLStyle()
+    sl_layout, sl_style = w.Layout(width="420px"), w.SliderStyle(description_width="120px")
+    frame = w.Layout(border="1px solid #ddd", padding="4px", margin="2px")
 
     def cell(controls):
         key = _grid_key(controls)
@@ -971,14 +1008,15 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
             except ValueError as exc:
                 out = Outcome(controls, error=str(exc))
             else:
-                out = render(evaluate(run, controls), dpi=dpi, width=width, row_height=row_height)
-            if out.png is None:  # refused: every position shows an image, so that moving the slider changes it
-                out.png = text_png(f"not a valid scenario: {out.error}", dpi=dpi, width=width)
+                out = render(evaluate(run, controls), dpi=dpi, width=width, row_height=row_height, fmt=fmt)
+            if out.image is None:  # refused: every position shows an image, so that moving the slider changes it
+                out.image = text_image(f"not a valid scenario: {out.error}", dpi=dpi, width=width, fmt=fmt)
+                out.image_format = fmt
             # the label is read off the run that was simulated (the requested values when it was refused)
             lab = w.HTML(_label_html(controls_of(out.run) if out.run is not None else controls, params, out),
                          layout=label_layout, style=label_style)
             lab.add_class("pptc-whatif-label")
-            img = w.Image(value=out.png, format="png", layout=img_layout)
+            img = w.Image(value=out.image, format=fmt, layout=img_layout)
             cache[key] = (out, w.VBox([lab, img], layout=box_layout))
         return cache[key]
 
@@ -1006,16 +1044,16 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
         k0 = texts.index(value_text(p, bv))
         stack = w.Stack(kids, selected_index=k0)
         slider = w.SelectionSlider(options=[(txt, k) for k, txt in enumerate(texts)], value=k0,
-                                   description=PARAMETERS[p], continuous_update=True,
-                                   style={"description_width": "120px"}, layout=w.Layout(width="420px"))
+                                   description=PARAMETERS[p], continuous_update=True, style=sl_style,
+                                   layout=sl_layout)
         slider.add_class("pptc-whatif-slider")
         links[p] = w.jslink((slider, "index"), (stack, "selected_index"))
         sliders[p], stacks[p] = slider, stack
-        box = w.VBox([slider, stack], layout=w.Layout(border="1px solid #ddd", padding="4px", margin="2px"))
+        box = w.VBox([slider, stack], layout=frame)
         box.add_class("pptc-whatif")
         boxes.append(box)
     seconds = time.perf_counter() - t0
     outer = w.GridBox(boxes, layout=w.Layout(grid_template_columns=" ".join(["1fr"] * columns), width="100%"))
-    png = sum(len(o.png) for o, _ in cache.values() if o.png)
-    return StaticWhatIf(base, outer, positions, len(cache), seconds, png, sliders, stacks, links,
+    nbytes = sum(len(o.image) for o, _ in cache.values() if o.image)
+    return StaticWhatIf(base, outer, positions, len(cache), seconds, nbytes, sliders, stacks, links,
                         [o for o, _ in cache.values()])

@@ -169,6 +169,10 @@ def test_draw_gives_a_png_for_a_run_and_for_one_that_never_started():
     res = bad.simulate()
     assert res.status == "infeasible"
     assert W.draw(res, dpi=40).startswith(PNG)
+    webp = W.draw(run.simulate(), dpi=40, fmt="webp")
+    assert webp[:4] == b"RIFF" and webp[8:12] == b"WEBP" and len(webp) < len(png)
+    with pytest.raises(ValueError, match="`fmt` must be 'png' or 'webp'; got fmt='gif'"):
+        W.draw(res, fmt="gif")
 
 
 def test_summary_names_status_tracking_and_metrics():
@@ -189,11 +193,11 @@ def test_whatif_shows_the_base_run_and_rebuilds_on_each_change():
     assert isinstance(wi, ipywidgets.Widget) and isinstance(wi, W.WhatIf)
     assert "pptc-live-whatif" in wi._dom_classes
     first = wi.outcome
-    assert first.ok and first.run.name == "fig3-variant" and wi.image.value == first.png
+    assert first.ok and first.run.name == "fig3-variant" and wi.image.value == first.image
     assert shown(wi, first.metrics["verdict"])
     wi.controls["T"].value = 2.0
     assert wi.outcome.run.params.T == 2.0 and "T = 2 (base 4)" in wi.outcome.run.changes
-    assert shown(wi, wi.outcome.metrics["verdict"]) and wi.image.value == wi.outcome.png
+    assert shown(wi, wi.outcome.metrics["verdict"]) and wi.image.value == wi.outcome.image
     wi.controls["x0"][0].value = 1.0
     assert wi.outcome.run.x0 == (1.0, 4.2) and wi.outcome.run.params.T == 2.0  # both changes kept
     wi.controls["intervals"][1].value = "0-inf"  # x_2 constrained from t = 0: H_2(0) = 0.8 < x_2(0) = 4.2
@@ -314,7 +318,7 @@ def test_precomputed_sliders_link_to_stacks_of_labelled_runs():
             assert out.metrics["status"] in label.value
     # the base position is one widget shared by both sliders
     assert st.stacks["T"].children[2] is st.stacks["start"].children[2]
-    assert st.png_bytes > 0 and st.seconds > 0
+    assert st.image_bytes > 0 and st.seconds > 0
     # a start at t = 0 constrains e_1(0) = 5 > H_1(0): infeasible, and the label says so
     assert st.positions["start"][0][2].metrics["status"] == "infeasible"
     assert "infeasible" in st.stacks["start"].children[0].children[0].value
@@ -336,8 +340,8 @@ def test_precomputed_positions_as_rows_and_text():
     with pytest.raises(ValueError, match=r"slider 'start' has no position '3 s'"):
         st.position("start", "3 s")
     text = st.text().splitlines()
-    assert len(text) == 4 and text[1].split()[:4] == ["start", "0", "s", "infeasible"]
-    assert f"{rows[1]['abs_u0']:.3g}" in text[2]
+    assert len(text) == 5 and text[1] == "constraints from:" and text[2].split()[:4] == ["0", "s", "infeasible", "-"]
+    assert f"{rows[1]['abs_u0']:.3g}" in text[3] and max(len(t) for t in text) <= 78
     assert len(st.change_seconds()) == 2 and all(s > 0 for s in st.change_seconds())  # the infeasible one is not drawn
 
 
@@ -345,7 +349,8 @@ def test_a_refused_position_says_why_in_its_label_and_image():
     st = W.precomputed(short(t_final=6.0), {"g_lower": (2.0,)}, dpi=30)
     refused = st.position("g_lower", "2")
     assert refused.error and "exceeds the known lower bound" in refused.error and refused.run is None
-    assert refused.png.startswith(PNG)  # an image too: moving the slider always changes the one shown
+    assert refused.image.startswith(b"RIFF") and refused.image[8:12] == b"WEBP"  # an image too: moving the
+    # slider always changes the one shown
     label = st.stacks["g_lower"].children[1].children[0].value
     assert "g_lower = 2" in label and "not a valid scenario" in label
     assert [r["status"] for r in st.rows()] == ["ok", "refused"]
