@@ -753,6 +753,8 @@ def simulate(
     grid = sample_grid(t_final, dt, dense_levels)
     bps = _breakpoints(controller, t_final)
     ts, ys = [], []
+    rows = _Rows(controller)  # the signals, recomputed segment by segment
+    done = 0  # chunks of ts/ys whose rows are in `rows`
     fallbacks = []
     t_end = t_final
     try:
@@ -760,11 +762,17 @@ def simulate(
             te = grid[(grid >= a) & (grid <= b)]
             if not ts or te.size == 0 or te[0] > a:
                 te = np.unique(np.concatenate([[a], te]))
+            keep = slice(1, None) if ts and te[0] == a else slice(None)
             sol = None
             progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
             try:
                 if method == "LSODA" and math.isinf(max_step):
-                    sol = _odeint(rhs, te, y0, rtol, atol, guarded_margins, n, boundary_tol, escape_limit)
+                    sol = _odeint(rhs, te, y0, rtol, atol, n, escape_limit)
+                    if sol is not None:  # a sample within boundary_tol of a boundary: redo with the event
+                        mark = rows.mark()
+                        if not rows.add(sol.t[keep], sol.y[:, keep]) or not rows.min_Hm(mark) > boundary_tol:
+                            rows.drop(mark)
+                            sol = None
                 if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
                     sol = _solve(rhs, (a, b), y0, method, te, events, rtol, atol, max_step)
                 if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
@@ -778,7 +786,6 @@ def simulate(
                 t_end = _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys)
                 status, message = "failed", f"{uf.text}; the run stops there."
                 break
-            keep = slice(1, None) if ts and te[0] == a else slice(None)
             tt, yy = sol.t[keep], sol.y[:, keep]
             if sol.status == 1 and sol.t_events[1].size:  # finite escape
                 te_hit, yh = _append_until_event(sol, 1, tt, yy, ts, ys)
@@ -831,13 +838,20 @@ def simulate(
                 break
             ts.append(tt), ys.append(yy)
             y0 = sol.y[:, -1]
+            if not isinstance(sol, _Solved) and not rows.add(tt, yy):
+                done = len(ts)
+                break  # a sample whose signals cannot be recomputed: the run fails there (below)
+            done = len(ts)
     except _BadBoundary as exc:
         raise ValueError(str(exc)) from None
     if not ts:  # a fault in the first segment before any sample: keep x0
         ts, ys = [np.array([0.0])], [np.concatenate([x0, controller.theta0])[:, None]]
+    for tt, yy in zip(ts[done:], ys[done:]):  # the samples of the segment that ended the run
+        if rows.problem is None or status != "ok":
+            rows.add(tt, yy, keep_going=status != "ok")
     t = np.concatenate(ts)
     Y = np.concatenate(ys, axis=1)
-    res, problem = _signals(controller, t, Y, keep_going=status != "ok")
+    res, problem = rows.build(t, Y)
     if problem is not None:
         k, why = problem
         redo = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why}; the samples before "
@@ -986,12 +1000,13 @@ class _Solved:
 _SOLVER_ERRORS = (ValueError, FloatingPointError, OverflowError, ZeroDivisionError, _Budget, _RHSError)
 
 
-def _odeint(rhs, t_eval, y0, rtol, atol, margin, n, boundary_tol, escape_limit):
+def _odeint(rhs, t_eval, y0, rtol, atol, n, escape_limit):
     """LSODA through odeint (far less per-step overhead than solve_ivp), or None.
 
-    None when the solve failed, produced a non-finite value, or a sample lies within
-    ``boundary_tol`` of a boundary: the caller then redoes the segment with solve_ivp and the
-    terminal event, which locates the crossing. Samples are 0.01 s apart at most.
+    None when the solve failed, produced a non-finite value or an escape: the caller then redoes
+    the segment with solve_ivp and the terminal events. (The caller also redoes it when a sample
+    lies within ``boundary_tol`` of a boundary: it checks the margins Hm_i of the signals it
+    recomputes from the samples.) Samples are 0.01 s apart at most.
     """
     if t_eval.size < 2:
         return None
@@ -1005,12 +1020,6 @@ def _odeint(rhs, t_eval, y0, rtol, atol, margin, n, boundary_tol, escape_limit):
     if info.get("message") != "Integration successful." or not np.all(np.isfinite(Y)):
         return None
     if np.max(np.abs(Y[:, :n])) >= escape_limit:
-        return None
-    try:
-        for k in range(t_eval.size):
-            if margin(float(t_eval[k]), Y[k, :n].tolist()) <= boundary_tol:
-                return None
-    except _RHSError:
         return None
     return _Solved(t_eval, Y.T)
 
@@ -1027,6 +1036,135 @@ def _solve(rhs, span, y0, method, t_eval, event, rtol, atol, max_step):
             return _Failed(span[0], y0, exc)
 
 
+class _Rows:
+    """The signals of a run recomputed by the controller's own law, sample by sample, chunk by chunk.
+
+    The simulator adds each segment's samples as it goes; the odeint fast path checks its samples'
+    margins Hm_i from these rows (the law computes them anyway) and drops them when it must redo the
+    segment. :meth:`build` turns the rows into a :class:`SimulationResult`.
+    """
+
+    def __init__(self, controller):
+        self.controller = controller
+        self.n = controller.n
+        self.law = controller.law
+        self.fs, self.gs = controller.system.f, controller.system.g
+        self.active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
+        self.t, self.U, self.YD, self.YDD, self.KA = [], [], [], [], []
+        self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV = ([] for _ in range(8))
+        self.problem = None  # (row index, text) of the first sample that could not be recomputed
+
+    def mark(self) -> int:
+        return len(self.U)
+
+    def drop(self, mark: int):
+        for v in (self.t, self.U, self.YD, self.YDD, self.KA, self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV,
+                  self.GV, self.BV):
+            del v[mark:]
+        if self.problem is not None and self.problem[0] >= mark:
+            self.problem = None
+
+    def min_Hm(self, mark: int) -> float:
+        """The smallest mapping margin of the rows from ``mark`` on (NaN if one is NaN)."""
+        m = math.inf
+        for row in self.HM[mark:]:
+            v = min(row)
+            if not v >= m:
+                m = v
+                if v != v:
+                    return v
+        return m
+
+    def add(self, t, Y, keep_going: bool = False) -> bool:
+        """Append the rows of the samples (t, Y); False at the first sample that cannot be recomputed
+        (a user function raised, or the law overflowed), which sets ``problem``. With ``keep_going``
+        such a sample gets NaN signals and the others are still added."""
+        n, law, fs, gs, active = self.n, self.law, self.fs, self.gs, self.active
+        U, YD, YDD, KA = self.U, self.YD, self.YDD, self.KA
+        Zl, AL, CH, SS, HM, FV, GV, BV = self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV
+        ok = True
+        with np.errstate(all="ignore"):
+            for tk, yk in zip(t.tolist(), Y.T.tolist()):
+                x = yk[:n]
+                try:
+                    s = law(tk, x, yk[n:], full=True)
+                    fv = [fi(x) for fi in fs]
+                    gv = [gi(x) for gi in gs]
+                    if active:  # the law's own boundary values where S_i > 0
+                        bd = s.get("bounds") or [None] * n
+                        bv = [bd[i] or con.bounds(tk) for i, con in active]
+                except Exception as exc:
+                    if self.problem is None:
+                        found = _culprit(self.controller, tk, x)
+                        self.problem = (len(U), found[1] if found else
+                                        f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
+                    ok = False
+                    if not keep_going:
+                        break
+                    nan, nn = math.nan, [math.nan] * n
+                    s = {"u": nan, "yd": nan, "yd_dot": nan, "kappa": nan, "z": nn, "alpha": nn, "chi": nn, "S": nn,
+                         "Hm": nn}
+                    fv = gv = nn
+                    bv = [(nan,) * 4] * len(active)
+                self.t.append(tk)
+                U.append(s["u"]), YD.append(s["yd"]), YDD.append(s["yd_dot"]), KA.append(s["kappa"])
+                Zl.append(s["z"]), AL.append(s["alpha"]), CH.append(s["chi"]), SS.append(s["S"]), HM.append(s["Hm"])
+                FV.append(fv), GV.append(gv)
+                if active:
+                    BV.append(bv)
+        return ok
+
+    def build(self, t, Y):
+        """``(result, problem)`` for the samples (t, Y) whose rows were added (the first len(rows) of them)."""
+        controller, n, active = self.controller, self.n, self.active
+        U, YD, YDD, KA = self.U, self.YD, self.YDD, self.KA
+        Zl, AL, CH, SS, HM, FV, GV, BV = self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV
+        problem = self.problem
+        K = len(U)
+        with np.errstate(all="ignore"):
+            try:
+                arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
+                B = np.array(BV, dtype=float) if active and K else None
+                if any(a.shape[:1] != (K,) for a in arrays) or (B is not None and B.shape != (K, len(active), 4)):
+                    raise ValueError
+            except Exception:  # rare: a user function returned something that is not a number
+                K = _first_not_number(controller, t, Y, K, FV, GV, BV, active)
+                found = _culprit(controller, float(t[K]), Y[:n, K].tolist())
+                problem = (K, found[1] if found else "a signal is not a number")
+                arrays = [np.array(v[:K], dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
+                B = np.array(BV[:K], dtype=float) if active and K else None
+            if K == 0:
+                nan1, nann = np.full(1, np.nan), np.full((n, 1), np.nan)
+                res = SimulationResult(t=t[:1], x=Y[:n, :1], theta=Y[n:, :1], u=nan1, yd=nan1.copy(), e1=nan1.copy(),
+                                       z=nann, alpha=nann.copy(), chi=nann.copy(), S=nann.copy(), lo=nann.copy(),
+                                       hi=nann.copy(), L=nann.copy(), H=nann.copy(), Hm=nann.copy(),
+                                       kappa=nan1.copy(), controller=getattr(controller, "name", "pptc"))
+                return res, problem
+            u, yd, ydd, kap, Za, Aa, Ca, Sa, Ha, f, g = arrays
+            t, Y = t[:K], Y[:, :K]
+            x = Y[:n]
+            vec = {"z": Za.T, "alpha": Aa.T, "chi": Ca.T, "S": Sa.T, "Hm": Ha.T}
+            L = np.full((n, K), np.nan)
+            H, Ld, Hd = L.copy(), L.copy(), L.copy()
+            lo, hi = np.full((n, K), -np.inf), np.full((n, K), np.inf)
+            for j, (i, _) in enumerate(active):
+                L[i], Ld[i], H[i], Hd[i] = B[:, j, 0], B[:, j, 1], B[:, j, 2], B[:, j, 3]
+                Si = vec["S"][i]
+                pos = Si > 0
+                lo[i] = np.where(pos, -L[i] / np.where(pos, Si, 1.0), -np.inf)
+                hi[i] = np.where(pos, H[i] / np.where(pos, Si, 1.0), np.inf)
+            g, f = g.T, f.T
+            nxt = np.vstack([x[1:], u[None, :]])
+            p = np.asarray(controller.system.p_float)[:, None]
+            xdot = f + g * (np.sign(nxt) * np.abs(nxt) ** p)
+        res = SimulationResult(
+            t=t, x=x, theta=Y[n:], u=u, yd=yd, e1=x[0] - yd, kappa=kap,
+            lo=lo, hi=hi, L=L, H=H, controller=getattr(controller, "name", "pptc"), g=g, xdot=xdot,
+            yd_dot=ydd, Ldot=Ld, Hdot=Hd, **vec,
+        )
+        return res, problem
+
+
 def _signals(controller, t, Y, keep_going: bool = False):
     """Recompute every signal from the solution by the controller's own law.
 
@@ -1035,86 +1173,9 @@ def _signals(controller, t, Y, keep_going: bool = False):
     result then holds the samples before k (one NaN sample at t[0] when k = 0), or, with
     ``keep_going``, every sample, with NaN signals where they could not be recomputed. Never raises.
     """
-    n = controller.n
-    N = t.size
-    law = controller.law
-    fs, gs, pf = controller.system.f, controller.system.g, controller.system.p_float
-    active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
-    U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV, BV = ([] for _ in range(12))
-    problem = None
-    tl, Yl = t.tolist(), Y.T.tolist()
-    with np.errstate(all="ignore"):
-        for k in range(N):
-            tk = tl[k]
-            yk = Yl[k]
-            x = yk[:n]
-            try:
-                s = law(tk, x, yk[n:], full=True)
-                FV.append([fi(x) for fi in fs])
-                GV.append([gi(x) for gi in gs])
-                if active:  # the law's own boundary values where S_i > 0
-                    bd = s.get("bounds") or [None] * n
-                    BV.append([bd[i] or con.bounds(tk) for i, con in active])
-            except Exception as exc:
-                del FV[len(U):], GV[len(U):], BV[len(U):]
-                if problem is None:
-                    found = _culprit(controller, tk, x)
-                    problem = (k, found[1] if found else f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
-                if not keep_going:
-                    break
-                nan, nn = math.nan, [math.nan] * n
-                U.append(nan), YD.append(nan), YDD.append(nan), KA.append(nan)
-                Zl.append(nn), AL.append(nn), CH.append(nn), SS.append(nn), HM.append(nn), FV.append(nn), GV.append(nn)
-                if active:
-                    BV.append([(nan,) * 4] * len(active))
-                continue
-            U.append(s["u"]), YD.append(s["yd"]), YDD.append(s["yd_dot"]), KA.append(s["kappa"])
-            Zl.append(s["z"]), AL.append(s["alpha"]), CH.append(s["chi"]), SS.append(s["S"]), HM.append(s["Hm"])
-        K = len(U)
-        try:
-            arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
-            B = np.array(BV, dtype=float) if active and K else None
-            if any(a.shape[:1] != (K,) for a in arrays) or (B is not None and B.shape != (K, len(active), 4)):
-                raise ValueError
-        except Exception:  # rare: a user function returned something that is not a number
-            K = _first_not_number(controller, t, Y, K, FV, GV, BV, active)
-            found = _culprit(controller, float(t[K]), Y[:n, K].tolist())
-            problem = (K, found[1] if found else "a signal is not a number")
-            U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV, BV = (v[:K] for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM,
-                                                                                 FV, GV, BV))
-            arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
-            B = np.array(BV, dtype=float) if active and K else None
-        if K == 0:
-            nan1, nann = np.full(1, np.nan), np.full((n, 1), np.nan)
-            res = SimulationResult(t=t[:1], x=Y[:n, :1], theta=Y[n:, :1], u=nan1, yd=nan1.copy(), e1=nan1.copy(),
-                                   z=nann, alpha=nann.copy(), chi=nann.copy(), S=nann.copy(), lo=nann.copy(),
-                                   hi=nann.copy(), L=nann.copy(), H=nann.copy(), Hm=nann.copy(),
-                                   kappa=nan1.copy(), controller=getattr(controller, "name", "pptc"))
-            return res, problem
-        u, yd, ydd, kap, Za, Aa, Ca, Sa, Ha, f, g = arrays
-        t, Y = t[:K], Y[:, :K]
-        x = Y[:n]
-        vec = {"z": Za.T, "alpha": Aa.T, "chi": Ca.T, "S": Sa.T, "Hm": Ha.T}
-        L = np.full((n, K), np.nan)
-        H, Ld, Hd = L.copy(), L.copy(), L.copy()
-        lo, hi = np.full((n, K), -np.inf), np.full((n, K), np.inf)
-        if active:
-            for j, (i, _) in enumerate(active):
-                L[i], Ld[i], H[i], Hd[i] = B[:, j, 0], B[:, j, 1], B[:, j, 2], B[:, j, 3]
-                Si = vec["S"][i]
-                pos = Si > 0
-                lo[i] = np.where(pos, -L[i] / np.where(pos, Si, 1.0), -np.inf)
-                hi[i] = np.where(pos, H[i] / np.where(pos, Si, 1.0), np.inf)
-        g, f = g.T, f.T
-        nxt = np.vstack([x[1:], u[None, :]])
-        p = np.asarray(pf)[:, None]
-        xdot = f + g * (np.sign(nxt) * np.abs(nxt) ** p)
-    res = SimulationResult(
-        t=t, x=x, theta=Y[n:], u=u, yd=yd, e1=x[0] - yd, kappa=kap,
-        lo=lo, hi=hi, L=L, H=H, controller=getattr(controller, "name", "pptc"), g=g, xdot=xdot,
-        yd_dot=ydd, Ldot=Ld, Hdot=Hd, **vec,
-    )
-    return res, problem
+    rows = _Rows(controller)
+    rows.add(t, Y, keep_going)
+    return rows.build(t, Y)
 
 
 def _first_not_number(controller, t, Y, K, FV, GV, BV, active):
