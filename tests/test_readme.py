@@ -18,3 +18,17 @@ def test_readme_fourth_order_example_runs_and_keeps_its_funnel(capsys):
     m = res.metrics()
     assert m["min_margin"][0] > 0  # e_1 stayed inside the funnel
     assert m["min_margin"][1:] == [None, None, None]
+    # what the README says it prints, and the two g_lower values it says fail
+    verdict = res.metrics(tol=0.025)["verdict"]
+    assert verdict == "ok; tracks: max |e_1| after T = 0.0133 <= 0.025", verdict
+    assert "0.0133" in text and "0.158" in text
+    from dataclasses import replace
+
+    ctrl = ns["ctrl"]
+    for g_lower, expect in ((0.5, "ok; does NOT track: max |e_1| after T = 0.158"), (0.05, "failed at t = ")):
+        other = ns["pptc"].PPTC(ctrl.system, replace(ctrl.params, g_lower=g_lower), ctrl.constraints, ctrl.reference)
+        r = ns["pptc"].simulate(other, x0=[0.5, 0.0, 0.0, 0.0], t_final=10.0)
+        v = r.metrics(tol=0.025)["verdict"]
+        assert v.startswith(expect), (g_lower, v)
+        if g_lower == 0.05:
+            assert r.t_final < 1e-4  # "within microseconds"
