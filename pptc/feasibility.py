@@ -23,6 +23,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from .controller import PPTC
+from .functions import real
 from .simulate import check_initial_state
 
 __all__ = ["Feasibility", "check_run", "ideal_states", "escape_threshold"]
@@ -91,7 +92,7 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
     for k in ("name", "system", "params", "constraints", "reference", "x0", "t_final"):
         if not hasattr(run, k):
             raise ValueError(f"`run` must be a pptc.scenarios.Run (with .{k}); got run={run!r}.")
-    if not (isinstance(dt, (int, float)) and not isinstance(dt, bool) and 0 < dt <= 0.1):
+    if not (0 < real(dt, "dt") <= 0.1):
         raise ValueError(f"`dt` must lie in (0, 0.1]; got dt={dt!r}.")
     ctrl = PPTC(run.system, run.params, run.constraints, run.reference)
     fz = Feasibility(run.name, True)

@@ -59,12 +59,17 @@ def constraint_margins(result):
     return out
 
 
-def _hermite_min(t, p, dp):
+def _hermite_min(t, p, dp, pairs=None):
     """Minimum over [t_0, t_end] of the piecewise cubic Hermite interpolant of (t, p, dp/dt).
 
-    Returns (min, t_min). On [t_k, t_k+1] with h = t_k+1 - t_k, s in [0, 1], the derivative of the
+    ``pairs`` (bool, one per interval between consecutive entries) says which of them are really
+    consecutive samples. Returns (min, t_min). On [t_k, t_k+1] with h = t_k+1 - t_k, s in [0, 1], the derivative of the
     cubic is a s^2 + b s + c with a = 6 p0 + 3 h m0 - 6 p1 + 3 h m1, b = -6 p0 - 4 h m0 + 6 p1 - 2 h m1,
-    c = h m0; its roots in (0, 1) are the interior candidates.
+    c = h m0; its roots in (0, 1) are the interior candidates. Only intervals whose rates change sign,
+    dp/dt(t_k) < 0 < dp/dt(t_k+1), hold an interior minimum (elsewhere it is at a sample), and a
+    candidate deeper than h min(|dp/dt(t_k)|, |dp/dt(t_k+1)|)/2 below the lower sample is not trusted:
+    a cubic through very different rates (the last interval of a run that reached its boundary, where
+    the law pushes back within microseconds) overshoots.
     """
     k = int(np.argmin(p))
     best, tb = float(p[k]), float(t[k])
@@ -80,14 +85,20 @@ def _hermite_min(t, p, dp):
         sq = np.sqrt(np.where(disc >= 0, disc, np.nan))
         lin = np.abs(a) < 1e-14 * (np.abs(b) + np.abs(c) + 1e-300)
         roots = [np.where(lin, -c / b, (-b + sq) / (2 * a)), np.where(lin, np.nan, (-b - sq) / (2 * a))]
+        dip = (dp[:-1] < 0) & (dp[1:] > 0)
+        if pairs is not None:
+            dip &= pairs
         for s in roots:
-            ok = np.isfinite(s) & (s > 0) & (s < 1)
+            ok = dip & np.isfinite(s) & (s > 0) & (s < 1)
             if not ok.any():
                 continue
             s = np.where(ok, s, 0.0)
             val = ((2 * s**3 - 3 * s**2 + 1) * p0 + (s**3 - 2 * s**2 + s) * m0 + (-2 * s**3 + 3 * s**2) * p1
                    + (s**3 - s**2) * m1)
-            val = np.where(ok, val, np.inf)
+            # a dip deeper than h min(|m0|, |m1|)/2 below the lower sample comes from a rate that changes
+            # within the interval far faster than the cubic can follow (a barrier's response): not trusted
+            cap = 0.5 * np.minimum(np.abs(m0), np.abs(m1))
+            val = np.where(ok & (np.minimum(p0, p1) - val <= cap), val, np.inf)
             j = int(np.argmin(val))
             if val[j] < best:
                 best, tb = float(val[j]), float(t[j] + s[j] * h[j])
@@ -133,10 +144,16 @@ def margin_details(result):
         if have_rates:
             dxi = result.xdot[0] - result.yd_dot if i == 0 else result.xdot[i]
         rows = []
-        for ts, te in _intervals(result, i):
-            sel = (t >= ts - 1e-12) & (t <= te + 1e-12) & (result.S[i] >= 1.0 - 1e-12)
+        inside = result.S[i] >= 1.0 - 1e-12  # S_i = 1 on every interval (15), as constraint_margins counts
+        ivs = _intervals(result, i)
+        # every sample with S_i = 1 belongs to its nearest interval (S_i rounds to 1 just outside one)
+        cuts = [-math.inf] + [0.5 * (a[1] + b[0]) for a, b in zip(ivs[:-1], ivs[1:])] + [math.inf]
+        for j, (ts, te) in enumerate(ivs):
+            sel = inside & (t >= cuts[j]) & (t < cuts[j + 1])
             if not sel.any():
                 continue
+            idx = np.nonzero(sel)[0]
+            pairs = np.diff(idx) == 1
             tt = t[sel]
             up, lo = result.H[i][sel] - xi[sel], xi[sel] + result.L[i][sel]
             if not (np.all(np.isfinite(up)) and np.all(np.isfinite(lo))):
@@ -149,8 +166,8 @@ def margin_details(result):
                 dup = result.Hdot[i][sel] - dxi[sel]
                 dlo = dxi[sel] + result.Ldot[i][sel]
                 if np.all(np.isfinite(dup)) and np.all(np.isfinite(dlo)):
-                    mu_, tu = _hermite_min(tt, up, dup)
-                    ml_, tl = _hermite_min(tt, lo, dlo)
+                    mu_, tu = _hermite_min(tt, up, dup, pairs)
+                    ml_, tl = _hermite_min(tt, lo, dlo, pairs)
                     row["min_refined"], row["t_refined"] = (mu_, tu) if mu_ <= ml_ else (ml_, tl)
             rows.append(row)
         if not rows:

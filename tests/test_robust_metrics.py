@@ -115,11 +115,20 @@ def test_metrics_refuse_what_is_not_a_result():
                                  (0.0, 0.0), 0.2), tol=0.0)
 
 
-def test_no_metric_of_any_scenario_run_is_non_finite():
-    for name in ("fig3", "fig4", "fig6-case1-ref20-boxB", "fig12"):
+def test_no_metric_of_any_scenario_run_is_non_finite_and_margins_agree():
+    for name in ("fig3", "fig4", "fig6-case1-ref20-boxB", "fig8", "fig12"):
         m = compute_metrics(RUNS[name].simulate())
         for k, v in m.items():
             assert not (isinstance(v, float) and not math.isfinite(v)), (name, k)
         for d in m["margins"]:
             for v in (d or {}).values():
                 assert not (isinstance(v, float) and not math.isfinite(v)), (name, d)
+        # the per-interval details cover exactly the samples min_margin counts; refined <= sampled
+        assert m["min_margin"] == [d["min"] if d else None for d in m["margins"]], name
+        for d in m["margins"]:
+            if d:
+                assert d["min_refined"] <= d["min"] and d["min_refined"] > d["min"] - 0.01 * max(1.0, abs(d["min"]))
+    # a run stopped by its boundary event (Hm = 1e-9): the cubic through the law's push-back at the very
+    # end would dip to -0.03; the minimum stays the sampled 2.4e-10
+    d = compute_metrics(RUNS["fig3"].simulate())["margins"][1]
+    assert 0 < d["min_refined"] == d["min"] < 1e-9
