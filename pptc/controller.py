@@ -237,9 +237,15 @@ def check_constraints(constraints, n: int) -> list:
 class PPTC:
     """The proposed controller for a given system, constraints and reference.
 
-    ``law(t, x, theta)`` returns ``(u, dtheta/dt)``; ``signals(t, x, theta)`` returns every
-    intermediate quantity as a dict. Both raise nothing: outside a constraint the mapping's
-    ``Hm_i <= 0`` is reported by ``margins`` (the simulator's terminal event).
+    ``law(t, x, theta)`` returns ``(u, dtheta/dt)``; ``law(..., full=True)`` returns every
+    intermediate quantity as a dict. Outside a constraint the mapping's ``Hm_i <= 0`` is reported by
+    ``margins`` (the simulator's terminal event); exceptions of the user's functions propagate (the
+    simulator names them).
+
+    ``constraints`` (None: every state unconstrained) are kept as given, except that a constraint
+    whose ``q`` was left None gets q = n, the order of ``system`` (the exponent 2n of (15)). The
+    design ``g_lower`` of (25) is ``params.g_lower``, or ``system.g_lower`` when that is None
+    (:func:`resolve_g_lower`); ``self.g_lower`` holds the value used.
     """
 
     name = "pptc"

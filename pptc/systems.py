@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 
-from .functions import check_points, derivative_mismatch, finite, odd_exponent, pair_values, positive, real
+from .functions import check_points, derivative_mismatch, finite, odd_exponent, pair_values, real
 
 __all__ = [
     "HighOrderSystem",

@@ -4,7 +4,6 @@ reference shapes need no subclass."""
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 import numpy as np
 import pytest

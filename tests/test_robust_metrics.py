@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from pptc import PPTC, Constant, PPTCParams, example1, full_state, intermittent, simulate, unconstrained
+from pptc import PPTC, PPTCParams, example1, simulate
 from pptc.metrics import METRIC_KEYS, compute_metrics, margin_details, tracking
 from pptc.scenarios import RUNS
 
