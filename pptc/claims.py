@@ -43,7 +43,7 @@ __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence",
            "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
            "find_check_targets", "claims_markdown", "misprints_markdown", "unprinted_markdown", "slips_markdown",
            "conflicts_markdown", "waiting", "waiting_markdown", "optional_module", "misprint_rows",
-           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations"]
+           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations", "as_html"]
 
 TEST_FILE = "tests/test_claims.py"
 
@@ -143,6 +143,15 @@ SECTIONS = ("Abstract and contributions", "Theorem and proof", "Lemma 1 and Rema
 def glue_key(item_id: str) -> str:
     """The glue key under which the page that computes a verdict stores its sentence."""
     return "verdict_" + item_id.replace("-", "_")
+
+
+def as_html(sentence: str) -> str:
+    """A verdict sentence as an HTML fragment, for gluing: pasted with ``{glue}`` it reads as text
+    (``{glue:text}`` would set a whole sentence in bold)."""
+    import html
+
+    return f'<span class="pptc-verdict">{html.escape(sentence)}</span>'
+
 
 
 def optional_module(name: str):
@@ -360,9 +369,9 @@ def _v_alpha1(ev):
     main = nums.get("fig5-variant")
     holds = bool(main and main["extreme"] and main["x_inside"])
     first = main["spans"][-1][1] if main and main["spans"] else None
-    s = (f"{_lead(holds)} on the Fig. 5 variant (the printed Fig. 5 cannot start: "
-         f"{_short(ev.result('fig5').message, 80)}): " + "; ".join(parts)
-         + (f". In the Fig. 5 variant the claim shows only during the first {fmt(first)} s of the run." if first else "."))
+    s = (f"{_lead(holds)} on the Fig. 5 variant: " + "; ".join(parts)
+         + (f". In the Fig. 5 variant the claim shows only during the first {fmt(first)} s of the run" if first else "")
+         + f" (the printed Fig. 5 cannot start: {_short(ev.result('fig5').message, 80)}).")
     return Verdict(holds, s, nums)
 
 
@@ -612,6 +621,33 @@ def _v_lemma1_run(ev):
     return Verdict("holds, but the bound is vacuous" if holds else False,
                    f"{'Holds, but the bound says nothing' if holds else 'Does not hold'} (pptc.analysis.lyapunov_chain, "
                    "rho := its supremum, FLS weights fitted on the run): " + "; ".join(parts) + ".", nums)
+
+
+@_guarded
+def _v_lemma3(ev):
+    an = optional_module("analysis")
+    if an is None or not hasattr(an, "lemma3_xi_check"):
+        return Verdict(None, "Not decided here: needs pptc.analysis.lemma3_check and lemma3_xi_check.", {})
+    y = an.lemma3_check("alpha/beta")
+    xs = [an.lemma3_xi_check(p) for p in (3, "5/3")]
+    ok = y["fails"] == 0 and all(x["fails"] == 0 for x in xs)
+    s = (f"{_lead(ok)} (with (12) corrected to gamma^(-alpha/beta)): (12) holds at {y['holds']} of {y['draws']} random "
+         "draws; (13) with the printed Xi = p(2^(p-2) + 2) holds at " + "; ".join(
+             f"{x['holds']} of {x['draws']} draws for p = {fmt(x['p'])} (printed Xi = {fmt(x['Xi_printed'])}, the "
+             f"sharp constant is {fmt(x['Xi_sharp'])})" for x in xs) + " (pptc.analysis).")
+    return Verdict(ok, s, {"young": y, "xi": xs})
+
+
+@_guarded
+def _v_lemma4(ev):
+    an = optional_module("analysis")
+    if an is None or not hasattr(an, "lemma4_check"):
+        return Verdict(None, "Not decided here: needs pptc.analysis.lemma4_check.", {})
+    d = an.lemma4_check()
+    ok = d["fails"] == 0
+    return Verdict(ok, f"{_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
+                       f"phi = gamma psi/(gamma - 1) to {fmt(d['at_equality_point_max_abs_rel_margin'], 2)} "
+                       "(pptc.analysis.lemma4_check).", d)
 
 
 def u_near_T(result, T: float, window: float = 0.1) -> dict:
@@ -921,6 +957,12 @@ CLAIMS = (
     Claim("thm-o3", B, "Theorem, O3", "y tracks y_d within the prescribed time",
           "every run that ends ok", "max |e_1| after T against 5% of max |y_d|; settling time against T",
           _v_o3, shown_on="backstepping", keys=("o3",)),
+    Claim("lemma3", B, "Lemma 3, (12)-(13)", "(12) and (13) hold, with Xi = p (2^(p-2) + 2)",
+          "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3,
+          shown_on="backstepping", keys=("lemma3",), needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
+    Claim("lemma4", B, "Lemma 4, (14)", "phi <= psi + (phi/gamma)^gamma ((gamma - 1)/psi)^(gamma - 1)",
+          "random draws", "pptc.analysis.lemma4_check", _v_lemma4, shown_on="backstepping", keys=("lemma4",),
+          needs="pptc.analysis.lemma4_check", words_from="pptc.analysis"),
     Claim("thm-rho", B, "(43), Lemma 1", "rho of (43) is a positive constant, as Lemma 1 requires",
           "Examples 1 and 2 (fig3-variant, fig8)", "the range of kbar_j = c_j + kappa_dot/kappa (closed form); "
           "rho along the run where pptc.analysis is importable", _v_rho, shown_on="backstepping", keys=("rho",),
@@ -1275,6 +1317,10 @@ MISPRINTS = (
              needs="pptc.analysis.inequality_table", covers=("analysis:(43)",)),
     Misprint("remark4", "Remark 4", "V < V - kappa_1(t) V", "dV/dt <= -kappa_1(t) V", "the condition of [42], [43] "
              "as the Introduction states it", kind="typesetting"),
+    Misprint("remark4-47", "Introduction; Remark 4", "dV/dt <= (pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho (for [46], [47])",
+             "dV/dt <= -(pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho", "without the minus sign the condition lets V grow "
+             "and proves nothing; [47]'s practical prescribed-time stability needs the decrease",
+             "pptc.baselines.ref47 (its gains are derived from the condition with the minus sign)"),
     Misprint("ex1-comma", "Section IV, Example 1", "f_1(x_1) = x_1 e^(-0.5 x_1) f_2(x_2) = -3x_1 - 0.5x_2",
              "f_1 = x_1 e^(-0.5 x_1), f_2 = -3 x_1 - 0.5 x_2", "a missing comma", "pptc.systems.example1",
              "typesetting", covers=("Section IV, Example 1",)),
@@ -1385,10 +1431,10 @@ UNPRINTED = (
     Unprinted("x0-fig7", "x(0) of Fig. 7's upper subgraph", "fig7-upper", _run_choice("fig7-upper", "x0"),
               "inside the funnel at t = 0", _p("x0", "verdict_x0", "fig7-upper"), target="check-x0"),
     Unprinted("x0-fig11", "the outside x(0) of Fig. 11", "fig11-outside, its variant and [20]",
-              _run_choice("fig11-outside", "x0"), "e_1(0) above H_1 = 1.5, x_2(0), x_3(0) as Example 2's",
+              _run_choice("fig11-outside", "outside initial state"), "e_1(0) above H_1 = 1.5, x_2(0), x_3(0) as Example 2's",
               _p("x0", "verdict_x0", "fig11-outside-variant"), target="check-x0"),
     Unprinted("fig12-funnel", "Fig. 12's funnel", "fig12", _run_choice("fig12", "funnel"),
-              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds"),
+              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds", ("fig12",)),
               target="check-boundaries"),
     Unprinted("fig4-x2-bounds", "L_2, H_2 of Fig. 4", "fig4 and its variant", _run_choice("fig4", "L_2"),
               "Example 1's, as the text does not restate them", _u_fig4_bounds, page="claims"),
@@ -1524,16 +1570,16 @@ def _cell(s: str) -> str:
 
 def _bold_lead(sentence: str) -> str:
     """The sentence with its verdict (the words before the first colon, if short) in bold."""
-    head, sep, rest = sentence.partition(":")
+    head, sep, rest = sentence.partition(": ")
     if sep and len(head) <= 90:
-        return f"**{head}:**{rest}"
+        return f"**{head}:** {rest}"
     return sentence
 
 
 def _verdict_cell(claim, verdicts: dict, here: str) -> str:
     if claim.id in verdicts:
         return _cell(_bold_lead(verdicts[claim.id].sentence))
-    return f"*Computed on the {claim.page} page:* {{glue:text}}`{claim.page}.ipynb::{glue_key(claim.id)}:s`"
+    return f"*Computed on the {claim.page} page:* {{glue}}`{claim.page}.ipynb::{glue_key(claim.id)}`"
 
 
 def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims",
@@ -1573,7 +1619,7 @@ def unprinted_markdown(verdicts: dict | None = None, targets: dict | None = None
             eff = _cell(_bold_lead(verdicts[u.id].sentence))
             where = f"`{TEST_FILE}::test_unprinted_{u.id.replace('-', '_')}`"
         else:
-            eff = f"{{glue:text}}`{u.page}.ipynb::{glue_key('unprinted-' + u.id)}:s`"
+            eff = f"{{glue}}`{u.page}.ipynb::{glue_key('unprinted-' + u.id)}`"
         lines.append(f"| {_cell(u.value)} ({_cell(u.needed_in)}) | {_cell(u.choice)}; rule: {_cell(u.rule)} | {eff} | "
                      f"{where} |")
     return "\n".join(lines)

@@ -137,23 +137,26 @@ def plot_g_lower(rows, chosen: dict):
 
 
 # --------------------------------------------------------------------------- delta, nu, m, sigma, fuzzy
-def plot_design(rows, chosen: dict, words: dict):
+def plot_design(rows, chosen: dict, words: dict, ncols: int = 3):
     """Relative change of max |e_1| after T and of |u(0)| against each unprinted design value,
-    against the chosen value, one column per value, one line per run."""
+    against the chosen value, one pair of panels (error above, |u(0)| below) per value, one line
+    per run; ``ncols`` values per row of pairs."""
     params = list(dict.fromkeys(r["parameter"] for r in rows))
     runs = list(dict.fromkeys(r["run"] for r in rows))
-    fig, axes = _figure(2, len(params), w=12.0, h=2.4)
+    nblk = -(-len(params) // ncols)
+    fig, axes = _figure(2 * nblk, ncols, w=10.0, h=1.9)
     col = _colors()
     for j, p in enumerate(params):
+        b, c = divmod(j, ncols)
+        pair = (axes[2 * b, c], axes[2 * b + 1, c])
         for k, name in enumerate(runs):
             sub = sorted((r for r in rows if r["parameter"] == p and r["run"] == name), key=lambda r: r["value"])
             base = next(r for r in sub if r["value"] == chosen[p])
             for i, key in enumerate(("max_abs_e1_after_T", "abs_u0")):
                 for r in sub:
                     r["_rel"] = (r[key] / base[key] - 1.0) * 100 if r[key] is not None and base[key] else None
-                _series(axes[i, j], sub, "value", "_rel", col[k], name)
-        for i in range(2):
-            ax = axes[i, j]
+                _series(pair[i], sub, "value", "_rel", col[k], name)
+        for i, ax in enumerate(pair):
             if p in ("delta", "nu", "sigma", "fuzzy_width"):
                 ax.set_xscale("log")
             _ticks_at(ax, [r["value"] for r in rows if r["parameter"] == p])
@@ -161,9 +164,13 @@ def plot_design(rows, chosen: dict, words: dict):
             ax.axhline(0.0, color="0.8", linewidth=0.6)
             ax.grid(True, alpha=0.2)
             ax.tick_params(labelsize=7)
-        axes[1, j].set_xlabel(words[p], fontsize=8)
-    axes[0, 0].set_ylabel("max |e_1| after T\nchange (%)", fontsize=8)
-    axes[1, 0].set_ylabel("|u(0)| change (%)", fontsize=8)
+            ax.set_ylabel(("error" if i == 0 else "|u(0)|") + " change (%)", fontsize=7)
+        pair[0].set_title(words[p], fontsize=8)
+        pair[0].tick_params(labelbottom=False)
+    for j in range(len(params), nblk * ncols):
+        b, c = divmod(j, ncols)
+        axes[2 * b, c].set_visible(False)
+        axes[2 * b + 1, c].set_visible(False)
     axes[0, 0].legend(fontsize=7, frameon=False)
     for r in rows:
         r.pop("_rel", None)
@@ -174,7 +181,7 @@ def plot_design(rows, chosen: dict, words: dict):
 def plot_bounds(rows):
     """max |e_1| after T relative to the unconstrained run, and |u(0)|, against the boundary scale k."""
     runs = list(dict.fromkeys(r["run"] for r in rows))
-    fig, axes = _figure(1, 2, h=3.0)
+    fig, axes = _figure(1, 2, h=3.8)
     col = _colors()
     for k, name in enumerate(runs):
         sub = sorted((r for r in rows if r["run"] == name), key=lambda r: r["value"])

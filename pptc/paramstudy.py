@@ -369,7 +369,7 @@ def rows_markdown(rows, columns) -> str:
                 v = "yes" if v else "no"
             elif isinstance(v, (int, float)) or v is None:
                 v = fmt(v, 4)
-            cells.append(str(v))
+            cells.append(str(v).replace("|", "\\|").replace("\n", " "))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
@@ -419,6 +419,27 @@ def _chosen(example):
     return G_LOWER_EX1 if example == "Example 1" else G_LOWER_EX2
 
 
+def _outcome(row) -> str:
+    if row["status"] != "ok":
+        return {"failed": "fails (the solver stops: a finite escape)", "boundary": "reaches a boundary",
+                "infeasible": "cannot start"}.get(row["status"], row["status"])
+    return "tracks" if row["tracks"] else "ends ok but misses the 5% tolerance"
+
+
+def _groups(rows, key="value") -> str:
+    """'fails for g_lower = 1 to 0.5, ends ok but misses ... for 0.3 to 0.15, tracks for 0.1 to 0.03'."""
+    rs = sorted(rows, key=lambda r: -r[key])
+    parts, k = [], 0
+    while k < len(rs):
+        j = k
+        while j + 1 < len(rs) and _outcome(rs[j + 1]) == _outcome(rs[k]):
+            j += 1
+        a, b = rs[k][key], rs[j][key]
+        parts.append(f"{_outcome(rs[k])} for {fmt(a)}" + (f" to {fmt(b)}" if j > k else ""))
+        k = j + 1
+    return ", ".join(parts)
+
+
 def verdict_g_lower(rows) -> Verdict:
     """The rule's outcome on the ladder, the range in which each example tracks, and the price in |u(0)|."""
     parts, nums = [], {}
@@ -429,25 +450,20 @@ def verdict_g_lower(rows) -> Verdict:
         at = {r["value"]: r for r in free}
         tracking = sorted(r["value"] for r in free if r["tracks"])
         largest = max(tracking) if tracking else None
-        con_ok = sorted(r["value"] for r in con if r["tracks"])
-        bad = {r["status"] for r in free if not r["tracks"]}
+        smallest = min(r["value"] for r in free)
         u = [r["abs_u0"] for r in free if r["abs_u0"]]
-        e = [r["max_abs_e1_after_T"] for r in free if r["tracks"]]
-        nums[ex] = {"chosen": g0, "largest_tracking": largest, "constrained_tracking": con_ok,
+        nums[ex] = {"chosen": g0, "largest_tracking": largest,
+                    "constrained_tracking": sorted(r["value"] for r in con if r["tracks"]),
                     "abs_u0_range": [min(u), max(u)] if u else None}
-        gvals = [r["value"] for r in free]
-        txt = (f"{ex}: the unconstrained run tracks within 5% of max |y_d| for g_lower <= {fmt(largest)} on the ladder "
-               f"{fmt(max(gvals))} ... {fmt(min(gvals))} (above it it ends {'/'.join(sorted(bad)) or 'ok but outside the tolerance'} "
-               "or misses the tolerance), so the rule gives "
-               f"{fmt(largest)} (used: {fmt(g0)}); there max |e_1| after T is {fmt(at[g0]['max_abs_e1_after_T'])} and "
-               f"|u(0)| = {fmt(at[g0]['abs_u0'])}. Over the tracking range the error falls from {fmt(max(e) if e else None)} "
-               f"to {fmt(min(e) if e else None)} while |u(0)| grows from {fmt(min(u))} to {fmt(max(u))}. The constrained "
-               f"run {con[0]['run']} tracks for g_lower in {{{', '.join(fmt(v) for v in con_ok)}}}")
-        parts.append(txt)
+        parts.append(
+            f"{ex}: the unconstrained run {_groups(free)}; the value used, {fmt(g0)}, is the largest that tracks, with "
+            f"max |e_1| after T = {fmt(at[g0]['max_abs_e1_after_T'])} and |u(0)| = {fmt(at[g0]['abs_u0'])}; at "
+            f"{fmt(smallest)} the error is {fmt(at[smallest]['max_abs_e1_after_T'])} for |u(0)| = "
+            f"{fmt(at[smallest]['abs_u0'])}. The constrained run {con[0]['run']} {_groups(con)}")
     holds = all(nums[ex]["largest_tracking"] == _chosen(ex) for ex in nums)
-    lead = ("The stated rule reproduces the chosen values, and g_lower decides between divergence and tracking. "
-            if holds else "The stated rule does not reproduce the chosen values on this ladder. ")
-    return Verdict(holds, lead + "; ".join(parts) + ".", nums)
+    lead = ("The rule reproduces the values used, and g_lower decides between divergence and tracking: " if holds
+            else "The rule does not reproduce the values used on this ladder: ")
+    return Verdict(holds, lead + ". ".join(parts) + ".", nums)
 
 
 # --------------------------------------------------------------------------- delta, nu, m, sigma, fuzzy basis
@@ -522,8 +538,8 @@ def _by_run(rows):
     return d
 
 
-def verdict_ex2_bounds(rows, names=("fig8", "fig10", "fig12")) -> Verdict:
-    """Example 2's boundaries and funnel (not printed): which scales of the chosen ones work."""
+def verdict_ex2_bounds(rows, names=("fig8", "fig10")) -> Verdict:
+    """Chosen boundaries (Example 2's, Fig. 12's funnel: not printed): which scales of them work."""
     parts, nums = [], {}
     for name in names:
         rs = [r for r in _by_run(rows).get(name, []) if math.isfinite(r["value"])]
@@ -534,9 +550,10 @@ def verdict_ex2_bounds(rows, names=("fig8", "fig10", "fig12")) -> Verdict:
         parts.append(f"{name} tracks with the chosen boundaries times {', '.join(fmt(v) for v in ok)}"
                      + (f" and not times {', '.join(f'{fmt(v)} ({s})' for v, s in no)}" if no else ""))
     holds = "partly" if any(nums[n]["not"] for n in nums) else True
-    return Verdict(holds, "The chosen boundaries of Example 2 work, but not every scale of them does: "
-                   + "; ".join(parts) + ". So the verdicts of Figs. 8-12 are about these chosen boundaries; 'not' "
-                   "means the run ends ok but misses the 5% tolerance, unless a status is named.", nums)
+    lead = ("The chosen boundaries work, but not every scale of them does: " if holds != True else
+            "The chosen boundaries work, and so does every scale of them tried: ")
+    return Verdict(holds, lead + "; ".join(parts) + f". So the verdicts of {', '.join(names)} are about these chosen "
+                   "boundaries.", nums)
 
 
 def verdict_bound_independence(rows) -> Verdict:

@@ -95,7 +95,8 @@ def test_tables_link_targets_only_where_they_exist():
     md = claims.claims_markdown({"fig3": ps.Verdict(True, "Holds: 1.")}, c.section, {"check-fig3-x": "example1"})
     assert "{ref}`check-fig3-x <check-fig3-x>`" in md and "tests/test_claims.py::test_fig3" in md
     md = claims.claims_markdown({}, claims.get_claim("remark10").section, {})
-    assert "{glue:text}`parameters.ipynb::verdict_remark10:s`" in md
+    assert "{glue}`parameters.ipynb::verdict_remark10`" in md
+    assert claims.as_html("a < b & c") == '<span class="pptc-verdict">a &lt; b &amp; c</span>'
 
 
 def test_check_lines_print_numbers_only_for_own_sentences():
@@ -173,6 +174,19 @@ def test_thm_o2(ev):
 def test_thm_o3(ev):
     v = V(ev, "thm-o3")
     assert v.holds is True and v.numbers["tracks"] == v.numbers["ok"]
+
+
+def test_lemma3(ev):
+    v = V(ev, "lemma3")
+    if claims.optional_module("analysis") is None:
+        assert v.holds is None
+    else:
+        assert v.holds is True and all(x["Xi_sharp"] < x["Xi_printed"] for x in v.numbers["xi"])
+
+
+def test_lemma4(ev):
+    v = V(ev, "lemma4")
+    assert v.holds is (None if claims.optional_module("analysis") is None else True)
 
 
 def test_thm_rho(ev):
