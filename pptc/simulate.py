@@ -1041,7 +1041,9 @@ class _Rows:
 
     The simulator adds each segment's samples as it goes; the odeint fast path checks its samples'
     margins Hm_i from these rows (the law computes them anyway) and drops them when it must redo the
-    segment. :meth:`build` turns the rows into a :class:`SimulationResult`.
+    segment. :meth:`build` turns the rows into a :class:`SimulationResult`. Values are kept in flat
+    lists of floats (n per sample for the per-state signals), which the garbage collector does not
+    track.
     """
 
     def __init__(self, controller):
@@ -1050,7 +1052,7 @@ class _Rows:
         self.law = controller.law
         self.fs, self.gs = controller.system.f, controller.system.g
         self.active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
-        self.t, self.U, self.YD, self.YDD, self.KA = [], [], [], [], []
+        self.U, self.YD, self.YDD, self.KA = [], [], [], []
         self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV = ([] for _ in range(8))
         self.problem = None  # (row index, text) of the first sample that could not be recomputed
 
@@ -1058,30 +1060,28 @@ class _Rows:
         return len(self.U)
 
     def drop(self, mark: int):
-        for v in (self.t, self.U, self.YD, self.YDD, self.KA, self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV,
-                  self.GV, self.BV):
+        n, na = self.n, 4 * len(self.active)
+        for v in (self.U, self.YD, self.YDD, self.KA):
             del v[mark:]
+        for v in (self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV):
+            del v[mark * n:]
+        del self.BV[mark * na:]
         if self.problem is not None and self.problem[0] >= mark:
             self.problem = None
 
     def min_Hm(self, mark: int) -> float:
         """The smallest mapping margin of the rows from ``mark`` on (NaN if one is NaN)."""
-        m = math.inf
-        for row in self.HM[mark:]:
-            v = min(row)
-            if not v >= m:
-                m = v
-                if v != v:
-                    return v
-        return m
+        rest = self.HM[mark * self.n:]
+        return float(np.min(rest)) if rest else math.inf
 
     def add(self, t, Y, keep_going: bool = False) -> bool:
         """Append the rows of the samples (t, Y); False at the first sample that cannot be recomputed
         (a user function raised, or the law overflowed), which sets ``problem``. With ``keep_going``
         such a sample gets NaN signals and the others are still added."""
         n, law, fs, gs, active = self.n, self.law, self.fs, self.gs, self.active
-        U, YD, YDD, KA = self.U, self.YD, self.YDD, self.KA
-        Zl, AL, CH, SS, HM, FV, GV, BV = self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV
+        U, YD, YDD, KA = self.U.append, self.YD.append, self.YDD.append, self.KA.append
+        Zl, AL, CH, SS, HM = self.Zl.extend, self.AL.extend, self.CH.extend, self.SS.extend, self.HM.extend
+        FV, GV, BV = self.FV.extend, self.GV.extend, self.BV.extend
         ok = True
         with np.errstate(all="ignore"):
             for tk, yk in zip(t.tolist(), Y.T.tolist()):
@@ -1092,11 +1092,11 @@ class _Rows:
                     gv = [gi(x) for gi in gs]
                     if active:  # the law's own boundary values where S_i > 0
                         bd = s.get("bounds") or [None] * n
-                        bv = [bd[i] or con.bounds(tk) for i, con in active]
+                        bv = [v for i, con in active for v in (bd[i] or con.bounds(tk))]
                 except Exception as exc:
                     if self.problem is None:
                         found = _culprit(self.controller, tk, x)
-                        self.problem = (len(U), found[1] if found else
+                        self.problem = (len(self.U), found[1] if found else
                                         f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
                     ok = False
                     if not keep_going:
@@ -1105,34 +1105,34 @@ class _Rows:
                     s = {"u": nan, "yd": nan, "yd_dot": nan, "kappa": nan, "z": nn, "alpha": nn, "chi": nn, "S": nn,
                          "Hm": nn}
                     fv = gv = nn
-                    bv = [(nan,) * 4] * len(active)
-                self.t.append(tk)
-                U.append(s["u"]), YD.append(s["yd"]), YDD.append(s["yd_dot"]), KA.append(s["kappa"])
-                Zl.append(s["z"]), AL.append(s["alpha"]), CH.append(s["chi"]), SS.append(s["S"]), HM.append(s["Hm"])
-                FV.append(fv), GV.append(gv)
+                    bv = [nan] * (4 * len(active))
+                U(s["u"]), YD(s["yd"]), YDD(s["yd_dot"]), KA(s["kappa"])
+                Zl(s["z"]), AL(s["alpha"]), CH(s["chi"]), SS(s["S"]), HM(s["Hm"])
+                FV(fv), GV(gv)
                 if active:
-                    BV.append(bv)
+                    BV(bv)
         return ok
 
     def build(self, t, Y):
         """``(result, problem)`` for the samples (t, Y) whose rows were added (the first len(rows) of them)."""
         controller, n, active = self.controller, self.n, self.active
-        U, YD, YDD, KA = self.U, self.YD, self.YDD, self.KA
-        Zl, AL, CH, SS, HM, FV, GV, BV = self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV
+        na = len(active)
         problem = self.problem
-        K = len(U)
+        K = len(self.U)
+        lists = (self.U, self.YD, self.YDD, self.KA, self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV)
+        widths = (1, 1, 1, 1) + (n,) * 7
         with np.errstate(all="ignore"):
             try:
-                arrays = [np.array(v, dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
-                B = np.array(BV, dtype=float) if active and K else None
-                if any(a.shape[:1] != (K,) for a in arrays) or (B is not None and B.shape != (K, len(active), 4)):
-                    raise ValueError
+                arrays = [np.array(v, dtype=float).reshape(K, w) if w > 1 else np.array(v, dtype=float)
+                          for v, w in zip(lists, widths)]
+                B = np.array(self.BV, dtype=float).reshape(K, na, 4) if active and K else None
             except Exception:  # rare: a user function returned something that is not a number
-                K = _first_not_number(controller, t, Y, K, FV, GV, BV, active)
+                K = _first_not_number(self, K)
                 found = _culprit(controller, float(t[K]), Y[:n, K].tolist())
                 problem = (K, found[1] if found else "a signal is not a number")
-                arrays = [np.array(v[:K], dtype=float) for v in (U, YD, YDD, KA, Zl, AL, CH, SS, HM, FV, GV)]
-                B = np.array(BV[:K], dtype=float) if active and K else None
+                arrays = [np.array(v[:K * w], dtype=float).reshape(K, w) if w > 1 else np.array(v[:K], dtype=float)
+                          for v, w in zip(lists, widths)]
+                B = np.array(self.BV[:K * 4 * na], dtype=float).reshape(K, na, 4) if active and K else None
             if K == 0:
                 nan1, nann = np.full(1, np.nan), np.full((n, 1), np.nan)
                 res = SimulationResult(t=t[:1], x=Y[:n, :1], theta=Y[n:, :1], u=nan1, yd=nan1.copy(), e1=nan1.copy(),
@@ -1178,11 +1178,12 @@ def _signals(controller, t, Y, keep_going: bool = False):
     return rows.build(t, Y)
 
 
-def _first_not_number(controller, t, Y, K, FV, GV, BV, active):
-    """The first sample whose f_i, g_i or boundary values are not all real numbers (or K)."""
+def _first_not_number(rows, K):
+    """The first sample whose f_i, g_i or boundary values are not all real numbers (0 if none is found)."""
+    n, na = rows.n, 4 * len(rows.active)
     for k in range(K):
-        rows = list(FV[k]) + list(GV[k]) + ([v for b in BV[k] for v in b] if active else [])
-        if any(np.ndim(v) != 0 or (_bad_value(v) and not isinstance(v, float)) for v in rows):
+        vals = rows.FV[k * n:(k + 1) * n] + rows.GV[k * n:(k + 1) * n] + rows.BV[k * na:(k + 1) * na]
+        if any(np.ndim(v) != 0 or (_bad_value(v) and not isinstance(v, float)) for v in vals):
             return k
     return 0
 
