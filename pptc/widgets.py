@@ -40,7 +40,6 @@ import threading
 import time
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
-from typing import Sequence
 
 import numpy as np
 
@@ -49,9 +48,10 @@ from .functions import odd_exponent, real
 from .metrics import compute_metrics
 from .scenarios import CONTROLLERS, Run, get_run
 
-__all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "draw", "summary", "metrics_html",
-           "scale_boundary", "parse_intervals", "check_intervals", "render", "text_image", "format_intervals", "vary", "value_text", "WhatIf", "whatif",
-           "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES", "PARAMETERS"]
+__all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "render", "draw", "text_image", "summary",
+           "metrics_html", "scale_boundary", "parse_intervals", "check_intervals", "format_intervals", "vary",
+           "value_text", "WhatIf", "whatif", "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES",
+           "PARAMETERS"]
 
 INF = math.inf
 CONTROLLER_NAMES = {"pptc": "PPTC (proposed)", "ref47": "[47]", "ref20": "[20]"}
@@ -343,7 +343,8 @@ def build_run(base: Run, controls: Controls) -> Run:
         sigma = con.sigma if (ivs == ref.intervals[i] and not sigma_changed) else controls.sigma
         constraints[i] = StateConstraint(scale_boundary(con.lower, k), scale_boundary(con.upper, k), ivs, sigma, con.q)
         if ivs != ref.intervals[i]:
-            changes.append(f"intervals of {_state(i)}: {format_intervals(ivs)} (base {format_intervals(ref.intervals[i])})")
+            was = format_intervals(ref.intervals[i])
+            changes.append(f"intervals of {_state(i)}: {format_intervals(ivs)} (base {was})")
         if k != 1.0:
             changes.append(f"boundaries of {_state(i)} times {k:g}")
     if controls.x0 != ref.x0:
