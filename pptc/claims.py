@@ -1203,14 +1203,16 @@ def _m_analysis_row(eq_prefix, form="printed"):
         an = optional_module("analysis")
         if an is None or not hasattr(an, "inequality_table"):
             return Verdict(None, "Not decided here: needs pptc.analysis.inequality_table.", {})
-        parts = []
+        parts, all_hold = [], True
         for n in ("fig3-variant", "fig8"):
             tab = an.inequality_table(RUNS[n], ev.result(n), terms=ev.terms(n))
             for r in tab:
                 if r["eq"].startswith(eq_prefix) and r["form"] == form:
+                    all_hold &= r["holds"] == r["samples"]
                     parts.append(f"{n}, {r['eq']} step {r['step']}: {r['verdict']}")
-        return Verdict(False, "Printed form checked along runs (pptc.analysis.inequality_table): " + "; ".join(parts)
-                       + ".", {})
+        word = "Corrected form" if form == "corrected" else "Printed form"
+        holds = bool(all_hold)  # the named form holds at every sample of both runs
+        return Verdict(holds, f"{word} along runs (pptc.analysis.inequality_table): " + "; ".join(parts) + ".", {})
     return check
 
 
@@ -1455,7 +1457,7 @@ UNPRINTED = (
 SLIPS = (
     Slip("fig8-for-fig7", "Section IV, before Remark 11", "The subgraph in Fig. 8 shows the simulation result under "
          "four initial conditions", "the lower subgraph of Fig. 7", "Fig. 8 is Example 2; the four initial states are "
-         "Fig. 7's deferred funnel (FUNCTION MISPRINTS 'Section IV, Fig. 7')"),
+         "Fig. 7's deferred funnel (also in pptc.functions.MISPRINTS, 'Section IV, Fig. 7')"),
     Slip("fig1-ts", "Section III.A, after (15)", "t^i_s,1 = 2, t^i_s,1 = 3, t^i_s,2 = 5, t^i_s,2 = 6",
          "t^i_s,1 = 2, t^i_e,1 = 3, t^i_s,2 = 5, t^i_e,2 = 6", "the second and fourth are interval ends (our copy "
          "repeats the line correctly)"),
