@@ -16,6 +16,7 @@ kink of y_d, Fig. 8 at 2 pi) is not resolved by a cubic: simulate with a smaller
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import numpy as np
@@ -193,6 +194,45 @@ def _fmt(v: float) -> str:
     return f"{v:.3g}"
 
 
+REL_TOL = 0.05  # the tracking criterion of the book: 5% of max |y_d|
+
+
+def default_tolerance(result) -> float:
+    """The tolerance a run is judged by: ``meta['tolerance']`` (a scenario's own), else 5% of
+    max |y_d| over the run's samples, else (no finite nonzero y_d) 0.05."""
+    tol = result.meta.get("tolerance")
+    if tol is not None:
+        return float(tol)
+    yd = np.asarray(result.yd, float)
+    yd = yd[np.isfinite(yd)]
+    peak = float(np.max(np.abs(yd))) if yd.size else 0.0
+    return REL_TOL * peak if peak > 0 else REL_TOL
+
+
+def _finite_prefix(result):
+    """A run that stopped (not ``ok``) may end on a sample whose signals are not finite (u at the
+    boundary event): its metrics are taken over the samples before the first such one. Returns
+    ``result`` itself when every u and e_1 is finite, else a copy cut to that prefix (with
+    ``t_final`` its last time), or None when not even two samples are finite."""
+    u, e1 = np.asarray(result.u, float), np.asarray(result.e1, float)
+    bad = ~(np.isfinite(u) & np.isfinite(e1))
+    if not bad.any() or result.status == "ok":
+        return result
+    k = int(np.argmax(bad))
+    if k < 2:
+        return None
+    N = result.t.size
+    cut = {}
+    for f in dataclasses.fields(result):
+        v = getattr(result, f.name)
+        if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[-1] == N:
+            cut[f.name] = v[..., :k]
+    out = dataclasses.replace(result, **cut)
+    out.t_final = float(result.t[k - 1])
+    out.meta = dict(result.meta)
+    return out
+
+
 def tracking(result, tol: float | None = None, T: float | None = None):
     """``(tracks, verdict)`` of a run.
 
@@ -206,14 +246,14 @@ def tracking(result, tol: float | None = None, T: float | None = None):
         infeasible: nothing integrated (...the status message...)
 
     An ``ok`` run with warnings (Assumption 2) appends ``"; warning: ..."``. ``tol`` defaults to
-    ``meta['tolerance']``, else 0.05; ``T`` to ``meta['T']``, else 0.
+    :func:`default_tolerance`; ``T`` to ``meta['T']``, else 0.
     """
     _check_result(result)
     tol, T = _check_tol_T(tol, T)
     if T is None:
         T = result.meta.get("T")
     if tol is None:
-        tol = result.meta.get("tolerance", 0.05)
+        tol = default_tolerance(result)
     status = result.status
     t_end = float(result.t_final)
     if status != "ok":
@@ -288,13 +328,16 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     tol, T = _check_tol_T(tol, T)
     if T is None:
         T = result.meta.get("T")
-    if tol is None:  # the scenario's own tolerance (5% of max |y_d|), else 0.05
-        tol = result.meta.get("tolerance", 0.05)
+    if tol is None:
+        tol = default_tolerance(result)
+    tracks, verdict = tracking(result, tol, T)
+    full = result
+    result = _finite_prefix(result) or result
     t, e1, u = result.t, result.e1, result.u
     finite = t.size > 1 and np.all(np.isfinite(u)) and np.all(np.isfinite(e1))
     after = t >= (T if T is not None else 0.0) - 1e-12
     early = t <= 0.1 + 1e-12
-    t_end = float(result.t_final)
+    t_end = float(full.t_final)  # where the run stopped; metrics cover [0, result.t_final]
     t_req = result.meta.get("t_requested")
     if result.status == "infeasible":
         complete = False
@@ -302,7 +345,6 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
         complete = bool(t_end >= float(t_req) - 1e-9 * max(1.0, float(t_req)))
     else:
         complete = result.status == "ok"
-    tracks, verdict = tracking(result, tol, T)
     details = margin_details(result) if finite else [None] * result.n
     with np.errstate(all="ignore"):
         m = {
@@ -316,11 +358,11 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
             "peak_abs_u_0_01": float(np.max(np.abs(u[early]))) if finite and early.any() else None,
             "abs_u0": float(abs(u[0])) if np.isfinite(u[0]) else None,
             "energy": _energy(t, u) if finite else None,
-            "wall_time_s": float(result.wall_time),
-            "rhs_evals": int(result.nfev),
+            "wall_time_s": float(full.wall_time),
+            "rhs_evals": int(full.nfev),
             "t_final": t_end,
             "status": str(result.status),
-            "horizon": [0.0, t_end],
+            "horizon": [0.0, float(result.t_final) if result is not full else t_end],
             "complete": complete,
             "tracks": tracks,
             "verdict": verdict,

@@ -762,6 +762,10 @@ def simulate(
             te = grid[(grid >= a) & (grid <= b)]
             if not ts or te.size == 0 or te[0] > a:
                 te = np.unique(np.concatenate([[a], te]))
+            if te[-1] < b:
+                # a breakpoint off the sample grid (Example 2's 2 pi, 6 pi): the segment must end
+                # there, since the next one starts from its last state at t = b
+                te = np.append(te, b)
             keep = slice(1, None) if ts and te[0] == a else slice(None)
             sol = None
             progress[0], progress[1], progress[2] = -math.inf, nfev[0], None

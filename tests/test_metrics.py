@@ -132,3 +132,33 @@ def test_metrics_of_real_run(ex1_run):
     st = m["settling_time"]
     assert st is not None and np.all(np.abs(ex1_run.e1[ex1_run.t >= st]) <= 0.1)
     assert np.abs(ex1_run.e1[ex1_run.t < st][-1]) > 0.1
+
+
+def test_metrics_of_a_stopped_run_cover_its_finite_prefix():
+    """A boundary run whose last sample has u = nan (the event itself) still gets its metrics,
+    over the samples before that one, and says so in its horizon."""
+    import dataclasses
+
+    from pptc.scenarios import RUNS
+
+    res = RUNS["fig3"].simulate()  # stops at x_2's boundary near t = 17.8 s
+    assert res.status == "boundary"
+    broken = dataclasses.replace(res, u=np.concatenate([res.u[:-1], [np.nan]]))
+    broken.meta = dict(res.meta)
+    m = compute_metrics(broken)
+    assert m["energy"] is not None and m["max_abs_e1_after_T"] is not None
+    assert m["horizon"][1] == res.t[-2] < res.t_final and m["t_final"] == res.t_final
+    assert m["complete"] is False and m["tracks"] is None
+
+
+def test_default_tolerance_is_five_percent_of_the_reference():
+    import dataclasses
+
+    from pptc.metrics import default_tolerance
+    from pptc.scenarios import RUNS
+
+    res = RUNS["fig12"].simulate()
+    assert default_tolerance(res) == res.meta["tolerance"]
+    bare = dataclasses.replace(res)
+    bare.meta = {k: v for k, v in res.meta.items() if k != "tolerance"}
+    assert default_tolerance(bare) == pytest.approx(0.05 * np.max(np.abs(res.yd)))

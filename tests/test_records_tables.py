@@ -70,7 +70,9 @@ def test_fig6_table_marks_the_runs_that_stopped(fig6):
     for r in rows:
         cells = _cells(md, r["run"])
         res = fig6[r["run"]]
-        assert r["horizon"] == [0.0, res.t_final] and r["status"] == res.status
+        # the metrics of a stopped run cover its samples up to the last one whose signals are finite
+        assert r["horizon"][0] == 0.0 and r["horizon"][1] <= res.t_final and r["status"] == res.status
+        assert res.status != "ok" or r["horizon"] == [0.0, res.t_final]
         if res.status == "infeasible":
             assert r["has_data"] is False and r["complete"] is False and cells[4] == "-" and cells[9] == "-"
             seen.add("infeasible")

@@ -203,3 +203,19 @@ def test_default_tolerances_converged(ex2_funnel_run, ex2_funnel_run_tight_radau
     assert default.max() < 1e-4, default
     # the output y = x_1 itself
     assert np.abs(a.x[0] - b.x[0]).max() < 1e-4 * (1 + np.abs(b.x[0]).max())
+
+
+def test_a_segment_ends_at_a_breakpoint_off_the_sample_grid():
+    """Example 2 restarts at 2 pi and 6 pi, which are not on the 0.01 s grid: each segment must
+    end there (the next starts from its state at t = b), not at the last grid sample before it."""
+    from pptc.scenarios import RUNS
+    from pptc.simulate import simulate
+
+    run = RUNS["fig8"]
+    ctrl = run.build()
+    res = simulate(ctrl, run.x0, 7.0)
+    k = int(np.argmin(np.abs(res.t - 2 * np.pi)))
+    assert abs(res.t[k] - 2 * np.pi) < 1e-12  # the breakpoint is a sample
+    # the state there is the solution at 2 pi: the same as integrating straight to 2 pi
+    direct = simulate(ctrl, run.x0, 2 * np.pi)
+    assert np.allclose(res.x[:, k], direct.x[:, -1], rtol=1e-6, atol=1e-8)
