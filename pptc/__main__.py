@@ -4,6 +4,11 @@
     python -m pptc check [fig3 ...]                 can each run work as printed? (no simulation)
     python -m pptc reproduce [fig1 ... fig12 | all] [--out DIR] [--dpi N]
     python -m pptc sensitivity [--runs RUN ...] [--out DIR]   the unprinted values, measured
+    python -m pptc sweep RUN --out FILE [--x0-box LO HI ...] [--samples N] [--seed S] [--T V ...] ...
+                                                    a grid or a random sample of one run, in parallel
+
+``sweep`` writes one table (CSV, see :mod:`pptc.sweeps`) with one row per point, appended as
+each chunk of points finishes; running the same command again resumes it.
 
 ``reproduce`` writes, per figure, ``DIR/figN.png``, ``DIR/figN.pdf``, ``DIR/figN.json`` and one
 CSV per run (see :mod:`pptc.records`), and prints one summary line per figure. Runs that end
@@ -18,7 +23,7 @@ figure's JSON is its last file. Exit codes:
 * 1: a figure could not be written, or an unexpected internal error (one line; the traceback
   with ``--debug`` or ``PPTC_DEBUG=1``);
 * 2: a bad argument (nothing was done);
-* 130: interrupted (Ctrl-C); a summary says which figures are complete.
+* 130: interrupted (Ctrl-C); a summary says which figures (or, for ``sweep``, how many points) are complete.
 """
 from __future__ import annotations
 
@@ -610,6 +615,239 @@ def cmd_sensitivity(args) -> int:
     return 0
 
 
+# --------------------------------------------------------------------------- sweep
+# the grid flags: --<flag> V [V ...] sets the axis of pptc.sweeps.AXES (a number applies to every step i)
+SWEEP_AXES = (("T", "T"), ("eps", "eps"), ("c", "c"), ("a", "a"), ("r", "r"), ("delta", "delta"), ("nu", "nu"),
+              ("g_lower", "g-lower"), ("theta0", "theta0"), ("m", "m"), ("h", "h"))
+SCHEDULER_SCHEMES = ("tcp://", "tls://", "ucx://", "ws://", "wss://", "inproc://")
+MAX_WORKERS = 64
+
+
+def _number(flag: str, text, what: str = "a number") -> float:
+    try:
+        v = float(str(text).strip())
+    except ValueError:
+        raise UsageError(f"`--{flag}` values must be numbers; got --{flag} {_shown(text)}.") from None
+    if v != v or v in (float("inf"), float("-inf")):
+        raise UsageError(f"`--{flag}` values must be finite numbers; got --{flag} {_shown(text)}.")
+    return v
+
+
+def _count(flag: str, text, lo: int, hi: int) -> int:
+    try:
+        v = int(str(text).strip())
+    except ValueError:
+        v = None
+    if v is None or not lo <= v <= hi:
+        raise UsageError(f"`--{flag}` must be an integer from {lo} to {hi}; got --{flag}={_shown(text)}.")
+    return v
+
+
+def _check_sweep_out(text) -> Path:
+    """``--out`` of sweep: a file path whose folder exists or can be created (nothing is created here)."""
+    if not str(text).strip() or "\0" in str(text):
+        raise UsageError(f"`--out` must name the table file (.csv); got --out={text!r}.")
+    out = Path(text).expanduser()
+    if out.suffix.lower() == ".parquet":
+        raise UsageError(f"`--out` must be a .csv file: Parquet would need pyarrow, which pptc does not depend on; "
+                         f"got --out={_shown(text)}.")
+    if out.suffix.lower() != ".csv":
+        raise UsageError(f"`--out` must be a .csv file; got --out={_shown(text)}.")
+    if out.is_dir():
+        raise UsageError(f"`--out` must be a file, not a directory; got --out={_shown(text)}.")
+    parent = out.parent
+    while not parent.exists() and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise UsageError(f"`--out` must be in a folder this user can create and write; got --out={_shown(text)} "
+                         f"({str(parent)!r} is {'not a directory' if not parent.is_dir() else 'not writable'}).")
+    if out.exists() and not os.access(out, os.R_OK | os.W_OK):
+        raise UsageError(f"`--out` exists and cannot be read and written; got --out={_shown(text)}.")
+    return out
+
+
+def _sweep_spec(args):
+    """The SweepSpec of the command line, every value checked with its flag named (UsageError)."""
+    from dataclasses import replace
+
+    from .scenarios import RUNS
+    from .sweeps import SweepSpec
+
+    if args.run not in RUNS:
+        raise UsageError(f"unknown run {_shown(args.run)}{_suggest(args.run, RUNS)}; `python -m pptc list` shows the "
+                         "run names.")
+    base = RUNS[args.run]
+    n = base.system.n
+    box = None
+    if args.x0_box is not None:
+        vals = [_number("x0-box", v) for v in args.x0_box]
+        if len(vals) != 2 * n:
+            raise UsageError(f"`--x0-box` needs a low and a high value per state, {2 * n} numbers for run {args.run} "
+                             f"(n = {n}); got {len(vals)}: --x0-box {' '.join(map(str, args.x0_box))}.")
+        box = tuple((vals[2 * i], vals[2 * i + 1]) for i in range(n))
+        for i, (lo, hi) in enumerate(box):
+            if lo > hi:
+                raise UsageError(f"`--x0-box` pair {i + 1} must be low then high; got {lo:g} {hi:g}.")
+    samples = _count("samples", args.samples, 1, 1_000_000) if args.samples is not None else 0
+    if samples and box is None:
+        raise UsageError(f"`--samples` {samples} needs `--x0-box`, the box the initial states are drawn from.")
+    if box is not None and not samples:
+        raise UsageError("`--x0-box` needs `--samples N`, how many initial states to draw.")
+    seed = _count("seed", args.seed, 0, 2**63 - 1)
+    x0s = []
+    for text in args.x0 or ():
+        parts = [p for p in str(text).split(",")]
+        vals = [_number("x0", p) for p in parts]
+        if len(vals) != n:
+            raise UsageError(f"`--x0` takes one state as {n} comma-separated numbers for run {args.run}; got --x0 "
+                             f"{_shown(text)}.")
+        x0s.append(tuple(vals))
+    if x0s and samples:
+        raise UsageError("give either `--x0` (explicit initial states) or `--samples` with `--x0-box`, not both.")
+    grid = {}
+    for axis, flag in SWEEP_AXES:
+        texts = getattr(args, axis)
+        if texts is None:
+            continue
+        vals = [_number(flag, v) for v in texts]
+        if len(set(vals)) != len(vals):
+            raise UsageError(f"`--{flag}` repeats a value; got --{flag} {' '.join(texts)}.")
+        for v in vals:
+            try:
+                replace(base, params=replace(base.params, **{axis: v})).build()
+            except (ValueError, TypeError) as exc:
+                raise UsageError(f"`--{flag}` value {v:g} is not valid for run {args.run}: {exc}") from None
+        grid[axis] = tuple(vals)
+    after_T = t_final = None
+    if args.t_final is not None:
+        t_final = _number("t-final", args.t_final)
+    else:
+        after_T = _number("after-T", args.after_T)
+        if after_T <= 0:
+            raise UsageError(f"`--after-T` must be positive; got --after-T={_shown(args.after_T)}.")
+    tol = None
+    if args.tolerance is not None:
+        tol = _number("tolerance", args.tolerance)
+        if tol <= 0:
+            raise UsageError(f"`--tolerance` must be positive; got --tolerance={_shown(args.tolerance)}.")
+    try:
+        return SweepSpec(base, grid=grid, x0_box=box, samples=samples, seed=seed if samples else None, x0s=tuple(x0s),
+                         after_T=after_T, t_final=t_final, tolerance=tol)
+    except ValueError as exc:
+        flag = next((f"--{f}" for k, f in (("t_final", "t-final"), ("after_T", "after-T"), ("tolerance", "tolerance"))
+                     if f"`{k}`" in str(exc)), None)
+        raise UsageError(f"`{flag}`: {exc}" if flag else str(exc)) from None
+
+
+def _check_existing_table(out: Path, spec, fresh: bool):
+    """A table already at --out must be this sweep's (resumed) unless --fresh (replaced)."""
+    from .sweeps import SweepError, read_table, source_hash
+
+    if fresh or not out.exists():
+        return 0
+    try:
+        tab = read_table(out)
+    except SweepError as exc:
+        raise UsageError(f"`--out`: {exc}") from None
+    why = []
+    if tab.meta.get("spec_key") != spec.key:
+        why.append("it holds another sweep (other run, grid, sample, seed, horizon or tolerance)")
+    if tab.meta.get("source_hash") != source_hash():
+        why.append(f"it was made by other pptc code (source hash {str(tab.meta.get('source_hash'))[:12]}, this code's "
+                   f"{source_hash()[:12]})")
+    if why:
+        raise UsageError(f"`--out` {_shown(out)} is not resumed: {' and '.join(why)}; give another --out, or --fresh "
+                         "to replace it.")
+    return len(tab)
+
+
+def _check_address(address: str):
+    if not str(address).startswith(SCHEDULER_SCHEMES) or len(str(address).split("://", 1)[1]) == 0:
+        raise UsageError(f"`--scheduler` must be a Dask scheduler address such as tcp://host:8786; got "
+                         f"--scheduler={_shown(address)}.")
+
+
+def _connect(address: str):
+    _check_address(address)
+    try:
+        from distributed import Client
+    except ImportError:
+        raise UsageError("`--scheduler` needs dask.distributed (pip install 'dask[distributed]').") from None
+    try:
+        return Client(address, timeout=10, set_as_default=False)
+    except Exception as exc:
+        raise UsageError(f"`--scheduler`: cannot connect to {address} within 10 s ({type(exc).__name__}: "
+                         f"{' '.join(str(exc).split())[:200]}).") from None
+
+
+def sweep_summary(table, spec, wall: float, new: int, where: str) -> str:
+    """The lines `pptc sweep` prints at the end: counts, tracking and settling time per T."""
+    import numpy as np
+
+    c = table.status_counts()
+    rows = table.rows
+    yes = sum(1 for r in rows if r["tracks"] is True)
+    no = sum(1 for r in rows if r["tracks"] is False)
+    rate = f", {new / wall:.3g} runs/s" if wall > 0 and new else ""
+    lines = [f"pptc sweep {spec.name}: {len(table)} of {spec.n_points} points in the table ({new} run now in "
+             f"{wall:.1f} s{rate} {where}; {len(table) - new} from the table)",
+             _wrap("status: " + ", ".join(f"{k} {c.get(k, 0)}" for k in STATUS_ORDER)
+                   + f"; tracking (max |e_1| after T <= {spec.resolved_tolerance:.3g}): {yes} track, {no} do not",
+                   "    ", "  ")]
+    for T in sorted({r["T"] for r in rows}):
+        sel = [r for r in rows if r["T"] == T]
+        st = np.array([r["settling_time"] for r in sel if r["settling_time"] is not None])
+        by_T = sum(1 for r in sel if r["settled_by_T"])
+        if st.size:
+            txt = (f"median {np.median(st):.3g}, 95% {np.quantile(st, 0.95):.3g}, max {st.max():.3g} s; "
+                   f"{by_T} of {len(sel)} settled by T")
+        else:
+            txt = f"none of {len(sel)} settled"
+        lines.append(_wrap(f"settling time, T = {T:g} s: {txt}", "    ", "  "))
+    return "\n".join(lines)
+
+
+def cmd_sweep(args) -> int:
+    """A grid or a random sample of one run (pptc.sweeps), in parallel, into one resumable table."""
+    from .sweeps import SweepError, SweepInterrupted, run_sweep, source_hash
+
+    spec = _sweep_spec(args)
+    out = _check_sweep_out(args.out)
+    if args.scheduler is not None and args.workers is not None:
+        raise UsageError(f"give `--workers` (local processes) or `--scheduler` (a Dask cluster), not both; got "
+                         f"--workers={_shown(args.workers)} --scheduler={_shown(args.scheduler)}.")
+    workers = _count("workers", args.workers, 1, MAX_WORKERS) if args.workers is not None else None
+    chunk = _count("chunk-size", args.chunk_size, 1, 1_000_000) if args.chunk_size is not None else None
+    if args.scheduler is not None:
+        _check_address(args.scheduler)
+    had = _check_existing_table(out, spec, args.fresh)
+    client = _connect(args.scheduler) if args.scheduler is not None else None
+    from .sweeps import default_workers
+
+    where = (f"on the Dask cluster {args.scheduler}" if client is not None
+             else f"with {workers or default_workers()} worker{'s' if (workers or default_workers()) > 1 else ''}")
+    print(_wrap(f"pptc sweep {spec.name}: {spec.n_points} points ({had} already in {out}), {where}; table {out} "
+                f"(spec {spec.key[:12]}, pptc source {source_hash()[:12]})", "    ", ""), file=sys.stderr, flush=True)
+    start = time.perf_counter()
+    try:
+        table = run_sweep(spec, out, workers=workers, scheduler=client, chunk_size=chunk,
+                          progress=not args.no_progress, fresh=args.fresh)
+    except SweepInterrupted as exc:
+        print(_wrap(f"pptc sweep: interrupted (Ctrl-C) after {time.perf_counter() - start:.1f} s: {exc.done} of "
+                    f"{exc.total} points are in {out} ({exc.new} run now); every row there is complete. Run the same "
+                    "command again to resume: only the other points are run.", "    ", ""), file=sys.stderr,
+              flush=True)
+        return 130
+    except SweepError as exc:
+        raise UsageError(str(exc)) from None
+    finally:
+        if client is not None:
+            client.close()
+    print(sweep_summary(table, spec, time.perf_counter() - start, len(table) - had, where))
+    print(f"  written {out} (every row complete; spec {spec.key[:12]}, pptc source {source_hash()[:12]})")
+    return 0
+
+
 # --------------------------------------------------------------------------- parser and entry point
 def _debug(args) -> bool:
     return bool(getattr(args, "debug", False)) or os.environ.get(DEBUG_ENV, "") not in ("", "0")
@@ -625,7 +863,7 @@ def build_parser() -> argparse.ArgumentParser:
                f"with --debug or {DEBUG_ENV}=1), 2 a bad argument (nothing done), 130 interrupted.")
     p.add_argument("--debug", action="store_true", default=False,
                    help=f"show the traceback of an unexpected internal error (or set {DEBUG_ENV}=1)")
-    sub = p.add_subparsers(dest="cmd", metavar="{list,check,reproduce,sensitivity}")
+    sub = p.add_subparsers(dest="cmd", metavar="{list,check,reproduce,sensitivity,sweep}")
     pl = sub.add_parser("list", parents=[common],
                         help="every figure and its runs with the feasibility verdict (instant); --run simulates")
     pl.add_argument("figures", nargs="*", help="figure names (default: all)")
@@ -653,6 +891,61 @@ def build_parser() -> argparse.ArgumentParser:
     ps.add_argument("--runs", nargs="+", default=["fig3-variant", "fig8"], metavar="RUN",
                     help="base runs, names as `pptc list` prints them (default: fig3-variant fig8)")
     ps.set_defaults(func=cmd_sensitivity)
+    pw = sub.add_parser(
+        "sweep", parents=[common], help="run a grid or a random sample of one run in parallel into one table",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=textwrap.dedent("""\
+            Run one scenario over a grid of design values and/or many initial states, in parallel, into one
+            table (CSV): one row per point with its values, status, message and metrics (pptc.sweeps).
+
+            The grid is the Cartesian product of every grid flag given (--T, --c, ...; in the order T, eps,
+            c, a, r, delta, nu, g_lower, theta0, m, h); each grid point is run from every initial state:
+            --samples N states drawn uniformly in --x0-box from --seed, or the states given by --x0, or
+            the run's own x0. Each point runs to T + --after-T seconds (default 10) or to --t-final.
+
+            example: python -m pptc sweep fig7-case1 --x0-box -8 8 -6 6 --samples 1000 --seed 1 \\
+                         --T 1 4 8 --workers 2 --out sweeps/x.csv
+            """),
+        epilog="The table is appended as each chunk of points finishes (whole lines, then fsync): Ctrl-C or a kill "
+               "loses at most the chunks in flight. Running the same command again resumes: the points already in "
+               "the table are not run again. Its first lines (#) record the sweep and a hash of the pptc source; a "
+               "table of another sweep or of other pptc code is refused (exit 2) unless --fresh. Failed runs are "
+               "rows too (status failed, with the message), also a point that kills its worker process. Exit codes: "
+               "0 done, 2 a bad argument (nothing run), 130 interrupted (the rows written are complete), 1 an "
+               "internal error.")
+    pw.add_argument("run", metavar="RUN", help="the base run, a name as `python -m pptc list` prints it (e.g. fig7-case1)")
+    pw.add_argument("--out", required=True, metavar="FILE", help="the table, a .csv file (created, or resumed)")
+    g = pw.add_argument_group("initial states")
+    g.add_argument("--x0-box", nargs="+", metavar="LO HI", help="the box of the sample: a low and a high value per "
+                                                                 "state, x_1 first (e.g. -8 8 -6 6)")
+    g.add_argument("--samples", metavar="N", help="how many initial states to draw in --x0-box")
+    g.add_argument("--seed", default="0", metavar="S", help="seed of the draw (numpy default_rng; default 0)")
+    g.add_argument("--x0", action="append", metavar="X1,X2,...",
+                   help="an explicit initial state as comma-separated numbers, instead of a sample; repeat the flag for "
+                        "more states; write --x0=-5,3 when the first number is negative")
+    g = pw.add_argument_group("grid (each flag takes one or more values; a number applies to every step i)")
+    for axis, flag in SWEEP_AXES:
+        g.add_argument(f"--{flag}", dest=axis, nargs="+", metavar="V",
+                       help={"T": "prescribed time T of (6)", "eps": "epsilon of (6)", "c": "c_i of (25)",
+                             "a": "a_i of (26), (29)", "r": "r_i of (26)", "delta": "delta_i of (29)",
+                             "nu": "nu_i of Lemma 4", "g_lower": "g_lower of (25) (at most inf g_i)",
+                             "theta0": "Theta_hat_i(0)", "m": "m of (17) (2m > n)", "h": "exponent of (6)"}[axis])
+    g = pw.add_argument_group("horizon and tolerance")
+    h = g.add_mutually_exclusive_group()
+    h.add_argument("--after-T", default="10", metavar="S", help="each point runs to T + S seconds (default 10)")
+    h.add_argument("--t-final", metavar="S", help="a fixed horizon instead (must exceed every T)")
+    g.add_argument("--tolerance", metavar="TOL", help="settling tolerance on |e_1| (default: the run's own, 5%% of "
+                                                       "max |y_d| on its horizon)")
+    g = pw.add_argument_group("execution")
+    g.add_argument("--workers", metavar="N", help=f"local worker processes, 1 to {MAX_WORKERS} (default: "
+                                                   "$PPTC_WORKERS or min(2, CPUs)); 1 runs in this process")
+    g.add_argument("--scheduler", metavar="ADDR", help="run on the Dask cluster at this scheduler address "
+                                                        "(tcp://host:8786) instead")
+    g.add_argument("--chunk-size", metavar="N", help="points per task (default: about 16 tasks per worker, at most "
+                                                      "50 points)")
+    g.add_argument("--fresh", action="store_true", help="replace a table at --out instead of resuming it")
+    g.add_argument("--no-progress", action="store_true", help="no progress bar")
+    pw.set_defaults(func=cmd_sweep)
     return p
 
 
