@@ -8,8 +8,8 @@
 #                            book build (-W) and the browser check of the built book
 #
 # Besides Python, the book needs npm (to vendor MathJax and the widget JavaScript from the npm
-# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium; both
-# are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
+# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium and
+# shellcheck; they are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
 #
 # Set-up: a local virtual environment .venv with the pinned requirements.txt and the library
 # installed editable, made with $PYTHON (default python3; Python >= 3.11 is needed, as numpy 2.4
@@ -107,7 +107,7 @@ setup() {
   die "set-up failed; the full log is $LOG. $VENV is left without its completion marker, so the next ./run.sh starts the set-up again."
 }
 
-# The book's system packages (npm; chromium with --browser) and the vendored JavaScript.
+# The book's system packages (npm; chromium and shellcheck with --test) and the vendored JavaScript.
 setup_book() { bash tools/book.sh sysdeps "$@" && bash tools/book.sh vendor; }
 
 # --------------------------------------------------------------------------- jobs
@@ -132,7 +132,7 @@ job=${1:-reproduce}
 if [ $# -gt 0 ]; then shift; fi
 case "$job" in
   reproduce) setup; setup_book; job_reproduce ;;
-  test) setup; setup_book --browser; job_test "$@" ;;
+  test) setup; setup_book --test; job_test "$@" ;;
   -h | --help | help) usage ;;
   *) usage >&2; exit 2 ;;
 esac

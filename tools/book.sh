@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The book's stages, called by ./run.sh (which sets up .venv first):
-#   tools/book.sh sysdeps   npm (to vendor JavaScript) and, with --browser, Debian's Chromium
+#   tools/book.sh sysdeps   npm (to vendor JavaScript) and, with --test, Debian's chromium (the browser
+#                           check) and shellcheck (actionlint's check of the workflow's scripts)
 #   tools/book.sh vendor    MathJax 3 and the widget manager into book/_vendor (tools/vendor_js.sh)
 #   tools/book.sh build     jupyter-book build . -W from scratch into _build/html (every notebook executed)
 #   tools/book.sh nbval     every book notebook executed by nbval; checked outputs compared
@@ -36,9 +37,14 @@ sysdeps() {
     say "installing npm (Debian) to vendor MathJax and the widget JavaScript ..."
     apt_install npm
   fi
-  if [ "${1:-}" = "--browser" ] && [ ! -x /usr/bin/chromium ]; then
-    say "installing Debian's chromium for the browser check ..."
-    apt_install chromium
+  if [ "${1:-}" = "--test" ]; then
+    local missing=()
+    [ -x /usr/bin/chromium ] || missing+=(chromium)
+    command -v shellcheck >/dev/null || missing+=(shellcheck)
+    if [ ${#missing[@]} -gt 0 ]; then
+      say "installing ${missing[*]} (Debian) for the browser check and the workflow lint ..."
+      apt_install "${missing[@]}"
+    fi
   fi
 }
 
