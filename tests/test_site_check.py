@@ -98,7 +98,10 @@ def _site(tmp: Path, vendored: Path, pages: dict, image: bool = True) -> Path:
     if image:
         (tmp / "f.png").write_bytes(_png())
     for name, html in pages.items():
+        (tmp / name).parent.mkdir(parents=True, exist_ok=True)
         (tmp / name).write_text(html)
+    (tmp / "_sources" / "book").mkdir(parents=True, exist_ok=True)
+    (tmp / "_sources" / "book" / "download.ipynb").write_text("{}")
     return tmp
 
 
@@ -132,6 +135,12 @@ def _broken_pages():
         "nostate.html": (_without_state(_page(GOOD_BODY, widgets=w)), ["widget"]),
         "deadslider.html": (_page(GOOD_BODY, widgets=_whatif(linked=False)), ["did not change the shown"]),
         "redirect.html": ('<meta http-equiv="Refresh" content="0; url=gone.html" />', ["redirects to gone.html"]),
+        # a page of the book must offer its source; this one links to a source that is not there
+        "book/nodownload.html": ("<!DOCTYPE html><html><head><link rel='icon' href='data:,'></head><body>"
+                                 "<a href='../_sources/book/nodownload.ipynb'>.ipynb</a></body></html>",
+                                 ["no download button for the page's source"]),
+        "book/download.html": ("<!DOCTYPE html><html><head><link rel='icon' href='data:,'></head><body>"
+                               "<a href='../_sources/book/download.ipynb'>.ipynb</a></body></html>", []),
     }
 
 
@@ -153,7 +162,8 @@ def test_good_site_passes(tmp_path, vendored):
 
 
 BROKEN = ("console.html", "pageerror.html", "cdn.html", "missing.html", "nomathjax.html", "texerror.html", "rawtex.html",
-          "brokenimg.html", "nomanager.html", "nostate.html", "deadslider.html", "redirect.html")
+          "brokenimg.html", "nomanager.html", "nostate.html", "deadslider.html", "redirect.html",
+          "book/nodownload.html", "book/download.html")
 
 
 @pytest.mark.parametrize("page", BROKEN)
@@ -162,6 +172,8 @@ def test_each_breakage_is_named(broken, page):
     assert not rep["ok"]
     got = next(p for p in rep["pages"] if p["page"] == page)["failures"]
     text = "\n".join(got)
+    if not expected[page]:  # the control: a book page whose source link resolves passes
+        assert got == [], got
     for needle in expected[page]:
         assert needle in text, f"{page}: expected a failure mentioning {needle!r}; got:\n{text}"
 

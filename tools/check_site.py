@@ -12,6 +12,7 @@ Chromium through Playwright and fails, loudly, when any of these breaks:
 * a widget view that did not render (every ``application/vnd.jupyter.widget-view+json``
   script needs a rendered ``.jupyter-widgets`` element of non-zero size beside it), or a page
   with widget views and no saved widget state;
+* a page of the book (under ``book/``) without a download link to its source (.ipynb or .md);
 * a figure of the paper missing: ``fig-paper-1`` ... ``fig-paper-12`` must each appear, on
   exactly one page, as a figure with a loaded image;
 * a what-if widget (class ``pptc-whatif``) whose sliders do not change what is shown: each
@@ -119,6 +120,7 @@ _PAGE_STATE_JS = r"""
     return {id: f.id, image: !!(img && img.complete && img.naturalWidth > 0)};
   });
   out.whatifs = document.querySelectorAll('.pptc-whatif').length;
+  out.downloads = Array.from(document.querySelectorAll('a[href*="_sources/"]')).map(a => a.getAttribute('href'));
   return out;
 }
 """
@@ -184,7 +186,7 @@ def _move_sliders(page, k, rep: PageReport, max_steps: int = 60):
 
 
 def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_ms: int = 400,
-               timeout_ms: int = 20_000) -> PageReport:
+               timeout_ms: int = 20_000, root: Path = Path(".")) -> PageReport:
     """Open one page and run every check on it."""
     rep = PageReport(rel)
     start = time.perf_counter()
@@ -221,6 +223,10 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
         page.wait_for_timeout(settle_ms)
         st = page.evaluate(_PAGE_STATE_JS)
         rep.counts = {k: (v if isinstance(v, int) else len(v)) for k, v in st.items()}
+        if rel.startswith("book/"):  # every page of the book offers its source (.ipynb or .md) for download
+            srcs = [d for d in st["downloads"] if (root / Path(rel).parent / d.split("#")[0]).is_file()]
+            if not srcs:
+                rep.failures.append(f"no download button for the page's source (links: {st['downloads'][:3]})")
         for m in st["math_untypeset"]:
             rep.failures.append(f"equation not typeset: {m!r}")
         for m in st["math_errors"]:
@@ -286,7 +292,8 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
                             rep.failures.append(f"redirects to {target}, which does not exist")
                         reports.append(rep)
                         continue
-                    reports.append(check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms))
+                    reports.append(check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
+                                              root=root))
             finally:
                 browser.close()
     finally:
