@@ -7,7 +7,7 @@ only_build_toc_files: true
 # exclude_patterns replaces Jupyter Book's defaults, so _build stays in it; hidden folders
 # (.venv, .pytest_cache with its README.md, .ci) and the repository's own Markdown are excluded
 exclude_patterns: [_build, "**/_build", ".*", "**/.*", README.md, "**/README.md", "**/node_modules",
-                   "**.ipynb_checkpoints", out, tests, tools, benchmarks, pptc, book/_vendor]
+                   "**.ipynb_checkpoints", out, tests, tools, benchmarks, pptc, book/_vendor, _sweeps]
 
 execute:
   # forced: the cache does not notice changes to the imported library and would serve stale numbers
