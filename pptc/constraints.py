@@ -80,6 +80,10 @@ class Constant(Boundary):
     def __call__(self, t):
         return self.c, 0.0
 
+    def values(self, t):
+        t = np.asarray(t, dtype=float)
+        return np.full(t.shape, self.c), np.zeros(t.shape)
+
     def describe(self):
         return f"{self.c:g}"
 
@@ -104,6 +108,10 @@ class Sinusoid(Boundary):
     def __call__(self, t):
         a = self.freq * t + self.phase
         return self.offset + self.amp * math.sin(a), self.amp * self.freq * math.cos(a)
+
+    def values(self, t):
+        a = self.freq * np.asarray(t, dtype=float) + self.phase
+        return self.offset + self.amp * np.sin(a), self.amp * self.freq * np.cos(a)
 
     def describe(self):
         ph = f" + {self.phase:g}" if self.phase else ""
@@ -136,6 +144,10 @@ class ExpApproach(Boundary):
         e = self.amp * self.base ** (-self.rate * t)
         return self.offset - e, e * self.rate * math.log(self.base)
 
+    def values(self, t):
+        e = self.amp * self.base ** (-self.rate * np.asarray(t, dtype=float))
+        return self.offset - e, e * self.rate * math.log(self.base)
+
     def describe(self):
         a = "" if self.amp == 1 else f"{self.amp:g}*"
         return f"{self.offset:g} - {a}{self.base:g}^(-{self.rate:g}t)"
@@ -159,6 +171,10 @@ class Hyperbolic(Boundary):
 
     def __call__(self, t):
         d = t + self.shift
+        return self.offset + self.amp / d, -self.amp / (d * d)
+
+    def values(self, t):
+        d = np.asarray(t, dtype=float) + self.shift
         return self.offset + self.amp / d, -self.amp / (d * d)
 
     def describe(self):
@@ -322,6 +338,32 @@ class StateConstraint:
             return 0.0, 0.0
         s = math.exp(g)
         return s, s * dg
+
+    def S_many(self, t) -> np.ndarray:
+        """:meth:`S` (the value only) at every time of a float array, vectorised: the same pieces and the
+        same underflow to 0, so that it equals ``[S(t_k)[0] for t_k in t]`` to rounding (the simulator's
+        recomputation of the signals uses it; :meth:`S_array` is the reference version of (15))."""
+        t = np.asarray(t, dtype=float)
+        if not self._pieces:
+            if self._pieces is None and self.intervals:
+                self._need_q()
+            return np.zeros(t.shape)
+        k = np.searchsorted(np.asarray(self._breaks), t, side="right") - 1
+        k = np.clip(k, 0, None)
+        e = self._e
+        g = np.zeros(t.shape)
+        with np.errstate(all="ignore"):
+            for j, (kind, a, b, sg) in enumerate(self._pieces):
+                sel = k == j
+                if not sel.any() or kind == "one":
+                    continue
+                if kind == "before":
+                    g[sel] = -((t[sel] - a) ** e) / sg
+                elif kind == "gap":
+                    g[sel] = ((t[sel] - a) ** e - b ** e) / sg
+                else:  # after
+                    g[sel] = -((a - t[sel]) ** e) / sg
+            return np.where(g < -745.0, 0.0, np.exp(g))
 
     def S_array(self, t, derivative: bool = False):
         """Vectorised S_i (and dS_i/dt) through :func:`pptc.functions.stretch`."""

@@ -275,6 +275,12 @@ class PPTC:
         self.theta0 = _as_tuple("theta0", params.theta0, n, positive=False)
         self._fz = params.fuzzy
         self._T, self._eps = float(params.T), float(params.eps)
+        self._tc = None  # (t, terms of t) of the last call: see _time_terms
+        # per step i, the constants of the loop of law(), computed as the loop did (so the values are the same)
+        self._steps = tuple(
+            (self.a[i], 4.0 * self.a[i], self.P[i] - 1.0, self.p + 1.0, self._phi_exp[i], self._phi_coef[i],
+             self.c[i], self.sig[i], self.P[i], self.pf[i], self._inv_p[i], self.r[i] / (4.0 * self.a[i]))
+            for i in range(n))
 
     # ---- pieces shared by law, signals and margins
     def kappa_terms(self, t: float) -> tuple[float, float]:
@@ -285,23 +291,44 @@ class PPTC:
         sh = s**self.h
         return 1.0 / (self._eps + sh), self.h * s ** (self.h - 1) / (self._T * (self._eps + sh))
 
-    def _map(self, t, x, yd, bounds=None):
+    def _time_terms(self, t):
+        """What the law needs of t alone: (y_d, dy_d/dt, kappa, kappa_dot/kappa, [(S_i, bounds_i or None)]).
+
+        Kept for the last t: the solver evaluates the right-hand side several times at the same t (the
+        columns of its finite-difference Jacobian, about half of the calls), and these terms depend on t
+        only, so a repeat costs nothing. The memo holds values of pure functions of t; it changes no result.
+        """
+        c = self._tc
+        if c is not None and c[0] == t:
+            return c[1]
+        yd, ydd = self.reference(t)
+        ka, lr = self.kappa_terms(t)
+        cons = []
+        for con in self.constraints:
+            s = con.S(t)[0]
+            cons.append((s, con.bounds(t) if s != 0.0 else None))
+        v = (yd, ydd, ka, lr, cons)
+        self._tc = (t, v)
+        return v
+
+    def _map(self, t, x, yd, bounds=None, cons=None):
         """eta, Hm, mu, chi, S, B per state at time t; Hm <= 0 outside the stretched bounds.
 
-        ``bounds``, a list, receives (L, dL/dt, H, dH/dt) per state where S_i > 0 (None elsewhere).
+        ``bounds``, a list, receives (L, dL/dt, H, dH/dt) per state where S_i > 0 (None elsewhere);
+        ``cons`` is the list of (S_i, bounds_i) of :meth:`_time_terms` (computed here when None).
         """
         twom = 2 * self.m
         Hm, mu, chi, S, eta = [], [], [], [], []
-        for i, con in enumerate(self.constraints):
+        if cons is None:
+            cons = self._time_terms(t)[4]
+        for i, (s, bd) in enumerate(cons):
             xi = x[0] - yd if i == 0 else x[i]
-            s, _ = con.S(t)
             if s == 0.0:
                 Hm.append(1.0), mu.append(1.0), chi.append(xi), S.append(0.0), eta.append(0.0)
                 if bounds is not None:
                     bounds.append(None)
                 continue
             e = xi * s
-            bd = con.bounds(t)
             if bounds is not None:
                 bounds.append(bd)
             L, H = bd[0], bd[2]
@@ -322,37 +349,39 @@ class PPTC:
     def margins(self, t: float, x) -> list[float]:
         """Hm_i = 1 - (eta_i/B_i)^{2m} per state: 1 when unconstrained, 0 on the boundary, -inf where
         S_i > 0 and a boundary is not positive (or NaN)."""
-        yd, _ = self.reference(t)
-        return self._map(t, x, yd)[1]
+        yd, _, _, _, cons = self._time_terms(t)
+        return self._map(t, x, yd, None, cons)[1]
 
     def law(self, t: float, x, theta, full: bool = False):
         """The control u = alpha_n of (24) and dTheta_hat/dt of (26)."""
-        yd, ydd = self.reference(t)
+        yd, ydd, ka, lr, cons = self._time_terms(t)
         bounds = [] if full else None
-        eta, Hm, mu, chi, S = self._map(t, x, yd, bounds)
-        ka, lr = self.kappa_terms(t)
-        n, fz, gl = self.n, self._fz, self.g_lower
+        eta, Hm, mu, chi, S = self._map(t, x, yd, bounds, cons)
+        n, norm2, gl = self.n, self._fz.norm2_sums, self.g_lower
         alpha_prev = 0.0
         dth = [0.0] * n
         z_l, alpha_l, Lam_l = [], [], []
-        Z = []
-        for i in range(n):
-            Z.append(x[i])
+        sx = sx2 = 0.0  # running sums of Z_i = [x_1..x_i, y_d, dy_d/dt], in the order norm2 sums them
+        ydd2 = ydd * ydd
+        ys2 = yd * yd
+        inf, isinf, sqrt = math.inf, math.isinf, math.sqrt
+        for i, (ai, a4, Pm1, p1, phi_exp, phi_coef, ci, sig, P, pf, inv_p, r4) in enumerate(self._steps):
+            xi_ = x[i]
+            sx += xi_
+            sx2 += xi_ * xi_
             zi = chi[i] - alpha_prev
-            n2 = fz.norm2(Z + [yd, ydd])
+            n2 = norm2(sx + yd + ydd, sx2 + ys2 + ydd2, i + 3)
             th = theta[i]
-            ai = self.a[i]
-            Psi = math.sqrt(1.0 + th * th * n2) / (4.0 * ai) + ai
-            Pm1 = self.P[i] - 1.0
-            phi = ((Pm1 * Psi / (self.p + 1.0)) ** self._phi_exp[i]) * self._phi_coef[i]
-            kbar = self.c[i] + lr
-            Gl = mu[i] * gl * (Hm[i + 1] ** self.pf[i] if i + 1 < n else 1.0)
-            if not (Gl > 0.0) or math.isinf(Gl):
-                Lam = math.inf
+            Psi = sqrt(1.0 + th * th * n2) / a4 + ai
+            phi = ((Pm1 * Psi / p1) ** phi_exp) * phi_coef
+            kbar = ci + lr
+            Gl = mu[i] * gl * (Hm[i + 1] ** pf if i + 1 < n else 1.0)
+            if not (Gl > 0.0) or isinf(Gl):
+                Lam = inf
             else:
-                Lam = ((self.sig[i] * kbar / self.P[i] + phi) / Gl) ** self._inv_p[i]
+                Lam = ((sig * kbar / P + phi) / Gl) ** inv_p
             alpha = -Lam * zi
-            dth[i] = self.r[i] / (4.0 * ai) * abs(zi) ** Pm1 * n2 - kbar * th
+            dth[i] = r4 * abs(zi) ** Pm1 * n2 - kbar * th
             alpha_prev = alpha
             if full:
                 z_l.append(zi), alpha_l.append(alpha), Lam_l.append(Lam)
@@ -364,6 +393,90 @@ class PPTC:
             "eta": eta, "Hm": Hm, "mu": mu, "S": S, "yd": yd, "yd_dot": ydd,
             "kappa": ka, "bounds": bounds,
         }
+
+    _law_many_mirrors = law  # the scalar law that law_many reproduces (a subclass with its own law does not use it)
+
+    def law_many(self, t, X, Theta) -> dict:
+        """:meth:`law` with ``full=True`` at many samples at once: t (N,), X and Theta (n, N) arrays.
+
+        The same quantities as arrays, (N,) or (n, N), by the same arithmetic vectorised (the tests
+        compare it with :meth:`law` sample by sample to ~1e-12); ``bounds`` holds, per state, None for a
+        state without constraint, else the arrays (L, dL/dt, H, dH/dt) at every sample. The simulator
+        recomputes a run's signals with it after the solve (and falls back to :meth:`law`, sample by
+        sample, wherever it gives a value that is not finite, or raises). NumPy warnings are silenced:
+        an overflow gives inf, which the caller checks for.
+        """
+        from .functions import pair_values
+
+        t = np.asarray(t, dtype=float).ravel()
+        X = np.asarray(X, dtype=float).reshape(self.n, -1)
+        Theta = np.asarray(Theta, dtype=float).reshape(self.n, -1)
+        n, N = self.n, t.size
+        ref = self.reference
+        vals = getattr(ref, "values", None)
+        yd, ydd = vals(t) if vals is not None else pair_values(ref, t)
+        yd, ydd = np.asarray(yd, dtype=float), np.asarray(ydd, dtype=float)
+        twom = 2 * self.m
+        S, eta, Hm, mu = np.zeros((n, N)), np.zeros((n, N)), np.ones((n, N)), np.ones((n, N))
+        chi = np.empty((n, N))
+        bounds = []
+        with np.errstate(all="ignore"):
+            if type(self).kappa_terms is PPTC.kappa_terms:  # kappa (6) and kappa_dot/kappa, as kappa_terms
+                s = 1.0 - t / self._T
+                pos = s > 0.0
+                sp = np.where(pos, s, 0.0)
+                sh = sp**self.h
+                kappa = np.where(pos, 1.0 / (self._eps + sh), 1.0 / self._eps)
+                lr = np.where(pos, self.h * sp ** (self.h - 1) / (self._T * (self._eps + sh)), 0.0)
+            else:  # a subclass with its own scaling (pptc.baselines.Ref20: none)
+                kl = np.array([self.kappa_terms(tk) for tk in t.tolist()], dtype=float).reshape(N, 2)
+                kappa, lr = kl[:, 0], kl[:, 1]
+            for i, con in enumerate(self.constraints):
+                xi = X[0] - yd if i == 0 else X[i]
+                chi[i] = xi
+                if not con.active:
+                    bounds.append(None)
+                    continue
+                Si = con.S_many(t)
+                L, Ld = con.lower.values(t)
+                H, Hd = con.upper.values(t)
+                L, Ld, H, Hd = (np.broadcast_to(np.asarray(v, dtype=float), (N,)) for v in (L, Ld, H, Hd))
+                bounds.append((L, Ld, H, Hd))
+                on = Si != 0.0
+                e = xi * Si
+                room = (L > 0.0) & (H > 0.0)
+                w = np.where(room, (e / np.where(e <= 0.0, L, H)) ** twom, np.inf)
+                hm = 1.0 - w
+                inside = hm > 0.0
+                S[i] = np.where(on, Si, 0.0)
+                eta[i] = np.where(on, e, 0.0)
+                Hm[i] = np.where(on, hm, 1.0)
+                mu[i] = np.where(on, np.where(inside, (hm + twom * w) / (hm * hm), np.inf), 1.0)
+                chi[i] = np.where(on, np.where(inside, xi / hm, np.copysign(np.inf, xi)), xi)
+            fz, gl = self._fz, self.g_lower
+            z, alpha, Lam, dth = (np.empty((n, N)) for _ in range(4))
+            alpha_prev = np.zeros(N)
+            sz, sz2 = np.zeros(N), np.zeros(N)
+            for i in range(n):
+                sz = sz + X[i]
+                sz2 = sz2 + X[i] * X[i]
+                zi = chi[i] - alpha_prev
+                n2 = fz.norm2_many(sz + yd + ydd, sz2 + yd * yd + ydd * ydd, i + 3)  # Z_i = [x_1..x_i, y_d, dy_d]
+                th = Theta[i]
+                ai = self.a[i]
+                Psi = np.sqrt(1.0 + th * th * n2) / (4.0 * ai) + ai
+                Pm1 = self.P[i] - 1.0
+                phi = ((Pm1 * Psi / (self.p + 1.0)) ** self._phi_exp[i]) * self._phi_coef[i]
+                kbar = self.c[i] + lr
+                Gl = mu[i] * gl * (Hm[i + 1] ** self.pf[i] if i + 1 < n else 1.0)
+                good = (Gl > 0.0) & ~np.isinf(Gl)
+                Li = np.where(good, ((self.sig[i] * kbar / self.P[i] + phi) / np.where(good, Gl, 1.0)) ** self._inv_p[i],
+                              np.inf)
+                alpha_prev = -Li * zi
+                dth[i] = self.r[i] / (4.0 * ai) * np.abs(zi) ** Pm1 * n2 - kbar * th
+                z[i], alpha[i], Lam[i] = zi, alpha_prev, Li
+        return {"u": alpha_prev, "dtheta": dth, "z": z, "alpha": alpha, "Lambda": Lam, "chi": chi, "eta": eta,
+                "Hm": Hm, "mu": mu, "S": S, "yd": yd, "yd_dot": ydd, "kappa": kappa, "bounds": bounds}
 
     def describe(self) -> dict:
         design = self.params.as_dict(self.n)

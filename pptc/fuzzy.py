@@ -110,6 +110,7 @@ class FuzzyBasis:
     levels: tuple = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)  # centre levels (chosen)
     width: float | tuple = 2.0  # spread iota_j of exp(-|Z - c_j|^2 / iota_j^2) (chosen); one, or one per rule
     _iw2: object = field(init=False, repr=False, compare=False, default=None)
+    _pairs: dict = field(init=False, repr=False, compare=False, default=None)  # d -> ((2 l_j, d l_j^2), ...)
 
     def __post_init__(self):
         lv = self.levels
@@ -124,6 +125,7 @@ class FuzzyBasis:
             raise ValueError(f"`levels` must lie within +-{LEVEL_MAX:g} (|c_j|^2 must stay finite); "
                              f"got levels={self.levels!r}.")
         object.__setattr__(self, "levels", lv)
+        object.__setattr__(self, "_pairs", {})
         w = _check_widths(self.width, "width", len(lv))
         if w.ndim == 0:
             wf = float(w)
@@ -165,19 +167,23 @@ class FuzzyBasis:
         common |Z|^2 cancels in the normalisation: only sum(Z) and d enter. With per-rule widths
         |Z|^2 stays. (The tests compare both with :func:`basis_norm2`.)
         """
-        d = len(Z)
-        sz = 0.0
+        sz = sz2 = 0.0
+        for z in Z:
+            sz += z
+            sz2 += z * z
+        return self.norm2_sums(sz, sz2, len(Z))
+
+    def norm2_sums(self, sz: float, sz2: float, d: int) -> float:
+        """:meth:`norm2` from the sums of the input vector, sz = sum(Z) and sz2 = sum(Z^2), and its length d
+        (the law keeps running sums over Z_i = [x_1..x_i, y_d, dy_d/dt]; sz2 is used only with per-rule widths)."""
+        pairs = self._pairs.get(d)
+        if pairs is None:
+            pairs = self._pairs[d] = tuple((2.0 * lv, d * lv * lv) for lv in self.levels)
         iw2 = self._iw2
         if iw2.__class__ is float:
-            for z in Z:
-                sz += z
-            a = [(2.0 * lv * sz - d * lv * lv) * iw2 for lv in self.levels]
+            a = [(tl * sz - q) * iw2 for tl, q in pairs]
         else:
-            sz2 = 0.0
-            for z in Z:
-                sz += z
-                sz2 += z * z
-            a = [(2.0 * lv * sz - d * lv * lv - sz2) * w for lv, w in zip(self.levels, iw2)]
+            a = [(tl * sz - q - sz2) * w for (tl, q), w in zip(pairs, iw2)]
         amax = max(a)
         num = 0.0
         den = 0.0
@@ -186,6 +192,22 @@ class FuzzyBasis:
             den += e
             num += e * e
         return num / (den * den)
+
+    def norm2_many(self, sz, sz2, d: int) -> np.ndarray:
+        """:meth:`norm2` for many input vectors at once, from their sums ``sz`` = sum(Z) and ``sz2`` =
+        sum(Z^2) (arrays of one shape) and their common length d: the same arithmetic, vectorised
+        (the simulator's recomputation of the signals uses it; tests compare it with :meth:`norm2`)."""
+        sz = np.asarray(sz, dtype=float)
+        lv = np.asarray(self.levels, dtype=float).reshape((-1,) + (1,) * sz.ndim)
+        iw2 = self._iw2
+        if iw2.__class__ is float:
+            a = (2.0 * lv * sz - d * lv * lv) * iw2
+        else:
+            w = np.asarray(iw2, dtype=float).reshape(lv.shape)
+            a = (2.0 * lv * sz - d * lv * lv - np.asarray(sz2, dtype=float)) * w
+        e = np.exp(a - a.max(axis=0))
+        den = e.sum(axis=0)
+        return (e * e).sum(axis=0) / (den * den)
 
     def as_dict(self) -> dict:
         w = self.width if isinstance(self.width, float) else list(self.width)

@@ -719,7 +719,7 @@ def simulate(
         try:
             d = system.rhs(x, u) + dth
             if all(map(math.isfinite, d)):
-                return np.array(d)
+                return d  # a list: odeint and solve_ivp take it as it is (np.array would cost a copy)
         except Exception as exc:  # also a user function that returned a non-number (str, complex, array)
             rare(t, yl, exc)
         rare(t, yl, None)
@@ -1054,6 +1054,11 @@ class _Rows:
         self.controller = controller
         self.n = controller.n
         self.law = controller.law
+        # the vectorised law (PPTC.law_many), only where it reproduces the law in use: not for a subclass with its
+        # own law, nor a law replaced on the instance (a spy)
+        cls = type(controller)
+        mirrors = getattr(cls, "law", None) is getattr(cls, "_law_many_mirrors", False) and "law" not in vars(controller)
+        self.many = getattr(controller, "law_many", None) if mirrors else None
         self.fs, self.gs = controller.system.f, controller.system.g
         self.active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
         self.U, self.YD, self.YDD, self.KA = [], [], [], []
@@ -1081,7 +1086,49 @@ class _Rows:
     def add(self, t, Y, keep_going: bool = False) -> bool:
         """Append the rows of the samples (t, Y); False at the first sample that cannot be recomputed
         (a user function raised, or the law overflowed), which sets ``problem``. With ``keep_going``
-        such a sample gets NaN signals and the others are still added."""
+        such a sample gets NaN signals and the others are still added.
+
+        The law is evaluated for all the samples at once (the controller's ``law_many``, vectorised) when
+        the controller has it and every value it gives is finite; otherwise, and whenever anything raises,
+        sample by sample (:meth:`add_each`, which names what failed where). f_i and g_i, the user's own
+        functions, are called sample by sample either way.
+        """
+        if t.size > 1 and self.many is not None and self.problem is None and self._add_many(t, Y):
+            return True
+        return self.add_each(t, Y, keep_going)
+
+    def _add_many(self, t, Y) -> bool:
+        """The vectorised path of :meth:`add`: True when every row was added, False (nothing added) if any
+        value is not finite or anything raised."""
+        n, fs, gs, active = self.n, self.fs, self.gs, self.active
+        try:
+            with np.errstate(all="ignore"):
+                s = self.many(t, Y[:n], Y[n:])
+                core = (s["u"], s["yd"], s["yd_dot"], s["kappa"], s["z"], s["alpha"], s["chi"], s["S"], s["Hm"])
+                if not all(np.all(np.isfinite(a)) for a in core):
+                    return False
+                bv = None
+                if active:
+                    B = np.stack([np.stack(s["bounds"][i]) for i, _ in active], axis=1)  # (4, na, K)
+                    if not np.all(np.isfinite(B)):
+                        return False
+                    bv = B.transpose(2, 1, 0).ravel().tolist()  # per sample, per active state: L, L', H, H'
+                xs = Y[:n].T.tolist()
+                FV = [fi(x) for x in xs for fi in fs]  # flat, n per sample, as add_each lays them out
+                GV = [gi(x) for x in xs for gi in gs]
+        except Exception:
+            return False
+        self.U.extend(s["u"].tolist()), self.YD.extend(s["yd"].tolist())
+        self.YDD.extend(s["yd_dot"].tolist()), self.KA.extend(s["kappa"].tolist())
+        for lst, key in ((self.Zl, "z"), (self.AL, "alpha"), (self.CH, "chi"), (self.SS, "S"), (self.HM, "Hm")):
+            lst.extend(s[key].T.ravel().tolist())
+        self.FV.extend(FV), self.GV.extend(GV)
+        if active:
+            self.BV.extend(bv)
+        return True
+
+    def add_each(self, t, Y, keep_going: bool = False) -> bool:
+        """:meth:`add` sample by sample with the controller's scalar ``law(..., full=True)``."""
         n, law, fs, gs, active = self.n, self.law, self.fs, self.gs, self.active
         U, YD, YDD, KA = self.U.append, self.YD.append, self.YDD.append, self.KA.append
         Zl, AL, CH, SS, HM = self.Zl.extend, self.AL.extend, self.CH.extend, self.SS.extend, self.HM.extend

@@ -20,6 +20,8 @@ from dataclasses import dataclass, field
 from typing import Sequence
 
 
+import numpy as np
+
 from .functions import check_points, derivative_mismatch, finite, odd_exponent, pair_values, real
 
 __all__ = [
@@ -218,6 +220,16 @@ class SumOfSines(Reference):
                 yd += a * w * math.cos(w * t + ph)
         return y, yd
 
+    def values(self, t):
+        """(y_d, dy_d/dt) at every time of an array, vectorised (the same sums as :meth:`__call__`)."""
+        t = np.asarray(t, dtype=float)
+        y, yd = np.full(t.shape, self.offset), np.zeros(t.shape)
+        for k, (a, w) in enumerate(zip(self.amps, self.freqs)):
+            arg = w * t + (self.phases[k] if self.phases is not None else 0.0)
+            y = y + a * np.sin(arg)
+            yd = yd + a * w * np.cos(arg)
+        return y, yd
+
     def describe(self):
         ph = self.phases or (0.0,) * len(self.amps)
         parts = [f"{a:g} sin({w:g}t{f' + {p:g}' if p else ''})" for a, w, p in zip(self.amps, self.freqs, ph)]
@@ -281,6 +293,18 @@ class PiecewiseReference(Reference):
             if t >= b:
                 k += 1
         return self.pieces[k](t)
+
+    def values(self, t):
+        """(y_d, dy_d/dt) at every time of an array: each piece's own ``values`` where it applies."""
+        t = np.asarray(t, dtype=float)
+        k = np.searchsorted(np.asarray(self.breaks, dtype=float), t, side="right")  # number of breaks <= t
+        y, yd = np.empty(t.shape), np.empty(t.shape)
+        for j, pc in enumerate(self.pieces):
+            sel = k == j
+            if sel.any():
+                vals = pc.values(t[sel]) if hasattr(pc, "values") else pair_values(pc, t[sel])
+                y[sel], yd[sel] = vals
+        return y, yd
 
     def describe(self):
         parts = [p.describe() if hasattr(p, "describe") else repr(p) for p in self.pieces]

@@ -156,11 +156,13 @@ def test_ok_run_nan_only_where_documented(ex2_funnel_run):
 @pytest.mark.parametrize("which, ctrl_name", [("ex1_run", "ex1_ctrl"), ("ex2_funnel_run", "ex2_funnel_ctrl")])
 def test_signals_recomputed_by_the_law(which, ctrl_name, request):
     res, ctrl = request.getfixturevalue(which), request.getfixturevalue(ctrl_name)
+    # the simulator recomputes the signals with the vectorised law (PPTC.law_many): the scalar law's values
+    # to rounding (tests/test_law_many.py compares the two on every scenario run)
     for k in range(0, res.t.size, 37):
         s = ctrl.law(float(res.t[k]), res.x[:, k], res.theta[:, k], full=True)
-        assert res.u[k] == s["u"]
-        np.testing.assert_array_equal(res.z[:, k], s["z"])
-        np.testing.assert_array_equal(res.chi[:, k], s["chi"])
+        np.testing.assert_allclose(res.u[k], s["u"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(res.z[:, k], s["z"], rtol=1e-12, atol=1e-12)
+        np.testing.assert_allclose(res.chi[:, k], s["chi"], rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(res.e1, res.x[0] - res.yd)
     np.testing.assert_allclose(res.yd, ctrl.reference.values(res.t)[0], rtol=0, atol=0)
     np.testing.assert_allclose(res.theta[:, 0], ctrl.theta0)
