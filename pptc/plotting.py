@@ -9,11 +9,14 @@ with results, labels and layouts. This module imports neither :mod:`pptc.scenari
 * :func:`plot_runs`: one or more results on rows -- ``"y"`` (x_1 with y_d), ``"e1"`` / ``"x2"``
   ... (a state with its stretched bounds -L_i/S_i, H_i/S_i of (21), constraint intervals shaded)
   and ``"u"`` -- over the whole horizon and, beside it, a zoom on the first instants, so that
-  an initial spike and the later behaviour are both readable.
+  an initial spike and the later behaviour are both readable; a row may have a narrower zoom of
+  its own (``row_zoom``), and the boundaries of a constraint that starts later may be drawn before
+  it starts (``pending``). Symmetric-log panels carry a few decimal ticks (0, 0.1, 1, ...).
 * :func:`plot_result`: one run with every constrained state (what ``SimulationResult.plot`` draws).
 * :func:`plot_input_log`: |u| and the control energy against t on log axes (initial inputs compared).
 * :func:`plot_stretching`: S_i(t) of (15) for several sigmas (the drawing of Fig. 1).
-* :func:`plot_block_diagram`: a controller's structure as a block diagram (the drawing of Fig. 2).
+* :func:`plot_block_diagram`: a controller's structure as a block diagram (the drawing of Fig. 2),
+  filling its figure (:func:`block_diagram_size`), its text scaled with its width.
 
 When the figure has no layout engine (the default here), the axes are placed with margins in
 inches and the legend is measured first: no constrained-layout pass at every draw.
@@ -27,7 +30,7 @@ import numpy as np
 
 __all__ = ["plot_runs", "plot_result", "plot_input_log", "row_keys", "constrained_states", "choose_zoom",
            "transient_end", "wide_rows", "plot_stretching", "plot_block_diagram", "diagram_structure",
-           "status_label", "short_message", "ZOOM_LADDER"]
+           "status_label", "short_message", "symlog_tick_label", "nice_width", "block_diagram_size", "ZOOM_LADDER"]
 
 ZOOM_LADDER = (0.02, 0.05, 0.1, 0.2, 0.5, 1.0, 2.0, 5.0)  # widths (s) the zoom column may take
 _MARGIN = 0.1  # fraction of the span added above and below a panel's data
@@ -57,7 +60,7 @@ def status_label(result) -> str:
         return ""
     if result.t.size <= 1:
         return f" [{result.status}, not simulated]"
-    return f" [{result.status} at t = {float(result.t[-1]):.4g} s]"
+    return f" [{result.status} at t = {float(result.t[-1]):.3g} s]"
 
 
 def _finite(*arrays) -> np.ndarray:
@@ -152,6 +155,34 @@ def _active_spans(t, on):
     return [(float(t[a]), float(t[b])) for a, b in zip(starts, ends)]
 
 
+def _pending(result, bnd):
+    """(t, -L, H) of a state up to the start of its first constraint interval (that sample included, where
+    the stretched bounds meet these), or None when the constraint acts from the first sample or never."""
+    on = bnd[2]
+    if not on.any() or on[0]:
+        return None
+    k = int(np.argmax(on)) + 1
+    t = np.asarray(result.t, float)[:k]
+    lo, hi = -np.asarray(bnd[3], float)[:k], np.asarray(bnd[4], float)[:k]
+    if not (np.isfinite(lo).any() and np.isfinite(hi).any()):
+        return None
+    return t, np.where(np.isfinite(lo), lo, np.nan), np.where(np.isfinite(hi), hi, np.nan)
+
+
+def _share_columns(axs, own):
+    """Share the time axis down each column of ``axs``, except the panels marked in ``own`` (rows x columns
+    of bool), which keep their own window and time ticks; the other panels show their ticks on the
+    lowest panel of their column that shares the window."""
+    n_rows, n_cols = axs.shape
+    for ci in range(n_cols):
+        shared = [ri for ri in range(n_rows) if not own[ri][ci]]
+        for ri in shared[1:]:
+            axs[ri, ci].sharex(axs[shared[0], ci])
+        for ri in range(n_rows):
+            if not own[ri][ci] and ri != shared[-1]:
+                axs[ri, ci].tick_params(labelbottom=False)
+
+
 def _same_spans(spans, ref, t_end, tol=0.05):
     """True when ``spans`` are ``ref`` cut at t_end (a run that stopped early shares the intervals)."""
     cut = [(a, min(b, t_end)) for a, b in ref if a <= t_end + tol]
@@ -233,6 +264,28 @@ def choose_zoom(results, rows=None, overlays=None, T=None, ladder=ZOOM_LADDER):
     cap = 0.25 * horizon
     fits = [w for w in ladder if w >= 1.5 * end and w <= cap]
     return fits[0] if fits else max([w for w in ladder if w <= cap], default=None)
+
+
+_NICE = (1.0, 1.2, 1.5, 2.0, 2.5, 3.0, 4.0, 5.0, 6.0, 8.0)
+
+
+def nice_width(t_end: float, factor: float = 1.5) -> float:
+    """The smallest round width (1, 1.2, 1.5, 2, 2.5, 3, 4, 5, 6 or 8 times a power of ten) at least
+    ``factor`` times ``t_end``: a zoom window in which something that ends at ``t_end`` is seen to end.
+
+    >>> nice_width(0.0069)
+    0.012
+    """
+    if not (t_end > 0 and math.isfinite(t_end)):
+        raise ValueError(f"`t_end` must be a positive number; got t_end={t_end!r}.")
+    need = factor * t_end
+    k = math.floor(math.log10(need))
+    for base in (10.0 ** k, 10.0 ** (k + 1)):
+        for m in _NICE:
+            w = float(f"{m * base:.12g}")
+            if w >= need * (1 - 1e-12):
+                return w
+    raise AssertionError("unreachable")  # pragma: no cover
 
 
 # --------------------------------------------------------------------------- runs on rows, two time scales
@@ -364,8 +417,45 @@ def _place_grid(fig, axs, n_rows, n_cols, top_extra, legend_state=None):
     return place
 
 
+_DECIMAL_TICKS = (-4, 4)  # symlog ticks 10^k with k in this range are written as decimals: 0.001, 0.1, 100
+
+
+def symlog_tick_label(v: float) -> str:
+    """A tick of a symmetric-log axis as a reader reads it: ``0``, ``0.1``, ``−1``, ``1000``; ``10^5`` and
+    beyond in powers of ten (where a decimal would be too long to read at a glance)."""
+    if v == 0:
+        return "0"
+    k = int(round(math.log10(abs(v))))
+    minus = "\N{MINUS SIGN}" if v < 0 else ""
+    if _DECIMAL_TICKS[0] <= k <= _DECIMAL_TICKS[1]:
+        return minus + f"{10.0 ** k:.{max(0, -k)}f}"
+    return f"${'-' if v < 0 else ''}10^{{{k}}}$"
+
+
+_TICK_GAP = 0.17  # inches: the least distance between two labelled ticks of a symlog axis (8-point labels)
+
+
+def _spaced(ax, ticks, ylim, gap=_TICK_GAP):
+    """``ticks`` (sorted, 0 among them) without those that would stand closer than ``gap`` inches to a
+    tick kept: 0 and the outermost decade of each side first (the scale of the panel), then the inner
+    ones where there is room. On a short panel the labels do not touch."""
+    height = ax.bbox.height / _root(ax.figure).dpi
+    tr = ax.yaxis.get_transform()
+    lo, hi = (float(v) for v in tr.transform(np.asarray(ylim, float)))
+    if not (height > 0 and hi > lo):
+        return ticks
+    pos = {v: (float(tr.transform(np.array([v]))[0]) - lo) / (hi - lo) * height for v in ticks}
+    kept = [0.0] if 0.0 in pos else []
+    for side in ([v for v in reversed(ticks) if v > 0], [v for v in ticks if v < 0]):  # outermost first
+        for v in side:
+            if all(abs(pos[v] - pos[w]) >= gap for w in kept):
+                kept.append(v)
+    return sorted(kept)
+
+
 def _set_symlog(ax, linthresh, ylim):
-    """Symmetric-log y-axis, linear on [-linthresh, linthresh], ticks at 0 and +-powers of ten."""
+    """Symmetric-log y-axis, linear on [-linthresh, linthresh], major ticks only, at 0 and at most two
+    +-powers of ten a side (from linthresh on), labelled by :func:`symlog_tick_label`."""
     from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
 
     ax.set_yscale("symlog", linthresh=linthresh, linscale=1.0)
@@ -374,18 +464,12 @@ def _set_symlog(ax, linthresh, ylim):
     for side, lim in ((1.0, ylim[1]), (-1.0, ylim[0])):
         top = int(math.floor(math.log10(abs(lim)))) if abs(lim) >= linthresh else k0
         ks = list(range(k0, top + 1))
-        step = max(1, math.ceil(len(ks) / 3))  # at most about three labelled decades a side
+        step = max(1, math.ceil(len(ks) / 2))  # at most two labelled decades a side: few ticks, easy to read
         ticks += [side * 10.0 ** k for k in ks[::step]]
-    ax.yaxis.set_major_locator(FixedLocator(sorted(ticks)))
+    ticks = _spaced(ax, sorted(ticks), ylim)
+    ax.yaxis.set_major_locator(FixedLocator(ticks))
     ax.yaxis.set_minor_locator(NullLocator())
-
-    def fmt(v, _pos):
-        if v == 0:
-            return "0"
-        k = int(round(math.log10(abs(v))))
-        return ("$-" if v < 0 else "$") + (f"10^{{{k}}}$" if k not in (0, 1) else f"{10 ** k}$")
-
-    ax.yaxis.set_major_formatter(FuncFormatter(fmt))
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _pos: symlog_tick_label(v)))
 
 
 _ROW_LABELS = {"y": r"$y = x_1$, $y_d$", "u": r"$u$"}
@@ -472,7 +556,7 @@ def _limits(core, full, zoom_col, settled=None, symlog=False):
 
 def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, guides=(), colors=None,
               linestyles=None, fig=None, axes=None, T=None, t_final=None, symlog=("u",), wide=None,
-              legend=True, legend_ncols=None, width=10.0, row_height=1.75):
+              legend=True, legend_ncols=None, width=10.0, row_height=1.75, row_zoom=None, pending=()):
     """Results on rows of panels: the whole horizon on the left, the first ``zoom`` seconds on the right.
 
     Parameters
@@ -501,6 +585,14 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     overlays : dict, optional
         Row -> names of extra signals of every result drawn dash-dotted in that row:
         ``"alpha1"``, ``"alpha2"``, ... (the virtual controls (24)), or ``"yd"``.
+    row_zoom : dict, optional
+        Row -> width (s) of that row's own right panel, instead of ``zoom`` (which must then not be
+        None): an event of the first milliseconds that the column's width would squeeze into a few
+        pixels. The panel says its width in its title and carries its own time ticks.
+    pending : sequence of str
+        State rows whose unstretched boundaries -L_i(t), H_i(t) are also drawn, dotted and lighter,
+        before the first constraint interval of each run: what the constraint will be once it
+        starts (e.g. a funnel imposed from t = 2, which the state may enter earlier).
     guides : sequence of dict
         Further boundaries, drawn dotted: ``row``, ``t``, ``lo``, ``hi`` (arrays; inf where not
         constraining), ``label``; optional ``on`` (bool array: where lo/hi are the unstretched
@@ -526,7 +618,8 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     dict with ``figure``, ``axes`` ({(row, col): Axes}, col "whole" or "zoom"), ``rows``,
     ``columns``, ``zoom``, ``lines`` ({(k, row, col): Line2D} for result k), ``bounds``
     ({(k or "shared", row, col): (lower, upper)}), ``overlays`` ({(k, row, name, col): Line2D}),
-    ``guides`` ({(g, col): (lower, upper)}), ``yd`` ({col: Line2D}), ``spans`` ({(row, col): [patches]}),
+    ``guides`` ({(g, col): (lower, upper)}), ``pending`` ({(k or "shared", row, col): (lower, upper)}),
+    ``yd`` ({col: Line2D}), ``spans`` ({(row, col): [patches]}), ``zooms`` ({row: width of its right panel}),
     ``tinted`` (the (row, col) whose runs differ in their intervals, shaded each in its colour),
     ``T`` (lines), ``stop`` (markers), ``notes`` ({(row, col): str}), ``scales`` ({(row, col): str}),
     ``legend`` and ``legend_entries`` (labels).
@@ -558,6 +651,14 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     elif zoom is not None and not (zoom > 0):
         raise ValueError(f"`zoom` must be a positive number, None or 'auto'; got zoom={zoom!r}.")
     cols = ["whole", "zoom"] if zoom else ["whole"]
+    row_zoom = {k: float(w) for k, w in (row_zoom or {}).items()}
+    for k, w in row_zoom.items():
+        if k not in rows:
+            raise ValueError(f"`row_zoom` names the row {k!r}, which is not drawn (rows: {', '.join(rows)}).")
+        if not zoom or not (w > 0 and math.isfinite(w)):
+            raise ValueError(f"`row_zoom` needs a zoom column and positive widths; got zoom={zoom!r}, "
+                             f"row_zoom={{{k!r}: {w!r}}}.")
+    pending = tuple(pending)
     if colors is None:
         cyc = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
         colors = [cyc[k % len(cyc)] for k in range(len(results))]
@@ -566,7 +667,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     guides = [dict(g) for g in guides]
     for g_index, g in enumerate(guides):
         g.setdefault("color", GUIDE_COLORS[g_index % len(GUIDE_COLORS)])
-    handles, names = _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final)
+    handles, names = _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final, pending)
 
     own_axes = axes is None
     legend_state = None
@@ -575,8 +676,10 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
             fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4))
         ratios = [2.3, 1.0] if zoom else None
         engine = _inch_engine(fig)  # None when the caller's figure has its own layout engine
-        axs = fig.subplots(len(rows), len(cols), sharex="col", squeeze=False,
+        axs = fig.subplots(len(rows), len(cols), sharex=False if row_zoom else "col", squeeze=False,
                            gridspec_kw={"width_ratios": ratios} if ratios else {})
+        if row_zoom:
+            _share_columns(axs, [[cols[ci] == "zoom" and key in row_zoom for ci in range(len(cols))] for key in rows])
         if engine is not None:  # margins in inches, the legend measured: fast, and the same at any size
             legend_state = {"handles": handles, "names": names, "ncols": legend_ncols or 2} if legend else None
             top_extra = _GAPS["title"] if getattr(fig, "_suptitle", None) is not None else 0.0
@@ -591,8 +694,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
         fig = axs[0, 0].figure
     out = {"figure": fig, "axes": {}, "rows": rows, "columns": cols, "zoom": zoom, "lines": {}, "bounds": {},
            "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {},
-           "tinted": set()}
-    windows = {"whole": (0.0, t_final), "zoom": (0.0, zoom)}
+           "tinted": set(), "pending": {}, "zooms": {key: row_zoom.get(key, zoom) for key in rows} if zoom else {}}
     wide = wide_rows(results, rows, zoom, overlays, guides) if wide is None else set(wide)
     split = zoom or 0.0
 
@@ -605,10 +707,11 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
             and np.allclose(bnds[k][0], bnds[constrained[0]][0], equal_nan=True)
             and np.allclose(bnds[k][1], bnds[constrained[0]][1], equal_nan=True) for k in constrained)
         row_guides = [(gi, g) for gi, g in enumerate(guides) if g["row"] == key]
+        pend = {k: p for k in constrained if key in pending and (p := _pending(results[k], bnds[k])) is not None}
         for ci, col in enumerate(cols):
             ax = axs[ri, ci]
             out["axes"][(key, col)] = ax
-            w0, w1 = windows[col]
+            w0, w1 = 0.0, (t_final if col == "whole" else out["zooms"][key])
             # ---- ranges
             core, full, settled, core_sig = [], [], [], []
             for k, r in enumerate(results):
@@ -628,6 +731,11 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                     on = bnds[k][2] & inwin
                     rb = _range(-bnds[k][3][on], bnds[k][4][on])
                     core.append(rb), full.append(rb), settled.append(rb)
+                if k in pend:  # and where they will hold
+                    pt, plo, phi = pend[k]
+                    full.append(_range(plo[pt <= w1 + 1e-12], phi[pt <= w1 + 1e-12]))
+                    if col == "whole":
+                        core.append(_range(plo[pt >= split - 1e-12], phi[pt >= split - 1e-12]))
             for _, g in row_guides:
                 if g.get("on") is not None:
                     gt = np.asarray(g["t"], float)
@@ -687,6 +795,15 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                 out["guides"][(gi, col)] = (lo_l, hi_l)
                 if g.get("start") is not None:
                     ax.plot([g["start"][0]], [g["start"][1]], "o", mfc="none", mec=g["color"], ms=7, mew=1.5, zorder=5)
+            # ---- the boundaries before the constraint starts, dotted and lighter
+            for k, (pt, plo, phi) in pend.items():
+                if shared and k != constrained[0]:
+                    continue
+                m = pt <= w1 + 1e-12
+                c, alpha = ("0.6", 1.0) if shared else (colors[k], 0.5)
+                lo_l, = ax.plot(*_thin(pt[m], plo[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
+                hi_l, = ax.plot(*_thin(pt[m], phi[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
+                out["pending"][("shared" if shared else k, key, col)] = (lo_l, hi_l)
             # ---- stretched bounds (21), dashed
             for k in constrained:
                 if shared and k != constrained[0]:
@@ -735,8 +852,14 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                 ax.set_title(note, loc="right", fontsize=7.5, color="0.3", pad=2)
         if ri == 0:
             axs[0, 0].set_title(f"whole run, t in [0, {t_final:g}] s", loc="left", fontsize=8.5, pad=2)
-            if zoom:
-                axs[0, 1].set_title(f"zoom: first {zoom:g} s", loc="left", fontsize=8.5, pad=2)
+        if zoom and (ri == 0 or key in row_zoom):
+            axs[ri, 1].set_title(f"zoom: first {out['zooms'][key]:g} s", loc="left", fontsize=8.5, pad=2,
+                                 fontweight="bold" if key in row_zoom else None)
+        if key in row_zoom:  # its own time axis: three short ticks (0, 0.005, 0.01), not five crowded ones
+            from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+            axs[ri, 1].xaxis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
+            axs[ri, 1].xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
     for ci in range(len(cols)):
         axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
 
@@ -751,7 +874,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     return out
 
 
-def _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final):
+def _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final, pending=()):
     """(handles, labels) of the legend: the runs, then what the line styles and the shading mean."""
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
@@ -767,6 +890,10 @@ def _legend_entries(results, labels, rows, overlays, guides, colors, linestyles,
         names.append(r"stretched bounds $-L_i/S_i$, $H_i/S_i$ (21)")
     if any(b[2].any() for b in bounded):
         handles.append(Patch(color="0.88")), names.append(r"constraint interval ($S_i = 1$)")
+    if any(_pending(r, b) is not None for r in results for k in pending if k in state_rows
+           and (b := _bounds(r, k)) is not None):
+        handles.append(Line2D([], [], color="0.6", ls=":", lw=1.3))
+        names.append(r"$-L_i$, $H_i$ before the constraint starts (not imposed yet)")
     for nm in sorted({nm for v in overlays.values() for nm in v}):
         handles.append(Line2D([], [], color="0.3", ls="-.", lw=1.1))
         names.append(_overlay_name(nm) + (" (virtual control (24))" if nm.startswith("alpha") else ""))
@@ -946,7 +1073,31 @@ def diagram_structure(controller) -> dict:
     }
 
 
-def plot_block_diagram(controller, ax=None):
+# the geometry of plot_block_diagram, in data units; one unit is _DIAGRAM_IN[0] inches across and
+# _DIAGRAM_IN[1] inches down at the reference size, where the font sizes below hold
+_DIAGRAM_IN = (0.8, 0.5)
+_DIAGRAM_ROWS = {"bus": 9.3, "S": 8.0, "nmf": 6.7, "z": 5.4, "alpha": 4.1, "theta": 2.6, "kappa": 1.2}
+_DIAGRAM_Y = (0.72, 10.2)  # the drawing's bottom (kappa's box) and top (the step headers)
+
+
+def _diagram_x(n):
+    """(x of the shared column, x of each step's column, x of the plant, (x_min, x_max)) for n steps."""
+    x_left, w_ref, w, gap, pitch, w_plant = 1.0, 1.8, 2.4, 0.4, 2.9, 2.0
+    cx = [x_left + w_ref / 2 + gap + w / 2 + pitch * i for i in range(n)]
+    x_plant = cx[-1] + w / 2 + 0.5 + w_plant / 2
+    return x_left, cx, x_plant, (x_left - w_ref / 2 - 0.1, x_plant + w_plant / 2 + 0.1)
+
+
+def block_diagram_size(n: int, width: float | None = None) -> tuple:
+    """(width, height) in inches of :func:`plot_block_diagram` for ``n`` steps: ``width`` (default: the
+    reference size, about 8 inches for n = 2) and the height that keeps the drawing's proportions."""
+    x0, x1 = _diagram_x(n)[3]
+    ref_w = _DIAGRAM_IN[0] * (x1 - x0)
+    width = ref_w if width is None else float(width)
+    return width, _DIAGRAM_IN[1] * (_DIAGRAM_Y[1] - _DIAGRAM_Y[0]) * width / ref_w
+
+
+def plot_block_diagram(controller, ax=None, width=None):
     """Fig. 2 from the controller's real structure: one column of boxes per backstepping step.
 
     Reads n, the constraint of each state (which states are constrained, and how) and the
@@ -956,6 +1107,10 @@ def plot_block_diagram(controller, ax=None):
     feeds kbar_i of every step; y_d enters through e_1; alpha_n = u drives the plant (1), whose
     states x are fed back to every column.
 
+    Without ``ax`` a figure of :func:`block_diagram_size` is made (``width`` inches wide), its axes
+    filling it; the drawing fills ``ax`` edge to edge, and its font sizes follow the width of ``ax``,
+    so that the diagram reads the same at any size.
+
     Returns a dict with ``ax``, ``boxes`` ({(row, step): patch}; step 0 for shared boxes),
     ``texts``, ``arrows``, ``columns`` (step -> list of its boxes) and ``structure``.
     """
@@ -963,26 +1118,30 @@ def plot_block_diagram(controller, ax=None):
 
     st = diagram_structure(controller)
     n = st["n"]
-    dx, w, hb = 2.9, 2.45, 0.9  # column pitch, box width, box height
-    x_left = 1.3
-    cx = [x_left + 2.2 + dx * i for i in range(n)]
-    x_plant = cx[-1] + dx + 0.2
-    W = x_plant + 1.6
-    rows = {"bus": 9.3, "S": 8.0, "nmf": 6.7, "z": 5.4, "alpha": 4.1, "theta": 2.6, "kappa": 1.2}
+    x_left, cx, x_plant, (x_min, x_max) = _diagram_x(n)
+    w, hb, w_ref, w_plant = 2.4, 0.9, 1.8, 2.0  # box widths and height
+    rows = _DIAGRAM_ROWS
     if ax is None:
-        _, ax = _plt().subplots(figsize=(max(8.0, 1.25 * W), 7.0))
-    ax.set_xlim(0, W)
-    ax.set_ylim(0.4, 10.3)
+        fig = _plt().figure(figsize=block_diagram_size(n, width))
+        ax = fig.add_axes((0.0, 0.0, 1.0, 1.0))
+    ax.set_xlim(x_min, x_max)
+    ax.set_ylim(*_DIAGRAM_Y)
     ax.set_axis_off()
+    ax_w_in = ax.bbox.width / _root(ax.figure).dpi
+    scale = min(max(ax_w_in / (_DIAGRAM_IN[0] * (x_max - x_min)), 0.5), 2.0)
+
+    def fs(size):
+        return size * scale
+
     boxes, texts, arrows, columns = {}, [], [], {i + 1: [] for i in range(n)}
     colors = {"S": "#e8f1fb", "nmf": "#e8f1fb", "z": "#f4f4f4", "alpha": "#fdf0e0", "theta": "#eaf6ea",
               "ref": "#ffffff", "plant": "#f9e6e6", "kappa": "#f3ecf9"}
 
-    def box(key, step, x, y, text, width=w, height=hb, fc="#ffffff", fs=7.5):
-        p = FancyBboxPatch((x - width / 2, y - height / 2), width, height, boxstyle="round,pad=0.04,rounding_size=0.12",
+    def box(key, step, x, y, text, width=w, height=hb, fc="#ffffff", size=8.0):
+        p = FancyBboxPatch((x - width / 2, y - height / 2), width, height, boxstyle="round,pad=0.03,rounding_size=0.1",
                            fc=fc, ec="0.25", lw=1.0, gid=f"step{step}:{key}" if step else f"shared:{key}")
         ax.add_patch(p)
-        tx = ax.text(x, y, text, ha="center", va="center", fontsize=fs, gid=p.get_gid())
+        tx = ax.text(x, y, text, ha="center", va="center", fontsize=fs(size), gid=p.get_gid(), linespacing=1.25)
         boxes[(key, step)] = p
         texts.append(tx)
         if step:
@@ -992,35 +1151,36 @@ def plot_block_diagram(controller, ax=None):
     def arrow(x0, y0, x1, y1, text=None, **kw):
         a = ax.annotate("", xy=(x1, y1), xytext=(x0, y0),
                         arrowprops=dict(arrowstyle="-|>", lw=1.0, color=kw.pop("color", "0.2"),
-                                        shrinkA=0, shrinkB=0, **kw))
+                                        shrinkA=0, shrinkB=0, mutation_scale=10 * scale, **kw))
         arrows.append(a)
         if text:
-            texts.append(ax.text(0.5 * (x0 + x1) + 0.08, 0.5 * (y0 + y1), text, fontsize=6.5, ha="left",
+            texts.append(ax.text(0.5 * (x0 + x1) + 0.07, 0.5 * (y0 + y1), text, fontsize=fs(7.5), ha="left",
                                  va="center", color="0.2"))
         return a
 
     # shared boxes: reference, tracking error, kappa, plant
-    box("ref", 0, x_left, rows["nmf"], "reference\n$y_d(t)$, $\\dot y_d(t)$", width=1.9, fc=colors["ref"])
-    box("e1", 0, x_left, rows["S"], "tracking error\n$e_1 = x_1 - y_d$", width=1.9, fc=colors["ref"])
+    box("ref", 0, x_left, rows["nmf"], "reference\n$y_d(t)$, $\\dot y_d(t)$", width=w_ref, fc=colors["ref"])
+    box("e1", 0, x_left, rows["S"], "tracking error\n$e_1 = x_1 - y_d$", width=w_ref, fc=colors["ref"])
     arrow(x_left, rows["nmf"] + hb / 2, x_left, rows["S"] - hb / 2)
-    kx0, kx1 = cx[0] - w / 2, cx[-1] + w / 2
+    kx0, kx1 = x_left - w_ref / 2, cx[-1] + w / 2
     box("kappa", 0, 0.5 * (kx0 + kx1), rows["kappa"],
         f"scaling function (6): $\\kappa(t) = 1/(\\varepsilon + (1 - t/T)^{{{controller.h}}})$ on $[0, T]$, "
-        f"$1/\\varepsilon$ after;  $T = {st['T']:g}$ s\n"
+        f"$1/\\varepsilon$ after, $T = {st['T']:g}$ s;\n"
         "$\\bar\\kappa_i = c_i + \\dot\\kappa/\\kappa$ feeds every step", width=kx1 - kx0, height=0.85,
         fc=colors["kappa"])
-    sysname = textwrap.fill(st["system"], 26)
+    sysname = textwrap.fill(st["system"], 25, break_on_hyphens=False)
     p_txt = ", ".join(st["p"])
-    box("plant", 0, x_plant, 0.5 * (rows["S"] + rows["alpha"]),
+    plant_top, plant_bottom = rows["nmf"] + hb / 2, rows["alpha"] - hb / 2
+    box("plant", 0, x_plant, 0.5 * (plant_top + plant_bottom),
         f"plant (1)\n{sysname}\n$n = {n}$, $p = ({p_txt})$\n"
         "$\\dot x_i = f_i + g_i x_{i+1}^{p_i}$\n$\\dot x_n = f_n + g_n u^{p_n}$",
-        width=2.5, height=rows["S"] - rows["alpha"] + hb, fc=colors["plant"], fs=7)
+        width=w_plant, height=plant_top - plant_bottom, fc=colors["plant"])
 
     for i in range(n):
         s = i + 1
         x = cx[i]
         info = st["steps"][i]
-        texts.append(ax.text(x, rows["bus"] + 0.65, f"Step {s}", ha="center", va="bottom", fontsize=9,
+        texts.append(ax.text(x, rows["bus"] + 0.5, f"Step {s}", ha="center", va="bottom", fontsize=fs(10),
                              fontweight="bold", gid=f"step{s}:header"))
         kind = info["constraint"]
         if kind == "none":
@@ -1030,7 +1190,7 @@ def plot_block_diagram(controller, ax=None):
             ctext = f"{kind}: {ivs}"
         xi = "e_1" if s == 1 else f"x_{s}"
         box("S", s, x, rows["S"], f"stretching $S_{s}(t)$ (15)\n$\\eta_{s} = {xi} S_{s}$ (16)\n{ctext}",
-            fc=colors["S"], fs=7)
+            fc=colors["S"], size=7.5)
         box("nmf", s, x, rows["nmf"],
             f"NMF (17)-(19)\n$\\chi_{s} = {xi} / (\\hbar_{{{s}1}} \\hbar_{{{s}2}})$", fc=colors["nmf"])
         ztxt = "$z_1 = \\chi_1$" if s == 1 else f"$z_{s} = \\chi_{s} - \\alpha_{s - 1}$"
@@ -1049,23 +1209,23 @@ def plot_block_diagram(controller, ax=None):
         arrow(x - 0.55, rows["kappa"] + 0.85 / 2, x - 0.55, rows["theta"] - hb / 2, text=f"$\\bar\\kappa_{s}$")
         if s < n:  # alpha_i enters z_{i+1}
             arrow(x + w / 2, rows["alpha"], cx[i + 1] - w / 2, rows["z"] - 0.15, text=None)
-            texts.append(ax.text(0.5 * (x + cx[i + 1]), 0.5 * (rows["alpha"] + rows["z"]) - 0.25, f"$\\alpha_{s}$",
-                                 fontsize=7, ha="center", va="top", color="0.2"))
+            texts.append(ax.text(x + w / 2 + 0.04, rows["alpha"] - 0.08, f"$\\alpha_{s}$", fontsize=fs(7.5),
+                                 ha="left", va="top", color="0.2"))
     # e_1 into step 1, u into the plant, states back along the bus
-    arrow(x_left + 1.9 / 2, rows["S"], cx[0] - w / 2, rows["S"])
-    arrow(cx[-1] + w / 2, rows["alpha"], x_plant - 1.25, rows["alpha"], text="$u$")
-    bus_x = [x_left, x_plant]
-    plant_top = 0.5 * (rows["S"] + rows["alpha"]) + 0.5 * (rows["S"] - rows["alpha"] + hb)
+    arrow(x_left + w_ref / 2, rows["S"], cx[0] - w / 2, rows["S"])
+    arrow(cx[-1] + w / 2, rows["alpha"], x_plant - w_plant / 2, rows["alpha"])
+    texts.append(ax.text(0.5 * (cx[-1] + w / 2 + x_plant - w_plant / 2), rows["alpha"] + 0.08, "$u$",
+                         fontsize=fs(7.5), ha="center", va="bottom", color="0.2"))
     arrows.extend(ax.plot([x_plant, x_plant, x_left], [plant_top, rows["bus"], rows["bus"]], color="0.2", lw=1.2))
     arrow(x_left, rows["bus"], x_left, rows["S"] + hb / 2, text="$x_1$")
     xs = ", ".join(f"x_{k + 1}" for k in range(n)) if n <= 3 else f"x_1, \\ldots, x_{n}"
-    texts.append(ax.text(0.5 * (bus_x[0] + bus_x[1]), rows["bus"] + 0.12,
-                         f"states $x = [{xs}]^T$ fed back", ha="center", va="bottom", fontsize=7.5, color="0.2"))
+    texts.append(ax.text(0.5 * (cx[-1] + w / 2 + x_plant), rows["bus"] + 0.1,
+                         f"states $x = [{xs}]^T$ fed back", ha="center", va="bottom", fontsize=fs(7.5), color="0.2"))
     # y_d, dy_d/dt (and x) are the fuzzy inputs Z_i of every step
     arrows.extend(ax.plot([x_left, x_left], [rows["nmf"] - hb / 2, rows["theta"]], color="0.5", lw=1.0))
     arrow(x_left, rows["theta"], cx[0] - w / 2, rows["theta"], color="0.5")
     texts.append(ax.text(x_left + 0.08, 0.5 * (rows["nmf"] + rows["theta"]) - 0.4,
-                         "$y_d$, $\\dot y_d$\nin $Z_i$", fontsize=6.5, ha="left", va="center", color="0.4"))
+                         "$y_d$, $\\dot y_d$\nin $Z_i$", fontsize=fs(7.5), ha="left", va="center", color="0.4"))
     return {"ax": ax, "boxes": boxes, "texts": texts, "arrows": arrows, "columns": columns, "structure": st}
 
 

@@ -1,6 +1,7 @@
 """pptc/plotting.py: generic drawing, data in and artists out; no knowledge of the paper's figures."""
 import ast
 import math
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -166,7 +167,7 @@ def test_stopped_run_marked_with_x_and_status(ex2_boundary_run):
     r = ex2_boundary_run
     assert r.status == "boundary"  # conftest: e_1 meets its bound before 2 pi
     h = plotting.plot_result(r, label="run")
-    assert f"[boundary at t = {r.t[-1]:.4g} s]" in h["legend_entries"][0]
+    assert f"[boundary at t = {r.t[-1]:.3g} s]" in h["legend_entries"][0]  # 3 digits, as the captions
     assert h["stop"] and all(m.get_marker() == "x" for m in h["stop"])
     assert all(m.get_xdata()[0] == r.t[-1] for m in h["stop"])
 
@@ -196,6 +197,86 @@ def test_wide_boundaries_turn_the_panel_symlog_unless_told(ex2_run_fine):
     assert big["scales"][("x3", "zoom")] == "linear"
     forced = plotting.plot_runs([r], rows=["x2", "x3"], zoom=0.5, wide=("x2",))
     assert forced["scales"][("x2", "whole")] == "symlog" and forced["scales"][("x3", "whole")] == "linear"
+
+
+def test_symlog_ticks_are_few_decimals_and_major_only(ex2_run_fine):
+    assert [plotting.symlog_tick_label(v) for v in (0.0, 0.1, -0.1, 1.0, -1.0, 10.0, 1000.0, 0.001)] == \
+        ["0", "0.1", "\N{MINUS SIGN}0.1", "1", "\N{MINUS SIGN}1", "10", "1000", "0.001"]
+    assert plotting.symlog_tick_label(1e5) == "$10^{5}$" and plotting.symlog_tick_label(-1e6) == "$-10^{6}$"
+    h = plotting.plot_runs([ex2_run_fine], rows=["e1", "x2", "x3"], zoom=0.5, wide=("e1", "x2"))
+    h["figure"].canvas.draw()
+    seen = 0
+    for (row, col), scale in h["scales"].items():
+        if scale != "symlog":
+            continue
+        ax = h["axes"][(row, col)]
+        seen += 1
+        ticks = ax.get_yticks()
+        labels = [t.get_text() for t in ax.get_yticklabels()]
+        assert 0.0 in ticks and len(ticks) <= 5, (row, ticks)
+        assert not any("^" in s for s in labels), labels  # no 10^-1 beside 0: decimals
+        assert len(ax.yaxis.get_minorticklocs()) == 0
+    assert seen == 2
+    labels = {t.get_text() for t in h["axes"][("e1", "whole")].get_yticklabels()}
+    assert "0" in labels and all(re.fullmatch("\N{MINUS SIGN}?[0-9]+(\\.[0-9]+)?", s) for s in labels), labels
+
+
+def test_symlog_ticks_leave_room_on_a_short_panel():
+    fig = plt.figure(figsize=(4, 0.9))
+    ax = fig.add_axes((0.2, 0.1, 0.7, 0.8))
+    plotting._set_symlog(ax, 10.0, (-3000.0, 3000.0))
+    ticks = list(ax.get_yticks())
+    assert 0.0 in ticks and 1000.0 in ticks and -1000.0 in ticks  # 0 and the outer decade first
+    assert 10.0 not in ticks  # too close to 0 at 0.72 inches
+    tall = plt.figure(figsize=(4, 4)).add_axes((0.2, 0.1, 0.7, 0.8))
+    plotting._set_symlog(tall, 10.0, (-3000.0, 3000.0))
+    assert sorted(tall.get_yticks()) == [-1000.0, -10.0, 0.0, 10.0, 1000.0]
+    small = plt.figure(figsize=(4, 2)).add_axes((0.2, 0.1, 0.7, 0.8))  # an e_1 panel: linear up to 0.1
+    plotting._set_symlog(small, 0.1, (-2.0, 2.0))
+    small.set_ylim(-2.0, 2.0)
+    small.figure.canvas.draw()
+    assert [t.get_text() for t in small.get_yticklabels()] == ["\N{MINUS SIGN}1", "\N{MINUS SIGN}0.1", "0", "0.1", "1"]
+
+
+def test_nice_width():
+    assert plotting.nice_width(0.0069) == 0.012 and plotting.nice_width(0.01) == 0.015
+    assert plotting.nice_width(0.2) == 0.3 and plotting.nice_width(0.6) == 1.0
+    with pytest.raises(ValueError, match="`t_end` must be a positive number"):
+        plotting.nice_width(0.0)
+
+
+def test_a_row_with_its_own_zoom(res1):
+    h = plotting.plot_runs([res1], rows=["x2", "u"], zoom=0.5, row_zoom={"x2": 0.05}, overlays={"x2": ("alpha1",)})
+    ax, below = h["axes"][("x2", "zoom")], h["axes"][("u", "zoom")]
+    assert ax.get_xlim()[1] == pytest.approx(0.05) and below.get_xlim()[1] == pytest.approx(0.5)
+    assert h["zooms"] == {"x2": 0.05, "u": 0.5}
+    assert ax.get_title(loc="left") == "zoom: first 0.05 s"
+    t, a = (np.asarray(v, float) for v in h["overlays"][(0, "x2", "alpha1", "zoom")].get_data())
+    assert t.max() <= 0.05 + 1e-12 and t.max() > 0.04
+    h["figure"].canvas.draw()
+    assert any(lb.get_text() for lb in ax.get_xticklabels())  # its own time ticks
+    assert h["axes"][("x2", "whole")].get_xlim() == h["axes"][("u", "whole")].get_xlim()  # the rest still shared
+    with pytest.raises(ValueError, match="`row_zoom` names the row 'e1'"):
+        plotting.plot_runs([res1], rows=["x2", "u"], zoom=0.5, row_zoom={"e1": 0.05})
+    with pytest.raises(ValueError, match="`row_zoom` needs a zoom column"):
+        plotting.plot_runs([res1], rows=["x2", "u"], zoom=None, row_zoom={"x2": 0.05})
+
+
+def test_boundaries_before_the_constraint_starts_are_dotted_and_lighter(res1):
+    r = res1  # x_2 constrained from t = 8
+    h = plotting.plot_runs([r], rows=["x2", "u"], zoom=0.5, pending=("x2",))
+    lo, hi = h["pending"][(0, "x2", "whole")]
+    t, up = (np.asarray(v, float) for v in hi.get_data())
+    start = float(r.t[np.argmax(r.S[1] >= 1.0 - 1e-12)])
+    assert t.max() == pytest.approx(start) and t.min() == 0.0  # up to the start of the constraint
+    np.testing.assert_allclose(up, np.interp(t, r.t, r.H[1]), rtol=1e-9)
+    np.testing.assert_allclose(lo.get_ydata(), -np.interp(lo.get_xdata(), r.t, r.L[1]), rtol=1e-9)
+    assert hi.get_linestyle() == ":" and (hi.get_alpha() or 1.0) <= 1.0
+    assert any("before the constraint starts" in s for s in h["legend_entries"])
+    ylo, yhi = h["axes"][("x2", "whole")].get_ylim()
+    assert yhi >= np.nanmax(up[t >= 0.5]) and ylo <= -np.nanmax(r.L[1][r.t < start])
+    plain = plotting.plot_runs([r], rows=["x2", "u"], zoom=0.5)
+    assert not plain["pending"] and not any("before the constraint" in s for s in plain["legend_entries"])
 
 
 def test_choose_zoom_and_transient_end(res1):
@@ -266,6 +347,31 @@ def test_block_diagram_has_one_column_per_step(which, n, ex1_ctrl, ex2_ctrl):
         assert f"$p_{i} = {p}$" in text
     assert f"u = \\alpha_{n}" in text
     assert h["structure"]["n"] == n and len(h["columns"]) == n
+
+
+@pytest.mark.parametrize("width", [8.0, 10.0])
+def test_block_diagram_fills_its_figure(width, ex1_ctrl):
+    """Fig. 2 without empty margins: the boxes reach the figure's edges, and the text follows its width."""
+    h = plotting.plot_block_diagram(ex1_ctrl, width=width)
+    fig = h["ax"].figure
+    assert tuple(fig.get_size_inches()) == pytest.approx(plotting.block_diagram_size(2, width))
+    assert fig.get_size_inches()[1] < 0.65 * width  # not the 14 x 7 inches of old
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    drawn = [p.get_window_extent(r) for p in h["boxes"].values()] + [t.get_window_extent(r) for t in h["texts"]]
+    x0, x1 = min(b.x0 for b in drawn), max(b.x1 for b in drawn)
+    y0, y1 = min(b.y0 for b in drawn), max(b.y1 for b in drawn)
+    W, H = fig.bbox.width, fig.bbox.height
+    assert x0 < 0.03 * W and x1 > 0.97 * W and y0 < 0.03 * H and y1 > 0.95 * H
+    for t in h["texts"]:  # every text inside the figure
+        b = t.get_window_extent(r)
+        assert b.x0 >= -1 and b.x1 <= W + 1 and b.y0 >= -1 and b.y1 <= H + 1, t.get_text()
+    for (key, step), p in h["boxes"].items():  # and each box's text inside its box
+        tx = next(t for t in h["texts"] if t.get_gid() == p.get_gid())
+        bt, bp = tx.get_window_extent(r), p.get_window_extent(r)
+        assert bt.x0 >= bp.x0 - 1 and bt.x1 <= bp.x1 + 1 and bt.y0 >= bp.y0 - 1 and bt.y1 <= bp.y1 + 1, tx.get_text()
+    size = next(t for t in h["texts"] if t.get_gid() == "step1:header").get_fontsize()
+    assert size == pytest.approx(10.0 * width / (plotting.block_diagram_size(2)[0]))
 
 
 def test_block_diagram_reads_the_constraints_and_order():
