@@ -10,6 +10,10 @@ The claims (Section IV):
 * Fig. 9: "the same control performance as ... [47] with smaller control energy consumption";
 * Figs. 6, 11: "[20] requires that the initial states ... be within the constraint boundaries,
   while the proposed method is applicable to any bounded initial states".
+
+How every table of the book prints (this table and those of :mod:`pptc.pages`): :func:`fmt` (three
+significant digits), the header words of :data:`HEADERS`, and the marks of :data:`MARK_LEGEND`
+(:func:`metric_cell` and its siblings).
 """
 from __future__ import annotations
 
@@ -18,7 +22,9 @@ import math
 from .metrics import compute_metrics
 
 __all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
-           "verdict_sentence", "matched_verdict", "tradeoff", "matched_accuracy", "TRADEOFF_LADDERS"]
+           "verdict_sentence", "matched_verdict", "tradeoff", "matched_accuracy", "TRADEOFF_LADDERS", "fmt",
+           "NOT_RUN", "MARK_LEGEND", "HEADERS", "LAW", "margin_header", "metric_cell", "u0_cell", "status_cell",
+           "tracks_cell", "horizon_cell"]
 
 # g_lower ladders of the accuracy/input trade-off (both controllers scale every alpha_i by
 # 1/g_lower); [47] is kept to the values it runs in well under a second
@@ -45,69 +51,135 @@ def comparison_table(figure, results) -> list[dict]:
                      "as_printed": run.as_printed, "status": res.status,
                      **{k: m[k] for k in TABLE_KEYS if k != "status"}, "tolerance": m["tolerance"],
                      "has_data": bool(res.t.size > 1), "complete": m.get("complete"), "horizon": m.get("horizon"),
-                     "tracks": m.get("tracks"), "verdict": m.get("verdict")})
+                     "tracks": m.get("tracks"), "verdict": m.get("verdict"), "t_end": float(res.t_final),
+                     "free": [not getattr(c, "active", True) for c in run.constraints]})
     return rows
 
 
-# the marks of the tables: a metric of a truncated run, no data, not defined
-MARK_LEGEND = ("`[v]`: taken over the run's own horizon only (it stopped before its t_final), not comparable "
-               "with the complete runs; `-`: not run (refused at t = 0, no data); `n/a`: not defined for this run "
-               "(never settled to the tolerance, stopped before T, a signal not finite, or the state is never constrained).")
-
-
-def _num(v):
-    return f"{v:.4g}"
-
-
-def _cell(v, row):
-    """A metric as the table shows it: ``-`` no data, ``n/a`` not defined, ``[v]`` truncated run."""
-    if isinstance(v, list):
-        return ", ".join(_cell(x, row) for x in v)
+# --------------------------------------------------------------------------- how every table prints
+def fmt(v, digits: int = 3) -> str:
+    """``v`` to ``digits`` significant digits, as every table and caption of the book prints a number:
+    0.0959, 17.8, 1150, 1.19e+06 (an exponent from 1e5 on and below 1e-3); ``none`` for None."""
     if v is None:
-        return "-" if not row.get("has_data", True) else "n/a"
-    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return "none"
+    v = float(v)
+    if not math.isfinite(v):
         return str(v)
-    return f"[{_num(v)}]" if row.get("complete") is False else _num(v)
+    x = float(f"{v:.{digits}g}")
+    if x != 0 and (abs(x) >= 1e5 or abs(x) < 1e-3):
+        return f"{x:.{digits - 1}e}"
+    return f"{x:g}"
 
 
-def _horizon_cell(row):
-    if not row.get("has_data", True):
-        return "-"
+NOT_RUN = "—"  # the mark of a run refused at t = 0 (nothing integrated)
+# the marks of every table: a metric of a truncated run, not run, not defined, not measurable, not constrained
+MARK_LEGEND = (
+    "Marks: `[v]` a number taken over the part of the run that was integrated only (the run stopped before its "
+    "horizon), not comparable with a complete run ($\\lvert u(0)\\rvert$, a value at t = 0, is never bracketed); "
+    "`—` not run (the initial state was refused at t = 0, nothing was integrated); `none` the quantity does not "
+    "exist for this complete run (it never settles within the tolerance); `n/a` not measurable because the run "
+    "stopped first (no sample after T, or a signal not finite); `free` the state is not constrained in this run."
+)
+# the header words of every table (MyST/GitHub Markdown: the math renders in the book and on GitHub)
+HEADERS = {
+    "run": "run", "law": "law", "what": "what", "status": "status", "tracks": "tracks",
+    "settling_time": "settling time (s)", "max_abs_e1_after_T": r"$\max\lvert e_1\rvert$ after $T$",
+    "abs_u0": r"$\lvert u(0)\rvert$", "peak_abs_u": r"peak $\lvert u\rvert$",
+    "peak_abs_u_0_01": r"peak $\lvert u\rvert$ on $[0, 0.1]$ s", "energy": r"energy $\int u^2\,dt$",
+    "horizon": "horizon (s)",
+}
+LAW = {"pptc": "proposed", "ref47": "[47]", "ref20": "[20]"}  # the law column: the words of the figures
+
+
+def margin_header(i: int) -> str:
+    """The header of the margin of state ``i`` (0-based): ``margin $e_1$``, ``margin $x_2$``, ..."""
+    return f"margin ${'e_1' if i == 0 else f'x_{i + 1}'}$"
+
+
+def _has_data(row) -> bool:
+    return bool(row.get("has_data", True)) and row.get("status") != "infeasible"
+
+
+def _complete(row) -> bool:
+    c = row.get("complete")
+    return (row.get("status") == "ok") if c is None else bool(c)
+
+
+def metric_cell(v, row) -> str:
+    """A metric as every table shows it: the not-run mark, ``none`` (a complete run: the quantity does not
+    exist), ``n/a`` (the run stopped first), ``[v]`` (a number of a truncated run), or the number."""
+    if not _has_data(row):
+        return NOT_RUN
+    if isinstance(v, str):
+        return v
+    if v is None:
+        return "none" if _complete(row) else "n/a"
+    return fmt(v) if _complete(row) else f"[{fmt(v)}]"
+
+
+def u0_cell(row, v) -> str:
+    """|u(0)| is a value at t = 0: complete even for a run that stopped later (never bracketed)."""
+    if not _has_data(row):
+        return NOT_RUN
+    return fmt(v) if v is not None else "n/a"
+
+
+def status_cell(status: str, t_end: float) -> str:
+    """``ok``, ``infeasible (not run)`` or ``boundary at t = 17.8 s``."""
+    if status == "infeasible":
+        return "infeasible (not run)"
+    if status == "ok":
+        return "ok"
+    return f"{status} at t = {fmt(t_end)} s"
+
+
+def tracks_cell(row) -> str:
+    if not _has_data(row):
+        return NOT_RUN
+    return {True: "yes", False: "no"}.get(row.get("tracks"), "n/a")
+
+
+def horizon_cell(row) -> str:
+    """``[0, 50]``, ``[0, 8.49e-06] only`` (a truncated run), the not-run mark."""
+    if not _has_data(row):
+        return NOT_RUN
     h = row.get("horizon")
     if not h:
         return "n/a"
-    text = f"[{h[0]:.4g}, {h[1]:.4g}]"
-    return text + " only" if row.get("complete") is False else text
+    return f"[{fmt(h[0])}, {fmt(h[1])}]" + ("" if _complete(row) else " only")
 
 
-def _tracks_cell(row):
-    tr = row.get("tracks")
-    if tr is True:
-        return "yes"
-    if tr is False:
-        return "no"
-    return "-" if not row.get("has_data", True) else "n/a"
+def _margin_cells(row, n):
+    mm = list(row.get("min_margin") or []) + [None] * n
+    free = list(row.get("free") or []) + [False] * n
+    return [metric_cell("free" if free[i] else mm[i], row) for i in range(n)]
 
 
 def table_legend(rows=None) -> str:
-    """The line under a table that says what ``[v]``, ``-`` and ``n/a`` mean."""
+    """The line under a table that says what its marks mean (the same for every table of the book)."""
     return MARK_LEGEND
 
 
 def table_markdown(rows, legend: bool = True) -> str:
     """The table as Markdown (for the command line and the book), with the legend of its marks.
 
-    Every metric of a run that did not reach its t_final is in brackets and the ``horizon``
-    column says over which interval it was taken, so that a truncated run's numbers are never
-    read as those of a complete run; ``-`` is "not run", ``n/a`` "not defined".
+    The cells read as those of :func:`pptc.pages.metrics_table`: three significant digits, the same
+    header words and the same marks (:data:`MARK_LEGEND`). Every metric of a run that did not reach
+    its t_final is in brackets and the ``horizon`` column says over which interval it was taken, so
+    that a truncated run's numbers are never read as those of a complete run.
     """
-    head = ["run", "controller", "status", "tracks", "horizon (s)", "settling time (s)", "max abs e1 after T",
-            "abs u(0)", "peak abs u on [0, 0.1]", "energy (int u^2)", "min margin per state"]
-    keys = ["settling_time", "max_abs_e1_after_T", "abs_u0", "peak_abs_u_0_01", "energy", "min_margin"]
+    n = max((len(r.get("min_margin") or []) for r in rows), default=0)
+    head = ([HEADERS[k] for k in ("run", "law", "status", "tracks", "settling_time", "max_abs_e1_after_T")]
+            + [margin_header(i) for i in range(n)]
+            + [HEADERS[k] for k in ("abs_u0", "peak_abs_u_0_01", "energy", "horizon")])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cells = [r["run"], r["controller"], r["status"], _tracks_cell(r), _horizon_cell(r)]
-        cells += [_cell(r[k], r) for k in keys]
+        cells = [r["run"], LAW.get(r["controller"], r["controller"]),
+                 status_cell(r["status"], r.get("t_end", (r.get("horizon") or [0.0, 0.0])[1])), tracks_cell(r),
+                 metric_cell(r["settling_time"], r), metric_cell(r["max_abs_e1_after_T"], r)]
+        cells += _margin_cells(r, n)
+        cells += [u0_cell(r, r["abs_u0"]), metric_cell(r["peak_abs_u_0_01"], r), metric_cell(r["energy"], r),
+                  horizon_cell(r)]
         lines.append("| " + " | ".join(cells) + " |")
     if legend:
         lines += ["", table_legend(rows)]

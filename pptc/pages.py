@@ -20,19 +20,22 @@ figure once (:func:`pptc.figures.simulate_figure`) and pass the results here.
   :func:`tradeoff_table` and :func:`plot_tradeoff` (|u(0)| against max |e_1| after T for both
   laws over g_lower), :func:`verdict_list` (verdict sentences as a Markdown list).
 
-Marks used in every table here: ``[v]`` a number taken over the part of a run that was
-integrated (the run stopped before its horizon); ``—`` not run (refused at t = 0, nothing
-integrated); ``none`` a quantity that does not exist for a complete run (it never settles);
-``n/a`` not measurable because the run stopped first (no sample after T, a signal not finite);
-``free`` the state is not constrained in that run.
+Every table of the book prints its numbers and marks the same way, through
+:mod:`pptc.comparisons` (:func:`fmt`: three significant digits; the header words of
+:data:`pptc.comparisons.HEADERS`; the marks of :data:`METRICS_LEGEND`): ``[v]`` a number taken over
+the part of a run that was integrated (the run stopped before its horizon); ``—`` not run
+(refused at t = 0, nothing integrated); ``none`` a quantity that does not exist for a complete
+run (it never settles); ``n/a`` not measurable because the run stopped first (no sample after T,
+a signal not finite); ``free`` the state is not constrained in that run.
 """
 from __future__ import annotations
 
-import math
 import re
 
 import numpy as np
 
+from .comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
+                          status_cell, tracks_cell, u0_cell)
 from .feasibility import check_run
 from .metrics import compute_metrics
 from .report import markdown_table
@@ -43,29 +46,9 @@ __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choi
            "ref47_gain_table", "comparison_table", "transpose_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
            "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure"]
 
-NOT_RUN = "—"
-METRICS_LEGEND = (
-    "Marks: `[v]` a number taken over the part of the run that was integrated only (the run stopped before its "
-    "horizon), not comparable with a complete run ($\\lvert u(0)\\rvert$, a value at t = 0, is never bracketed); `—` not run (the initial state was refused at t = 0, nothing "
-    "was integrated); `none` the quantity does not exist for this complete run (it never settles within the "
-    "tolerance); `n/a` not measurable because the run stopped first (no sample after T, or a signal not finite); "
-    "`free` the state is not constrained in this run."
-)
-_CONTROLLER = {"pptc": "proposed", "ref47": "[47]", "ref20": "[20]"}
+METRICS_LEGEND = MARK_LEGEND  # the marks of every table of the book (pptc.comparisons.MARK_LEGEND)
+_CONTROLLER = LAW
 BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
-
-
-def fmt(v, digits: int = 3) -> str:
-    """``v`` to ``digits`` significant digits: 0.0959, 17.8, 1150, 1.19e+06 (exponent from 1e5 on)."""
-    if v is None:
-        return "none"
-    v = float(v)
-    if not math.isfinite(v):
-        return str(v)
-    x = float(f"{v:.{digits}g}")
-    if x != 0 and (abs(x) >= 1e5 or abs(x) < 1e-3):
-        return f"{x:.{digits - 1}e}"
-    return f"{x:g}"
 
 
 def md_escape(text: str) -> str:
@@ -105,44 +88,6 @@ def run_row(run, result, number: int | None = None) -> dict:
             "message": result.message}
 
 
-def _cell(v, row) -> str:
-    if not row["has_data"]:
-        return NOT_RUN
-    if isinstance(v, str):
-        return v
-    if v is None:
-        return "none" if row["complete"] else "n/a"
-    return f"[{fmt(v)}]" if not row["complete"] else fmt(v)
-
-
-def _u0_cell(row) -> str:
-    """|u(0)| is a value at t = 0: complete even for a run that stopped later (never bracketed)."""
-    if not row["has_data"]:
-        return NOT_RUN
-    return fmt(row["abs_u0"]) if row["abs_u0"] is not None else "n/a"
-
-
-def _status_cell(row) -> str:
-    if row["status"] == "infeasible":
-        return "infeasible (not run)"
-    if row["status"] == "ok":
-        return "ok"
-    return f"{row['status']} at t = {fmt(row['t_end'])} s"
-
-
-def _tracks_cell(row) -> str:
-    if not row["has_data"]:
-        return NOT_RUN
-    return {True: "yes", False: "no"}.get(row["tracks"], "n/a")
-
-
-def _horizon_cell(row) -> str:
-    if not row["has_data"]:
-        return NOT_RUN
-    a, b = row["horizon"]
-    return f"[{fmt(a)}, {fmt(b)}]" + ("" if row["complete"] else " only")
-
-
 def metrics_table(figure, results, *, caption: str, name: str | None = None, runs=None,
                   layout: str = "columns") -> str:
     """A captioned MyST table of the runs of ``figure`` (a :class:`pptc.scenarios.Figure`), with its legend.
@@ -171,9 +116,9 @@ def metrics_table(figure, results, *, caption: str, name: str | None = None, run
     if layout not in ("columns", "rows"):
         raise ValueError(f"`layout` must be 'columns' or 'rows'; got layout={layout!r}.")
     n = max(r.system.n for r in figure.runs)
-    measures = (["what", "status", "tracks", "settling time (s)", r"$\max\lvert e_1\rvert$ after $T$"]
-                + [f"margin ${_state(i)}$" for i in range(n)]
-                + [r"$\lvert u(0)\rvert$", r"peak $\lvert u\rvert$", r"energy $\int u^2\,dt$", "horizon (s)"])
+    measures = ([HEADERS[k] for k in ("what", "status", "tracks", "settling_time", "max_abs_e1_after_T")]
+                + [margin_header(i) for i in range(n)]
+                + [HEADERS[k] for k in ("abs_u0", "peak_abs_u", "energy", "horizon")])
     heads, cols = [], []
     for k, run in enumerate(figure.runs, start=1):
         if runs is not None and run.name not in runs:
@@ -181,10 +126,10 @@ def metrics_table(figure, results, *, caption: str, name: str | None = None, run
         row = run_row(run, results[run.name], k)
         margins = row["margins"] + ["free"] * (n - len(row["margins"]))
         heads.append(f"({k}) `{run.name}`")
-        cols.append([md_escape(run.label), _status_cell(row), _tracks_cell(row), _cell(row["settling_time"], row),
-                     _cell(row["max_abs_e1_after_T"], row)] + [_cell(v, row) for v in margins]
-                    + [_u0_cell(row)] + [_cell(row[key], row) for key in ("peak_abs_u", "energy")]
-                    + [_horizon_cell(row)])
+        cols.append([md_escape(run.label), status_cell(row["status"], row["t_end"]), tracks_cell(row),
+                     metric_cell(row["settling_time"], row), metric_cell(row["max_abs_e1_after_T"], row)]
+                    + [metric_cell(v, row) for v in margins] + [u0_cell(row, row["abs_u0"])]
+                    + [metric_cell(row[key], row) for key in ("peak_abs_u", "energy")] + [horizon_cell(row)])
     if layout == "columns":
         table = markdown_table(["measure"] + heads, [[m] + [c[j] for c in cols] for j, m in enumerate(measures)])
     else:
@@ -456,9 +401,10 @@ def markdown_table_raw(header, rows) -> str:
 def comparison_table(figure, results, *, caption: str, name: str | None = None, runs=None) -> str:
     """The :mod:`pptc.comparisons` table of ``figure``, one column per run, captioned, with its legend.
 
-    The cells are those of :func:`pptc.comparisons.table_markdown` (its marks ``[v]``, ``-``,
-    ``n/a``); the table is transposed so that a figure of a few runs fits a page, the columns are
-    numbered as the figure's legend numbers its runs, and ``runs`` selects some of them.
+    The cells are those of :func:`pptc.comparisons.table_markdown` (the marks of
+    :data:`METRICS_LEGEND`, as every table); the table is transposed so that a figure of a few runs
+    fits a page, the columns are numbered as the figure's legend numbers its runs, and ``runs``
+    selects some of them.
     """
     from . import comparisons
 
@@ -511,8 +457,8 @@ def tradeoff_table(trades: dict, *, caption: str, name: str | None = None, toler
                 rows.append([fig.replace("fig", "Fig. "), _CONTROLLER[key], fmt(r["g_lower"]), r["status"],
                              (fmt(e) + within) if ok else "n/a", fmt(r["abs_u0"]) if ok else "n/a",
                              fmt(r["energy"]) if ok else "n/a"])
-    head = ["figure", "law", r"$\underline g$", "status", r"$\max\lvert e_1\rvert$ after $T$", r"$\lvert u(0)\rvert$",
-            r"energy $\int u^2\,dt$"]
+    head = ["figure", HEADERS["law"], r"$\underline g$", HEADERS["status"], HEADERS["max_abs_e1_after_T"],
+            HEADERS["abs_u0"], HEADERS["energy"]]
     opts = f":name: {name}\n" if name else ""
     return f":::{{table}} {caption}\n{opts}\n{markdown_table(head, rows)}\n:::"
 

@@ -1,15 +1,17 @@
 """The comparison tables and verdicts as written (pptc.comparisons): marks and sentences.
 
 A metric of a run that stopped before its t_final is never shown like one of a complete run;
-"not run" (``-``) and "not defined" (``n/a``) differ, with a legend; every verdict is a sentence
-with its numbers that names the runs compared.
+"not run" (``—``), "does not exist" (``none``), "not measurable" (``n/a``) and "not constrained"
+(``free``) differ, with a legend, as in every table of the book (pptc.pages); every verdict is a
+sentence with its numbers that names the runs compared.
 """
 import re
 import warnings
 
 import pytest
 
-from pptc.comparisons import MARK_LEGEND, comparison_table, table_markdown, verdict_sentence, verdicts
+from pptc import pages
+from pptc.comparisons import MARK_LEGEND, NOT_RUN, comparison_table, fmt, table_markdown, verdict_sentence, verdicts
 from pptc.scenarios import FIGURES
 
 
@@ -32,7 +34,7 @@ def fig4():
 def _row(**kw):
     row = {"run": "r", "controller": "pptc", "status": "ok", "settling_time": 0.5, "max_abs_e1_after_T": 0.01,
            "abs_u0": 12.0, "peak_abs_u_0_01": 12.0, "energy": 79.6, "min_margin": [0.5, None], "has_data": True,
-           "complete": True, "horizon": [0.0, 50.0], "tracks": True}
+           "complete": True, "horizon": [0.0, 50.0], "tracks": True, "t_end": 50.0, "free": [False, True]}
     row.update(kw)
     return row
 
@@ -42,24 +44,46 @@ def _cells(md, run):
     return [c.strip() for c in line.strip("|").split("|")]
 
 
+# the columns of table_markdown, in the order of pptc.pages.metrics_table's measures
+RUN, LAW, STATUS, TRACKS, SETTLE, E1T, M1, M2, U0, PEAK, ENERGY, HORIZON = range(12)
+
+
 def test_marks_truncated_no_data_and_undefined():
     rows = [_row(run="full"),
             _row(run="cut", status="boundary", complete=False, horizon=[0.0, 8.49e-6], settling_time=None,
-                 max_abs_e1_after_T=None, energy=71.0, min_margin=[1.1, 6.5e-7], tracks=None),
+                 max_abs_e1_after_T=None, energy=71.0, min_margin=[1.1, 6.5e-7], tracks=None, t_end=8.49e-6,
+                 free=[False, False]),
             _row(run="never", status="infeasible", has_data=False, complete=False, horizon=[0.0, 0.0],
                  settling_time=None, max_abs_e1_after_T=None, abs_u0=None, peak_abs_u_0_01=None, energy=None,
-                 min_margin=[None, None], tracks=None)]
+                 min_margin=[None, None], tracks=None, t_end=0.0),
+            _row(run="unsettled", settling_time=None, min_margin=[0.123456, 2.0], free=None, energy=1234567.0)]
     md = table_markdown(rows)
-    full, cut, never = _cells(md, "full"), _cells(md, "cut"), _cells(md, "never")
-    assert full[3:6] == ["yes", "[0, 50]", "0.5"] and full[9] == "79.6" and full[10] == "0.5, n/a"
-    assert cut[4] == "[0, 8.49e-06] only"
-    assert cut[9] == "[71]" and cut[10] == "[1.1], [6.5e-07]"  # truncated: bracketed, never bare
-    assert cut[5] == "n/a" and cut[3] == "n/a"  # no settling time, no verdict for a truncated run
-    assert set(never[3:10]) == {"-"} and never[10] == "-, -"  # not run
+    full, cut, never, uns = (_cells(md, r) for r in ("full", "cut", "never", "unsettled"))
+    assert full[STATUS:E1T + 1] == ["ok", "yes", "0.5", "0.01"] and full[ENERGY] == "79.6"
+    assert full[M1:M2 + 1] == ["0.5", "free"] and full[HORIZON] == "[0, 50]" and full[LAW] == "proposed"
+    assert cut[STATUS] == "boundary at t = 8.49e-06 s" and cut[HORIZON] == "[0, 8.49e-06] only"
+    assert cut[ENERGY] == "[71]" and cut[M1:M2 + 1] == ["[1.1]", "[6.50e-07]"]  # truncated: bracketed, never bare
+    assert cut[SETTLE] == "n/a" and cut[TRACKS] == "n/a"  # not measurable: the run stopped first
+    assert cut[U0] == "12"  # a value at t = 0: never bracketed
+    assert never[STATUS] == "infeasible (not run)" and set(never[TRACKS:]) == {NOT_RUN}  # not run
+    assert uns[SETTLE] == "none"  # a complete run that never settles: the quantity does not exist
+    assert uns[M1:M2 + 1] == ["0.123", "2"] and uns[ENERGY] == "1.23e+06"  # 3 significant digits
     assert md.rstrip().endswith(MARK_LEGEND)
     # no number of the truncated run stands bare in a metric column
-    for c in cut[5:]:
-        assert not re.fullmatch(r"[-+0-9.e]+(, [-+0-9.e]+)*", c), c
+    for c in cut[SETTLE:HORIZON]:
+        assert c == "12" or not re.fullmatch(r"[-+0-9.e]+(, [-+0-9.e]+)*", c), c
+
+
+def test_every_table_reads_the_same():
+    """The comparisons table and the pages tables share their digits, marks, header words and legend."""
+    assert pages.fmt is fmt and pages.NOT_RUN == NOT_RUN and pages.METRICS_LEGEND == MARK_LEGEND
+    for mark in ("`[v]`", f"`{NOT_RUN}`", "`none`", "`n/a`", "`free`"):
+        assert mark in MARK_LEGEND
+    head = _cells(table_markdown([_row()]), "run")
+    assert head == ["run", "law", "status", "tracks", "settling time (s)", r"$\max\lvert e_1\rvert$ after $T$",
+                    "margin $e_1$", "margin $x_2$", r"$\lvert u(0)\rvert$", r"peak $\lvert u\rvert$ on $[0, 0.1]$ s",
+                    r"energy $\int u^2\,dt$", "horizon (s)"]
+    assert not any(w in " ".join(head) for w in ("max abs", "abs u", "e1 after", "(int u^2)", "min margin"))
 
 
 def test_fig6_table_marks_the_runs_that_stopped(fig6):
@@ -74,22 +98,22 @@ def test_fig6_table_marks_the_runs_that_stopped(fig6):
         assert r["horizon"][0] == 0.0 and r["horizon"][1] <= res.t_final and r["status"] == res.status
         assert res.status != "ok" or r["horizon"] == [0.0, res.t_final]
         if res.status == "infeasible":
-            assert r["has_data"] is False and r["complete"] is False and cells[4] == "-" and cells[9] == "-"
+            assert r["has_data"] is False and r["complete"] is False
+            assert cells[HORIZON] == NOT_RUN and cells[ENERGY] == NOT_RUN
             seen.add("infeasible")
         elif res.status == "boundary":
-            assert r["complete"] is False and r["tracks"] is None and cells[3] == "n/a"
-            assert cells[4].endswith(" only")
-            for c in cells[5:]:  # every number of the truncated run is bracketed
-                for part in c.split(", "):
-                    assert part == "n/a" or (part.startswith("[") and part.endswith("]")), (r["run"], c)
+            assert r["complete"] is False and r["tracks"] is None and cells[TRACKS] == "n/a"
+            assert cells[HORIZON].endswith(" only") and cells[STATUS] == f"boundary at t = {fmt(res.t_final)} s"
+            for k, c in enumerate(cells[SETTLE:HORIZON], start=SETTLE):  # every number of the truncated run
+                assert k == U0 or c == "n/a" or (c.startswith("[") and c.endswith("]")), (r["run"], c)
             seen.add("boundary")
         else:
-            assert r["complete"] is True and r["tracks"] is True and cells[3] == "yes"
-            assert cells[4] == f"[0, {res.t_final:.4g}]" and not cells[9].startswith("[")
+            assert r["complete"] is True and r["tracks"] is True and cells[TRACKS] == "yes"
+            assert cells[HORIZON] == f"[0, {fmt(res.t_final)}]" and not cells[ENERGY].startswith("[")
             seen.add("ok")
     assert seen == {"infeasible", "boundary", "ok"}
     cut = _cells(md, "fig6-case2-boxA")
-    assert cut[9] == "[71]"  # the issue's example: no longer a bare 71 beside 79.6
+    assert cut[ENERGY] == "[71]"  # the issue's example: no longer a bare 71 beside 79.6
 
 
 def test_fig4_verdicts_are_sentences_with_numbers_and_runs(fig4):
