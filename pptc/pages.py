@@ -44,7 +44,7 @@ __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choi
            "feasibility_numbers", "escape_window", "alpha_outside_box", "funnel_entry", "error_spread", "stop_summary",
            "peak_input_after",
            "ref47_gain_table", "comparison_table", "transpose_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
-           "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure"]
+           "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure", "render_figure"]
 
 METRICS_LEGEND = MARK_LEGEND  # the marks of every table of the book (pptc.comparisons.MARK_LEGEND)
 _CONTROLLER = LAW
@@ -553,19 +553,69 @@ def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
     return d, head, rest
 
 
+class _Rendered:
+    """A figure already rendered: its display data (image first), for ``myst_nb.glue``."""
+
+    def __init__(self, data: dict, metadata: dict):
+        self.data, self.metadata = data, metadata
+
+    def _repr_mimebundle_(self, include=None, exclude=None):
+        return self.data, self.metadata
+
+
+def render_figure(name, figure) -> _Rendered:
+    """``figure`` rendered as the notebook would display it (the IPython display formatter: PNG under
+    the inline backend) or, where that formatter gives no image (no inline backend, no IPython), as a
+    PNG cut to its drawing, as the inline backend cuts it.
+
+    Raises
+    ------
+    RuntimeError
+        Naming the figure and the error when it does not render (e.g. a label that mathtext cannot
+        parse): IPython's formatter only prints such an error and leaves a text line where the figure
+        should be, which a book page would then show without complaint.
+    """
+    import io
+
+    data, meta = {}, {}
+    try:
+        from IPython import get_ipython
+
+        shell = get_ipython()
+    except ImportError:  # pragma: no cover - IPython is a dependency of the book
+        shell = None
+    if shell is not None:
+        data, meta = shell.display_formatter.format(figure)
+    if not any(k.startswith("image/") for k in data):
+        buf = io.BytesIO()
+        try:  # renders what the formatter swallowed, or renders at all outside IPython
+            figure.savefig(buf, format="png", bbox_inches="tight")
+        except Exception as exc:
+            raise RuntimeError(f"figure {name!r} could not be rendered: {type(exc).__name__}: "
+                               f"{' '.join(str(exc).split())}") from exc
+        data = {"image/png": buf.getvalue(), "text/plain": data.get("text/plain", repr(figure))}
+    return _Rendered(data, meta)
+
+
 def glue_figure(name, results, width: float = BOOK_FIGURE_WIDTH):
     """Glue figure ``name`` for a book page: the figure as ``name``, its caption's first paragraph as
     text ``<name>_caption`` and the rest as Markdown ``<name>_legend``; the figure is then closed.
-    Returns the :class:`pptc.figures.FigureDrawing`."""
+    Returns the :class:`pptc.figures.FigureDrawing`.
+
+    A figure that does not render raises (:func:`render_figure`), so that the book build fails
+    instead of showing a line of text where the figure should be."""
     import matplotlib.pyplot as plt
     from IPython.display import Markdown
     from myst_nb import glue
 
     d, head, rest = figure_parts(name, results, width)
-    glue(name, d.figure, display=False)
+    try:
+        shown = render_figure(name, d.figure)
+    finally:
+        plt.close(d.figure)
+    glue(name, shown, display=False)
     glue(f"{name}_caption", head, display=False)
     glue(f"{name}_legend", Markdown(rest), display=False)
-    plt.close(d.figure)
     return d
 
 

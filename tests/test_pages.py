@@ -261,3 +261,54 @@ def test_peak_input_after():
     assert pages.peak_input_after(r, 3.0) == {"t": 4.0, "abs_u": 7.0, "u": -7.0}
     assert pages.peak_input_after(r, 0.0)["abs_u"] == 100.0
     assert pages.peak_input_after(r, 11.0)["t"] is None
+
+
+# --------------------------------------------------------------------------- glue_figure
+def _fake_parts(label):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(3, 2))
+    ax.plot([0, 1], [0, 1])
+    ax.set_xlabel(label)
+    return lambda name, results, width: (SimpleNamespace(figure=fig, name=name), "head", "rest"), fig
+
+
+@pytest.fixture
+def glued(monkeypatch):
+    import myst_nb
+
+    calls = {}
+    monkeypatch.setattr(myst_nb, "glue", lambda name, value, display=True: calls.setdefault(name, value))
+    return calls
+
+
+def test_glue_figure_glues_the_rendered_image(monkeypatch, glued):
+    import matplotlib.pyplot as plt
+
+    parts, fig = _fake_parts(r"$t$ (s)")
+    monkeypatch.setattr(pages, "figure_parts", parts)
+    pages.glue_figure("figX", None)
+    data, _ = glued["figX"]._repr_mimebundle_()
+    assert data["image/png"][:8] == b"\x89PNG\r\n\x1a\n"
+    assert glued["figX_caption"] == "head" and "figX_legend" in glued
+    assert not plt.fignum_exists(fig.number)  # closed
+
+
+@pytest.mark.parametrize("shell", [None, "swallows"])
+def test_glue_figure_fails_loudly_when_the_figure_does_not_render(monkeypatch, glued, shell):
+    """A mathtext error must stop the book, not leave a line of text where the figure should be."""
+    import IPython
+    import matplotlib.pyplot as plt
+
+    parts, fig = _fake_parts(r"$\frac{a$ broken")
+    monkeypatch.setattr(pages, "figure_parts", parts)
+    if shell:  # IPython's display formatter prints the error and returns the text form only
+        fake = SimpleNamespace(display_formatter=SimpleNamespace(format=lambda obj: ({"text/plain": repr(obj)}, {})))
+        monkeypatch.setattr(IPython, "get_ipython", lambda: fake)
+    with pytest.raises(RuntimeError, match=r"figure 'fig7' could not be rendered: ValueError: .*frac"):
+        pages.glue_figure("fig7", None)
+    assert not glued  # nothing glued
+    assert not plt.fignum_exists(fig.number)
