@@ -13,6 +13,12 @@ that could not start (status ``infeasible``) or stopped within that time is name
 with its status and message instead. When a run could not start because its initial state lies
 outside a constraint, that constraint is drawn dotted with the excluded initial state as a hollow
 circle.
+
+Where a figure's claim lives in a detail, the layout shows it and the caption measures it: Fig. 5's
+x_2 row has a zoom of its own on the milliseconds where alpha_1 lies outside x_2's box (its width
+chosen from the data); Fig. 7's lower subgraph draws the funnel before its deferred start and
+says when e_1 enters it and from when the four cases coincide. Every number a caption prints has
+three significant digits, as the tables (:func:`pptc.comparisons.fmt`).
 """
 from __future__ import annotations
 
@@ -23,6 +29,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import plotting
+from .comparisons import fmt
 from .metrics import compute_metrics
 from .scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
@@ -44,6 +51,9 @@ class Group:
     runs: tuple | None = None  # run names; None: every run of the figure
     rows: tuple | None = None  # None: y, every state a run of the group constrains, u
     overlays: tuple = ()  # ((row, (signal, ...)), ...), e.g. (("x2", ("alpha1",)),)
+    alpha_zoom: str | None = None  # a row "x_i" whose right panel zooms on where alpha_{i-1} leaves x_i's box
+    pending: tuple = ()  # state rows whose boundaries are drawn before the constraint starts (a deferred funnel)
+    coincide: bool = False  # the caption says from when the runs of the group coincide (measured)
 
 
 @dataclass(frozen=True)
@@ -71,7 +81,7 @@ LAYOUTS = {
         "The paper's Fig. 5 (full-state constraints): y tracks y_d within the prescribed time, the constraints "
         "are not transgressed, and the virtual control alpha_1 is not within the constraint boundaries of x_2: "
         "the scheme needs no feasibility condition. alpha_1 is drawn dash-dotted beside x_2.",
-        groups=(Group("main", overlays=(("x2", ("alpha1",)),)),)),
+        groups=(Group("main", overlays=(("x2", ("alpha1",)),), alpha_zoom="x2"),)),
     "fig6": Layout(
         "The paper's Fig. 6 compares with [20] from case 1, x0 = [0.5, 0.4] (inside the constraints), and "
         "case 2, x0 = [1.4, 1.2] (outside): the proposed method works in both cases, [20] only in case 1.",
@@ -88,7 +98,8 @@ LAYOUTS = {
         "by t = 2 from any bounded initial value and stays in it.",
         groups=(Group("upper", "Upper subgraph: funnel on e_1 from t = 0", ("fig7-upper",), ("e1", "u")),
                 Group("lower", "Lower subgraph: funnel on e_1 from t = 2, four initial states",
-                      ("fig7-case1", "fig7-case2", "fig7-case3", "fig7-case4"), ("e1", "u")))),
+                      ("fig7-case1", "fig7-case2", "fig7-case3", "fig7-case4"), ("e1", "u"), pending=("e1",),
+                      coincide=True))),
     "fig8": Layout(
         "The paper's Fig. 8: every state constrained on [2 pi, 6 pi]; y tracks y_d within the prescribed time "
         "and the intermittent state constraints are not transgressed. The paper prints no boundary for "
@@ -210,10 +221,24 @@ def is_drawn(result) -> bool:
 
 
 # --------------------------------------------------------------------------- wording
+_NUMBER = re.compile(r"(?<![\w.])-?\d+\.\d+(?:e[-+]?\d+)?(?![\w.])")
+
+
+def _three_digits(text: str) -> str:
+    """``text`` with every decimal number of more than 3 significant digits rounded to 3, as the captions
+    print their own numbers (17.8413 -> 17.8, 7.28796e-06 -> 7.29e-06)."""
+    def one(m):
+        mant = m.group(0).split("e")[0].lstrip("-").replace(".", "").lstrip("0")
+        return fmt(float(m.group(0))) if len(mant.rstrip("0") if "." in m.group(0) else mant) > 3 else m.group(0)
+
+    return _NUMBER.sub(one, text)
+
+
 def _short(msg: str, width: int = 150) -> str:
-    """A status message on one line, without the solver's detail, cut at a clause when long."""
+    """A status message on one line, without the solver's detail, cut at a clause when long; its numbers
+    to 3 significant digits."""
     msg = " ".join(str(msg or "").split())
-    msg = re.sub(r"\s*\(mapping margin [^)]*\)", "", msg).rstrip(".")
+    msg = _three_digits(re.sub(r"\s*\(mapping margin [^)]*\)", "", msg)).rstrip(".")
     if len(msg) > width:
         for sep in (", so ", "; "):
             k = msg.find(sep, 40)
@@ -231,8 +256,9 @@ def _state_word(i: int) -> str:
     return "e_1" if i == 0 else f"x_{i + 1}"
 
 
-def _fmt(v, digits=3):
-    return "-" if v is None else f"{v:.{digits}g}"
+def _fmt(v):
+    """A number as the tables print it (:func:`pptc.comparisons.fmt`: 3 significant digits); ``n/a`` for None."""
+    return "n/a" if v is None else fmt(v)
 
 
 def _num(k: int) -> str:
@@ -254,11 +280,11 @@ def _violations(result) -> list:
             continue
         w = _state_word(i)
         if L <= 0 or H <= 0:
-            out.append((i, f"H_{i + 1}(0) = {H:.3g}" if H <= 0 else f"L_{i + 1}(0) = {L:.3g}"))
+            out.append((i, f"H_{i + 1}(0) = {_fmt(H)}" if H <= 0 else f"L_{i + 1}(0) = {_fmt(L)}"))
         elif xi * S >= H:
-            out.append((i, f"{w}(0) = {xi:.3g} above H_{i + 1}(0) = {H:.3g}"))
+            out.append((i, f"{w}(0) = {_fmt(xi)} above H_{i + 1}(0) = {_fmt(H)}"))
         elif xi * S <= -L:
-            out.append((i, f"{w}(0) = {xi:.3g} below -L_{i + 1}(0) = {-L:.3g}"))
+            out.append((i, f"{w}(0) = {_fmt(xi)} below -L_{i + 1}(0) = {_fmt(-L)}"))
     return out
 
 
@@ -287,7 +313,7 @@ def _measured(run, res) -> str:
         if tracks is None:
             tracks = e <= tol
         parts.append(f"max |e_1| after T = {_fmt(e)} ({'within' if tracks else 'above'} the tolerance "
-                     f"{_fmt(tol, 2)}, 5% of max |y_d|)")
+                     f"{_fmt(tol)}, 5% of max |y_d|)")
     margins = [(i, v) for i, v in enumerate(m.get("min_margin") or []) if v is not None]
     if margins:
         kept = all(v > 0 for _, v in margins)
@@ -300,28 +326,91 @@ def _measured(run, res) -> str:
     complete = m.get("complete")
     if complete is None:
         complete = res.status == "ok"
-    where = "" if complete else f" (over [0, {float(res.t[-1]):.4g}] s only: the run stopped)"
+    where = "" if complete else f" (over [0, {_fmt(float(res.t[-1]))}] s only: the run stopped)"
     return "Measured" + where + ": " + "; ".join(parts) + "."
 
 
-def _alpha_claim(res) -> str:
-    """Fig. 5's claim, measured: where alpha_1 lies outside x_2's box while x_2 stays inside."""
+def _alpha_outside(res, row="x2"):
+    """Where the virtual control alpha_{i-1} lies outside the box (-L_i, H_i) of the state of ``row`` while
+    that state is constrained: ``spans`` ([(t0, t1)] s), ``k`` (the sample of its largest excursion),
+    ``x_inside`` (the state strictly inside its box at every constrained sample); None when never outside."""
+    i = plotting._state_index(row)
     t = np.asarray(res.t, float)
-    a, x2 = np.asarray(res.alpha[0], float), np.asarray(res.x[1], float)
-    on = np.asarray(res.S[1], float) >= 1.0 - 1e-12
-    L, H = np.asarray(res.L[1], float), np.asarray(res.H[1], float)
+    a, x = np.asarray(res.alpha[i - 1], float), np.asarray(res.x[i], float)
+    on = np.asarray(res.S[i], float) >= 1.0 - 1e-12
+    L, H = np.asarray(res.L[i], float), np.asarray(res.H[i], float)
     out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
-    x_in = bool(np.all((x2[on] > -L[on]) & (x2[on] < H[on])))
     if not out.any():
-        return ("Measured: alpha_1 stays inside the box of x_2 throughout, so the run does not show the paper's "
-                "claim that it leaves it.")
-    spans = plotting._active_spans(t, out)
-    k = int(np.argmin(np.where(out, a, np.inf))) if np.any(a[out] < 0) else int(np.argmax(np.where(out, a, -np.inf)))
-    span_txt = _list([f"[{s0:.3g}, {s1:.3g}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
-    side = f"-L_2 = {-L[k]:.3g}" if a[k] <= -L[k] else f"H_2 = {H[k]:.3g}"
-    return (f"Measured: alpha_1 lies outside the box of x_2 on {span_txt} (it reaches {a[k]:.3g} at t = {t[k]:.2g} s, "
-            f"against {side}), while x_2 {'stays inside' if x_in else 'leaves'} the box throughout; so the "
-            f"claim shows only during the first {spans[-1][1] * 1e3:.3g} ms of the run.")
+        return None
+    k = int(np.argmax(np.where(out, np.maximum(-L - a, a - H), -np.inf)))
+    return {"spans": plotting._active_spans(t, out), "k": k, "alpha": float(a[k]), "t": float(t[k]),
+            "bound": float(-L[k]) if a[k] <= -L[k] else float(H[k]), "below": bool(a[k] <= -L[k]),
+            "x_inside": bool(np.all((x[on] > -L[on]) & (x[on] < H[on])))}
+
+
+def _alpha_zoom(res, row, zoom):
+    """The width of ``row``'s own right panel: a round width that shows alpha leaving and re-entering the
+    box (:func:`pptc.plotting.nice_width` of the end of the last excursion); None when alpha never leaves
+    the box or when the zoom column is as narrow already."""
+    al = _alpha_outside(res, row)
+    if al is None or not zoom:
+        return None
+    w = plotting.nice_width(al["spans"][-1][1])
+    return w if w < 0.5 * zoom else None
+
+
+def _alpha_claim(res, row="x2", row_zoom=None) -> str:
+    """Fig. 5's claim, measured: where alpha_1 lies outside x_2's box while x_2 stays inside."""
+    al = _alpha_outside(res, row)
+    i = plotting._state_index(row)
+    if al is None:
+        return (f"Measured: alpha_{i} stays inside the box of x_{i + 1} throughout, so the run does not show the "
+                "paper's claim that it leaves it.")
+    spans = al["spans"]
+    span_txt = _list([f"[{_fmt(s0)}, {_fmt(s1)}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
+    side = f"-L_{i + 1} = {_fmt(al['bound'])}" if al["below"] else f"H_{i + 1} = {_fmt(al['bound'])}"
+    text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches {_fmt(al['alpha'])} at "
+            f"t = {_fmt(al['t'])} s, against {side}), while x_{i + 1} {'stays inside' if al['x_inside'] else 'leaves'} "
+            f"the box throughout; so the claim shows only during the first {_fmt(spans[-1][1] * 1e3)} ms of the run")
+    if row_zoom:
+        text += f", which the right panel of the x_{i + 1} row shows (its first {_fmt(row_zoom * 1e3)} ms)"
+    return text + "."
+
+
+def _funnel_entries(results, runs, row):
+    """{run name: the first sample time from which the state of ``row`` lies strictly inside its unstretched
+    boundaries (-L_i, H_i) at every later sample, also before the constraint starts; None if it ends outside}."""
+    i = plotting._state_index(row)
+    out = {}
+    for run in runs:
+        r = results[run.name]
+        t = np.asarray(r.t, float)
+        xi = np.asarray(r.e1 if i == 0 else r.x[i], float)
+        m = np.minimum(np.asarray(r.H[i], float) - xi, xi + np.asarray(r.L[i], float))
+        bad = np.flatnonzero(~(np.isfinite(m) & (m > 0)))
+        out[run.name] = float(t[0]) if bad.size == 0 else (float(t[bad[-1] + 1]) if bad[-1] + 1 < t.size else None)
+    return out
+
+
+COINCIDE = 0.01  # runs coincide where each drawn signal differs across them by less than this share of its range
+
+
+def _coincide_time(results, runs, rows, frac=COINCIDE):
+    """The first sample time from which the signals of ``rows`` (a state, x_1 for "y", or u) of every run
+    differ across the runs by less than ``frac`` of their range over the runs, at every later sample
+    (the other runs interpolated on the first one's samples); None when they never do or a run stopped."""
+    if len(runs) < 2 or any(results[r.name].status != "ok" for r in runs):
+        return None
+    t = np.asarray(results[runs[0].name].t, float)
+    last = -1
+    for key in rows:
+        S = np.vstack([np.interp(t, np.asarray(results[r.name].t, float), plotting._signal(results[r.name], key))
+                       for r in runs])
+        span = float(np.nanmax(S) - np.nanmin(S))
+        bad = np.flatnonzero(~(S.max(axis=0) - S.min(axis=0) < frac * span))
+        if bad.size:
+            last = max(last, int(bad[-1]))
+    return float(t[last + 1]) if last + 1 < t.size else None
 
 
 # --------------------------------------------------------------------------- drawing
@@ -367,7 +456,7 @@ def draw(name, results=None, *, fig=None, title: bool = False, width: float = WI
     if figure.kind == "stretching":
         d = _draw_stretching(figure, fig, heading, width)
     elif figure.kind == "diagram":
-        d = _draw_diagram(figure, fig, heading)
+        d = _draw_diagram(figure, fig, heading, width)
     else:
         d = _draw_simulation(figure, _results_dict(figure, results), fig, heading, width)
     d.title = figure.title
@@ -416,6 +505,16 @@ def _coincident(results, drawn, tol=0.025):
                 out[b.name] = (a.name, max(devs))
                 break
     return out
+
+
+def _group_row_zoom(group, drawn, rows, results, zoom):
+    """{row: width} of the row of ``group`` whose right panel zooms on where alpha leaves the box."""
+    row = group.alpha_zoom
+    if row is None or row not in rows:
+        return None
+    i = plotting._state_index(row)
+    widths = [w for r in drawn if results[r.name].n > i and (w := _alpha_zoom(results[r.name], row, zoom))]
+    return {row: max(widths)} if widths else None
 
 
 def _draw_simulation(figure, results, fig, heading=None, width=WIDTH):
@@ -508,7 +607,9 @@ def _draw_simulation(figure, results, fig, heading=None, width=WIDTH):
         h = plotting.plot_runs([results[r.name] for r in g_drawn], [labels[r.name] for r in g_drawn], rows=rows,
                                zoom=zoom, overlays=dict(g.overlays), guides=clean,
                                colors=[colors[r.name] for r in g_drawn], linestyles=[styles[r.name] for r in g_drawn],
-                               fig=sub, T=T, t_final=t_final, wide=wide, legend_ncols=2)
+                               fig=sub, T=T, t_final=t_final, wide=wide, legend_ncols=2,
+                               row_zoom=_group_row_zoom(g, g_drawn, rows, results, zoom),
+                               pending=[k for k in g.pending if k in rows])
         handles[g.key] = h
         for (row, col), ax in h["axes"].items():
             axes[(g.key, row, col)] = ax
@@ -551,7 +652,8 @@ def _energy_sentence(results, drawn, number):
         complete = m.get("complete", results[run.name].status == "ok")
         bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, "
                     f"peak |u| = {_fmt(m.get('peak_abs_u'))}, energy {_fmt(m.get('energy'))}"
-                    + ("" if complete else f" (over [0, {float(results[run.name].t[-1]):.4g}] s only: the run stopped)"))
+                    + ("" if complete else f" (over [0, {_fmt(float(results[run.name].t[-1]))}] s only: the run "
+                                           "stopped)"))
     return ("Bottom row: |u| and the control energy int_0^t u^2 ds against t on logarithmic axes (from 1 microsecond "
             "on), so that the initial peaks, which the linear axes merge at t = 0, can be told apart; same colours. "
             "Measured (over the whole run unless marked): " + "; ".join(bits) + ".")
@@ -567,10 +669,12 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
                    if col == "zoom")
     sym_whole = sorted({row for h in handles.values() for (row, col), s in h.get("scales", {}).items()
                         if col == "whole" and s == "symlog"}, key=lambda k: (k == "u", k))
+    own = {row: w for h in handles.values() for row, w in h.get("zooms", {}).items() if w != zoom}
     if zoom:
         lay = (f"Left column: the whole run, t in [0, {t_end:g}] s; right column: the first {zoom:g} s, where the "
                f"initial transient lies, at its full range"
                + (" (u on a symmetric-log scale there: linear near 0, logarithmic beyond)" if sym_zoom else "")
+               + "".join(_row_zoom_clause(row, w, results, drawn) for row, w in own.items())
                + ". A left panel keeps the scale of the rest of the run and names in its title what the first "
                  "instants reach off that scale.")
     else:
@@ -603,7 +707,15 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         twin = RUNS.get(run.printed_twin) if run.printed_twin else None
         inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
         own = [_strip_np(c) for c in run.choices if c not in inherited]
-        if run.as_printed:
+        if run.as_printed and run.controller == "ref47":
+            p = run.build().params
+            text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
+                    "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
+                    f"c = {_scalar(p.c)}, g_lower = {_fmt(p.g_lower)}")
+        elif run.as_printed and run.controller == "ref20":
+            text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
+                    "value the paper prints for this figure, unchanged")
+        elif run.as_printed:
             text = "every value the paper prints for this figure, unchanged"
         else:
             ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
@@ -619,10 +731,10 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         text = what(run) + "."
         if run.name in on_top:
             a, dev = on_top[run.name]
-            text += (f" It lies on {_num(number[a])} (within {100 * dev:.2g}% of the range of every state and of u at "
-                     f"every sample), so it is drawn dashed.")
+            text += (f" It lies on {_num(number[a])} (within {_fmt(100 * dev)}% of the range of every state and of u "
+                     f"at every sample), so it is drawn dashed.")
         if res.status != "ok":
-            text += (f" Stopped at t = {float(res.t[-1]):.4g} s, status {res.status}: {_short(res.message)}; "
+            text += (f" Stopped at t = {_fmt(float(res.t[-1]))} s, status {res.status}: {_short(res.message)}; "
                      f"drawn up to there, where the x marks the stop.")
         meas = _measured(run, res)
         if meas:
@@ -652,7 +764,9 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
     if any(dict(g.overlays).get("x2") for g, *_ in plans):
         v = next((r for r in drawn if results[r.name].n >= 2), None)
         if v is not None:
-            paras.append(_alpha_claim(results[v.name]))
+            paras.append(_alpha_claim(results[v.name], "x2", own.get("x2")))
+    for g, g_runs, g_drawn, rows, _ in plans:
+        paras.append(_group_sentence(g, g_drawn, rows, results, number, handles.get(g.key, {})))
 
     # how to read the panels
     T = runs[0].params.T if runs else None
@@ -665,6 +779,9 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
             + ", drawn where finite: outside the constraint intervals S_i is small and they leave the view",
             "shaded: the constraint intervals, where S_i = 1"
             + (" (tinted in each run's colour where the runs of a panel differ)" if tinted else "")]
+    if any(h.get("pending") for h in handles.values()):
+        read.append("dotted and lighter: the boundaries -L_i, H_i before the constraint starts, what it will "
+                    "impose (grey where the runs share them)")
     if any(h.get("guides") for h in handles.values()):
         read.append("dotted, with a hollow circle at t = 0: the constraint of a run that could not start, and the "
                     "initial value it excludes")
@@ -679,6 +796,44 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
     paras.append("How to read the panels: " + "; ".join(read) + ".")
     paras.append(_common_sentence(runs))
     return "\n\n".join(p for p in paras if p)
+
+
+def _row_zoom_clause(row, w, results, drawn) -> str:
+    """'; in the x_2 row only the first 0.012 s (...)': why that row's right panel is narrower."""
+    i = plotting._state_index(row)
+    ends = [al["spans"][-1][1] for r in drawn if results[r.name].n > i
+            and (al := _alpha_outside(results[r.name], row)) is not None]
+    why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {_fmt(max(ends))} s"
+           if ends else "")
+    return f"; in the {_state_word(i)} row only the first {_fmt(w)} s ({_fmt(w * 1e3)} ms; its own time axis{why})"
+
+
+def _group_sentence(g, drawn, rows, results, number, h) -> str:
+    """What the pending boundaries and the coinciding runs of group ``g`` show, measured ('' if nothing)."""
+    parts = []
+    where = f"{g.title.split(':')[0]}, measured" if g.title else "Measured"
+    for row in [k for k in g.pending if k in rows and any(key[1] == k for key in h.get("pending", {}))]:
+        i = plotting._state_index(row)
+        starts = sorted({float(np.asarray(results[r.name].t)[np.argmax(np.asarray(results[r.name].S[i]) >= 1 - 1e-12)])
+                         for r in drawn})
+        entries = _funnel_entries(results, drawn, row)
+        when = [f"{'never' if entries[r.name] is None else _fmt(entries[r.name]) + ' s'} {_num(number[r.name])}"
+                for r in drawn]
+        parts.append(f"{_state_word(i)} lies inside its boundaries -L_{i + 1}, H_{i + 1} (dotted before they are "
+                     f"imposed at t = {_list([_fmt(v) for v in starts])} s) for good from t = {_list(when)} on")
+    if g.coincide:
+        t_c = _coincide_time(results, drawn, rows)
+        names = _list([{"y": "y", "u": "u"}.get(k) or _state_word(plotting._state_index(k)) for k in rows])
+        if t_c is None:
+            parts.append(f"the {_count(len(drawn))} runs do not coincide before the end")
+        else:
+            parts.append(f"the {_count(len(drawn))} runs coincide from t = {_fmt(t_c)} s on (their {names} differ by "
+                         f"less than {_fmt(100 * COINCIDE)}% of the range of each)")
+    return f"{where}: " + "; ".join(parts) + "." if parts else ""
+
+
+def _count(k: int) -> str:
+    return {2: "two", 3: "three", 4: "four", 5: "five", 6: "six"}.get(k, str(k))
 
 
 def _common_sentence(runs):
@@ -719,23 +874,25 @@ def _draw_stretching(figure, fig, heading=None, width=WIDTH):
         f"Fig. 1). The paper's text lists the interval ends as 't_s,1 = 2, t_s,1 = 3, t_s,2 = 5, t_s,2 = 6', read as "
         f"t_s,1 = 2, t_e,1 = 3, t_s,2 = 5, t_e,2 = 6 (it repeats them so).",
         "The paper: the smaller sigma, the faster S_i converges at the piecewise point. Measured: S_i reaches 1/2 at "
-        + ", ".join(f"{d:.3g} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
+        + ", ".join(f"{_fmt(d)} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
         + ", ".join(f"{s:g}" for s in FIG1_SIGMAS) + " (in closed form (sigma ln 2)^(1/(2q))).",
     ])
     return FigureDrawing(figure.name, fig, cap, axes={"stretching": ax}, handles={"stretching": h})
 
 
-def _draw_diagram(figure, fig, heading=None):
+def _draw_diagram(figure, fig, heading=None, width=WIDTH):
     run = RUNS["fig3"]
     ctrl = run.build()
     st = plotting.diagram_structure(ctrl)
-    if fig is None:
-        h = plotting.plot_block_diagram(ctrl)
+    if fig is None and not heading:
+        h = plotting.plot_block_diagram(ctrl, width=width)  # a figure that the drawing fills
         fig = h["ax"].figure
     else:
-        h = plotting.plot_block_diagram(ctrl, ax=fig.add_subplot(111))
-    if heading:  # the diagram leaves room at its top
-        fig.suptitle(heading, fontsize=11)
+        w = fig.get_size_inches()[0] if fig is not None else width
+        fig, box = _container(fig, plotting.block_diagram_size(st["n"], w)[1], heading, w)
+        ax = box.add_subplot(111)
+        box.subplots_adjust(left=0.0, right=1.0, bottom=0.0, top=1.0)
+        h = plotting.plot_block_diagram(ctrl, ax=ax)
     steps = "; ".join(f"step {s['step']} ({s['state']}): "
                       + ("no constraint" if s["constraint"] == "none" else
                          f"{s['constraint']} on " + ", ".join(f"[{a:g}, {'inf' if b is None else f'{b:g}'}]"

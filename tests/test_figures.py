@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from pptc import figures, plotting
+from pptc.comparisons import fmt
 from pptc.scenarios import FIGURES, RUNS
 
 SIMULATION_FIGURES = [name for name, f in FIGURES.items() if f.kind == "simulation"]
@@ -130,7 +131,9 @@ def test_zoom_column_beside_the_whole_horizon(name, drawings):
             continue
         assert h["columns"] == ["whole", "zoom"]
         for row in h["rows"]:
-            assert h["axes"][(row, "zoom")].get_xlim()[1] == pytest.approx(h["zoom"])
+            assert h["axes"][(row, "zoom")].get_xlim()[1] == pytest.approx(h["zooms"][row])
+            # one width for the column; only Fig. 5's x_2 row has its own (where alpha_1 leaves the box)
+            assert (h["zooms"][row] == h["zoom"]) == ((name, row) != ("fig5", "x2")), (row, h["zooms"])
             assert h["axes"][(row, "whole")].get_xlim()[1] >= 0.99 * max(r.t_final for r in FIGURES[name].runs)
         # T is marked in the whole-horizon panels
         assert len(h["T"]) >= len(h["rows"])
@@ -159,12 +162,31 @@ def test_fig5_draws_alpha1_beside_x2_and_measures_the_claim(results, drawings):
     for col in ("whole", "zoom"):
         ln = h["overlays"][(0, "x2", "alpha1", col)]
         assert ln.axes is h["axes"][("x2", col)]
-    np.testing.assert_allclose(h["overlays"][(0, "x2", "alpha1", "zoom")].get_ydata(),
-                               res.alpha[0][res.t <= h["zoom"] + 1e-12])
+    w = h["zooms"]["x2"]
+    np.testing.assert_allclose(h["overlays"][(0, "x2", "alpha1", "zoom")].get_ydata(), res.alpha[0][res.t <= w + 1e-12])
     outside = (res.alpha[0] <= -res.L[1]) | (res.alpha[0] >= res.H[1])
     assert outside.any()
     assert "alpha_1 lies outside the box of x_2" in d.caption
     assert f"{res.alpha[0][outside].min():.3g}" in d.caption
+
+
+def test_fig5_zooms_the_x2_row_on_where_alpha1_leaves_the_box(results, drawings):
+    """The claim lives in the first milliseconds: the x_2 row's right panel is that wide, chosen from the data."""
+    d, res = drawings["fig5"], results["fig5"]["fig5-variant"]
+    h = d.handles["main"]
+    outside = (res.alpha[0] <= -res.L[1]) | (res.alpha[0] >= res.H[1])
+    end = float(res.t[outside].max())  # 0.0069 s
+    assert 0.004 < end < 0.01
+    w = h["zooms"]["x2"]
+    assert w == plotting.nice_width(end) and 1.2 * end <= w <= 3 * end  # alpha_1 leaves and re-enters the box
+    assert h["zooms"]["u"] == h["zoom"] == 0.1  # the other rows keep the column's width
+    ax = h["axes"][("x2", "zoom")]
+    assert ax.get_xlim()[1] == pytest.approx(w) and ax.get_title(loc="left") == f"zoom: first {w:g} s"
+    assert ax.get_ylim()[0] < float(res.alpha[0].min())  # the excursion (to -130) is in view
+    assert end / w > 0.4  # ... over a good part of the panel's width, not a few pixels
+    assert (f"in the x_2 row only the first {fmt(w)} s ({fmt(w * 1e3)} ms; its own time axis, chosen from the data: "
+            f"alpha_1 lies outside the box of x_2 until t = {fmt(end)} s)") in d.caption
+    assert f"which the right panel of the x_2 row shows (its first {fmt(w * 1e3)} ms)" in d.caption
 
 
 def test_fig7_has_the_upper_and_lower_subgraphs(drawings):
@@ -177,6 +199,39 @@ def test_fig7_has_the_upper_and_lower_subgraphs(drawings):
         assert d.handles[k]["rows"] == ["e1", "u"]
     # the two subgraphs share their scales
     assert d.handles["upper"]["scales"][("e1", "whole")] == d.handles["lower"]["scales"][("e1", "whole")]
+
+
+def test_fig7_draws_the_funnel_before_its_deferred_start(results, drawings):
+    """Lower subgraph: the funnel -+(0.15 + 3.5/(t+1)) dotted before t = 2, where e_1 enters it early."""
+    h = drawings["fig7"].handles["lower"]
+    for col in ("whole", "zoom"):
+        lo, hi = h["pending"][("shared", "e1", col)]  # the four runs share it: drawn once, in grey
+        t, up = (np.asarray(v, float) for v in hi.get_data())
+        assert t.min() == 0.0 and t.max() <= 2.0 + 1e-9 and (col == "zoom" or t.max() == pytest.approx(2.0))
+        np.testing.assert_allclose(up, 0.15 + 3.5 / (t + 1.0), rtol=1e-9)
+        np.testing.assert_allclose(lo.get_ydata(), -(0.15 + 3.5 / (lo.get_xdata() + 1.0)), rtol=1e-9)
+        assert hi.get_linestyle() == ":" and hi.get_color() == "0.6"
+    assert not drawings["fig7"].handles["upper"]["pending"]  # the upper funnel holds from t = 0
+    assert h["axes"][("e1", "zoom")].get_ylim()[1] > 3.65  # the funnel at t = 0 is in view
+    assert any("before the constraint starts" in s for s in h["legend_entries"])
+
+
+def test_fig7_caption_says_when_the_lower_cases_coincide_measured(results, drawings):
+    cap = drawings["fig7"].caption
+    res = results["fig7"]
+    names = [f"fig7-case{k}" for k in range(1, 5)]
+    t = res[names[0]].t
+    last = -1
+    for sig in ("e1", "u"):  # an independent count: where do the four differ by 1% of the range or more
+        S = np.vstack([np.interp(t, res[n].t, getattr(res[n], sig)) for n in names])
+        bad = np.flatnonzero(S.max(0) - S.min(0) >= 0.01 * (S.max() - S.min()))
+        last = max(last, int(bad[-1]))
+    t_c = float(t[last + 1])
+    assert 0.03 < t_c < 0.1  # "about 0.05 s"
+    assert (f"the four runs coincide from t = {fmt(t_c)} s on (their e_1 and u differ by less than 1% of the range "
+            f"of each)") in cap
+    # and e_1 is inside the funnel long before it is imposed at t = 2
+    assert "dotted before they are imposed at t = 2 s) for good from t = 0.0096 s (2)" in cap
 
 
 @pytest.mark.parametrize("name", ["fig4", "fig9"])
@@ -204,7 +259,16 @@ def test_caption_lists_every_change_and_what_each_run_is(name, drawings):
         assert d.labels[run.name].endswith(run.label) and d.labels[run.name] in d.caption
         for c in run.changes:  # verbatim
             assert c in d.caption, (run.name, c[:60])
-        if run.as_printed:
+        if run.as_printed and run.controller == "ref47":  # what the paper prints for [47]: not its law, nor its gains
+            p = run.build().params
+            line = next(ln for ln in d.caption.splitlines() if f"(run {run.name})" in ln)
+            assert f"(run {run.name}): the paper prints this figure's plant, y_d, x0 and T, used unchanged; " in line
+            assert "design of the [47] class (pptc.baselines.ref47)" in line
+            assert f"gains chosen here: c = {p.c:g}, g_lower = {p.g_lower:g}" in line
+            assert "every value the paper prints" not in line
+        elif run.as_printed and run.controller == "ref20":
+            assert f"(run {run.name}): the paper's degenerate case of the proposed law, built here" in d.caption
+        elif run.as_printed:
             assert f"(run {run.name}): every value the paper prints" in d.caption
         else:
             assert f"(run {run.name}): variant of" in d.caption
@@ -222,11 +286,29 @@ def test_caption_is_plain_text_and_markdown_safe(name, drawings):
     assert md.replace("\\", "") == text
 
 
+@pytest.mark.parametrize("name", SIMULATION_FIGURES)
+def test_caption_numbers_have_three_significant_digits_as_the_tables(name, results, drawings):
+    cap = drawings[name].caption
+    for run in FIGURES[name].runs:
+        m = results[name][run.name].metrics()
+        line = next((ln for ln in cap.splitlines() if f"(run {run.name})" in ln and "Measured" in ln), None)
+        if line is None or m["tolerance"] is None or m["max_abs_e1_after_T"] is None:
+            continue
+        assert f"the tolerance {fmt(m['tolerance'])}, 5% of max |y_d|" in line  # 0.109, not 0.11
+        assert f"max |e_1| after T = {fmt(m['max_abs_e1_after_T'])} " in line
+    assert "the tolerance 0.11," not in cap
+    for number in re.findall(r"(?:t = |\[0, )(-?[0-9.]+(?:e[-+][0-9]+)?) s", cap):
+        digits = number.split("e")[0].replace("-", "").replace(".", "").lstrip("0")
+        assert len(digits) <= 3, number
+
+
 def test_truncated_runs_are_marked_where_their_numbers_are_shown(results, drawings):
     d = drawings["fig3"]
     assert results["fig3"]["fig3"].status == "boundary"
     line = next(ln for ln in d.caption.splitlines() if "(run fig3)" in ln)
     assert "Stopped at t = " in line and "only: the run stopped" in line
+    t_end = float(results["fig3"]["fig3"].t[-1])
+    assert f"Stopped at t = {fmt(t_end)} s" in line and f"(over [0, {fmt(t_end)}] s only" in line  # 17.8
 
 
 def test_labels_say_what_each_run_is():
@@ -252,6 +334,13 @@ def test_draw_fig1_and_fig2():
     d2 = figures.draw("fig2")
     assert set(d2.axes) == {"diagram"} and "run fig3" in d2.caption
     assert "intermittent on [8, 18], [32, 42]" in d2.caption
+    for width in (8.0, 10.0):  # the diagram is drawn at the width asked for, its axes filling the figure
+        d = figures.draw("fig2", width=width)
+        w, h = d.figure.get_size_inches()
+        assert w == width and h < 0.62 * width
+        assert d.axes["diagram"].get_position().bounds == pytest.approx((0.0, 0.0, 1.0, 1.0))
+    d = figures.draw("fig2", width=8.0, title=True)  # the title gets its own room above
+    assert d.figure._suptitle.get_text().startswith("Fig. 2") and d.figure.get_size_inches()[0] == 8.0
 
 
 def test_draw_accepts_a_list_and_refuses_missing_runs(results):
