@@ -545,36 +545,30 @@ def cmd_check(args) -> int:
 
 
 # --------------------------------------------------------------------------- sensitivity
-def _fmt(v):
-    return "-" if v is None else f"{v:.4g}"
-
-
 def sensitivity_markdown(rows) -> str:
     """The rows of pptc.sensitivity as a Markdown table, the tracking verdict beside each status.
 
-    A metric of a run that did not reach its t_final is in brackets, ``[v]``; ``-`` is "no data"
-    (the run never started), ``n/a`` "not defined" (never settled, never constrained).
+    The cells read as every table of the book (pptc.comparisons: three significant digits, the
+    same header words and marks): a metric of a run that did not reach its t_final is in brackets,
+    ``[v]``; ``—`` is "not run" (refused at t = 0), ``none`` / ``n/a`` "does not exist" / "not
+    measurable", ``free`` a state without a constraint. The legend of the marks is under the table.
     """
-    head = ["run", "parameter", "value", "status", "tracks", "max abs e1 after T", "abs u(0)", "energy",
-            "min margin"]
+    from .comparisons import HEADERS, margin_header, metric_cell, status_cell, table_legend, tracks_cell, u0_cell
+
+    n = max((len(r.get("min_margin") or []) for r in rows), default=0)
+    head = (["run", "parameter", "value", HEADERS["status"], HEADERS["tracks"], HEADERS["max_abs_e1_after_T"],
+             HEADERS["abs_u0"], HEADERS["energy"]] + [margin_header(i) for i in range(n)])
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for r in rows:
-        cut = r.get("complete") is False and r.get("t_final", 0) > 0
-        nodata = r.get("t_final", 0) <= 0
-
-        def cell(v, _cut=cut, _nodata=nodata):
-            if v is None:
-                return "-" if _nodata else "n/a"
-            return f"[{v:.4g}]" if _cut else f"{v:.4g}"
-
-        tr = r.get("tracks")
-        tracks = "yes" if tr is True else "no" if tr is False else ("-" if nodata else "n/a")
-        mm = ", ".join(cell(v) for v in r["min_margin"])
-        lines.append(f"| {r['run']} | {r['parameter']} | {r['value']} | {r['status']} | {tracks} | "
-                     f"{cell(r['max_abs_e1_after_T'])} | {cell(r['abs_u0'])} | {cell(r['energy'])} | {mm} |")
-    lines += ["", "`[v]`: taken over the run's horizon only (it stopped before its t_final), not comparable with "
-              "complete runs; `-`: no data (the run did not start); `n/a`: not defined for this run (never settled, "
-              "never constrained, or no samples after T)."]
+        row = dict(r, has_data=r.get("t_final", 0) > 0 or r.get("status") == "ok")
+        mm = list(r.get("min_margin") or []) + [None] * n
+        cells = [r["run"], str(r["parameter"]), str(r["value"]), status_cell(r["status"], r.get("t_final", 0.0)),
+                 tracks_cell(row), metric_cell(r["max_abs_e1_after_T"], row), u0_cell(row, r["abs_u0"]),
+                 metric_cell(r["energy"], row)]
+        # a margin that is None belongs to a state never constrained during the run
+        cells += [metric_cell("free" if v is None else v, row) for v in mm[:n]]
+        lines.append("| " + " | ".join(cells) + " |")
+    lines += ["", table_legend(rows)]
     return "\n".join(lines)
 
 

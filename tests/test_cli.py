@@ -271,10 +271,12 @@ def test_sensitivity_table_shows_tracking_and_marks_truncated_runs():
                  max_abs_e1_after_T=None, abs_u0=None, energy=None, min_margin=[None, None, None])]
     md = sensitivity_markdown(rows)
     lines = [ln for ln in md.splitlines() if ln.startswith("| fig8 ")]
-    assert lines[0].split(" | ")[3:9] == ["ok", "yes", "0.01", "3", "9.5", "0.1, n/a, 2 |"]
-    assert lines[1].split(" | ")[3:9] == ["boundary", "n/a", "n/a", "[3]", "[9.5]", "[0.1], n/a, [2] |"]
-    assert lines[2].split(" | ")[3:9] == ["infeasible", "-", "-", "-", "-", "-, -, - |"]
-    assert "`[v]`" in md and "`n/a`" in md
+    # the cells of every table of the book (pptc.comparisons): 3 digits, [v] truncated, — not run, free
+    assert lines[0].split(" | ")[3:11] == ["ok", "yes", "0.01", "3", "9.5", "0.1", "free", "2 |"]
+    assert lines[1].split(" | ")[3:11] == ["boundary at t = 1.5 s", "n/a", "n/a", "3", "[9.5]", "[0.1]", "free",
+                                           "[2] |"]
+    assert lines[2].split(" | ")[3:11] == ["infeasible (not run)", "—", "—", "—", "—", "—", "—", "— |"]
+    assert "`[v]`" in md and "`n/a`" in md and "`free`" in md
 
 
 def test_reproduce_writes_the_books_caption(out):
