@@ -827,6 +827,8 @@ def cmd_sweep(args) -> int:
         table = run_sweep(spec, out, workers=workers, scheduler=client, chunk_size=chunk,
                           progress=not args.no_progress, fresh=args.fresh)
     except SweepInterrupted as exc:
+        global _interrupted
+        _interrupted = False  # reported here, with the summary: main() must not report it again
         print(_wrap(f"pptc sweep: interrupted (Ctrl-C) after {time.perf_counter() - start:.1f} s: {exc.done} of "
                     f"{exc.total} points are in {out} ({exc.new} run now); every row there is complete. Run the same "
                     "command again to resume: only the other points are run.", "    ", ""), file=sys.stderr,

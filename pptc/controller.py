@@ -234,6 +234,9 @@ def check_constraints(constraints, n: int) -> list:
     return [c.resolved(n) for c in constraints]
 
 
+_FREE = (0.0, None)  # (S_i, bounds_i) of a state without constraint at t
+
+
 class PPTC:
     """The proposed controller for a given system, constraints and reference.
 
@@ -305,8 +308,11 @@ class PPTC:
         ka, lr = self.kappa_terms(t)
         cons = []
         for con in self.constraints:
+            if not con.intervals:  # never constrained: S_i = 0 at every t
+                cons.append(_FREE)
+                continue
             s = con.S(t)[0]
-            cons.append((s, con.bounds(t) if s != 0.0 else None))
+            cons.append((s, con.bounds(t)) if s != 0.0 else _FREE)
         v = (yd, ydd, ka, lr, cons)
         self._tc = (t, v)
         return v

@@ -187,8 +187,9 @@ class FuzzyBasis:
         amax = max(a)
         num = 0.0
         den = 0.0
+        exp = math.exp
         for v in a:
-            e = math.exp(v - amax)
+            e = exp(v - amax)
             den += e
             num += e * e
         return num / (den * den)

@@ -1,0 +1,132 @@
+"""The book's sweep studies (pptc/sweepstudy.py, pptc/sweepplots.py): the specs, the summaries and verdicts.
+
+The summaries are checked on small hand-made rows (no simulation); one tiny real sweep checks that
+the specs build and the figures draw from a real table.
+"""
+from __future__ import annotations
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import pytest
+
+from pptc import sweepplots, sweepstudy as ss
+from pptc.sweeps import SweepTable, run_sweep
+
+
+def row(point, T, status="ok", settling=None, tracks=None, e1T=None, after=None, x0=(0.0, 0.0), message="ok", **kw):
+    r = {"point": point, "sample": point, "T": T, "x0_1": x0[0], "x0_2": x0[1], "status": status, "message": message,
+         "tracks": tracks, "settling_time": settling, "settled_by_T": None if settling is None else settling <= T,
+         "abs_e1_at_T": e1T, "max_abs_e1_after_T": after, "residual": after, "settling_residual": settling,
+         "abs_u0": 10.0, "t_end": kw.pop("t_end", 2.0), "tolerance": 0.1}
+    r.update(kw)
+    return r
+
+
+def test_the_book_specs_are_what_the_pages_say():
+    t = ss.t_specs()
+    assert set(t) == {"Example 1", "Example 2"}
+    for ex, spec in t.items():
+        assert spec.samples == ss.SAMPLES >= 1000 and spec.after_T == ss.AFTER_T
+        assert [v for a, vals in spec.grid if a == "T" for v in vals] == list(ss.T_VALUES[ex])
+        assert spec.run.name == ss.EXAMPLES[ex]["base"] and spec.x0_box == ss.EXAMPLES[ex]["box"]
+        oc = ss.outside_counts(spec)
+        assert oc["states"] == ss.SAMPLES and oc["at_t0"] > oc["states"] // 2  # most start outside the constraints
+    g = ss.gain_specs()
+    for (ex, axis), spec in g.items():
+        assert spec.run.name.endswith("-free") and not any(c.intervals for c in spec.run.constraints)
+        assert spec.samples == ss.GAIN_SAMPLES[ex]
+    assert [v for a, vals in g[("Example 1", "c x T")].grid if a == "c" for v in vals] == list(ss.C_VALUES)
+    r = ss.remark10_specs()
+    assert "nu" in r["Example 1"].axes and "nu" not in r["Example 2"].axes  # p_i = 1 in Example 2: nu cannot act
+    keys = {s.key for s in list(t.values()) + list(g.values()) + list(r.values())}
+    assert len(keys) == len(t) + len(g) + len(r)  # every table its own file
+
+
+@pytest.mark.parametrize("message, want", [
+    ("f_1 returned -inf at t = 0.0017 s, x = [-1405 3956]; the run stops there.", "f_1 overflowed to -inf"),
+    ("x_2 left every bound: |x_2| reached escape_limit = 1e+06 at t = 0.3 s", "x_2 reached the escape limit"),
+    ("state 2 (x_2) reached its stretched boundary at t = 1.2 s (mapping margin Hm_2 = 1e-09).",
+     "x_2 reached its stretched boundary"),
+    ("the worker process died while running this point (TerminatedWorkerError)", "the worker process died"),
+    ("the simulation raised ValueError: bad", "the simulation raised ValueError"),
+    ("something else entirely", "failed: something else"),
+])
+def test_reasons_are_read_from_the_status_message(message, want):
+    assert ss.reason({"status": "failed", "message": message}).startswith(want)
+    assert ss.reason({"status": "ok", "message": "ok"}) == ""
+
+
+def test_by_group_counts_and_quantiles():
+    rows = [row(0, 1.0, settling=0.1, tracks=True, e1T=0.01, after=0.02),
+            row(1, 1.0, settling=0.3, tracks=True, e1T=0.03, after=0.05),
+            row(2, 1.0, settling=1.5, tracks=False, e1T=0.02, after=0.2),
+            row(3, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), t_end=0.001),
+            row(4, 4.0, settling=0.2, tracks=True, e1T=0.01, after=0.01)]
+    g = {d["T"]: d for d in ss.by_group(rows)}
+    d = g[1.0]
+    assert (d["runs"], d["ok"], d["tracks"], d["settled"], d["settled_by_T"]) == (4, 3, 2, 3, 2)
+    assert d["median"] == 0.3 and d["max"] == 1.5 and d["worst"]["point"] == 2
+    assert d["e1_at_T_max"] == 0.03 and d["e1_after_T_median"] == 0.05
+    assert g[4.0]["runs"] == 1 and g[4.0]["median"] == 0.2
+    f = ss.failure_reasons(rows)
+    assert len(f) == 1 and f[0]["count"] == 1 and f[0]["x0"][0] == (-10.0, -10.0) and f[0]["T"] == [1.0]
+    assert [r["point"] for r in ss.worst(rows, "settling_time", 2)] == [2, 1]
+
+
+def _table(rows):
+    cols = [[k, "float" if isinstance(v, float) else "int" if isinstance(v, int) and not isinstance(v, bool)
+             else "bool" if isinstance(v, bool) else "str"] for k, v in rows[0].items()]
+    meta = {"columns": cols, "spec": {"points": len(rows), "base": "test", "label": "", "x0_box": [[0, 1], [0, 1]]}}
+    return SweepTable(meta, rows)
+
+
+def test_the_verdict_on_T_says_what_the_rows_say():
+    ok = _table([row(k, T, settling=0.05, tracks=True, e1T=0.001, after=0.01) for k, T in enumerate((0.1, 1.0, 1.0))])
+    v = ss.verdict_settling_T({"Example 1": ok})
+    assert v.holds is True and "every run that ended ok settled by T" in v.sentence and "no run failed" in v.sentence
+    late = _table([row(0, 0.1, settling=0.5, tracks=True), row(1, 1.0, settling=0.05, tracks=True)])
+    v = ss.verdict_settling_T({"Example 1": late})
+    assert v.holds is False and v.sentence.startswith("The bound does not hold") and "1 runs settled after T" in v.sentence
+
+
+def test_the_verdict_on_the_gains_counts_the_runs_that_track():
+    rows = []
+    for c in (25.0, 0.25):
+        for T in (0.1, 1.0):
+            for k in range(2):
+                good = c == 25.0
+                rows.append(row(len(rows), T, c=c, settling=0.05 if good else 1.5, tracks=good, e1T=0.001,
+                                after=0.01 if good else 0.2))
+    v = ss.verdict_gains({"Example 1": _table(rows)})
+    assert v.holds is False and "25: 100%, 100%; 0.25: 0%, 0%" in v.sentence
+    assert v.numbers["Example 1"]["tracking_share"] == {25.0: [1.0, 1.0], 0.25: [0.0, 0.0]}
+
+
+def test_the_verdict_on_remark10_compares_the_ends_of_each_range():
+    rows = []
+    for c in (25.0,):
+        for r in (5.0, 500.0):
+            for eps in (1e-4, 1e-2):
+                e = 0.1 / (r / 5.0) ** 0.5  # better with r, indifferent to eps
+                rows.append(row(len(rows), 4.0, c=c, r=r, eps=eps, settling=0.1, tracks=True, after=e))
+    v = ss.verdict_remark10({"Example 2": _table(rows)})
+    assert v.holds == "partly"
+    assert v.numbers["Example 2"]["r"]["better"] == 2 and v.numbers["Example 2"]["eps"]["same"] == 2
+
+
+def test_figures_draw_from_a_real_tiny_sweep():
+    spec = ss.t_specs(samples=3)["Example 1"]
+    from dataclasses import replace
+
+    spec = replace(spec, grid={"T": (0.5, 1.0)}, after_T=1.0)
+    tab = run_sweep(spec, workers=1, progress=False)
+    tables = {"Example 1": tab}
+    for fig in (sweepplots.plot_settling_ecdf(tables), sweepplots.plot_settling_vs_T(tables),
+                sweepplots.plot_x0_map(tables, {"Example 1": 1.0})):
+        assert fig.axes
+    md = ss.summary_markdown(tables)
+    assert md.count("\n") >= 3 and "| Example 1 |" in md
+    assert "Example 1" in ss.setup_markdown({"Example 1": spec}) and "none: every run ended ok" in \
+        ss.failures_markdown({"Example 1": _table([row(0, 1.0, settling=0.1, tracks=True)])})
