@@ -918,8 +918,10 @@ def _check_cluster_code(client):
 
 
 def _dask(spec, chunks, client):
-    """Chunks as dask.distributed tasks. A task whose workers keep dying (KilledWorker) is split into
-    its points, each submitted alone; a point that still kills its worker becomes a crash row."""
+    """Chunks as dask.distributed tasks. The points of a task whose workers died (KilledWorker: the
+    scheduler's ``allowed-failures`` retries were spent) are run again at the end, one at a time with
+    nothing else on the cluster, so that a point is blamed only for a death it caused alone; one that
+    still kills its worker becomes a crash row."""
     from distributed import as_completed
 
     try:
@@ -933,20 +935,22 @@ def _dask(spec, chunks, client):
         f = client.submit(_run_chunk, spec, i, ch, code, key=f"{tag}-{i}", pure=False, retries=0)
         futs[f] = ch
     ac = as_completed(list(futs), loop=client.loop)
+    suspects = []
     try:
         for f in ac:
-            ch = futs[f]
             try:
                 _, rows = f.result()
+            except KilledWorker:
+                suspects.extend(futs[f])
+                continue
+            yield rows
+        for p in suspects:  # alone on the cluster, one after the other
+            g = client.submit(_run_chunk, spec, -1, (p,), code, key=f"{tag}-{p.index}-alone", pure=False, retries=0)
+            futs[g] = (p,)
+            try:
+                _, rows = g.result()
             except KilledWorker as exc:
-                if len(ch) == 1:
-                    rows = [_crash_row(spec, ch[0], f"dask: {type(exc).__name__}")]
-                else:
-                    for k, p in enumerate(ch):
-                        g = client.submit(_run_chunk, spec, -1, (p,), code, key=f"{tag}-{p.index}-alone", pure=False)
-                        futs[g] = (p,)
-                        ac.add(g)
-                    continue
+                rows = [_crash_row(spec, p, f"dask: {type(exc).__name__}")]
             yield rows
     finally:
         for f in futs:
@@ -1057,7 +1061,14 @@ def run_sweep(spec: SweepSpec, out=None, *, workers: int | None = None, schedule
                 if on_chunk is not None:
                     on_chunk(chunk_rows)
         except KeyboardInterrupt:
-            raise SweepInterrupted(len({r["point"] for r in rows}), len(points), out, len(rows) - len(resumed)) from None
+            # count what the table holds: a Ctrl-C between a chunk's write and its bookkeeping here must not hide it
+            done_now = len({r["point"] for r in rows})
+            if writer is not None:
+                try:
+                    done_now = len(SweepTable(meta, _read(out)[1]).rows)
+                except Exception:
+                    pass
+            raise SweepInterrupted(done_now, len(points), out, done_now - len(resumed)) from None
         finally:
             if bar is not None:
                 bar.close()
