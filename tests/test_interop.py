@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-control = pytest.importorskip("control")
+import control  # pinned in requirements.txt: a missing install fails here, never skips
 
 from pptc.constraints import Constant, full_state, unconstrained
 from pptc.controller import PPTC

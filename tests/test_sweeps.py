@@ -318,7 +318,7 @@ def test_a_point_that_kills_its_worker_is_a_failed_row_and_the_others_are_kept(t
 # --------------------------------------------------------------------------- Dask
 @pytest.fixture(scope="module")
 def cluster():
-    distributed = pytest.importorskip("distributed")
+    import distributed  # pinned in requirements.txt: a missing install fails, never skips
     import dask
 
     with dask.config.set({"distributed.scheduler.allowed-failures": 0, "distributed.worker.daemon": False}):

@@ -12,7 +12,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-ipywidgets = pytest.importorskip("ipywidgets")
+import ipywidgets  # pinned in requirements.txt: a missing install fails here, never skips
 
 import pptc  # noqa: E402
 from pptc import widgets as W  # noqa: E402
