@@ -4,6 +4,8 @@
 #                           check) and shellcheck (actionlint's check of the workflow's scripts)
 #   tools/book.sh vendor    MathJax 3 and the widget manager into book/_vendor (tools/vendor_js.sh)
 #   tools/book.sh build     jupyter-book build . -W from scratch into _build/html (every notebook executed)
+#   tools/book.sh sweeps    every table of the sweep pages into _sweeps/ (computed, resumed or read:
+#                           python -m pptc.sweepstudy), so that nbval and the build only read them
 #   tools/book.sh nbval     every book notebook executed by nbval; checked outputs compared
 #   tools/book.sh browser   the browser check of _build/html (tools/check_site.py)
 #   tools/book.sh stored    every notebook holds exactly its checked outputs (tools/nbstore.py check)
@@ -54,7 +56,8 @@ build() {
   rm -rf _build
   local start=$SECONDS
   # -W: any warning fails the build; --keep-going lists them all first
-  if ! "$PY" -m jupyter_book build . -W --keep-going >_build.log 2>&1; then
+  # (jupyter-book 1 has no __main__: its console script is the entry point)
+  if ! .venv/bin/jupyter-book build . -W --keep-going >_build.log 2>&1; then
     grep -E "WARNING|ERROR|Error|Traceback" _build.log | grep -v "Kernel is running over TCP" | head -n 60 >&2 || true
     die "the book did not build (full log: _build.log)."
   fi
@@ -72,11 +75,14 @@ browser() { "$PY" tools/check_site.py _build/html --report _build/browser-check.
 
 stored() { "$PY" tools/nbstore.py check; }
 
-stage=${1:?usage: tools/book.sh sysdeps|vendor|build|nbval|browser|stored}
+sweeps() { "$PY" -m pptc.sweepstudy; }
+
+stage=${1:?usage: tools/book.sh sysdeps|vendor|sweeps|build|nbval|browser|stored}
 shift
 case "$stage" in
   sysdeps) sysdeps "$@" ;;
   vendor) vendor ;;
+  sweeps) sweeps ;;
   build) build ;;
   nbval) nbval "$@" ;;
   browser) browser "$@" ;;
