@@ -18,6 +18,9 @@ parts:
     numbered: true
     chapters:
       - file: book/parameters
+      - file: book/sweep_T
+      - file: book/sweep_gains
+      - file: book/sweep_remark10
       - file: book/whatifs
       - file: book/claims
   - caption: About this book

@@ -32,8 +32,9 @@ def _finite(v):
 
 
 def plot_settling_ecdf(tables: dict):
-    """Per example (one panel each): the empirical distribution function of the settling time, one line per T,
-    a dotted line at each T; the legend gives, per T, how many runs settled."""
+    """Per example (one panel each): the empirical distribution function of the settling time, one line per T
+    (a settling time below 1 ms, 0 for a run that starts within the tolerance, counted at 1 ms), a dotted line
+    at each T; the legend gives, per T, how many runs settled."""
     fig, axes = _figure(1, len(tables), h=3.0)
     for ax, (ex, tab) in zip(axes[0], tables.items()):
         Ts = sorted({r["T"] for r in tab.rows})
@@ -56,9 +57,10 @@ def plot_settling_ecdf(tables: dict):
 
 
 def plot_settling_vs_T(tables: dict):
-    """Per example: every run's settling time against T (grey dots, jittered), the median and the largest
-    (markers joined by lines) and the line t = T (dashed); the count of runs that did not settle is written
-    above each T."""
+    """Per example: every run's settling time against T (grey dots, jittered; a settling time below 1 ms, 0 for
+    a run that starts within the tolerance, is drawn at 1 ms), the median and the largest (markers joined by
+    lines) and the line t = T (dashed); the count of runs that did not settle is written above each T; one
+    legend below the panels."""
     fig, axes = _figure(1, len(tables), h=3.0)
     rng = np.random.default_rng(0)
     for ax, (ex, tab) in zip(axes[0], tables.items()):
@@ -85,8 +87,9 @@ def plot_settling_vs_T(tables: dict):
         ax.set_xlabel("prescribed time T (s)")
         ax.set_ylabel("settling time (s)")
         ax.set_title(ex, fontsize=10)
-        ax.legend(fontsize=7, loc="center left", frameon=False)
         ax.grid(alpha=0.3)
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncol=3, fontsize=8, frameon=False)
     return fig
 
 
@@ -113,8 +116,8 @@ def plot_x0_map(tables: dict, T_of: dict):
             ax.plot([r["x0_1"] for r in other], [r["x0_2"] for r in other], "s", mfc="none", color="k", ms=4,
                     label=f"ended ok, never within the tolerance ({len(other)})")
         fig.colorbar(sc, ax=ax, label="settling time (s)")
-        ax.set_xlabel("x_1(0)")
-        ax.set_ylabel("x_2(0)")
+        ax.set_xlabel("$x_1(0)$")
+        ax.set_ylabel("$x_2(0)$")
         ax.set_title(f"{ex}, T = {T:g} s", fontsize=10)
         if bad or other:
             ax.legend(fontsize=7, loc="lower right", frameon=True)

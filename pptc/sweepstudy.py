@@ -37,9 +37,9 @@ from .sweeps import SweepSpec, SweepTable, run_sweep, source_hash, table_path
 __all__ = ["EXAMPLES", "T_VALUES", "SAMPLES", "GAIN_SAMPLES", "C_VALUES", "GAIN_T", "ONE_AT_A_TIME", "SMALL_C",
            "REMARK10", "REMARK10_SAMPLES", "RESULTS_ENV", "results_dir", "run", "t_specs", "gain_specs", "free_base",
            "remark10_specs", "by_group", "failure_reasons", "worst", "reason", "quantile",
-           "verdict_settling_T", "verdict_gains", "verdict_one_at_a_time", "verdict_remark10", "table_markdown",
+           "verdict_settling_T", "verdict_any_x0", "verdict_gains", "verdict_one_at_a_time", "verdict_remark10", "table_markdown",
            "grid_markdown", "setup_markdown", "summary_markdown", "worst_markdown", "failures_markdown", "outside_counts",
-           "run_note"]
+           "run_note", "book_specs", "run_all"]
 
 RESULTS_ENV = "PPTC_SWEEP_DIR"  # where the tables go (default: _sweeps/ at the repository root)
 
@@ -140,6 +140,32 @@ def remark10_specs(samples: int = REMARK10_SAMPLES) -> dict:
         out[ex] = SweepSpec(base, grid=grid, x0_box=d["box"], samples=samples, seed=d["seed"] + 200,
                             after_T=GAIN_AFTER_T, label=f"remark10-{ex[-1]}")
     return out
+
+
+def book_specs() -> dict:
+    """Every sweep of the book's sweep pages, by a name that says its page."""
+    out = {f"sweep_T {ex}": spec for ex, spec in t_specs().items()}
+    out.update({f"sweep_gains {ex} {axis}": spec for (ex, axis), spec in gain_specs().items()})
+    out.update({f"sweep_remark10 {ex}": spec for ex, spec in remark10_specs().items()})
+    return out
+
+
+def run_all(workers=None, out=None) -> dict:
+    """Compute (or resume, or read) every table of :func:`book_specs` into :func:`results_dir`, printing one
+    line per table to ``out`` (a file; default stdout): what the book's sweep pages then read."""
+    import sys
+    import time
+
+    out = sys.stdout if out is None else out
+    tables = {}
+    for name, spec in book_specs().items():
+        t0 = time.perf_counter()
+        tab = run(spec, workers=workers)
+        failed = sum(1 for r in tab.rows if r["status"] != "ok")
+        print(f"{name}: {len(tab.rows)} runs ({failed} not ok) in {time.perf_counter() - t0:.1f} s -> {tab.path}",
+              file=out, flush=True)
+        tables[name] = tab
+    return tables
 
 
 # --------------------------------------------------------------------------- summaries
@@ -272,9 +298,44 @@ def verdict_settling_T(tables: dict) -> Verdict:
                f"{len(late)} runs settled after T and {len(never)} ended ok without settling")
             + f"; the median settling time is {', '.join(fmt(v) for v in med)} s and the largest "
               f"{', '.join(fmt(v) for v in mx)} s for these T; {fail_txt}")
-    lead = ("The bound holds wherever a run ends ok, but T does not set the settling time: " if holds else
-            "The bound does not hold: ")
-    return Verdict(holds, lead + ". ".join(parts) + ".", nums)
+    failed = sum(d["failed"] for d in nums.values())
+    if not holds:
+        lead, word = "Does not hold: ", False
+    elif failed:
+        lead, word = ("Partly: every run that ended ok settled by T, but T does not set the settling time and not "
+                      "every initial state gives a run that ends ok: "), "partly"
+    else:
+        lead, word = "The bound holds for every run, but T does not set the settling time: ", True
+    return Verdict(word, lead + ". ".join(parts) + ".", nums)
+
+
+def verdict_any_x0(tables: dict, specs: dict | None = None) -> Verdict:
+    """"Any bounded initial state" (after Figs. 6 and 11; Remark 9(4)) over the :func:`t_specs` tables: the share of
+    the drawn initial states (each run at every T) whose runs end ok, with the deferred start that admits them.
+    With ``specs`` (the tables' :func:`t_specs`) it also says how many of the states start outside."""
+    parts, nums = [], {}
+    for ex, tab in tables.items():
+        rows = tab.rows
+        states = {r["sample"] for r in rows}
+        bad = {r["sample"] for r in rows if r["status"] != "ok"}
+        out = outside_counts(specs[ex]) if specs else None
+        nums[ex] = {"states": len(states), "failed_states": len(bad), "runs": len(rows),
+                    "failed_runs": sum(1 for r in rows if r["status"] != "ok")}
+        txt = (f"{ex}: the runs from {len(states) - len(bad)} of {len(states)} initial states drawn in "
+               f"{' x '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in EXAMPLES[ex]['box'])} end ok at every T")
+        if out is not None:
+            txt += f" ({out['at_0']} of the states lie outside the constraints' boundaries at t = 0)"
+        if bad:
+            reasons = failure_reasons([r for r in rows if r["status"] != "ok"])
+            x1 = [r["x0_1"] for r in rows if r["sample"] in bad]
+            txt += (f"; from the other {len(bad)} ({fmt(100.0 * len(bad) / len(states))}%, x_1(0) in "
+                    f"[{fmt(min(x1))}, {fmt(max(x1))}]) at least one run fails: "
+                    + "; ".join(d["reason"] for d in reasons))
+        parts.append(txt)
+    failed = sum(d["failed_states"] for d in nums.values())
+    lead = ("Only semi-globally: with the deferred start, most drawn initial states work, not all. " if failed else
+            "Holds over the drawn states, with the deferred start. ")
+    return Verdict("only semi-globally" if failed else True, lead + ". ".join(parts) + ".", nums)
 
 
 def verdict_gains(tables: dict) -> Verdict:
@@ -393,8 +454,10 @@ def run_note(tables) -> str:
     tables = [t for t in tables if t.path is not None]
     return (f"The {len(tables)} tables of this page are written by pptc.sweeps into {results_dir().name}/ at the "
             f"repository root (outside the book's sources and its _build), each named by its sweep's hash and the "
-            f"hash of the pptc source that made them, {source_hash()[:12]}: the first execution of the page computes "
-            f"them, a later one with the same code (the book build after nbval) reads them and runs nothing.")
+            f"hash of the pptc source that made them, {source_hash()[:12]}: whichever runs first with this code computes "
+            f"them (./run.sh runs every sweep of the book before nbval and the build, `python -m pptc.sweepstudy`; a "
+            f"page executed alone computes what is missing), and every later execution reads them and runs nothing. "
+            f"A change to any file of pptc changes the hash, so no table outlives the code that made it.")
 
 
 # --------------------------------------------------------------------------- tables for the pages
@@ -456,12 +519,15 @@ def summary_markdown(tables: dict, keys=("T",)) -> str:
     for ex, tab in tables.items():
         for d in by_group(tab.rows, keys):
             rows.append({"ex": ex, **d})
-    cols = [("example", "ex")] + [(k if k != "T" else "T (s)", k) for k in keys] + [
+    words = {"T": "$T$ (s)", "c": "$c_i$", "a": "$a_i$", "r": "$r_i$", "g_lower": r"$\underline g$",
+             "eps": r"$\varepsilon$", "nu": r"$\nu_i$"}
+    cols = [("example", "ex")] + [(words.get(k, k), k) for k in keys] + [
         ("runs", lambda r: str(r["runs"])), ("ended ok", lambda r: str(r["ok"])),
-        ("settled", lambda r: str(r["settled"])), ("settled by T", lambda r: str(r["settled_by_T"])),
-        ("median (s)", "median"), ("95% (s)", "q95"), ("max (s)", "max"),
-        ("max abs e1(T)", "e1_at_T_max"), ("median max abs e1 after T", "e1_after_T_median"),
-        ("max abs u(0)", "u0_max")]
+        ("settled", lambda r: str(r["settled"])), ("settled by $T$", lambda r: str(r["settled_by_T"])),
+        ("settling time: median (s)", "median"), ("95% (s)", "q95"), ("largest (s)", "max"),
+        (r"largest $\lvert e_1(T)\rvert$", "e1_at_T_max"),
+        (r"median $\max\lvert e_1\rvert$ after $T$", "e1_after_T_median"),
+        (r"largest $\lvert u(0)\rvert$", "u0_max")]
     return table_markdown(rows, cols)
 
 
@@ -471,24 +537,29 @@ def worst_markdown(tables: dict, k: int = 3) -> str:
     for ex, tab in tables.items():
         n = tab.meta["spec"]["x0_box"] and len(tab.meta["spec"]["x0_box"])
         for r in worst(tab.rows, "settling_time", k):
-            rows.append({"ex": ex, "T": r["T"], "x0": "(" + ", ".join(f"{r[f'x0_{i}']:.3g}" for i in range(1, n + 1)) + ")",
+            rows.append({"ex": ex, "T": r["T"], "x0": "(" + ", ".join(fmt(r[f"x0_{i}"]) for i in range(1, n + 1)) + ")",
                          "st": r["settling_time"], "u0": r["abs_u0"], "e1T": r["max_abs_e1_after_T"]})
-    return table_markdown(rows, [("example", "ex"), ("T (s)", "T"), ("x(0)", "x0"), ("settling time (s)", "st"),
-                                 ("abs u(0)", "u0"), ("max abs e1 after T", "e1T")])
+    return table_markdown(rows, [("example", "ex"), ("$T$ (s)", "T"), ("$x(0)$", "x0"), ("settling time (s)", "st"),
+                                 (r"$\lvert u(0)\rvert$", "u0"), (r"$\max\lvert e_1\rvert$ after $T$", "e1T")])
 
 
 def failures_markdown(tables: dict) -> str:
     """Per example, the runs that did not end ok grouped by reason: count, statuses, T values, x(0) range,
-    when they stopped; 'none' where every run ended ok."""
+    when they stopped; 'none' where every run ended ok. ``tables`` maps an example to a table or to a list of
+    rows (the rows of several tables together: their point numbers repeat, so they are not made one table)."""
     rows = []
     for ex, tab in tables.items():
-        groups = failure_reasons(tab.rows)
+        groups = failure_reasons(tab.rows if hasattr(tab, "rows") else list(tab))
         if not groups:
             rows.append({"ex": ex, "why": "none: every run ended ok", "n": "0", "st": "", "T": "", "x0": "", "t": ""})
         for d in groups:
             rows.append({"ex": ex, "why": d["reason"], "n": str(d["count"]), "st": ", ".join(d["statuses"]),
                          "T": ", ".join(f"{v:g}" for v in d["T"]),
-                         "x0": " x ".join(f"[{lo:.3g}, {hi:.3g}]" for lo, hi in d["x0"]),
-                         "t": f"{d['t_end'][0]:.3g} to {d['t_end'][1]:.3g} s"})
+                         "x0": " x ".join(f"[{fmt(lo)}, {fmt(hi)}]" for lo, hi in d["x0"]),
+                         "t": f"{fmt(d['t_end'][0])} to {fmt(d['t_end'][1])} s"})
     return table_markdown(rows, [("example", "ex"), ("reason", "why"), ("runs", "n"), ("status", "st"),
-                                 ("T (s)", "T"), ("x(0) range", "x0"), ("stopped at", "t")])
+                                 ("$T$ (s)", "T"), ("$x(0)$ range", "x0"), ("stopped at", "t")])
+
+
+if __name__ == "__main__":  # python -m pptc.sweepstudy: every table of the book's sweep pages
+    run_all()

@@ -88,7 +88,44 @@ def test_the_verdict_on_T_says_what_the_rows_say():
     assert v.holds is True and "every run that ended ok settled by T" in v.sentence and "no run failed" in v.sentence
     late = _table([row(0, 0.1, settling=0.5, tracks=True), row(1, 1.0, settling=0.05, tracks=True)])
     v = ss.verdict_settling_T({"Example 1": late})
-    assert v.holds is False and v.sentence.startswith("The bound does not hold") and "1 runs settled after T" in v.sentence
+    assert v.holds is False and v.sentence.startswith("Does not hold") and "1 runs settled after T" in v.sentence
+    some_fail = _table([row(0, 1.0, settling=0.05, tracks=True),
+                        row(1, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0))])
+    v = ss.verdict_settling_T({"Example 1": some_fail})
+    assert v.holds == "partly" and "1 of 2 (50%) runs did not end ok" in v.sentence
+
+
+def test_the_verdict_on_any_initial_state_counts_states_not_runs():
+    # sample 0 fails at one T of two, sample 1 never: one state of two fails
+    rows = [row(0, 0.1, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0)),
+            row(1, 0.1, settling=0.05, tracks=True, x0=(3.0, 1.0)),
+            row(2, 1.0, settling=0.05, tracks=True, x0=(-10.0, 1.0)),
+            row(3, 1.0, settling=0.05, tracks=True, x0=(3.0, 1.0))]
+    rows[2]["sample"], rows[3]["sample"] = 0, 1
+    v = ss.verdict_any_x0({"Example 1": _table(rows)})
+    assert v.holds == "only semi-globally" and v.numbers["Example 1"]["failed_states"] == 1
+    assert "the runs from 1 of 2 initial states" in v.sentence and "x_1(0) in [-10, -10]" in v.sentence
+    ok = _table([row(0, 0.1, settling=0.05, tracks=True), row(1, 1.0, settling=0.05, tracks=True)])
+    assert ss.verdict_any_x0({"Example 2": ok}).holds is True
+
+
+def test_every_book_sweep_has_its_own_table_and_run_all_reads_complete_ones(tmp_path, monkeypatch):
+    specs = ss.book_specs()
+    assert len(specs) == len(ss.t_specs()) + len(ss.gain_specs()) + len(ss.remark10_specs())
+    assert len({s.key for s in specs.values()}) == len(specs)
+    from dataclasses import replace
+    import io
+
+    tiny = replace(ss.t_specs(samples=2)["Example 1"], grid={"T": (1.0,)}, after_T=0.5)
+    monkeypatch.setattr(ss, "book_specs", lambda: {"sweep_T tiny": tiny})
+    monkeypatch.setenv(ss.RESULTS_ENV, str(tmp_path))
+    out = io.StringIO()
+    first = ss.run_all(workers=1, out=out)["sweep_T tiny"]
+    path = first.path
+    assert path.parent == tmp_path and len(first) == 2 and out.getvalue().startswith("sweep_T tiny: 2 runs (")
+    stamp = path.stat().st_mtime_ns
+    again = ss.run_all(workers=1, out=io.StringIO())["sweep_T tiny"]
+    assert again.rows == first.rows and path.stat().st_mtime_ns == stamp  # read, not run again
 
 
 def test_the_verdict_on_the_gains_counts_the_runs_that_track():
@@ -130,3 +167,13 @@ def test_figures_draw_from_a_real_tiny_sweep():
     assert md.count("\n") >= 3 and "| Example 1 |" in md
     assert "Example 1" in ss.setup_markdown({"Example 1": spec}) and "none: every run ended ok" in \
         ss.failures_markdown({"Example 1": _table([row(0, 1.0, settling=0.1, tracks=True)])})
+
+
+def test_failures_of_several_tables_together_keep_every_row():
+    # two tables of one example: their point numbers repeat, and no failed row may be dropped
+    a = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0)),
+         row(1, 1.0, settling=0.1, tracks=True)]
+    b = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.002 s", x0=(-6.0, -2.0))]
+    md = ss.failures_markdown({"Example 1": a + b})
+    line = [ln for ln in md.splitlines() if ln.startswith("| Example 1 |")][0]
+    assert "| 2 |" in line and "[-10, -6] x [-2, 1]" in line
