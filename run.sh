@@ -116,6 +116,8 @@ stage_done() { say "   done in $((SECONDS - STAGE_START)) s"; }
 
 job_reproduce() {
   stage "reproduce the paper's figures into out/"; .venv/bin/python -m pptc reproduce all --out out; stage_done
+  stage "the sweep pages' tables into _sweeps/ (about 3.5 min the first time, read afterwards)"
+  bash tools/book.sh sweeps; stage_done
   stage "build the book into _build/html"; bash tools/book.sh build; stage_done
   say "open _build/html/index.html in a browser (everything it needs is in _build/html)"
 }
@@ -123,6 +125,7 @@ job_reproduce() {
 job_test() {
   stage "unit tests"; MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; stage_done
   stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
+  stage "the sweep pages' tables into _sweeps/"; bash tools/book.sh sweeps; stage_done
   stage "nbval: every notebook executed, checked outputs compared"; bash tools/book.sh nbval; stage_done
   stage "book build (-W)"; bash tools/book.sh build; stage_done
   stage "browser check of the built book"; bash tools/book.sh browser; stage_done

@@ -67,6 +67,7 @@ class Claim:
     needs: str = ""  # "module.function" the full check needs
     reviewer: bool = False  # a question the paper does not raise
     words_from: str = ""  # the module whose sentence the verdict quotes (its wording is that module's)
+    at_scale: tuple = ()  # (page, glue key): the same claim measured over a sweep there (pptc.sweepstudy)
 
     def __post_init__(self):
         if self.section not in SECTIONS:
@@ -932,12 +933,13 @@ CLAIMS = (
     Claim("abstract-settling-x0", A, "Abstract; Contribution 2; Conclusion",
           "the upper bound of the settling time does not depend on the initial state",
           "Fig. 7 lower (x_1(0) = +-5.5, +-7.5), Fig. 11 inside/outside", "settling times against T",
-          _v_settling_x0, shown_on="example1", keys=("fig7",)),
+          _v_settling_x0, shown_on="example1", keys=("fig7",), at_scale=("sweep_T", "verdict_sweep_T")),
     Claim("abstract-settling-params", A, "Abstract; Contribution 2",
           "the settling-time bound does not depend on the control parameters (is the settling time set by T or by c_i?)",
           "Examples 1 and 2 unconstrained, c_i in 25, 5, 1, 0.2 and T in 0.1, 1, 4, 8",
           "grid over c_i and T (pptc.paramstudy.settling_study)", _p("settling", "verdict_settling"),
-          page="parameters", target="check-settling", reviewer=True),
+          page="parameters", target="check-settling", reviewer=True,
+          at_scale=("sweep_gains", "verdict_sweep_gains")),
     Claim("abstract-singularity", A, "Abstract; Contribution 2; Remarks 3, 11",
           "the singularity problem of scaling functions that go to infinity at T is removed",
           "every run of the proposed scheme that ends ok", "max kappa and max |u| over the runs; T/(T - t) for contrast",
@@ -1020,11 +1022,12 @@ CLAIMS = (
           _v_fig7_lower, shown_on="example1", keys=("fig7",)),
     Claim("remark9-4-arbitrary", C, "Remark 9(4); Section IV, Fig. 7", "... even arbitrary bounded initial values",
           "Fig. 7 lower with x_1(0) from -15 to 30", "a ladder of x0 (pptc.paramstudy.x0_study)",
-          _p("x0", "verdict_remark9_x0"), page="parameters", target="check-x0", reviewer=False),
+          _p("x0", "verdict_remark9_x0"), page="parameters", target="check-x0", reviewer=False,
+          at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
     Claim("remark10", C, "Remark 10", "tracking improves by increasing r_i and eps, or decreasing nu_i",
           "fig3-variant (r x eps x nu, 27 runs), fig8 (r x eps, 9 runs)", "max |e_1| after T over the grid "
           "(pptc.paramstudy.remark10_study)", _p("remark10", "verdict_remark10"), page="parameters",
-          target="check-remark10"),
+          target="check-remark10", at_scale=("sweep_remark10", "verdict_sweep_remark10")),
     Claim("remark11-u-at-t", C, "Remarks 3, 11", "the control input has a small fluctuation at the prescribed time T",
           "fig3-variant, fig4-variant (the runs of Figs. 3 and 4 that run)", "max |u| and |du/dt| around T against "
           "later (pptc.claims.u_near_T); pptc.analysis.u_at_T where importable", _v_u_at_T, shown_on="backstepping",
@@ -1062,7 +1065,7 @@ CLAIMS = (
     Claim("fig6-any-x0", D, "Section IV, Fig. 6", "the proposed method is applicable to any bounded initial state "
           "(case 2)", "fig6-case2-boxA (constraints from t = 0), fig6-case2-deferred-boxB", "status",
           _ref20_claim("fig6", 2), shown_on="comparisons", keys=("fig6",),
-          words_from="pptc.comparisons"),
+          words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
     Claim("fig7-upper", D, "Section IV, Fig. 7 (upper)", "funnel constraints from t = 0 are satisfied and y tracks",
           "fig7-upper", "simulate", _run_claim("fig7-upper", ()), shown_on="example1", keys=("fig7",)),
     Claim("fig8", D, "Section IV, Fig. 8", "y tracks y_d within T and the intermittent constraints are not transgressed",
@@ -1084,7 +1087,7 @@ CLAIMS = (
           words_from="pptc.comparisons"),
     Claim("fig11-any-x0", D, "Section IV, Fig. 11", "the proposed method is applicable to any bounded initial state",
           "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), shown_on="comparisons",
-          keys=("fig11",), words_from="pptc.comparisons"),
+          keys=("fig11",), words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
     Claim("fig12", D, "Section IV, Fig. 12", "funnel constraints are handled in Example 2",
           "fig12 (funnel of Fig. 7, chosen)", "simulate", _run_claim("fig12", ()), shown_on="example2", keys=("fig12",)),
 )
@@ -1580,8 +1583,13 @@ def _bold_lead(sentence: str) -> str:
 
 def _verdict_cell(claim, verdicts: dict, here: str) -> str:
     if claim.id in verdicts:
-        return _cell(_bold_lead(verdicts[claim.id].sentence))
-    return f"*Computed on the {claim.page} page:* {{glue}}`{claim.page}.ipynb::{glue_key(claim.id)}`"
+        cell = _cell(_bold_lead(verdicts[claim.id].sentence))
+    else:
+        cell = f"*Computed on the {claim.page} page:* {{glue}}`{claim.page}.ipynb::{glue_key(claim.id)}`"
+    if claim.at_scale:
+        page, key = claim.at_scale
+        cell += f" *At scale ({{doc}}`{page}`):* {{glue}}`{page}.ipynb::{key}`"
+    return cell
 
 
 def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims",

@@ -368,7 +368,7 @@ def rows_markdown(rows, columns) -> str:
             elif isinstance(v, bool):
                 v = "yes" if v else "no"
             elif isinstance(v, (int, float)) or v is None:
-                v = fmt(v, 4)
+                v = fmt(v, 3)  # 3 significant digits, as every table of the book
             cells.append(str(v).replace("|", "\\|").replace("\n", " "))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
