@@ -116,7 +116,7 @@ stage_done() { say "   done in $((SECONDS - STAGE_START)) s"; }
 
 job_reproduce() {
   stage "reproduce the paper's figures into out/"; .venv/bin/python -m pptc reproduce all --out out; stage_done
-  stage "the sweep pages' tables into _sweeps/ (about 3.5 min the first time, read afterwards)"
+  stage "the sweep pages' tables into _sweeps/ (6,918 runs, about 3 min on 2 cores the first time, read afterwards)"
   bash tools/book.sh sweeps; stage_done
   stage "build the book into _build/html"; bash tools/book.sh build; stage_done
   say "open _build/html/index.html in a browser (everything it needs is in _build/html)"
