@@ -44,7 +44,7 @@ def plot_settling_ecdf(tables: dict):
             if st.size:
                 y = np.arange(1, st.size + 1) / len(rs)
                 ax.step(np.maximum(st, 1e-3), y, where="post", color=col, lw=1.5,
-                        label=f"T = {T:g} s: {st.size} of {len(rs)} settled")
+                        label=f"$T$ = {T:g} s: {st.size} of {len(rs)} settled")
             ax.axvline(T, color=col, ls=":", lw=1.2)
         ax.set_xscale("log")
         ax.set_ylim(0, 1.02)
@@ -77,14 +77,14 @@ def plot_settling_vs_T(tables: dict):
         ax.plot(Ts, [d["median"] for d in g], "o-", color="C0", label="median settling time", zorder=3)
         ax.plot(Ts, [d["max"] for d in g], "v-", color="C1", label="largest settling time", zorder=3)
         lo, hi = min(Ts) / 2, max(Ts) * 2
-        ax.plot([lo, hi], [lo, hi], "k--", lw=1, label="t = T (the bound)")
+        ax.plot([lo, hi], [lo, hi], "k--", lw=1, label="$t = T$ (the bound)")
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_xlim(lo, hi)
         ax.set_ylim(1e-3, max(hi, 2 * max(d["max"] or 0 for d in g)) * 3)
         ax.set_xticks(Ts, [f"{T:g}" for T in Ts])
         ax.minorticks_off()
-        ax.set_xlabel("prescribed time T (s)")
+        ax.set_xlabel("prescribed time $T$ (s)")
         ax.set_ylabel("settling time (s)")
         ax.set_title(ex, fontsize=10)
         ax.grid(alpha=0.3)
@@ -118,7 +118,7 @@ def plot_x0_map(tables: dict, T_of: dict):
         fig.colorbar(sc, ax=ax, label="settling time (s)")
         ax.set_xlabel("$x_1(0)$")
         ax.set_ylabel("$x_2(0)$")
-        ax.set_title(f"{ex}, T = {T:g} s", fontsize=10)
+        ax.set_title(f"{ex}, $T$ = {T:g} s", fontsize=10)
         if bad or other:
             ax.legend(fontsize=7, loc="lower right", frameon=True)
     return fig
@@ -135,7 +135,7 @@ def plot_gain_grid(tables: dict):
         for T, col in zip(Ts, _colors(len(Ts))):
             ds = sorted((d for d in g if d["T"] == T), key=lambda d: d["c"])
             cs = [d["c"] for d in ds]
-            row[0].plot(cs, [100 * d["tracks"] / d["runs"] for d in ds], "o-", color=col, label=f"T = {T:g} s")
+            row[0].plot(cs, [100 * d["tracks"] / d["runs"] for d in ds], "o-", color=col, label=f"$T$ = {T:g} s")
             row[1].plot(cs, [d["e1_at_T_max"] for d in ds], "o-", color=col)
             row[2].plot(cs, [d["e1_after_T_median"] for d in ds], "o-", color=col)
         tol = tab.rows[0]["tolerance"]
@@ -147,12 +147,12 @@ def plot_gain_grid(tables: dict):
         row[2].set_yscale("log")
         row[0].set_ylim(-5, 105)
         row[0].set_ylabel(f"{ex}\nruns that track (%)")
-        row[1].set_ylabel("max |e_1(T)|")
-        row[2].set_ylabel("median max |e_1| after T")
+        row[1].set_ylabel(r"largest $|e_1(T)|$")
+        row[2].set_ylabel(r"median $\max|e_1|$ after $T$")
         row[0].legend(fontsize=7, frameon=False)
         row[2].legend(fontsize=7, frameon=False)
     for ax in axes[-1]:
-        ax.set_xlabel("c_i")
+        ax.set_xlabel("$c_i$")
     return fig
 
 
@@ -169,9 +169,9 @@ def plot_one_at_a_time(tables: dict, axes_words: dict):
             tab = tables[(ex, axis)]
             g = sorted(by_group(tab.rows, (axis,)), key=lambda d: d[axis])
             v = [d[axis] for d in g]
-            ax.plot(v, [d["e1_after_T_median"] for d in g], "o-", color="C0", label="median max |e_1| after T")
-            ax.plot(v, [d["e1_after_T_max"] for d in g], "v-", color="C1", label="largest max |e_1| after T")
-            ax.plot(v, [d["e1_at_T_median"] for d in g], "s-", color="C2", label="median |e_1(T)|")
+            ax.plot(v, [d["e1_after_T_median"] for d in g], "o-", color="C0", label=r"median $\max|e_1|$ after $T$")
+            ax.plot(v, [d["e1_after_T_max"] for d in g], "v-", color="C1", label=r"largest $\max|e_1|$ after $T$")
+            ax.plot(v, [d["e1_at_T_median"] for d in g], "s-", color="C2", label=r"median $|e_1(T)|$")
             ax.axhline(tab.rows[0]["tolerance"], color="k", ls="--", lw=1)
             ax.set_xscale("log")
             ax.set_yscale("log")
@@ -180,42 +180,48 @@ def plot_one_at_a_time(tables: dict, axes_words: dict):
             ax.grid(alpha=0.3)
             ax.set_xlabel(axes_words[axis])
             if j == 0:
-                ax.set_ylabel(f"{ex}\n|e_1|")
+                ax.set_ylabel(f"{ex}\n$|e_1|$")
     axes[0][0].legend(fontsize=6.5, frameon=False)
     return fig
 
 
 def plot_remark10(tables: dict):
-    """Per example and c_i (rows) and nu_i (columns, Example 1 only): the median over the initial states of
-    max |e_1| after T against r_i, one line per eps (dashed: the tolerance)."""
-    rows = []
+    """The median over the initial states of max |e_1| after T against r_i, one line per eps (dashed: the
+    tolerance). An example with nu_i in its grid (Example 1) gets one row per c_i and one column per nu_i;
+    one without (Example 2) gets one row, one column per c_i. The eps lines differ in marker, size and line
+    style, so that lines that coincide stay visible (eps acts only before T)."""
+    panels = []  # rows of (example, table, c, nu)
     for ex, tab in tables.items():
-        for c in sorted({r["c"] for r in tab.rows}, reverse=True):
-            rows.append((ex, tab, c))
-    ncol = max(len(sorted({r["nu"] for r in tab.rows})) if "nu" in tab.columns else 1 for tab in tables.values())
-    fig, axes = _figure(len(rows), ncol, h=2.3)
-    for i, (ex, tab, c) in enumerate(rows):
-        nus = sorted({r["nu"] for r in tab.rows}) if "nu" in tab.columns else [None]
+        cs = sorted({r["c"] for r in tab.rows}, reverse=True)
+        if "nu" in tab.columns:
+            nus = sorted({r["nu"] for r in tab.rows})
+            panels += [[(ex, tab, c, nu) for nu in nus] for c in cs]
+        else:
+            panels.append([(ex, tab, c, None) for c in cs])
+    ncol = max(len(row) for row in panels)
+    fig, axes = _figure(len(panels), ncol, h=2.3)
+    styles = (("o", "-", 6), ("s", "--", 4.5), ("^", ":", 3))
+    for i, row in enumerate(panels):
         for j in range(ncol):
             ax = axes[i][j]
-            if j >= len(nus):
+            if j >= len(row):
                 ax.set_axis_off()
                 continue
-            nu = nus[j]
+            ex, tab, c, nu = row[j]
             epss = sorted({r["eps"] for r in tab.rows})
-            for eps, col in zip(epss, _colors(len(epss))):
+            for k, (eps, col) in enumerate(zip(epss, _colors(len(epss)))):
+                mk, ls, ms = styles[k % len(styles)]
                 sel = [r for r in tab.rows if r["c"] == c and r["eps"] == eps and (nu is None or r["nu"] == nu)]
                 g = sorted(by_group(sel, ("r",)), key=lambda d: d["r"])
-                ax.plot([d["r"] for d in g], [d["e1_after_T_median"] for d in g], "o-", color=col, ms=3,
-                        label=f"eps = {eps:g}")
+                ax.plot([d["r"] for d in g], [d["e1_after_T_median"] for d in g], marker=mk, ls=ls, ms=ms,
+                        color=col, mfc="none" if k == 0 else col, label=rf"$\varepsilon$ = {eps:g}")
             ax.axhline(tab.rows[0]["tolerance"], color="k", ls="--", lw=1)
             ax.set_xscale("log")
             ax.set_yscale("log")
             ax.grid(alpha=0.3, which="both")
-            ax.set_title(f"{ex}, c_i = {c:g}" + (f", nu_i = {nu:g}" if nu is not None else ""), fontsize=8)
+            ax.set_title(f"{ex}, $c_i$ = {c:g}" + (rf", $\nu_i$ = {nu:g}" if nu is not None else ""), fontsize=8)
             if j == 0:
-                ax.set_ylabel("median max |e_1| after T")
-            if i == len(rows) - 1 or (j >= 1 and i >= 1):
-                ax.set_xlabel("r_i")
+                ax.set_ylabel(r"median $\max|e_1|$ after $T$", fontsize=8)
+            ax.set_xlabel("$r_i$")
     axes[0][0].legend(fontsize=6.5, frameon=False)
     return fig
