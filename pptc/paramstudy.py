@@ -36,6 +36,7 @@ from .constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, unconstrai
 from .fuzzy import FuzzyBasis
 from .metrics import compute_metrics, settling_time
 from .scenarios import RUNS, Run
+from .sweeps import WORKERS_ENV, default_workers  # one rule for how many processes any study uses
 
 __all__ = [
     "Verdict", "variant", "simulate_variant", "study", "grid", "truncate", "clear_cache", "rows_markdown", "fmt",
@@ -248,7 +249,6 @@ def simulate_variant(run: Run, keep: bool = False, **changes):
     return dict(_ROWS[key]), (res if keep else None)
 
 
-WORKERS_ENV = "PPTC_WORKERS"
 _PENDING: list = []
 
 
@@ -259,19 +259,9 @@ def _work(k: int) -> dict:
 
 
 def workers() -> int:
-    """How many processes the studies use: $PPTC_WORKERS, else min(2, cpu count); 1 means serial."""
-    import os
-
-    v = os.environ.get(WORKERS_ENV)
-    if v:
-        try:
-            n = int(v)
-        except ValueError:
-            raise ValueError(f"${WORKERS_ENV} must be a positive integer; got {v!r}.") from None
-        if n < 1:
-            raise ValueError(f"${WORKERS_ENV} must be a positive integer; got {v!r}.")
-        return n
-    return max(1, min(2, os.cpu_count() or 1))
+    """How many processes the studies use: $PPTC_WORKERS, else min(2, cpu count); 1 means serial
+    (:func:`pptc.sweeps.default_workers`, the one rule for every parallel run of the library)."""
+    return default_workers()
 
 
 def prefetch(items) -> None:

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .sweepstudy import by_group
+from .sweepstudy import AXIS_WORDS, by_group
 
 __all__ = ["plot_settling_ecdf", "plot_settling_vs_T", "plot_x0_map", "plot_gain_grid", "plot_one_at_a_time",
            "plot_remark10"]
@@ -156,11 +156,11 @@ def plot_gain_grid(tables: dict):
     return fig
 
 
-def plot_one_at_a_time(tables: dict, axes_words: dict):
-    """Per example (rows) and design value (columns): the median (dots) and the largest (triangles) max |e_1|
-    after T over the initial states, and the median |e_1(T)| (squares), against the value (dashed: the
-    tolerance)."""
-    names = list(axes_words)
+def plot_one_at_a_time(tables: dict):
+    """Per example (rows) and design value (columns, in the order of ``tables``' keys (example, axis)): the
+    median (dots) and the largest (triangles) max |e_1| after T over the initial states, and the median
+    |e_1(T)| (squares), against the value (dashed: the tolerance)."""
+    names = list(dict.fromkeys(axis for _, axis in tables))
     exs = sorted({ex for ex, _ in tables})
     fig, axes = _figure(len(exs), len(names), h=2.5)
     for i, ex in enumerate(exs):
@@ -178,7 +178,7 @@ def plot_one_at_a_time(tables: dict, axes_words: dict):
             ax.set_xticks(v, [f"{x:g}" for x in v])
             ax.minorticks_off()
             ax.grid(alpha=0.3)
-            ax.set_xlabel(axes_words[axis])
+            ax.set_xlabel(AXIS_WORDS.get(axis, axis))
             if j == 0:
                 ax.set_ylabel(f"{ex}\n$|e_1|$")
     axes[0][0].legend(fontsize=6.5, frameon=False)

@@ -79,7 +79,7 @@ TABLE_FORMAT = "pptc-sweep-table 1"  # first line of every table
 # step i, a tuple gives one value per step)
 AXES = ("T", "eps", "c", "a", "r", "delta", "nu", "g_lower", "theta0", "m", "h")
 MAX_POINTS = 1_000_000
-WORKERS_ENV = "PPTC_WORKERS"  # the same variable as pptc.paramstudy.workers()
+WORKERS_ENV = "PPTC_WORKERS"  # how many processes: read by default_workers (pptc.paramstudy.workers too)
 RESIDUAL_BAND = 1.2  # as pptc.paramstudy: the error has reached its residual level within 1.2 x that level
 _TYPES = ("int", "float", "bool", "str")
 
@@ -122,7 +122,7 @@ def source_hash() -> str:
 
 
 def default_workers() -> int:
-    """$PPTC_WORKERS, else min(2, cpu count), as :func:`pptc.paramstudy.workers`."""
+    """How many local processes: $PPTC_WORKERS (a positive integer), else min(2, cpu count)."""
     v = os.environ.get(WORKERS_ENV)
     if v:
         try:

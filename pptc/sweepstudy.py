@@ -39,7 +39,7 @@ __all__ = ["EXAMPLES", "T_VALUES", "SAMPLES", "GAIN_SAMPLES", "C_VALUES", "GAIN_
            "remark10_specs", "by_group", "failure_reasons", "worst", "reason", "quantile",
            "verdict_settling_T", "verdict_any_x0", "verdict_gains", "verdict_one_at_a_time", "verdict_remark10", "table_markdown",
            "grid_markdown", "setup_markdown", "summary_markdown", "worst_markdown", "failures_markdown", "outside_counts",
-           "run_note", "book_specs", "run_all"]
+           "run_note", "book_specs", "run_all", "AXIS_WORDS"]
 
 RESULTS_ENV = "PPTC_SWEEP_DIR"  # where the tables go (default: _sweeps/ at the repository root)
 
@@ -62,6 +62,10 @@ ONE_AT_A_TIME = {"a": (0.1, 1.0, 10.0), "r": (5.0, 50.0, 500.0),
                  "g_lower": {"Example 1": (0.1, 0.03, 0.01), "Example 2": (0.5, 0.15, 0.05)}}
 GAIN_SAMPLES = {"Example 1": 20, "Example 2": 10}  # Example 2's runs at small gains cost about 0.2 s each
 GAIN_AFTER_T = 3.0  # after T the error rises to its residual level within about a second at small c_i
+
+# the symbols of the sweep axes, for table headers and figure labels (mathtext and MathJax alike)
+AXIS_WORDS = {"T": "$T$", "c": "$c_i$", "a": "$a_i$", "r": "$r_i$", "g_lower": r"$\underline g$",
+              "eps": r"$\varepsilon$", "nu": r"$\nu_i$"}
 
 REMARK10 = {"r": (5.0, 50.0, 500.0, 5000.0), "eps": (1e-6, 1e-4, 1e-2), "nu": (0.1, 1.0, 10.0)}
 REMARK10_C = (25.0, 2.5)
@@ -519,9 +523,7 @@ def summary_markdown(tables: dict, keys=("T",)) -> str:
     for ex, tab in tables.items():
         for d in by_group(tab.rows, keys):
             rows.append({"ex": ex, **d})
-    words = {"T": "$T$ (s)", "c": "$c_i$", "a": "$a_i$", "r": "$r_i$", "g_lower": r"$\underline g$",
-             "eps": r"$\varepsilon$", "nu": r"$\nu_i$"}
-    cols = [("example", "ex")] + [(words.get(k, k), k) for k in keys] + [
+    cols = [("example", "ex")] + [("$T$ (s)" if k == "T" else AXIS_WORDS.get(k, k), k) for k in keys] + [
         ("runs", lambda r: str(r["runs"])), ("ended ok", lambda r: str(r["ok"])),
         ("settled", lambda r: str(r["settled"])), ("settled by $T$", lambda r: str(r["settled_by_T"])),
         ("settling time: median (s)", "median"), ("95% (s)", "q95"), ("largest (s)", "max"),

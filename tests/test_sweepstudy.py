@@ -177,3 +177,25 @@ def test_failures_of_several_tables_together_keep_every_row():
     md = ss.failures_markdown({"Example 1": a + b})
     line = [ln for ln in md.splitlines() if ln.startswith("| Example 1 |")][0]
     assert "| 2 |" in line and "[-10, -6] x [-2, 1]" in line
+
+
+def test_the_gain_figures_take_their_axes_from_the_tables():
+    one = {}
+    for ex in ("Example 1", "Example 2"):
+        for axis, vals in (("a", (0.1, 1.0)), ("g_lower", (0.01, 0.1))):
+            one[(ex, axis)] = _table([row(k, 1.0, **{axis: v}, settling=0.1, tracks=True, e1T=0.001, after=0.01 * (k + 1))
+                                      for k, v in enumerate(vals)])
+    fig = sweepplots.plot_one_at_a_time(one)
+    assert len(fig.axes) == 4
+    assert [ax.get_xlabel() for ax in fig.axes[:2]] == [ss.AXIS_WORDS["a"], ss.AXIS_WORDS["g_lower"]]
+    grid = {"Example 1": _table([row(k, T, c=c, settling=0.1, tracks=True, e1T=0.001, after=0.01)
+                                 for k, (c, T) in enumerate((c, T) for c in (25.0, 0.25) for T in (0.1, 1.0))])}
+    assert len(sweepplots.plot_gain_grid(grid).axes) == 3
+    cre = [(c, r, e) for c in (25.0, 2.5) for r in (5.0, 50.0) for e in (1e-4, 1e-2)]
+    r10 = {"Example 2": _table([row(k, 1.0, c=c, r=r, eps=e, settling=0.1, tracks=True, after=0.01)
+                                for k, (c, r, e) in enumerate(cre)])}
+    fig = sweepplots.plot_remark10(r10)
+    fig.canvas.draw()
+    shown = [ax for ax in fig.axes if ax.axison]
+    assert len(shown) == 2 and len({round(ax.get_position().y0, 3) for ax in shown}) == 1  # one row, a panel per c_i
+    assert [ax.get_title() for ax in shown] == ["Example 2, $c_i$ = 25", "Example 2, $c_i$ = 2.5"]
