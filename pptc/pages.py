@@ -44,7 +44,7 @@ __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choi
            "feasibility_numbers", "escape_window", "alpha_outside_box", "funnel_entry", "error_spread", "stop_summary",
            "peak_input_after",
            "ref47_gain_table", "comparison_table", "transpose_table", "tradeoff_table", "plot_tradeoff", "verdict_list", "md_escape",
-           "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure", "render_figure"]
+           "BOOK_FIGURE_WIDTH", "figure_parts", "glue_figure", "glue_plot", "render_figure"]
 
 METRICS_LEGEND = MARK_LEGEND  # the marks of every table of the book (pptc.comparisons.MARK_LEGEND)
 _CONTROLLER = LAW
@@ -597,6 +597,22 @@ def render_figure(name, figure) -> _Rendered:
     return _Rendered(data, meta)
 
 
+def glue_plot(name, figure):
+    """Glue the matplotlib ``figure`` under ``name`` for a ``{glue:figure}`` of a book page, rendered by
+    :func:`render_figure` (which raises, naming the figure, where it does not render), then close it.
+
+    Every figure a page glues goes through here: ``myst_nb.glue(name, figure)`` alone would let a figure
+    that fails to render (a label mathtext cannot parse) become a line of text in the book."""
+    import matplotlib.pyplot as plt
+    from myst_nb import glue
+
+    try:
+        shown = render_figure(name, figure)
+    finally:
+        plt.close(figure)
+    glue(name, shown, display=False)
+
+
 def glue_figure(name, results, width: float = BOOK_FIGURE_WIDTH):
     """Glue figure ``name`` for a book page: the figure as ``name``, its caption's first paragraph as
     text ``<name>_caption`` and the rest as Markdown ``<name>_legend``; the figure is then closed.
@@ -604,16 +620,11 @@ def glue_figure(name, results, width: float = BOOK_FIGURE_WIDTH):
 
     A figure that does not render raises (:func:`render_figure`), so that the book build fails
     instead of showing a line of text where the figure should be."""
-    import matplotlib.pyplot as plt
     from IPython.display import Markdown
     from myst_nb import glue
 
     d, head, rest = figure_parts(name, results, width)
-    try:
-        shown = render_figure(name, d.figure)
-    finally:
-        plt.close(d.figure)
-    glue(name, shown, display=False)
+    glue_plot(name, d.figure)
     glue(f"{name}_caption", head, display=False)
     glue(f"{name}_legend", Markdown(rest), display=False)
     return d

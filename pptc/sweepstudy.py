@@ -64,7 +64,7 @@ GAIN_SAMPLES = {"Example 1": 20, "Example 2": 10}  # Example 2's runs at small g
 GAIN_AFTER_T = 3.0  # after T the error rises to its residual level within about a second at small c_i
 
 # the symbols of the sweep axes, for table headers and figure labels (mathtext and MathJax alike)
-AXIS_WORDS = {"T": "$T$", "c": "$c_i$", "a": "$a_i$", "r": "$r_i$", "g_lower": r"$\underline g$",
+AXIS_WORDS = {"T": "$T$", "c": "$c_i$", "a": "$a_i$", "r": "$r_i$", "g_lower": r"$\underline{g}$",
               "eps": r"$\varepsilon$", "nu": r"$\nu_i$"}
 
 REMARK10 = {"r": (5.0, 50.0, 500.0, 5000.0), "eps": (1e-6, 1e-4, 1e-2), "nu": (0.1, 1.0, 10.0)}

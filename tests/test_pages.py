@@ -1,5 +1,6 @@
 """pptc.pages: the tables, stories and claim numbers of the example and comparison pages."""
 from dataclasses import replace
+from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
@@ -312,3 +313,43 @@ def test_glue_figure_fails_loudly_when_the_figure_does_not_render(monkeypatch, g
         pages.glue_figure("fig7", None)
     assert not glued  # nothing glued
     assert not plt.fignum_exists(fig.number)
+
+
+def test_glue_plot_fails_loudly_and_every_book_figure_goes_through_it(glued):
+    """The sweep page's g_lower label once read r"$\\underline g$", which mathtext cannot parse: glued with
+    myst_nb.glue alone, the page showed '<Figure size 800x500 with 6 Axes>' where the figure should be."""
+    import json
+    import re
+
+    import matplotlib.pyplot as plt
+
+    _, fig = _fake_parts(r"$\underline g$")
+    with pytest.raises(RuntimeError, match=r"figure 'fig_one' could not be rendered"):
+        pages.glue_plot("fig_one", fig)
+    assert not glued and not plt.fignum_exists(fig.number)
+    _, fig = _fake_parts(r"$\underline{g}$")
+    pages.glue_plot("fig_ok", fig)
+    assert glued["fig_ok"]._repr_mimebundle_()[0]["image/png"][:4] == b"\x89PNG"
+    # no page glues a matplotlib figure past the check: every glue of a fig* object is pages.glue_plot
+    bare = re.compile(r"(?<![\w.])glue\(\s*[\"'][^\"']+[\"']\s*,\s*fig\w*\s*[,)]")
+    for nb in sorted((Path(__file__).resolve().parents[1] / "book").glob("*.ipynb")):
+        for cell in json.loads(nb.read_text())["cells"]:
+            src = "".join(cell["source"])
+            assert not bare.search(src), f"{nb.name}: glue a figure with pages.glue_plot, not glue(): {src[:80]!r}"
+
+
+def test_every_sweep_axis_symbol_renders_in_mathtext():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from pptc.sweepstudy import AXIS_WORDS
+
+    for key, word in AXIS_WORDS.items():
+        fig, ax = plt.subplots(figsize=(2, 1))
+        ax.set_xlabel(word)
+        try:
+            fig.canvas.draw()  # raises ValueError where mathtext cannot parse the label
+        finally:
+            plt.close(fig)

@@ -129,7 +129,12 @@ def _broken_pages():
         "texerror.html": (_page(GOOD_BODY + "<p><span class='math'>\\(x^2^3\\)</span></p>"), ["TeX error"]),
         "rawtex.html": (_page(GOOD_BODY + "<p>raw $$x^2$$ here</p>"), ["raw TeX in the text"]),
         "brokenimg.html": (_page(GOOD_BODY.replace("f.png", "nothere.png")),
-                           ["image did not load: nothere.png", "paper figure fig-paper-1 has no loaded image"]),
+                           ["image did not load: nothere.png", "paper figure fig-paper-1 has no loaded image",
+                            "figure without a loaded image: fig-paper-1"]),
+        # a glued figure that did not render: its output is the text line, not an image
+        "textfigure.html": (_page(GOOD_BODY + "<figure id='fig-x'><pre>&lt;Figure size 800x500 with 6 Axes&gt;</pre>"
+                                  "<figcaption>Figure 2</figcaption></figure>"),
+                            ["figure without a loaded image: fig-x: <Figure size 800x500 with 6 Axes>"]),
         "nomanager.html": (_page(GOOD_BODY, widgets=w).replace("<script src='_static/widgets/embed.js'></script>", ""),
                            ["widget not rendered"]),
         "nostate.html": (_without_state(_page(GOOD_BODY, widgets=w)), ["widget"]),
@@ -162,7 +167,7 @@ def test_good_site_passes(tmp_path, vendored):
 
 
 BROKEN = ("console.html", "pageerror.html", "cdn.html", "missing.html", "nomathjax.html", "texerror.html", "rawtex.html",
-          "brokenimg.html", "nomanager.html", "nostate.html", "deadslider.html", "redirect.html",
+          "brokenimg.html", "textfigure.html", "nomanager.html", "nostate.html", "deadslider.html", "redirect.html",
           "book/nodownload.html", "book/download.html")
 
 

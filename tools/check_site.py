@@ -8,7 +8,9 @@ Chromium through Playwright and fails, loudly, when any of these breaks:
   aborted), or a local request that fails or answers 4xx/5xx;
 * an equation that MathJax did not typeset (every Sphinx ``.math`` element must hold an
   ``mjx-container``), a TeX error (``mjx-merror``), or raw TeX delimiters left in the text;
-* an image that did not load (``naturalWidth`` 0);
+* an image that did not load (``naturalWidth`` 0), or a figure (any ``<figure>``: the paper's and
+  every glued figure of a page) that holds no loaded image, e.g. the text line
+  ``<Figure size 800x500 with 6 Axes>`` that a figure which did not render leaves in its place;
 * a widget view that did not render (every ``application/vnd.jupyter.widget-view+json``
   script needs a rendered ``.jupyter-widgets`` element of non-zero size beside it), or a page
   with widget views and no saved widget state;
@@ -115,6 +117,9 @@ _PAGE_STATE_JS = r"""
     const r = area.getBoundingClientRect();
     return !(r.width > 0 && r.height > 0);
   }).map(s => s.textContent.slice(0, 120));
+  out.figures_without_image = Array.from(document.querySelectorAll('figure')).filter(f =>
+    !Array.from(f.querySelectorAll('img')).some(i => i.complete && i.naturalWidth > 0)
+  ).map(f => (f.id || '(no id)') + ': ' + (f.textContent || '').trim().slice(0, 60));
   out.paper_figures = Array.from(document.querySelectorAll('[id^="fig-paper-"]')).map(f => {
     const img = f.querySelector('img');
     return {id: f.id, image: !!(img && img.complete && img.naturalWidth > 0)};
@@ -235,6 +240,8 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
             rep.failures.append(f"raw TeX in the text: {m!r}")
         for m in st["images_broken"]:
             rep.failures.append(f"image did not load: {m}")
+        for m in st["figures_without_image"]:
+            rep.failures.append(f"figure without a loaded image: {m}")
         for m in st["widgets_unrendered"]:
             rep.failures.append(f"widget not rendered: {m}")
         if st["widget_views"] and not st["widget_state"]:
