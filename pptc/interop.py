@@ -42,7 +42,7 @@ import control
 
 from .controller import PPTC
 from .functions import integer, real
-from .simulate import METHODS, _culprit, _inside, sample_grid, validate_x0
+from .simulate import METHODS, _culprit, _inside, default_tolerances, sample_grid, validate_x0
 from .systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
@@ -312,7 +312,7 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, *, ma
     **solve_ivp_kwargs
         Passed to :func:`scipy.integrate.solve_ivp` through ``input_output_response``.
         ``method`` (default ``"LSODA"``, as :func:`pptc.simulate.simulate`; python-control's
-        own default would be ``"RK45"``), ``rtol`` (default 1e-6), ``atol`` (default 1e-8),
+        own default would be ``"RK45"``), ``rtol``, ``atol`` (default: simulate's, 1e-6 and 1e-8 times $PPTC_TOL_SCALE),
         ``max_step``, ``first_step``, ...; ``t_eval`` and ``events`` are not accepted.
 
     Returns
@@ -358,7 +358,8 @@ def simulate_iosys(controller: PPTC, x0, t_final: float, dt: float = 0.01, *, ma
     for bad in ("t_eval", "events", "vectorized"):
         if bad in solve_ivp_kwargs:
             raise ValueError(f"`{bad}` cannot be passed to simulate_iosys; got {bad}={solve_ivp_kwargs[bad]!r}.")
-    kw = {"rtol": 1e-6, "atol": 1e-8}
+    rtol0, atol0 = default_tolerances()  # simulate()'s, so that $PPTC_TOL_SCALE scales both paths
+    kw = {"rtol": rtol0, "atol": atol0}
     kw.update(solve_ivp_kwargs)
     method = kw.pop("method", "LSODA")
     if not isinstance(method, str) or method not in METHODS:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import os
 import re
 import time
 import warnings
@@ -27,8 +28,9 @@ from scipy.integrate import odeint, solve_ivp
 from .constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid
 from .functions import check_points, derivative_mismatch, integer, real
 
-__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "STATUSES",
-           "METHODS", "MAX_SAMPLES", "MAX_DENSE_LEVELS"]
+__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "default_tolerances",
+           "STATUSES", "METHODS", "MAX_SAMPLES", "MAX_DENSE_LEVELS", "TOL_SCALE_ENV", "DEFAULT_RTOL", "DEFAULT_ATOL",
+           "NEAR_BOUNDARY_TIME"]
 
 STATUSES = ("ok", "boundary", "infeasible", "failed")
 METHODS = ("LSODA", "Radau", "BDF", "RK45", "RK23", "DOP853")  # solve_ivp's methods; LSODA also via odeint
@@ -38,6 +40,19 @@ _OUTSIDE = 1e150  # right-hand side returned for a trial state outside the bound
 # boundaries whose validated parameters make them positive and finite for every t > 0 (their own
 # __post_init__ checks it): the grid check before a run skips them (subclasses are checked)
 _POSITIVE_BY_CONSTRUCTION = (Constant, Sinusoid, ExpApproach, Hyperbolic)
+# The solver's default tolerances, and the variable that scales them: PPTC_TOL_SCALE=1e-3 repeats every run
+# that sets no tolerance of its own 1000 times tighter, 0.9 plays another machine (see default_tolerances)
+DEFAULT_RTOL, DEFAULT_ATOL = 1e-6, 1e-8
+TOL_SCALE_ENV = "PPTC_TOL_SCALE"
+# Where a run stops (a boundary reached, or a solver giving up), the stop is located again by Radau from the last
+# sample before it: the stop time is ill-conditioned (fig3 as printed: Hm_2 falls at only 7.6e-3 /s at the end,
+# so a state error of 5e-7 moves it by 1e-4 s) and LSODA's event, found on its dense output, lands 2e-5 to 1e-4 s
+# early (17.84133-17.84141 s at rtol 1e-6 to 1e-8, flipping with a change of rtol by 1e-12), while Radau at rtol
+# 1e-6, and Radau, BDF, DOP853 and RK45 at 1e-8 to 1e-10, all give 17.841437 s (to 1e-7 s)
+# A solver that gives up while a margin Hm_i falls so fast that, at its rate there, it reaches 0 within this many
+# seconds has met that boundary (fig6-case2-boxA: Hm_2 = 0.002-0.009, falling at 6e6-2e7 /s, when the solver
+# stops at 8.49e-06 s, at any tolerance from 1e-6 to 1e-10): status 'boundary', whatever the tolerance
+NEAR_BOUNDARY_TIME = 1e-6
 G_CHECK_NFEV = 20_000  # during a run, g_i > 0 is checked at the current state every this many evaluations
 USER_BOUNDARY_DT = 1e-3  # spacing of the check of a user's boundary (Custom, subclasses) before a run
 # arrays of an 'ok' result that hold only finite numbers (lo/hi are -inf/inf where there is no
@@ -519,10 +534,102 @@ def _append_until_event(sol, k, tt, yy, ts, ys):
     """Append the samples before terminal event ``k`` and the event point itself."""
     te_hit = float(sol.t_events[k][0])
     yh = sol.y_events[k][0]
-    keep = tt < te_hit
-    ts.append(np.append(tt[keep], te_hit))
-    ys.append(np.column_stack([yy[:, keep], yh]))
+    _append_until(te_hit, yh, tt, yy, ts, ys)
     return te_hit, yh
+
+
+def _append_until(t_stop, y_stop, tt, yy, ts, ys):
+    """Append the samples before ``t_stop`` and the stop point itself."""
+    keep = tt < t_stop
+    ts.append(np.append(tt[keep], t_stop))
+    ys.append(np.column_stack([yy[:, keep], y_stop]))
+
+
+def _anchor(tt, yy, t_stop, a, y0, ts, ys):
+    """The last sample strictly before ``t_stop``: of this segment's samples, else of the samples kept so
+    far, else the segment's start (a, y0). Returns (t, y)."""
+    before = np.flatnonzero(tt < t_stop)
+    if before.size:
+        k = int(before[-1])
+        return float(tt[k]), yy[:, k]
+    if ts and ts[-1].size and ts[-1][-1] < t_stop:
+        return float(ts[-1][-1]), ys[-1][:, -1]
+    return float(a), np.asarray(y0, dtype=float)
+
+
+def _locate_stop(controller, rhs, events, t_a, y_a, t_stop, b, rtol, atol, near_boundary):
+    """Where the run meets a boundary, solved again from the sample (t_a, y_a) before it by Radau at the
+    run's tolerances: ``(t, y, "event")`` where the terminal boundary
+    event fires, ``(t, y, "falling")`` where that solve gives up on a margin falling to 0 (see
+    :func:`_heading_to_boundary`), or None (it meets no boundary before twice the way from t_a to the coarse
+    stop ``t_stop``, nor before the segment's end b, or it raises)."""
+    end = min(b, t_a + 2.0 * (t_stop - t_a) + 1e-6)
+    with np.errstate(all="ignore"), warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            sol = solve_ivp(rhs, (t_a, end), y_a, method="Radau", events=events, rtol=rtol,
+                            atol=atol)
+        except Exception:
+            return None
+    if sol.status == 1 and sol.t_events[0].size:
+        return float(sol.t_events[0][0]), sol.y_events[0][0], "event"
+    if sol.status == -1 and sol.t.size and np.all(np.isfinite(sol.y[:, -1])):
+        t_f, y_f = float(sol.t[-1]), sol.y[:, -1]
+        if _heading_to_boundary(controller, rhs, t_f, y_f, near_boundary) is not None:
+            return t_f, y_f, "falling"
+    return None
+
+
+def _heading_to_boundary(controller, rhs, t, y, near_boundary):
+    """The state i (0-based) whose margin Hm_i at (t, y) is below ``near_boundary``, or falls so fast that at
+    its rate there it reaches 0 within NEAR_BOUNDARY_TIME; None if there is none.
+
+    The rate is dHm_i/dt along the right-hand side, a forward difference over a step that changes Hm_i by
+    about 0.1% (two tries: the first sets the step of the second)."""
+    n = controller.n
+    with np.errstate(all="ignore"):
+        try:
+            hm = [float(v) for v in controller.margins(t, list(y[:n]))]
+        except Exception:
+            return None
+        if not all(math.isfinite(v) for v in hm):
+            return None
+        i = int(np.argmin(hm))
+        if hm[i] < near_boundary:
+            return i
+        try:
+            d = np.asarray(rhs(t, np.asarray(y, dtype=float)), dtype=float)[:n]
+        except Exception:
+            return None
+        if not np.all(np.isfinite(d)) or np.max(np.abs(d)) >= _OUTSIDE:
+            return None
+        h = 1e-12 * max(1.0, abs(t))
+        rate = math.nan
+        for _ in range(2):
+            try:
+                later = float(controller.margins(t + h, list(np.asarray(y[:n]) + h * d))[i])
+            except Exception:
+                return None
+            rate = (later - hm[i]) / h
+            if not (math.isfinite(rate) and rate < 0):
+                return None
+            h = 1e-3 * hm[i] / -rate
+    return i if hm[i] / -rate < NEAR_BOUNDARY_TIME else None
+
+
+def _boundary_message(controller, t, y, stop):
+    """The message of a run that stopped at a boundary: which state and when (3 significant digits: the time
+    is known to about 1e-4 relative where the solver gives up on a falling margin)."""
+    n = controller.n
+    with np.errstate(all="ignore"):
+        hm = controller.margins(t, list(y[:n]))
+    i = int(np.nanargmin(hm)) if not np.all(np.isnan(hm)) else 0
+    name = "e_1" if i == 0 else f"x_{i + 1}"
+    head = f"state {i + 1} ({name}) reached its stretched boundary at t = {t:.3g} s"
+    if stop is not None and stop[2] == "falling":
+        return (f"{head}: the solver could not follow it further, with Hm_{i + 1} falling to 0 within "
+                f"{NEAR_BOUNDARY_TIME:g} s at its rate there.")
+    return f"{head} (mapping margin Hm_{i + 1} = {max(hm[i], 0.0):.1g})."
 
 
 def _breakpoints(controller, t_final):
@@ -535,6 +642,31 @@ def _breakpoints(controller, t_final):
     return sorted(pts)
 
 
+def default_tolerances() -> tuple[float, float]:
+    """The solver tolerances (rtol, atol) of a run that sets none: (1e-6, 1e-8), both multiplied by the
+    environment variable ``PPTC_TOL_SCALE`` when it is set (a positive number; 1e-3 repeats every such run
+    1000 times tighter, which is how the book checks that a published number is converged; 0.9 or 1.1 plays
+    another machine in CI's perturbed stage).
+
+    Raises
+    ------
+    ValueError
+        when ``PPTC_TOL_SCALE`` is not a positive finite number, or makes rtol 1 or more.
+    """
+    raw = os.environ.get(TOL_SCALE_ENV, "").strip()
+    if not raw:
+        return DEFAULT_RTOL, DEFAULT_ATOL
+    try:
+        scale = float(raw)
+    except ValueError:
+        scale = math.nan
+    if not (math.isfinite(scale) and scale > 0 and DEFAULT_RTOL * scale < 1):
+        raise ValueError(f"the environment variable {TOL_SCALE_ENV} must be a positive number below "
+                         f"{1 / DEFAULT_RTOL:g} (it multiplies the default rtol {DEFAULT_RTOL:g} and atol "
+                         f"{DEFAULT_ATOL:g}); got {TOL_SCALE_ENV}={raw!r}.")
+    return DEFAULT_RTOL * scale, DEFAULT_ATOL * scale
+
+
 def simulate(
     controller,
     x0,
@@ -542,8 +674,8 @@ def simulate(
     *,
     dt: float = 0.01,
     method: str = "LSODA",
-    rtol: float = 1e-6,
-    atol: float = 1e-8,
+    rtol: float | None = None,
+    atol: float | None = None,
     boundary_tol: float = 1e-9,
     max_step: float = math.inf,
     near_boundary: float = 1e-3,
@@ -562,8 +694,9 @@ def simulate(
     function that failed).
 
     A solver that gives up with a state whose mapping margin Hm_i is below ``near_boundary``
-    (1e-3: x_i within about 0.025% of its bound) has reached that boundary: status ``boundary``,
-    and the message says the solver could not continue. A state reaching ``escape_limit`` in
+    (1e-3: x_i within about 0.025% of its bound), or falls so fast that at its rate there it would
+    reach 0 within :data:`NEAR_BOUNDARY_TIME` (1 microsecond), has reached that boundary: status
+    ``boundary``, and the message says the solver could not follow it further. A state reaching ``escape_limit`` in
     magnitude (a finite escape) stops the run with status ``failed``; so does a run that needs
     more than ``max_nfev`` right-hand-side evaluations, or whose solver makes ``stall_nfev``
     evaluations without advancing in time.
@@ -596,8 +729,11 @@ def simulate(
         Output spacing in (0, 0.01].
     method : str
         One of :data:`METHODS` (LSODA: odeint fast path, solve_ivp with the event when needed).
-    rtol, atol : float
-        Solver tolerances: 0 < rtol < 1, atol > 0 finite.
+    rtol, atol : float or None
+        Solver tolerances: 0 < rtol < 1, atol > 0 finite; None: :func:`default_tolerances` (1e-6, 1e-8,
+        scaled by ``$PPTC_TOL_SCALE``). Wherever the run stops at a boundary, the stop is located again from
+        the last sample before it by Radau (LSODA's event, found on its dense output, can land 1e-4 s early),
+        so that the stop time and status do not depend on the tolerance or the machine.
     boundary_tol : float
         Mapping margin at which the boundary event fires, in [0, 1).
     max_step : float
@@ -619,6 +755,10 @@ def simulate(
         boundary that is not positive where its constraint is active; for a Custom boundary's
         rate or a reference's derivative that is not the derivative of its value.
     """
+    if rtol is None or atol is None:
+        d_rtol, d_atol = default_tolerances()
+        rtol = d_rtol if rtol is None else rtol
+        atol = d_atol if atol is None else atol
     (t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary, escape_limit, max_nfev, stall_nfev,
      dense_levels) = _check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, max_step,
                                     near_boundary, escape_limit, max_nfev, stall_nfev, dense_levels)
@@ -800,25 +940,40 @@ def simulate(
                 t_end = te_hit
                 break
             if sol.status == 1 and sol.t_events[0].size:  # boundary reached
-                te_hit, yh = _append_until_event(sol, 0, tt, yy, ts, ys)
-                with np.errstate(all="ignore"):
-                    hm = controller.margins(te_hit, yh[:n])
-                i = int(np.argmin(hm))
-                name = "e_1" if i == 0 else f"x_{i + 1}"
-                status = "boundary"
-                message = (f"state {i + 1} ({name}) reached its stretched boundary at t = {te_hit:.6g} s "
-                           f"(mapping margin Hm_{i + 1} = {hm[i]:.3g}).")
+                te_hit = float(sol.t_events[0][0])
+                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None  # the stall count starts again
+                stop = _locate_stop(controller, rhs, events, *_anchor(tt, yy, te_hit, a, y0, ts, ys), te_hit, b, rtol, atol,
+                                    near_boundary)
+                if stop is not None:  # the tight solve from the last sample confirms it: its time and state
+                    te_hit, yh = stop[0], stop[1]
+                else:
+                    yh = sol.y_events[0][0]
+                _append_until(te_hit, yh, tt, yy, ts, ys)
+                status, message = "boundary", _boundary_message(controller, te_hit, yh, stop)
                 t_end = te_hit
                 break
             if not sol.success or not np.all(np.isfinite(sol.y)):
                 ok = np.all(np.isfinite(yy), axis=0)
-                ts.append(tt[ok]), ys.append(yy[:, ok])
+                tt, yy = tt[ok], yy[:, ok]
                 t_end = float(sol.t[-1])
                 y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
                 yp = progress[2]
                 if yp is not None and progress[0] > t_end and np.all(np.isfinite(yp)):
                     # the solver got further than its last sample: report where it stopped
                     t_end, y_last = float(progress[0]), np.array(yp)
+                # a boundary the solver could not follow? located again from the last sample, as an event is
+                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
+                stop = _locate_stop(controller, rhs, events, *_anchor(tt, yy, t_end, a, y0, ts, ys), t_end, b, rtol, atol,
+                                    near_boundary)
+                if stop is None and _heading_to_boundary(controller, rhs, t_end, y_last, near_boundary) is not None:
+                    stop = (t_end, y_last, "falling")
+                if stop is not None:
+                    te_hit, yh = stop[0], stop[1]
+                    _append_until(te_hit, yh, tt, yy, ts, ys)
+                    status, message = "boundary", _boundary_message(controller, te_hit, yh, stop)
+                    t_end = te_hit
+                    break
+                ts.append(tt), ys.append(yy)
                 with np.errstate(all="ignore"):
                     try:
                         hm = controller.margins(t_end, y_last[:n].tolist())
@@ -827,18 +982,13 @@ def simulate(
                 i = int(np.nanargmin(hm)) if not np.all(np.isnan(hm)) else 0
                 where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
                          f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
-                if hm[i] < near_boundary:
-                    status = "boundary"
-                    message = (f"state {i + 1} reached its stretched boundary: the solver could not continue past "
-                               f"t = {t_end:.6g} s with Hm_{i + 1} = {hm[i]:.3g} ({sol.message}); {where}.")
-                else:
-                    status = "failed"
-                    message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
-                               f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}; there {_rhs_parts(controller, t_end, y_last)}.")
-                    if last_bad[0] is not None and last_bad[0][2] is not None:
-                        tb, yb, found = last_bad[0]
-                        message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
-                                                  f"or beyond escape_limit) {found[1]}.")
+                status = "failed"
+                message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
+                           f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}; there {_rhs_parts(controller, t_end, y_last)}.")
+                if last_bad[0] is not None and last_bad[0][2] is not None:
+                    tb, yb, found = last_bad[0]
+                    message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
+                                              f"or beyond escape_limit) {found[1]}.")
                 break
             ts.append(tt), ys.append(yy)
             y0 = sol.y[:, -1]

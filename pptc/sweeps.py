@@ -108,13 +108,19 @@ def _package_files():
 
 @lru_cache(maxsize=1)
 def source_hash() -> str:
-    """SHA-256 over the relative path and the bytes of every ``.py`` file of the pptc package.
+    """SHA-256 over the relative path and the bytes of every ``.py`` file of the pptc package, and the
+    solver's default tolerances in force (``$PPTC_TOL_SCALE`` changes them, and so the numbers).
 
-    Computed once per process. A sweep table records it; a table made by other code is not
-    resumed. (numpy and scipy versions are recorded too, but do not decide reuse.)
+    Computed once per process. A sweep table records it; a table made by other code, or at other default
+    tolerances, is not resumed. (numpy and scipy versions are recorded too, but do not decide reuse.)
     """
+    from .simulate import DEFAULT_ATOL, DEFAULT_RTOL, default_tolerances
+
     root, files = _package_files()
     h = hashlib.sha256()
+    rtol, atol = default_tolerances()
+    if (rtol, atol) != (DEFAULT_RTOL, DEFAULT_ATOL):  # the default's hash is the code's alone
+        h.update(f"default tolerances rtol={rtol!r} atol={atol!r}\0".encode())
     for p in files:
         h.update(p.relative_to(root).as_posix().encode() + b"\0")
         h.update(p.read_bytes() + b"\0")
