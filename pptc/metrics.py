@@ -322,7 +322,9 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     ``complete``: True when the run covered the whole horizon it was asked for (t_end reached
     the requested t_final; for a result without that record, when it ended ok); ``tracks`` and
     ``verdict`` (:func:`tracking`); ``warnings`` (Assumption 2). No metric is NaN or inf: a value
-    that is not finite is None.
+    that is not finite is None. Of a run that stopped at a boundary, ``peak_abs_u``, ``peak_abs_u_0_01``,
+    ``energy`` and ``energy_after_T`` leave out the stop point itself, where u diverges (its value there
+    depends on where the solver stopped, not on the run).
     """
     _check_result(result)
     tol, T = _check_tol_T(tol, T)
@@ -336,7 +338,6 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     t, e1, u = result.t, result.e1, result.u
     finite = t.size > 1 and np.all(np.isfinite(u)) and np.all(np.isfinite(e1))
     after = t >= (T if T is not None else 0.0) - 1e-12
-    early = t <= 0.1 + 1e-12
     t_end = float(full.t_final)  # where the run stopped; metrics cover [0, result.t_final]
     t_req = result.meta.get("t_requested")
     if result.status == "infeasible":
@@ -346,6 +347,12 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     else:
         complete = result.status == "ok"
     details = margin_details(result) if finite else [None] * result.n
+    # u diverges at a stop on a boundary (|u| grows like 1/Hm_i): its last sample is where the solve stopped,
+    # not a value of the run, so |u| and the energies cover the samples before it (fig6-case2-boxA: energy
+    # 0.194 at rtol 1e-6, 1.1e-6 and 1e-9; with the stop point 104, 131 and 149)
+    tu, uu = (t[:-1], u[:-1]) if result.status == "boundary" and t.size > 2 else (t, u)
+    after_u = tu >= (T if T is not None else 0.0) - 1e-12
+    early_u = tu <= 0.1 + 1e-12
     with np.errstate(all="ignore"):
         m = {
             # a run that stopped early has no settling time: "settled up to the end" would be about
@@ -354,10 +361,10 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
             "tolerance": tol,
             "max_abs_e1_after_T": float(np.max(np.abs(e1[after]))) if finite and after.any() else None,
             "min_margin": constraint_margins(result) if finite else [None] * result.n,
-            "peak_abs_u": float(np.max(np.abs(u))) if finite else None,
-            "peak_abs_u_0_01": float(np.max(np.abs(u[early]))) if finite and early.any() else None,
+            "peak_abs_u": float(np.max(np.abs(uu))) if finite else None,
+            "peak_abs_u_0_01": float(np.max(np.abs(uu[early_u]))) if finite and early_u.any() else None,
             "abs_u0": float(abs(u[0])) if np.isfinite(u[0]) else None,
-            "energy": _energy(t, u) if finite else None,
+            "energy": _energy(tu, uu) if finite else None,
             "wall_time_s": float(full.wall_time),
             "rhs_evals": int(full.nfev),
             "t_final": t_end,
@@ -366,7 +373,7 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
             "complete": complete,
             "tracks": tracks,
             "verdict": verdict,
-            "energy_after_T": _energy(t[after], u[after]) if finite and after.sum() >= 1 else None,
+            "energy_after_T": _energy(tu[after_u], uu[after_u]) if finite and after_u.sum() >= 1 else None,
             "min_margin_refined": [d["min_refined"] if d else None for d in details],
             "margins": details,
             "warnings": list(getattr(result, "warnings", []) or []),
