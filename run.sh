@@ -5,11 +5,14 @@
 #   ./run.sh reproduce       the same
 #   ./run.sh test [ARGS]     set everything up, then everything CI checks: the unit tests (ARGS go
 #                            to pytest), the stored notebook outputs, nbval over every notebook, the
-#                            book build (-W) and the browser check of the built book
+#                            book build (-W), the browser check of the built book, and the perturbed
+#                            stage (the simulating tests and nbval again at PPTC_TOL_SCALE=1.1)
+#   ./run.sh perturbed       the perturbed stage alone
+#   ./run.sh converged       nbval over every notebook at 1000x tighter solver tolerances
 #
 # Besides Python, the book needs npm (to vendor MathJax and the widget JavaScript from the npm
-# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium and
-# shellcheck; they are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
+# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium and the
+# shell linter shellcheck; they are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
 #
 # Set-up: a local virtual environment .venv with the pinned requirements.txt and the library
 # installed editable, made with $PYTHON (default python3; Python >= 3.11 is needed, as numpy 2.4
@@ -34,9 +37,12 @@ die() { say "$*"; exit 1; }
 
 usage() {
   cat <<EOF
-usage: ./run.sh [reproduce | test [PYTEST ARGS]]
+usage: ./run.sh [reproduce | test [PYTEST ARGS] | perturbed | converged]
   reproduce   set up, write every figure of the paper into out/ and build the book (the default)
-  test        set up, then the unit tests, nbval, the book build and the browser check (what CI runs)
+  test        set up, then the unit tests, nbval, the book build, the browser check and the perturbed
+              stage (what CI runs)
+  perturbed   only the perturbed stage: the simulating unit tests and nbval at PPTC_TOL_SCALE=$PERTURB_SCALE
+  converged   every page's checked numbers at 1000x tighter solver tolerances (PPTC_TOL_SCALE=1e-3)
 Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed; set PYTHON=/path/to/python3.x to choose the interpreter.
 EOF
 }
@@ -122,6 +128,15 @@ job_reproduce() {
   say "open _build/html/index.html in a browser (everything it needs is in _build/html)"
 }
 
+# The perturbed stage plays another machine: every run that sets no tolerance of its own is solved with the
+# default tolerances times $PERTURB_SCALE (1.1: a 10% change of rtol moved fig3's stop time as far as a change
+# of machine did, 1e-4 s, before the stops were located by Radau). It runs the unit tests that simulate and
+# nbval over every page but the sweep pages (their tables would be recomputed at that tolerance, 3 minutes;
+# `./run.sh converged` checks them at 1000x tighter tolerances).
+PERTURB_SCALE=1.1
+simulating_tests() { grep -l -E 'simulate\(|RUNS\[|run_sweep|nbstore|reproduce' tests/test_*.py; }
+non_sweep_pages() { local p; for p in book/*.ipynb; do case "$p" in book/sweep_*) ;; *) echo "$p" ;; esac; done; }
+
 job_test() {
   stage "unit tests"; MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; stage_done
   stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
@@ -129,6 +144,27 @@ job_test() {
   stage "nbval: every notebook executed, checked outputs compared"; bash tools/book.sh nbval; stage_done
   stage "book build (-W)"; bash tools/book.sh build; stage_done
   stage "browser check of the built book"; bash tools/book.sh browser; stage_done
+  job_perturbed
+}
+
+job_perturbed() {
+  local files pages
+  mapfile -t files < <(simulating_tests)
+  mapfile -t pages < <(non_sweep_pages)
+  stage "perturbed numerics (another machine): the ${#files[@]} unit-test files that simulate, PPTC_TOL_SCALE=$PERTURB_SCALE"
+  PPTC_TOL_SCALE=$PERTURB_SCALE MPLBACKEND=Agg .venv/bin/python -m pytest -q -p no:cacheprovider "${files[@]}"
+  stage_done
+  stage "perturbed numerics: nbval over ${#pages[@]} pages (all but the sweep pages), PPTC_TOL_SCALE=$PERTURB_SCALE"
+  PPTC_TOL_SCALE=$PERTURB_SCALE bash tools/book.sh nbval "${pages[@]}"; stage_done
+}
+
+# Every published number converged: nbval over every page (and the sweep tables they read) with every run that
+# sets no tolerance of its own solved 1000 times tighter; a checked number that moves fails.
+job_converged() {
+  stage "the sweep pages' tables at PPTC_TOL_SCALE=1e-3 (6,918 runs, 1000x tighter: about 10 minutes on 2 cores)"
+  PPTC_TOL_SCALE=1e-3 bash tools/book.sh sweeps; stage_done
+  stage "nbval over every page at PPTC_TOL_SCALE=1e-3: every checked number as published?"
+  PPTC_TOL_SCALE=1e-3 bash tools/book.sh nbval; stage_done
 }
 
 job=${1:-reproduce}
@@ -136,6 +172,8 @@ if [ $# -gt 0 ]; then shift; fi
 case "$job" in
   reproduce) setup; setup_book; job_reproduce ;;
   test) setup; setup_book --test; job_test "$@" ;;
+  perturbed) setup; setup_book; job_perturbed ;;
+  converged) setup; setup_book; job_converged ;;
   -h | --help | help) usage ;;
   *) usage >&2; exit 2 ;;
 esac
