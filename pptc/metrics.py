@@ -184,6 +184,29 @@ def margin_details(result):
     return out
 
 
+def _on_the_boundary(result, margins, details):
+    """A run that stopped on a boundary: the state that reached it (smallest Hm_i at the stop point) has
+    margin 0 there when its constraint is active (S_i = 1). Its sampled value at the stop point is where the
+    solver stopped, 1e-9 to 1e-2 in Hm_i (fig6-case2-boxA: 3.7e-07 at rtol 1e-6, 2.2e-07 at 1e-9), not a
+    value of the run. In place."""
+    hm = result.Hm[:, -1]
+    if not np.any(np.isfinite(hm)):
+        return
+    i = int(np.nanargmin(hm))
+    if margins[i] is None or not result.S[i][-1] >= 1.0 - 1e-12:
+        return
+    t_end = float(result.t[-1])
+    xi = result.e1[-1] if i == 0 else result.x[i][-1]
+    side = "upper" if result.H[i][-1] - xi <= xi + result.L[i][-1] else "lower"
+    margins[i] = 0.0
+    d = details[i]
+    if d is not None:
+        at_stop = {"min": 0.0, "t": t_end, "side": side, "min_refined": 0.0, "t_refined": t_end}
+        d.update(at_stop, reached=True)
+        if d["per_interval"]:
+            d["per_interval"][-1].update(at_stop)
+
+
 def _energy(t, u):
     if t.size < 2:
         return 0.0
@@ -347,6 +370,9 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     else:
         complete = result.status == "ok"
     details = margin_details(result) if finite else [None] * result.n
+    margins = constraint_margins(result) if finite else [None] * result.n
+    if finite and result.status == "boundary":
+        _on_the_boundary(result, margins, details)
     # u diverges at a stop on a boundary (|u| grows like 1/Hm_i): its last sample is where the solve stopped,
     # not a value of the run, so |u| and the energies cover the samples before it (fig6-case2-boxA: energy
     # 0.194 at rtol 1e-6, 1.1e-6 and 1e-9; with the stop point 104, 131 and 149)
@@ -360,7 +386,7 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
             "settling_time": settling_time(t, e1, tol) if finite and result.status == "ok" else None,
             "tolerance": tol,
             "max_abs_e1_after_T": float(np.max(np.abs(e1[after]))) if finite and after.any() else None,
-            "min_margin": constraint_margins(result) if finite else [None] * result.n,
+            "min_margin": margins,
             "peak_abs_u": float(np.max(np.abs(uu))) if finite else None,
             "peak_abs_u_0_01": float(np.max(np.abs(uu[early_u]))) if finite and early_u.any() else None,
             "abs_u0": float(abs(u[0])) if np.isfinite(u[0]) else None,

@@ -128,7 +128,9 @@ def test_no_metric_of_any_scenario_run_is_non_finite_and_margins_agree():
         for d in m["margins"]:
             if d:
                 assert d["min_refined"] <= d["min"] and d["min_refined"] > d["min"] - 0.01 * max(1.0, abs(d["min"]))
-    # a run stopped by its boundary event (Hm = 1e-9): the cubic through the law's push-back at the very
-    # end would dip to -0.03; the minimum stays the sampled 2.4e-10
+    # a run stopped by its boundary event: the state that reached its boundary has margin 0 there, sampled and
+    # refined (its sampled value at the stop point, 2.4e-10 at Hm = 1e-9, is where the solver stopped), on the
+    # side it reached; the cubic through the law's push-back at the very end would have dipped to -0.03
     d = compute_metrics(RUNS["fig3"].simulate())["margins"][1]
-    assert 0 < d["min_refined"] == d["min"] < 1e-9
+    assert d["min_refined"] == d["min"] == 0.0 and d["reached"] and d["side"] == "upper"
+    assert d["t"] == d["t_refined"] == pytest.approx(17.841437, abs=1e-6)  # Radau-located stop: see test_tolerance_independence
