@@ -46,7 +46,10 @@ def test_a_truncated_run_says_over_which_horizon(ex2_boundary_run):
 def test_scenario_runs_that_stop_are_marked():
     fig3 = RUNS["fig3"].simulate()  # x_2 reaches its boundary at 17.84 s
     m = compute_metrics(fig3)
-    assert m["complete"] is False and m["horizon"] == [0.0, pytest.approx(17.8413, abs=1e-4)]
+    # the stop, located by Radau from the last sample before it: 17.84143747 s at rtol 1e-10 and 1e-6,
+    # 17.84143741 at 1.1e-6 and 0.9e-6 (6.1e-8 s from the tight solve); abs 1e-6 is 16 times that (LSODA's own
+    # event had landed up to 1e-4 s early, 17.84133 s at rtol 0.9e-6)
+    assert m["complete"] is False and m["horizon"] == [0.0, pytest.approx(17.841437, abs=1e-6)]
     assert m["verdict"] == "boundary at t = 17.8 s; metrics over [0, 17.8] s only"
     infeasible = RUNS["fig4"].simulate()
     mi = compute_metrics(infeasible)
@@ -89,6 +92,9 @@ def test_the_margin_between_samples_is_found():
     coarse = simulate(run.build(), run.x0, 0.5, rtol=1e-10, atol=1e-12)
     fine = simulate(run.build(), run.x0, 0.5, dt=0.0002, rtol=1e-10, atol=1e-12)
     c, f = margin_details(coarse)[1], margin_details(fine)[1]
+    # both solves at rtol 1e-10 (not scaled by PPTC_TOL_SCALE): what is compared is the sampling, known to
+    # about 1e-10; measured: c["min"] - f["min"] = 1.92e-5, c["min_refined"] - f["min_refined"] = -1.9e-8,
+    # c["t_refined"] - f["t"] = 1.75e-5 s, f["min_refined"] - f["min"] = -2.2e-9
     assert c["side"] == "lower" and c["t"] == pytest.approx(0.14)
     assert c["min"] - f["min"] > 1e-5  # the samples miss the minimum
     assert abs(c["min_refined"] - f["min_refined"]) < 1e-7 and abs(c["t_refined"] - f["t"]) < 2e-4  # 200x closer
@@ -123,7 +129,8 @@ def test_no_metric_of_any_scenario_run_is_non_finite_and_margins_agree():
         for d in m["margins"]:
             for v in (d or {}).values():
                 assert not (isinstance(v, float) and not math.isfinite(v)), (name, d)
-        # the per-interval details cover exactly the samples min_margin counts; refined <= sampled
+        # the per-interval details cover exactly the samples min_margin counts; refined <= sampled, and by less
+        # than 1% (measured: at most 2.4e-4 of max(1, |min|), fig8's x_3, at rtol 1e-6 and 1e-9 alike)
         assert m["min_margin"] == [d["min"] if d else None for d in m["margins"]], name
         for d in m["margins"]:
             if d:

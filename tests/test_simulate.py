@@ -102,13 +102,17 @@ def test_boundary_status_names_state_and_time(ex2_boundary_run, ex2_ctrl):
     assert res.t_final == t_hit
     assert 0.0 < t_hit < 10.0
     assert "state 1" in res.message and "e_1" in res.message
-    assert f"t = {t_hit:.6g}" in res.message, res.message
-    # the run really ended on e_1's stretched bound: Hm_1 ~ 0 there, positive before
-    assert abs(res.Hm[0, -1]) < 1e-6
+    assert f"t = {t_hit:.3g} s" in res.message, res.message  # the message gives 3 significant digits
+    # the run really ended on e_1's stretched bound: Hm_1 is the event's threshold boundary_tol = 1e-9 there
+    # (measured 0.999993e-9 to 1.000000e-9 at rtol 1e-10 to 1.1e-6: the event's root, not a solver error),
+    # positive before
+    assert res.Hm[0, -1] == pytest.approx(1e-9, rel=1e-3)
     assert np.all(res.Hm[0, :-1] > 0)
     S = res.S[0, -1]
     assert 0 < S <= 1
-    assert abs(res.e1[-1]) * S == pytest.approx(0.2, rel=1e-6)  # L_1 = H_1 = 0.2
+    # L_1 = H_1 = 0.2 and Hm_1 = 1 - (e_1 S_1/0.2)^4 (m = 2): |e_1| S_1 = 0.2 (1 - Hm_1)^(1/4) = 0.2 (1 - 2.5e-10),
+    # measured 1 - 2.49998e-10 to 1 - 2.50000e-10 at rtol 1e-10 to 1.1e-6; rel 1e-8 is 40 times that
+    assert abs(res.e1[-1]) * S == pytest.approx(0.2, rel=1e-8)
     # sampling up to the hit still every 0.01 s at most
     assert np.all(np.diff(res.t) > 0) and np.diff(res.t).max() <= 0.01 + 1e-12
 
@@ -188,6 +192,9 @@ def test_default_tolerances_converged(ex2_funnel_run, ex2_funnel_run_tight_radau
     scale (they are 1e4 times tighter than the default run); the default run must agree with them to
     1e-4 of each signal's scale (1 + max |signal|): the closed loop is contracting (c = 25), so the
     global error stays a modest multiple (here at most 100) of the local tolerance 1e-6.
+    Measured (largest over the signals): Radau against LSODA at rtol 1e-10, 6.1e-10 (16 times below 1e-8);
+    the default run against Radau, 6.5e-6 at rtol 1e-6, 1.8e-6 at 1.1e-6, 7.6e-7 at 0.9e-6, 4.9e-9 at
+    1e-9 (15 times below 1e-4); y alone 1.1e-7, 3.5e-7, 1.9e-7, 2.4e-10 (29 times below 1e-5).
     """
     a, b, c = ex2_funnel_run, ex2_funnel_run_tight_radau, ex2_funnel_run_tight_lsoda
     assert a.status == b.status == c.status == "ok"
@@ -204,7 +211,7 @@ def test_default_tolerances_converged(ex2_funnel_run, ex2_funnel_run_tight_radau
     default = np.abs(stack(a) - ref).max(axis=1) / scale
     assert default.max() < 1e-4, default
     # the output y = x_1 itself
-    assert np.abs(a.x[0] - b.x[0]).max() < 1e-4 * (1 + np.abs(b.x[0]).max())
+    assert np.abs(a.x[0] - b.x[0]).max() < 1e-5 * (1 + np.abs(b.x[0]).max())
 
 
 def test_a_segment_ends_at_a_breakpoint_off_the_sample_grid():
@@ -218,6 +225,14 @@ def test_a_segment_ends_at_a_breakpoint_off_the_sample_grid():
     res = simulate(ctrl, run.x0, 7.0)
     k = int(np.argmin(np.abs(res.t - 2 * np.pi)))
     assert abs(res.t[k] - 2 * np.pi) < 1e-12  # the breakpoint is a sample
-    # the state there is the solution at 2 pi: the same as integrating straight to 2 pi
+    # the state there is the solution at 2 pi: the same as integrating straight to 2 pi. Tolerance: the two
+    # solves differ by the solver's error, which is what another machine moves: measured |difference| at most
+    # (8.3e-9, 3.0e-7, 2.8e-6) in (x_1, x_2, x_3) at rtol 0.9e-6 to 1.1e-6 (each within 2.4e-6 of a solve at
+    # rtol 1e-10; 4e-10 apart at rtol 1e-9). The bug this guards (the segment ending at the grid sample 6.28,
+    # 3.2 ms before 2 pi) moves the state by x(2 pi) - x(6.28) = (3.3e-3, 3.7e-4, 3.9e-2) (rtol 1e-10).
+    # atol 3e-5: 10 times the largest solver difference, 12 times below the smallest shift of the bug
     direct = simulate(ctrl, run.x0, 2 * np.pi)
-    assert np.allclose(res.x[:, k], direct.x[:, -1], rtol=1e-6, atol=1e-8)
+    np.testing.assert_allclose(res.x[:, k], direct.x[:, -1], rtol=0, atol=3e-5)
+    # ... and the test has teeth: the state 3.2 ms early lies far outside that tolerance
+    early = simulate(ctrl, run.x0, 6.28)
+    assert np.max(np.abs(early.x[:, -1] - direct.x[:, -1])) > 10 * 3e-5
