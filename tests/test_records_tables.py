@@ -87,7 +87,7 @@ def test_every_table_reads_the_same():
 
 
 def test_fig6_table_marks_the_runs_that_stopped(fig6):
-    """Fig. 6 has runs stopped at a boundary within 1e-5 s (energy 71 beside complete runs' 79.6)."""
+    """Fig. 6 has runs stopped at a boundary within 1e-5 s (energy 0.194 beside complete runs' 79.6)."""
     rows = comparison_table(FIGURES["fig6"], fig6)
     md = table_markdown(rows)
     seen = set()
@@ -113,7 +113,12 @@ def test_fig6_table_marks_the_runs_that_stopped(fig6):
             seen.add("ok")
     assert seen == {"infeasible", "boundary", "ok"}
     cut = _cells(md, "fig6-case2-boxA")
-    assert cut[ENERGY] == "[71]"  # the issue's example: no longer a bare 71 beside 79.6
+    # the issue's example: no longer bare beside 79.6. Its energy over [0, 8.49e-6] s, without the stop point
+    # (where |u| grows like 1/Hm_2): 0.19363765 at rtol 1e-10 and 1e-9, 0.19363792-0.19363801 at 0.9e-6 to
+    # 1.1e-6 (2e-6 relative), far from the ends 0.1935 and 0.1945 of what prints as 0.194. (With the stop
+    # point it was 71, and then 104, 131 and 149 at rtol 1e-6, 1.1e-6 and 1e-9: where the solver stopped.)
+    energy = next(r["energy"] for r in rows if r["run"] == "fig6-case2-boxA")
+    assert cut[ENERGY] == f"[{fmt(energy)}]" == "[0.194]"
 
 
 def test_fig4_verdicts_are_sentences_with_numbers_and_runs(fig4):
