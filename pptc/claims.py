@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import importlib
 import json
+import math
 import re
 from dataclasses import dataclass, replace
 from pathlib import Path
@@ -259,6 +260,16 @@ def _short(msg, n=110):
     return msg if len(msg) <= n else msg[: n - 3].rstrip() + "..."
 
 
+def _below(v, bound) -> str:
+    """A value that is rounding or solver noise, as the property it has: 'less than 1e-12' when ``v`` is
+    below ``bound``, else the value itself (3 digits). Such a value moves with the machine and the
+    tolerances (remark7's round trip: 7.2e-14 on one machine, 6.2e-14 on another), so a page must not
+    publish its digits."""
+    if v is not None and math.isfinite(v) and abs(v) < bound:
+        return f"less than {bound:g}"
+    return fmt(v)
+
+
 def _lead(holds) -> str:
     """The verdict word of ``holds``: 'Holds', 'Does not hold', 'Holds in part', 'Holds only ...', ..."""
     if holds is True:
@@ -317,9 +328,9 @@ def _v_fig7_lower(ev):
     e = [r[5] for r in rows if r[5] is not None]
     s = (f"{_lead(ok)}: from e_1(0) = {', '.join(fmt(r[3]) for r in rows)} (outside the funnel 0.15 + 3.5/(t+1) = 3.65 "
          f"at t = 0 for |e_1(0)| > 3.65), each run is inside the funnel from t_0 = 2 s on (smallest margin "
-         f"{', '.join(fmt(r[4]) for r in rows)}) and the errors after T agree to {fmt(max(e) - min(e), 2)} "
+         f"{', '.join(fmt(r[4]) for r in rows)}) and the errors after T agree to {_below(max(e) - min(e), 1e-5)} "
          f"(max |e_1| after T = {fmt(max(e))}); statuses {', '.join(r[1] for r in rows)}.")
-    return Verdict(ok, s, {"runs": rows})
+    return Verdict(ok, s, {"runs": rows, "spread": max(e) - min(e)})
 
 
 # ---- Fig. 5 / Remark 6: alpha_1 leaves the box of x_2 while x_2 stays inside
@@ -819,7 +830,7 @@ def _v_remark7(ev):
                              RUNS["fig3-variant"].params.resolved_m(2))
     ok = d["max_rel_error"] < 1e-9 and d["inside"]
     s = (f"{_lead(ok)}: along fig3-variant, x_2 = nmf_inverse(chi_2) maps back to chi_2 with relative error "
-         f"{fmt(d['max_rel_error'], 2)} at {d['samples']} samples, every eta_2 inside (-L_2, H_2) "
+         f"{_below(d['max_rel_error'], 1e-12)} at {d['samples']} samples, every eta_2 inside (-L_2, H_2) "
          "(pptc.derivations.nmf_roundtrip_errors).")
     return Verdict(ok, s, d)
 
@@ -1402,8 +1413,8 @@ def _u_solver(ev):
     du = abs(m1["abs_u0"] - m0["abs_u0"]) / m0["abs_u0"]
     ok = d < 1e-3 and tight.status == "ok"
     return Verdict(ok, f"{'The choice does not matter' if ok else 'The choice matters'}: fig3-variant with rtol 1e-9, "
-                       f"atol 1e-11 ends {tight.status}; max |e_1| after T moves by {fmt(100 * d, 2)}% and |u(0)| by "
-                       f"{fmt(100 * du, 2)}% against rtol 1e-6, atol 1e-8 (the energy and peak |u| converge to 1% with "
+                       f"atol 1e-11 ends {tight.status}; max |e_1| after T moves by {_below(d, 1e-6)} (relative) and |u(0)| by "
+                       f"{_below(du, 1e-6)} against the default rtol 1e-6, atol 1e-8 (times $PPTC_TOL_SCALE when set; the energy and peak |u| converge to 1% with "
                        "the sampling: tests/test_metrics_sampling.py).", {"rel_e1T": d, "rel_u0": du})
 
 
