@@ -220,7 +220,10 @@ def test_F_reproduces_dz_dt(name, lo, hi):
         if i > 0:
             zd -= (T["p_i"][i - 1] + 1) * T["G"][i - 1] * np.sign(T["z"][i]) * np.abs(T["z"][i]) ** T["p_i"][i] / (T["p"] + 1)
         assert np.allclose(zd, T["zdot"][i], rtol=1e-9, atol=1e-9 * np.max(np.abs(zd)))
-        # fourth-order central differences on the uniform 0.01 s samples
+        # fourth-order central differences on the uniform 0.01 s samples. Measured max |fd - zd|/scale (rtol
+        # 1e-11, not scaled by PPTC_TOL_SCALE): 2e-9 and 2.2e-7 (fig3-variant z_1, z_2), 4.6e-7, 8.4e-7 and
+        # 5.6e-6 (fig8 z_1..z_3), the differences' truncation error h^4 (the same to 1% at rtol 1e-12 to 1.1e-11;
+        # the solver's noise over h takes fig8's z_3 to 2.6e-5 at rtol 1e-10, 1e-2 at 1e-6)
         k = np.nonzero(sel)[0]
         h = t[k[0] + 1] - t[k[0]]
         zz = res.z[i]
@@ -280,7 +283,9 @@ def test_lyapunov_chain_and_floors(ex1):
     rc = A.rho_along(T)
     assert np.allclose(rc["rho"], rc["affine"][0] + rc["affine"][1] * T["lr"], rtol=1e-12)
     assert ch["holds45"] == ch["N"]
-    assert np.all(ch["V"] <= ch["comparison"] * (1 + 1e-6) + 1e-9)  # the comparison bound with rho(t)
+    # the comparison bound with rho(t): measured max (V - comparison - 1e-9)/comparison = 1.4e-16 (equality at
+    # t = 0) at rtol 1e-9 to 1.1e-6; 1e-6 allows for the solver's error in V
+    assert np.all(ch["V"] <= ch["comparison"] * (1 + 1e-6) + 1e-9)
     assert np.all(ch["comparison"] <= ch["bound45"] * (1 + 1e-9))
     fl = A.bound47_floor(T)
     assert fl["bound47_floor_perfect"] <= fl["bound47_floor_basis"] <= ch["bound47"]
@@ -303,11 +308,16 @@ def test_u_at_T(ex1, ex2):
     u1, u2 = A.u_at_T(r1, res1), A.u_at_T(r2, res2)
     # h = 2: d(kappa_dot/kappa)/dt jumps at T, so du/dt does; h = 3: it does not
     assert abs(u1["du_dt_jump"]) > 1e-2 * abs(u1["du_dt_left"])
+    # measured |jump|/|du/dt at T^-|: 0.615 (fig3-variant), 1.3e-8 to 6e-8 (fig8; the solver's error in the state
+    # at T, rtol 1e-9 to 1.1e-6)
     assert abs(u2["du_dt_jump"]) < 1e-4 * abs(u2["du_dt_left"])
     for u in (u1, u2):
-        assert u["u_T_left"] == pytest.approx(u["u_T_right"], rel=1e-5)  # u is continuous at T
-        assert u["fluctuation"] > u["fluctuation_ref"]
-        assert u["fluctuation"] < 1e-3 * u["abs_u0"]
+        # u is continuous at T: the law at the sample's state at T -+ 1e-9 s. Measured relative difference
+        # 3.9e-9 (fig3-variant) and 8.87e-6 (fig8: 2e-9 s times the law's explicit rate du/dt = -1.7e4 /s at
+        # fixed state, not a jump), the same to 1e-4 of itself at rtol 1e-9 to 1.1e-6 (no solver error in it)
+        assert u["u_T_left"] == pytest.approx(u["u_T_right"], rel=1e-5)
+        assert u["fluctuation"] > u["fluctuation_ref"]  # measured 0.063 > 0.0060 and 3.56 > 0.42
+        assert u["fluctuation"] < 1e-3 * u["abs_u0"]  # measured 5.5e-5 and 1.6e-4 of |u(0)|
 
 
 def test_v_jumps_at_the_kinks_of_yd(ex2):
@@ -325,11 +335,16 @@ def test_barrier_growth_and_sweep():
     assert b["state"] == 2
     assert np.allclose(b["Lambda"] * b["Hm"], b["Lambda_tilde"])
     assert np.allclose(-b["Lambda_tilde"] * res.z[0], b["request"])
-    # z_2 = (x_2 - request)/Hm_2
+    # z_2 = (x_2 - request)/Hm_2: an identity on the samples, up to the rounding of Hm_2 = 1 - (eta/B)^(2m),
+    # 1e-16/Hm_2 <= 1e-10 relative where Hm_2 > 1e-6 (measured 1.4e-14 at most, rtol 1e-9 to 1.1e-6); was
+    # rtol 1e-6, atol 1e-9
     ok = b["Hm"] > 1e-6
-    assert np.allclose(res.z[1][ok], ((res.x[1] - b["request"]) / b["Hm"])[ok], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(res.z[1][ok], ((res.x[1] - b["request"]) / b["Hm"])[ok], rtol=1e-9, atol=0)
     j = int(np.searchsorted(res.t, res.t[-1] - 0.2))
     s = A.barrier_sweep(run.build(), res.t[j], res.x[:, j], res.theta[:, j], 2)
+    # the sweep's log-log slopes at a fixed state of the run: measured -1 (to 2e-16), -1.00051, 0.66717 and
+    # -0.33381 at rtol 1e-9 to 1.1e-6 alike (to 1e-9): the departures from -1, 2/3, -1/3 are the sweep's finite
+    # Hm, not a solver error
     assert s["slopes"]["Lambda_prev"] == pytest.approx(-1.0, abs=1e-6)
     assert s["slopes"]["chi"] == pytest.approx(-1.0, abs=1e-3)
     # Lambda_2 ~ mu_2^{-1/p_2} ~ Hm^{2/p_2}; u = -Lambda_2 z_2 ~ Hm^{2/p_2 - 1} with p_2 = 3

@@ -70,8 +70,10 @@ def test_fig6_case1_in_box_A_both_schemes_work_alike(results):
     a, b = _m(results, "fig6-case1-boxA"), _m(results, "fig6-case1-ref20-boxA")
     assert results["fig6-case1-boxA"].status == "ok" and results["fig6-case1-ref20-boxA"].status == "ok"
     assert all(v > 0 for v in a["min_margin"]) and all(v > 0 for v in b["min_margin"])
-    # after T the two laws coincide; their errors after T agree closely
-    assert a["max_abs_e1_after_T"] == pytest.approx(b["max_abs_e1_after_T"], rel=0.05)
+    # after T the two laws coincide; their errors after T agree: 0.0960578270 both, 3e-12 relative apart at
+    # rtol 1e-10, 6.4e-7 at 1e-6 (1.9e-7, 3.5e-7 at 1.1e-6, 0.9e-6: each solver's error); rel 1e-5 is 16 times
+    # that (was 0.05)
+    assert a["max_abs_e1_after_T"] == pytest.approx(b["max_abs_e1_after_T"], rel=1e-5)
 
 
 def test_fig6_case2_with_constraints_from_t0_neither_scheme_holds_x2(results):
@@ -120,7 +122,7 @@ def test_fig4_verdicts_tracking_alike_but_the_proposed_initial_input_is_larger(r
     assert _verdict(results, "fig4", "same practical", ref)["holds"] is True
     v = _verdict(results, "fig4", "the proposed initial", ref)
     assert v["holds"] is False
-    assert v["numbers"]["ratio_proposed_over_ref47"] > 10  # measured 12.9 and 60.7
+    assert v["numbers"]["ratio_proposed_over_ref47"] > 10  # measured 12.9 and 60.7 (u(0): no solver in it)
     assert _verdict(results, "fig4", "the proposed scheme uses less", ref)["holds"] is False
 
 
@@ -131,7 +133,8 @@ def test_fig9_verdicts_the_proposed_scheme_uses_less_input_and_energy(results, r
     v = _verdict(results, "fig9", "the proposed initial", ref)
     assert v["holds"] is True and v["numbers"]["ratio_proposed_over_ref47"] < 0.2
     e = _verdict(results, "fig9", "the proposed scheme uses less", ref)
-    # measured 0.078 (c = 3) and 0.116 (g_lower = 1, c = 6) with the initial transient resolved
+    # measured 0.078 (c = 3) and 0.116 (g_lower = 1, c = 6) with the initial transient resolved; the energies
+    # move by at most 1.1e-6 relative between rtol 1e-10 and 0.9e-6 to 1.1e-6
     assert e["holds"] is True and e["numbers"]["ratio_proposed_over_ref47"] < 0.2
 
 

@@ -23,8 +23,13 @@ def test_energy_and_peak_input_converge_in_the_sampling(name):
         a = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=4))
         b = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=5))
         coarse = compute_metrics(simulate(run.build(), run.x0, run.t_final, dense_levels=0))
-    assert a["energy"] == pytest.approx(b["energy"], rel=0.01)
-    assert a["peak_abs_u_0_01"] == pytest.approx(b["peak_abs_u_0_01"], rel=0.01)
-    # the uniform 0.01 s grid alone would overstate the energy of the Example 2 runs many times
+    # measured, levels 4 against 5: the energies 7.05e-5 apart (fig9-ref47-g1; its sampling, the same at rtol
+    # 1e-9 to 1.1e-6; the others 6e-6 at most), rel 1e-3 is 14 times that (was 0.01); the peaks on [0, 0.01] s
+    # 5e-12 apart, while the solver moves a peak by up to 1.1e-7 relative (fig9-ref47-g1, rtol 1e-10 to
+    # 1.1e-6): rel 1e-5 (was 0.01)
+    assert a["energy"] == pytest.approx(b["energy"], rel=1e-3)
+    assert a["peak_abs_u_0_01"] == pytest.approx(b["peak_abs_u_0_01"], rel=1e-5)
+    # the uniform 0.01 s grid alone would overstate the energy of the Example 2 runs many times (measured 11.0
+    # and 72.4 times)
     if name.startswith("fig9"):
         assert coarse["energy"] > 5 * a["energy"]

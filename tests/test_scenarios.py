@@ -19,6 +19,10 @@ from pptc.simulate import STATUSES
 PPTC_RUNS = [name for name, r in RUNS.items() if r.controller == "pptc"]
 
 
+# The claims below compare a metric with the paper's tolerance (5% of max |y_d|) or with 0 (only Fig. 7's
+# spread compares runs, with its own measured tolerance): between rtol 1e-10 and 0.9e-6 to 1.1e-6 the metrics of the ok runs move by at most 5.2e-7 (max |e_1|
+# after T) and 6.5e-5 (margins; 2e-5 relative), and the nearest to its threshold is fig8's max |e_1| after T,
+# 0.04870 against 0.05000 (1.3e-3 below); the smallest margin of an ok run is fig10's x_2 margin, 0.0642.
 @pytest.fixture(scope="module")
 def results():
     with warnings.catch_warnings():
@@ -145,8 +149,10 @@ def test_fig7_funnel_runs_keep_the_funnel(results, name):
 
 def test_fig7_error_after_T_does_not_depend_on_the_initial_state(results):
     vals = [_m(results, f"fig7-case{k}")["max_abs_e1_after_T"] for k in range(1, 5)]
-    # initial errors range from -7.5 to 7.5, yet the errors after T agree to 1e-4
-    assert max(vals) - min(vals) < 1e-4
+    # initial errors range from -7.5 to 7.5, yet the errors after T agree to 1e-5. Measured spread: 5.6e-12 at
+    # rtol 1e-10 and 3.1e-11 at 1e-9 (the four agree: 0.0745612335), 6.5e-8, 3.8e-7 and 8.4e-8 at rtol 1e-6,
+    # 1.1e-6 and 0.9e-6 (the solver's error); 1e-5 is 26 times the largest (was 1e-4)
+    assert max(vals) - min(vals) < 1e-5
 
 
 # ----------------------------------------------------------------------------- Example 2
