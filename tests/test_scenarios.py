@@ -20,9 +20,10 @@ PPTC_RUNS = [name for name, r in RUNS.items() if r.controller == "pptc"]
 
 
 # The claims below compare a metric with the paper's tolerance (5% of max |y_d|) or with 0 (only Fig. 7's
-# spread compares runs, with its own measured tolerance): between rtol 1e-10 and 0.9e-6 to 1.1e-6 the metrics of the ok runs move by at most 5.2e-7 (max |e_1|
-# after T) and 6.5e-5 (margins; 2e-5 relative), and the nearest to its threshold is fig8's max |e_1| after T,
-# 0.04870 against 0.05000 (1.3e-3 below); the smallest margin of an ok run is fig10's x_2 margin, 0.0642.
+# spread compares runs, with its own measured tolerance): between rtol 1e-10 and 0.9e-6 to 1.1e-6 the metrics
+# of the ok runs move by at most 5.2e-7 (max |e_1| after T) and 6.5e-5 (margins; 2e-5 relative), and the
+# nearest to its threshold is fig8's max |e_1| after T, 0.04870 against 0.05000 (1.3e-3 below); the smallest
+# margin of an ok run is fig10's x_2 margin, 0.0642.
 @pytest.fixture(scope="module")
 def results():
     with warnings.catch_warnings():
