@@ -39,7 +39,7 @@ from .scenarios import RUNS, Run
 from .sweeps import WORKERS_ENV, default_workers  # one rule for how many processes any study uses
 
 __all__ = [
-    "Verdict", "variant", "simulate_variant", "study", "grid", "truncate", "clear_cache", "rows_markdown", "fmt",
+    "Verdict", "variant", "simulate_variant", "study", "grid", "truncate", "clear_cache", "rows_markdown", "fmt", "fmt_known",
     "prefetch", "workers",
     "G_LOWER_VALUES", "DESIGN_VALUES", "BOUND_SCALES", "BOUND_RUNS", "X0_VALUES", "HORIZONS", "TOLERANCES",
     "TOLERANCE_RUNS", "REF47_C", "REMARK10", "SETTLING_C", "SETTLING_T",
@@ -95,6 +95,23 @@ def fmt(v, digits: int = 3) -> str:
     if x != 0 and abs(x) >= 1e5:
         return f"{x:.{digits}g}"
     return f"{x:.{digits}g}" if abs(x) < 1e-4 else f"{x:g}"
+
+
+def fmt_known(v, digits: int = 3, rel: float = 1e-5) -> str:
+    """``v`` as :func:`fmt` does, with one digit fewer where the last one is not known.
+
+    A simulated value is known to about the solver's tolerance (rtol 1e-6 by default); when moving it by
+    ``rel`` (ten times that) either way changes its ``digits``-digit rounding, it sits on a rounding edge,
+    and another machine prints the other neighbour (fig3-variant with its boundaries times 4: max |e_1|
+    after T = 0.09605010 at the default tolerances, 0.09605003 at 1000x tighter, printed 0.096 on another
+    machine). Such a value is printed to ``digits - 1`` digits (and so on, down to 1).
+    """
+    if v is None or isinstance(v, (bool, np.bool_)) or not math.isfinite(float(v)):
+        return fmt(v, digits)
+    v = float(v)
+    while digits > 1 and fmt(v * (1 - rel), digits) != fmt(v * (1 + rel), digits):
+        digits -= 1
+    return fmt(v, digits)
 
 
 # --------------------------------------------------------------------------- variants
