@@ -12,7 +12,7 @@ import platform
 import sys
 
 __all__ = ["environment", "environment_markdown", "FIGURE_PAGES", "run_outcome", "reproduction_summary",
-           "summary_markdown", "simulate_all", "markdown_table"]
+           "summary_markdown", "simulate_all", "markdown_table", "checked_cells", "tolerance_nudge"]
 
 # where the book recomputes each figure of the paper (page file, without extension)
 FIGURE_PAGES = {
@@ -186,3 +186,61 @@ def summary_markdown(rows) -> str:
                "the caption of its figure. *Tolerance*: 5% of max abs(y_d) over the run, the number after <= "
                "or > in the last column; *after T*: on [T, end of run]. *n/a*: the run stopped "
                "before its end, or never started, so whether it tracks is not defined.",))
+
+
+# --------------------------------------------------------------------------- what reproduces across machines
+def checked_cells(book_dir=None) -> dict:
+    """How many pages of the book and how many of their cells nbval compares (``# NBVAL_CHECK_OUTPUT``).
+
+    ``book_dir``: the book's notebooks (default: ``book/`` beside the pptc package). Returns ``pages``
+    (notebooks), ``checked`` (checked cells over all of them) and ``per_page`` (file stem -> count).
+    """
+    import json
+    from pathlib import Path
+
+    folder = Path(book_dir) if book_dir is not None else Path(__file__).resolve().parents[1] / "book"
+    per_page = {}
+    for p in sorted(folder.glob("*.ipynb")):
+        cells = json.loads(p.read_text(encoding="utf-8")).get("cells", [])
+        per_page[p.stem] = sum(c.get("cell_type") == "code" and "NBVAL_CHECK_OUTPUT" in "".join(c.get("source", ""))
+                               for c in cells)
+    return {"pages": len(per_page), "checked": sum(per_page.values()), "per_page": per_page}
+
+
+def tolerance_nudge(run_name: str = "fig3", rel: float = 1e-12) -> dict:
+    """Solve ``run_name`` at the default tolerances and at rtol times ``1 + rel``, and compare.
+
+    Shows why nothing is reproducible bit for bit while the published numbers are: the solver's step-size
+    decisions are discrete, so a change of rtol by ``rel`` (1e-12 relative, far below anything a machine's
+    arithmetic is usually blamed for) changes its step sequence -- for fig3 as printed, LSODA's switch to its
+    stiff method, and so the number of right-hand-side evaluations several-fold -- and moves the samples by
+    about the tolerance, while the stop time and max |e_1| after T, to 3 significant digits, stay.
+
+    Returns ``rtol`` (the two), ``rhs_evals`` (the two), ``identical`` (every state sample equal to the last
+    bit), ``max_diff_e1`` (largest |e_1| difference over the samples, None when the sample times differ),
+    ``t_end`` and ``e1_after_T`` (the two each) and ``same_3_digits`` (both of those agree to 3 significant
+    digits).
+    """
+    import numpy as np
+
+    from .metrics import compute_metrics
+    from .scenarios import RUNS
+    from .simulate import default_tolerances
+
+    run = RUNS[run_name]
+    rtol, atol = default_tolerances()
+    res = [run.simulate(rtol=r, atol=atol) for r in (rtol, rtol * (1 + rel))]
+    met = [compute_metrics(r, tol=run.tolerance) for r in res]
+    same_t = res[0].t.shape == res[1].t.shape and bool(np.array_equal(res[0].t, res[1].t))
+    identical = same_t and bool(np.array_equal(res[0].x, res[1].x))
+    diff = float(np.max(np.abs(res[0].e1 - res[1].e1))) if res[0].t.shape == res[1].t.shape else None
+
+    def g3(v):
+        return None if v is None else float(f"{v:.3g}")
+
+    t_end = [float(r.t[-1]) for r in res]
+    e1T = [m["max_abs_e1_after_T"] for m in met]
+    return {"run": run_name, "rtol": (rtol, rtol * (1 + rel)), "rel": rel,
+            "rhs_evals": [m["rhs_evals"] for m in met], "status": [r.status for r in res],
+            "identical": identical, "max_diff_e1": diff, "t_end": t_end, "e1_after_T": e1T,
+            "same_3_digits": g3(t_end[0]) == g3(t_end[1]) and g3(e1T[0]) == g3(e1T[1])}
