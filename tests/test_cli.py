@@ -109,7 +109,10 @@ def test_csv_columns_spacing_and_values(out, run_name):
     assert header[-1] == "kappa" and f"theta{n}" in header and f"lo{n}" in header
     t = data[:, 0]
     assert t[0] == 0.0 and np.all(np.diff(t) > 0) and np.max(np.diff(t)) <= 0.01 + 1e-12
-    res = run.simulate(dt=0.01)  # deterministic: the same numbers as written
+    # deterministic: the same solve in the same environment gives the same numbers, and the CSV holds each as
+    # its shortest round-trip decimal (measured: 0.0 apart in x, Theta_hat and u, at the default and at
+    # PPTC_TOL_SCALE=1.1); rtol 1e-12 allows for nothing but a last-bit difference
+    res = run.simulate(dt=0.01)
     col = {h: data[:, k] for k, h in enumerate(header)}
     np.testing.assert_array_equal(col["t"], res.t)
     for i in range(n):

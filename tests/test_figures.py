@@ -149,7 +149,7 @@ def test_the_spikes_do_not_flatten_the_panels(results, drawings):
     assert h9["scales"][("u", "zoom")] == "symlog" and h9["axes"][("u", "zoom")].get_ylim()[0] < -u_peak
     h3 = drawings["fig3"].handles["main"]
     x2_min = float(np.nanmin(results["fig3"]["fig3-variant"].x[1]))
-    assert x2_min < -300
+    assert x2_min < -300  # measured -339.9715 at rtol 1e-10, within 3e-4 of it at 0.9e-6 to 1.1e-6
     lo, hi = h3["axes"][("x2", "whole")].get_ylim()
     assert lo > x2_min / 10 and h3["axes"][("x2", "zoom")].get_ylim()[0] < x2_min
 
@@ -230,7 +230,9 @@ def test_fig7_caption_says_when_the_lower_cases_coincide_measured(results, drawi
     assert 0.03 < t_c < 0.1  # "about 0.05 s"
     assert (f"the four runs coincide from t = {fmt(t_c)} s on (their e_1 and u differ by less than 1% of the range "
             f"of each)") in cap
-    # and e_1 is inside the funnel long before it is imposed at t = 2
+    # and e_1 is inside the funnel long before it is imposed at t = 2. 0.0096 s is a sample time (fig7-case1's
+    # first sample inside for good): the margins at it and at the sample before it, +0.01024 and -0.01792, move
+    # by less than 2e-6 between rtol 1e-9 and 0.9e-6 to 1.1e-6, so no tolerance can move it to another sample
     assert "dotted before they are imposed at t = 2 s) for good from t = 0.0096 s (2)" in cap
 
 

@@ -145,5 +145,8 @@ def test_user_boundaries_and_references_go_through_their_scalar_calls():
     a = simulate(c, run.x0, 4.0)
     b = simulate(base, run.x0, 4.0)
     assert a.status == b.status == "ok"
+    # measured: identical (difference 0.0, the same nfev) at rtol 1e-9, 0.9e-6, 1e-6 and 1.1e-6: the user's
+    # functions compute the built-in ones' floating-point expressions, so the solver sees the same numbers and
+    # takes the same steps; 1e-9 allows for a last-bit difference between the two, far below any solver error
     np.testing.assert_allclose(a.u, b.u, rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(a.L, b.L, rtol=1e-12, equal_nan=True)
