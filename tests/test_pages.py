@@ -175,6 +175,8 @@ def test_stop_summary_names_the_state_on_its_boundary(short_runs):
     runs, results = short_runs
     s = pages.stop_summary(results[runs["boundary"].name])
     assert s["status"] == "boundary" and (s["state"], s["side"]) == (2, "upper")
+    # the stop is the boundary event's root, script-H_2 = boundary_tol = 1e-9, so x_2 lies 2.44e-10 inside its
+    # bound there (both measured the same at rtol 1e-6 to 1e-10): 1e-6 is no solver tolerance, only "on it"
     assert abs(s["value"] - s["bound"]) < 1e-6 and s["script_H"] < 1e-6
 
 

@@ -302,6 +302,10 @@ def test_lyapunov_check_has_teeth():
 
 
 # =========================================================================== tracking and simulator signals
+# The comparisons with thresholds below are far from them against the solver's error: max |e_1| after T/theta
+# is 0.757 (ex1) and 0.574 (ex2) of 5% of max |y_d|, 1.068 of it at c = 5 (each to 2e-6 of itself at rtol 1e-9
+# to 1.1e-6); max V after T/theta is 1.9e-6 (to 1.2%) and 0.0493 (to 1e-4) of V*; the slack of (L) is at least
+# 0.748 of |dV| + decay + rho (to 1e-7).
 @pytest.mark.parametrize("case", sorted(CASES))
 def test_tracking_within_tolerance_after_settling_bound(case, runs):
     ctrl, res = runs[case]
