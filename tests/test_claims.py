@@ -122,6 +122,8 @@ def test_abstract_boundaries(ev):
     v = V(ev, "abstract-boundaries")
     assert v.holds == "only for wide boundaries"
     widest = max(ps.BOUND_SCALES)
+    # measured |rel_change| at the widest scale: at most 1.2e-5 (fig8), at the narrowest 0.0021 (fig12) to 0.43
+    # (fig8); each moves by < 2e-6 between rtol 1e-9 and 1.1e-6
     assert all(abs(d["rel_change"][widest]) < 1e-3 for d in v.numbers.values())
     assert any(abs(min(d["rel_change"].items())[1]) > 0.02 for d in v.numbers.values())
 
@@ -143,8 +145,9 @@ def test_abstract_settling_params(ev):
     ex1 = v.numbers["Example 1"]
     assert ex1["tracking_c"] == [25.0] and not ex1["late"]
     r = ex1["residual_by_c"]
-    assert min(r[0.2]) > 10 * max(r[25.0])  # the accuracy after T is set by c_i
-    assert ex1["spread_over_T"] < 0.01  # and not by T
+    assert min(r[0.2]) > 10 * max(r[25.0])  # the accuracy after T is set by c_i (measured 1.959 against 0.0961)
+    # and not by T: measured spread 5.5e-6 at rtol 1e-9, 5.7e-6 to 1.5e-5 at 0.9e-6 to 1.1e-6 (the solver's share)
+    assert ex1["spread_over_T"] < 0.01
 
 
 def test_abstract_singularity(ev):
@@ -212,7 +215,7 @@ def test_lemma1_run(ev):
         assert v.holds is None
     else:
         assert v.holds == "holds, but the bound is vacuous"
-        assert all(d["bound47_over_e1"] > 1e3 for d in v.numbers.values())
+        assert all(d["bound47_over_e1"] > 1e3 for d in v.numbers.values())  # measured 2.8e8 and 9.8e9
 
 
 # --------------------------------------------------------------------------- Lemma 1 and Remarks
@@ -297,8 +300,10 @@ def test_remark10(ev):
     v = V(ev, "remark10")
     assert v.holds is False
     nu = v.numbers["nu"]["fig3-variant"]
-    assert nu["e1T"][0] > nu["e1T"][-1]  # smaller nu, larger error: the opposite of Remark 10
+    assert nu["e1T"][0] > nu["e1T"][-1]  # smaller nu, larger error: the opposite of Remark 10 (0.0998 > 0.0899)
     lo, hi, n, k = v.numbers["grid"]["fig8"]
+    # measured (hi - lo)/lo = 2.217e-4 at rtol 1e-9, 2.218e-4 to 2.223e-4 at 0.9e-6 to 1.1e-6 (hi - lo = 1.08e-5,
+    # the grid's own effect; the solver moves each error by < 3e-8)
     assert (hi - lo) / lo < 1e-3 and n == k
 
 
@@ -306,6 +311,7 @@ def test_remark11_u_at_t(ev):
     v = V(ev, "remark11-u-at-t")
     d3, d4 = v.numbers["fig3-variant"], v.numbers["fig4-variant"]
     assert v.holds == "partly"
+    # measured 1.031 and 1.831 (to 2e-4 between rtol 1e-9 and 1.1e-6), and 0.0016 of |u(0)|
     assert d3["ratio_to_later"] < 1.1 < d4["ratio_to_later"]  # Fig. 3: none visible; Fig. 4: a swing at T
     assert max(d3["max_before"], d4["max_before"]) < 0.01 * min(d3["abs_u0"], d4["abs_u0"])  # small against u(0)
 
@@ -413,6 +419,8 @@ def test_unprinted_fig4_x2_bounds(ev):
 def test_unprinted_solver(ev):
     u = next(u for u in claims.UNPRINTED if u.id == "solver")
     v = claims.evaluate(u, ev)
+    # the claim's own threshold; measured 3.0e-8 at the default rtol 1e-6 (4.9e-7 at 1.1e-6, 1.1e-7 at 0.9e-6,
+    # 3e-11 at 1e-9, where both solves are at rtol 1e-9)
     assert v.holds is True and v.numbers["rel_e1T"] < 1e-3
 
 
