@@ -6,7 +6,7 @@
 #   ./run.sh test [ARGS]     set everything up, then everything CI checks: the unit tests (ARGS go
 #                            to pytest), the stored notebook outputs, nbval over every notebook, the
 #                            book build (-W), the browser check of the built book, and the perturbed
-#                            stage (the simulating tests and nbval again at PPTC_TOL_SCALE=1.1)
+#                            stage (the simulating tests at PPTC_TOL_SCALE=1.1 and 1.2, nbval at 1.1)
 #   ./run.sh perturbed       the perturbed stage alone
 #   ./run.sh converged       nbval over every notebook at 1000x tighter solver tolerances
 #
@@ -41,7 +41,7 @@ usage: ./run.sh [reproduce | test [PYTEST ARGS] | perturbed | converged]
   reproduce   set up, write every figure of the paper into out/ and build the book (the default)
   test        set up, then the unit tests, nbval, the book build, the browser check and the perturbed
               stage (what CI runs)
-  perturbed   only the perturbed stage: the simulating unit tests and nbval at PPTC_TOL_SCALE=$PERTURB_SCALE
+  perturbed   only the perturbed stage: the simulating unit tests at PPTC_TOL_SCALE=${PERTURB_SCALES[*]}, nbval at ${PERTURB_SCALES[0]}
   converged   every page's checked numbers at 1000x tighter solver tolerances (PPTC_TOL_SCALE=1e-3)
 Python >= ${MIN_PY[0]}.${MIN_PY[1]} is needed; set PYTHON=/path/to/python3.x to choose the interpreter.
 EOF
@@ -129,12 +129,14 @@ job_reproduce() {
 }
 
 # The perturbed stage plays another machine: every run that sets no tolerance of its own is solved with the
-# default tolerances times $PERTURB_SCALE (1.1: a 10% change of rtol moved fig3's stop time as far as a change
-# of machine did, 1e-4 s, before the stops were located by Radau). It runs the unit tests that simulate and
-# nbval over every page but the sweep pages (their tables would be recomputed at that tolerance, 3 minutes;
+# default tolerances times a factor. Which factor exposes a test that asserts more digits than the solve knows
+# is a lottery, as a change of machine is (the two tests of issue 11, on the code before it: the fig3 stop test
+# failed at 1.01, 1.1, 2 and passed at 0.8-0.99, 1.05, 1.2, 1.5; the fig8 breakpoint test failed at 0.99, 1.05,
+# 1.2, 1.5), so the unit tests that simulate run at two factors side by side (one core each), and nbval at the
+# first, over every page but the sweep pages (their 6,918 runs would be recomputed at that tolerance, 3 minutes;
 # `./run.sh converged` checks them at 1000x tighter tolerances).
-PERTURB_SCALE=1.1
-simulating_tests() { grep -l -E 'simulate\(|RUNS\[|run_sweep|nbstore|reproduce' tests/test_*.py; }
+PERTURB_SCALES=(1.1 1.2)
+simulating_tests() { grep -l -E 'simulate\(|RUNS\[|run_sweep' tests/test_*.py; }
 non_sweep_pages() { local p; for p in book/*.ipynb; do case "$p" in book/sweep_*) ;; *) echo "$p" ;; esac; done; }
 
 job_test() {
@@ -148,14 +150,29 @@ job_test() {
 }
 
 job_perturbed() {
-  local files pages
+  local files pages s log pids=() logs=() failed=0 k
   mapfile -t files < <(simulating_tests)
   mapfile -t pages < <(non_sweep_pages)
-  stage "perturbed numerics (another machine): the ${#files[@]} unit-test files that simulate, PPTC_TOL_SCALE=$PERTURB_SCALE"
-  PPTC_TOL_SCALE=$PERTURB_SCALE MPLBACKEND=Agg .venv/bin/python -m pytest -q -p no:cacheprovider "${files[@]}"
+  stage "perturbed numerics (another machine): the ${#files[@]} unit-test files that simulate, at PPTC_TOL_SCALE=${PERTURB_SCALES[*]}"
+  for s in "${PERTURB_SCALES[@]}"; do
+    log=$(mktemp "${TMPDIR:-/tmp}/pptc-perturbed-$s.XXXXXX.log")
+    PPTC_TOL_SCALE=$s MPLBACKEND=Agg .venv/bin/python -m pytest -q -p no:cacheprovider "${files[@]}" >"$log" 2>&1 &
+    pids+=("$!"); logs+=("$log")
+  done
+  for k in "${!pids[@]}"; do
+    if wait "${pids[$k]}"; then
+      say "   PPTC_TOL_SCALE=${PERTURB_SCALES[$k]}: $(tail -n 1 "${logs[$k]}")"
+    else
+      failed=1
+      say "   PPTC_TOL_SCALE=${PERTURB_SCALES[$k]} FAILED:"
+      grep -E '^(FAILED|ERROR)|passed|failed' "${logs[$k]}" | tail -n 30 | sed 's/^/     /' >&2
+    fi
+    rm -f "${logs[$k]}"
+  done
+  [ "$failed" = 0 ] || die "the unit tests that simulate fail when the solver's tolerance is perturbed (another machine would see this)."
   stage_done
-  stage "perturbed numerics: nbval over ${#pages[@]} pages (all but the sweep pages), PPTC_TOL_SCALE=$PERTURB_SCALE"
-  PPTC_TOL_SCALE=$PERTURB_SCALE bash tools/book.sh nbval "${pages[@]}"; stage_done
+  stage "perturbed numerics: nbval over ${#pages[@]} pages (all but the sweep pages), PPTC_TOL_SCALE=${PERTURB_SCALES[0]}"
+  PPTC_TOL_SCALE=${PERTURB_SCALES[0]} bash tools/book.sh nbval "${pages[@]}"; stage_done
 }
 
 # Every published number converged: nbval over every page (and the sweep tables they read) with every run that
