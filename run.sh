@@ -132,11 +132,16 @@ job_reproduce() {
 # default tolerances times a factor. Which factor exposes a test that asserts more digits than the solve knows
 # is a lottery, as a change of machine is (the two tests of issue 11, on the code before it: the fig3 stop test
 # failed at 1.01, 1.1, 2 and passed at 0.8-0.99, 1.05, 1.2, 1.5; the fig8 breakpoint test failed at 0.99, 1.05,
-# 1.2, 1.5), so the unit tests that simulate run at two factors side by side (one core each), and nbval at the
-# first, over every page but the sweep pages (their 6,918 runs would be recomputed at that tolerance, 3 minutes;
-# `./run.sh converged` checks them at 1000x tighter tolerances).
+# 1.2, 1.5), so the unit tests that simulate run at two factors, and nbval at the first over every page but the
+# sweep pages (their 6,918 runs would be recomputed at that tolerance, 3 minutes; `./run.sh converged` checks
+# them at 1000x tighter tolerances). The three run side by side on the 2 cores. Left out: the probes of bad
+# input (tests/test_robust_cli.py, 105 s, and tests/test_robust_probe.py), which check refusals, exit codes and
+# messages, no simulated number.
 PERTURB_SCALES=(1.1 1.2)
-simulating_tests() { grep -l -E 'simulate\(|RUNS\[|run_sweep' tests/test_*.py; }
+simulating_tests() {
+  grep -l -E 'simulate(_run|_figure|_variant)?\(|RUNS\[|run_sweep|tolerance_nudge' tests/test_*.py |
+    grep -v -E 'tests/test_robust_(cli|probe)\.py'
+}
 non_sweep_pages() { local p; for p in book/*.ipynb; do case "$p" in book/sweep_*) ;; *) echo "$p" ;; esac; done; }
 
 job_test() {
@@ -150,29 +155,30 @@ job_test() {
 }
 
 job_perturbed() {
-  local files pages s log pids=() logs=() failed=0 k
+  local files pages s log tmp pids=() logs=() tmps=() failed=0 k
   mapfile -t files < <(simulating_tests)
   mapfile -t pages < <(non_sweep_pages)
-  stage "perturbed numerics (another machine): the ${#files[@]} unit-test files that simulate, at PPTC_TOL_SCALE=${PERTURB_SCALES[*]}"
+  stage "perturbed numerics (another machine): the ${#files[@]} unit-test files that simulate at PPTC_TOL_SCALE=${PERTURB_SCALES[*]}, and nbval over ${#pages[@]} pages (all but the sweep pages) at ${PERTURB_SCALES[0]}"
   for s in "${PERTURB_SCALES[@]}"; do
     log=$(mktemp "${TMPDIR:-/tmp}/pptc-perturbed-$s.XXXXXX.log")
-    PPTC_TOL_SCALE=$s MPLBACKEND=Agg .venv/bin/python -m pytest -q -p no:cacheprovider "${files[@]}" >"$log" 2>&1 &
-    pids+=("$!"); logs+=("$log")
+    tmp=$(mktemp -d "${TMPDIR:-/tmp}/pptc-perturbed-$s.XXXXXX")  # its own: two pytest sessions and nbval run at once
+    PPTC_TOL_SCALE=$s MPLBACKEND=Agg .venv/bin/python -m pytest -q -p no:cacheprovider --basetemp "$tmp/t" \
+      "${files[@]}" >"$log" 2>&1 &
+    pids+=("$!"); logs+=("$log"); tmps+=("$tmp")
   done
+  PPTC_TOL_SCALE=${PERTURB_SCALES[0]} bash tools/book.sh nbval "${pages[@]}" || failed=1
   for k in "${!pids[@]}"; do
     if wait "${pids[$k]}"; then
-      say "   PPTC_TOL_SCALE=${PERTURB_SCALES[$k]}: $(tail -n 1 "${logs[$k]}")"
+      say "   unit tests at PPTC_TOL_SCALE=${PERTURB_SCALES[$k]}: $(tail -n 1 "${logs[$k]}")"
     else
       failed=1
-      say "   PPTC_TOL_SCALE=${PERTURB_SCALES[$k]} FAILED:"
+      say "   unit tests at PPTC_TOL_SCALE=${PERTURB_SCALES[$k]} FAILED:"
       grep -E '^(FAILED|ERROR)|passed|failed' "${logs[$k]}" | tail -n 30 | sed 's/^/     /' >&2
     fi
-    rm -f "${logs[$k]}"
+    rm -rf "${logs[$k]}" "${tmps[$k]}"
   done
-  [ "$failed" = 0 ] || die "the unit tests that simulate fail when the solver's tolerance is perturbed (another machine would see this)."
+  [ "$failed" = 0 ] || die "numbers move when the solver's tolerance is perturbed (another machine would see this): see above."
   stage_done
-  stage "perturbed numerics: nbval over ${#pages[@]} pages (all but the sweep pages), PPTC_TOL_SCALE=${PERTURB_SCALES[0]}"
-  PPTC_TOL_SCALE=${PERTURB_SCALES[0]} bash tools/book.sh nbval "${pages[@]}"; stage_done
 }
 
 # Every published number converged: nbval over every page (and the sweep tables they read) with every run that
