@@ -148,10 +148,30 @@ job_test() {
   stage "unit tests"; MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; stage_done
   stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
   stage "the sweep pages' tables into _sweeps/"; bash tools/book.sh sweeps; stage_done
-  stage "nbval: every notebook executed, checked outputs compared"; bash tools/book.sh nbval; stage_done
-  stage "book build (-W)"; bash tools/book.sh build; stage_done
+  job_nbval_and_build
   stage "browser check of the built book"; bash tools/book.sh browser; stage_done
   job_perturbed
+}
+
+# nbval and the book build each execute every notebook in one kernel, one core each: side by side on the 2
+# cores (no notebook writes a file; both only read the sweep tables computed before).
+job_nbval_and_build() {
+  local log pid failed=0
+  stage "nbval (every notebook executed, checked outputs compared) and the book build (-W), side by side"
+  log=$(mktemp "${TMPDIR:-/tmp}/pptc-nbval.XXXXXX.log")
+  bash tools/book.sh nbval >"$log" 2>&1 &
+  pid=$!
+  bash tools/book.sh build || failed=1
+  if wait "$pid"; then
+    say "   nbval: $(tail -n 1 "$log")"
+  else
+    failed=1
+    say "   nbval FAILED:"
+    tail -n 60 "$log" >&2
+  fi
+  rm -f "$log"
+  [ "$failed" = 0 ] || die "nbval or the book build failed: see above."
+  stage_done
 }
 
 job_perturbed() {
