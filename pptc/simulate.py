@@ -351,11 +351,13 @@ def _nonpositive_boundary(controller, t: float, where: str) -> str | None:
 
 
 class _UserFault(Exception):
-    """A user function raised or returned a non-finite value at a real state of the run."""
+    """A user function raised or returned a non-finite value at a real state of the run (``solver_state``:
+    a state the solver tried, which Radau from the last sample may show the run never reaches), or g_i <= 0
+    was found by the check during the run (``solver_state=False``: Assumption 2 fails, whatever comes next)."""
 
-    def __init__(self, text, t, y):
+    def __init__(self, text, t, y, solver_state=True):
         super().__init__(text)
-        self.text, self.t, self.y = text, t, y
+        self.text, self.t, self.y, self.solver_state = text, t, y, solver_state
 
 
 class _BadBoundary(Exception):
@@ -826,7 +828,8 @@ def simulate(
                 return  # a raising g_i is found by the right-hand side itself
             if v <= 0.0:
                 raise _UserFault(f"g_{i + 1}(x) = {v:.6g} is not positive at t = {t:.6g} s, x = {_fmt(xl)} (checked "
-                                 f"every {G_CHECK_NFEV} evaluations): Assumption 2 needs g_i > 0", t, y.tolist())
+                                 f"every {G_CHECK_NFEV} evaluations): Assumption 2 needs g_i > 0", t, y.tolist(),
+                                 solver_state=False)
 
     def rhs(t, y):
         nfev[0] += 1
@@ -928,7 +931,21 @@ def simulate(
             except _UserFault as uf:
                 progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
                 t_end = _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys)
-                status, message = "failed", f"{uf.text}; the run stops there."
+                # A step that overshoots near a barrier can put a user function out of range at a trial state
+                # inside the bounds (fig3-variant with its box x6 at PPTC_TOL_SCALE=1.2: f_1 returned -inf at
+                # x_1 = -1405 while x_2 was reaching its boundary, 'boundary' at every other tolerance). Radau
+                # from the last sample tells the two apart: it reaches the boundary first, or meets the fault.
+                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
+                t_a, y_a = _anchor(np.empty(0), np.empty((2 * n, 0)), uf.t, a, y0, ts, ys)
+                stop = (_locate_stop(controller, rhs, events, t_a, y_a, uf.t, b, rtol, atol, near_boundary)
+                        if uf.solver_state else None)
+                if stop is not None:
+                    t_end, yh = stop[0], stop[1]
+                    ts.append(np.array([t_end])), ys.append(np.asarray(yh, dtype=float)[:, None])
+                    status, message = "boundary", _boundary_message(controller, t_end, yh, stop)
+                    fallbacks.append(f"user fault at a trial state, t = {uf.t:.6g} s: {uf.text}")
+                else:
+                    status, message = "failed", f"{uf.text}; the run stops there."
                 break
             tt, yy = sol.t[keep], sol.y[:, keep]
             if sol.status == 1 and sol.t_events[1].size:  # finite escape
