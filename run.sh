@@ -5,9 +5,9 @@
 #   ./run.sh reproduce       the same
 #   ./run.sh test [ARGS]     set everything up, then everything CI checks: the unit tests (ARGS go
 #                            to pytest), the stored notebook outputs, nbval over every notebook, the
-#                            book build (-W), the browser check of the built book, and the perturbed
-#                            stage (the simulating tests at PPTC_TOL_SCALE=1.1 and 1.2, nbval at 1.1)
-#   ./run.sh perturbed       the perturbed stage alone
+#                            book build (-W) and the browser check of the built book, with the perturbed
+#                            checks beside them (each simulating test at PPTC_TOL_SCALE=1.1 or 1.2, nbval at 1.1)
+#   ./run.sh perturbed       every simulating test at both factors, and nbval at 1.1
 #   ./run.sh converged       nbval over every notebook at 1000x tighter solver tolerances
 #
 # Besides Python, the book needs npm (to vendor MathJax and the widget JavaScript from the npm
@@ -145,22 +145,63 @@ simulating_tests() {
 non_sweep_pages() { local p; for p in book/*.ipynb; do case "$p" in book/sweep_*) ;; *) echo "$p" ;; esac; done; }
 
 job_test() {
-  stage "unit tests"; MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@"; stage_done
+  job_units_and_perturbed_units "$@"
   stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
   stage "the sweep pages' tables into _sweeps/"; bash tools/book.sh sweeps; stage_done
-  job_nbval_and_build
+  job_nbval_and_build perturbed
   stage "browser check of the built book"; bash tools/book.sh browser; stage_done
-  job_perturbed
+}
+
+# The unit tests (ARGS go to pytest) on one core and, beside them on the other, the simulating tests at perturbed
+# tolerances: each at one of the two factors, chosen by a checksum of its name ($PPTC_TEST_SHARD, tests/conftest.py),
+# half the cost of both (./run.sh perturbed runs every one at both).
+job_units_and_perturbed_units() {
+  local files log tmp pid failed=0
+  mapfile -t files < <(simulating_tests)
+  stage "unit tests, and beside them the ${#files[@]} unit-test files that simulate, each test at PPTC_TOL_SCALE=${PERTURB_SCALES[0]} or ${PERTURB_SCALES[1]} (by its name)"
+  log=$(mktemp "${TMPDIR:-/tmp}/pptc-perturbed.XXXXXX.log")
+  tmp=$(mktemp -d "${TMPDIR:-/tmp}/pptc-perturbed.XXXXXX")  # its own: two pytest sessions run at once
+  (
+    rc=0
+    for k in 0 1; do
+      echo "== PPTC_TOL_SCALE=${PERTURB_SCALES[$k]}, shard $k/2"
+      PPTC_TOL_SCALE=${PERTURB_SCALES[$k]} PPTC_TEST_SHARD=$k/2 MPLBACKEND=Agg .venv/bin/python -m pytest -q \
+        -p no:cacheprovider --basetemp "$tmp/t$k" "${files[@]}" || rc=1
+    done
+    exit "$rc"
+  ) >"$log" 2>&1 &
+  pid=$!
+  MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@" || failed=1
+  if wait "$pid"; then
+    say "   perturbed: $(grep -E '^== |passed|failed' "$log" | tr '\n' ' ')"
+  else
+    [ "$failed" = 1 ] || failed=2
+    say "   the simulating tests at perturbed tolerances FAILED:"
+    grep -E '^== |^(FAILED|ERROR)|passed|failed' "$log" | tail -n 40 | sed 's/^/     /' >&2
+  fi
+  rm -rf "$log" "$tmp"
+  [ "$failed" != 1 ] || die "unit tests failed: see above."
+  [ "$failed" = 0 ] || die "numbers move when the solver's tolerance is perturbed (another machine would see this): see above."
+  stage_done
 }
 
 # nbval and the book build each execute every notebook in one kernel, one core each: side by side on the 2
-# cores (no notebook writes a file; both only read the sweep tables computed before).
+# cores (no notebook writes a file; both only read the sweep tables computed before). With the argument
+# 'perturbed', nbval over every page but the sweep pages at PPTC_TOL_SCALE=${PERTURB_SCALES[0]} runs beside them as a
+# third job (the sweep pages would recompute their 6,918 runs at that tolerance; ./run.sh converged checks them
+# at 1000x tighter tolerances).
 job_nbval_and_build() {
-  local log pid failed=0
-  stage "nbval (every notebook executed, checked outputs compared) and the book build (-W), side by side"
+  local log plog pages=() pid ppid=0 failed=0
+  stage "nbval (every notebook executed, checked outputs compared) and the book build (-W), side by side${1:+, and nbval at PPTC_TOL_SCALE=${PERTURB_SCALES[0]}}"
   log=$(mktemp "${TMPDIR:-/tmp}/pptc-nbval.XXXXXX.log")
+  plog=$(mktemp "${TMPDIR:-/tmp}/pptc-nbval-perturbed.XXXXXX.log")
   bash tools/book.sh nbval >"$log" 2>&1 &
   pid=$!
+  if [ "${1:-}" = perturbed ]; then
+    mapfile -t pages < <(non_sweep_pages)
+    PPTC_TOL_SCALE=${PERTURB_SCALES[0]} bash tools/book.sh nbval "${pages[@]}" >"$plog" 2>&1 &
+    ppid=$!
+  fi
   bash tools/book.sh build || failed=1
   if wait "$pid"; then
     say "   nbval: $(tail -n 1 "$log")"
@@ -169,7 +210,16 @@ job_nbval_and_build() {
     say "   nbval FAILED:"
     tail -n 60 "$log" >&2
   fi
-  rm -f "$log"
+  if [ "$ppid" != 0 ]; then
+    if wait "$ppid"; then
+      say "   nbval at PPTC_TOL_SCALE=${PERTURB_SCALES[0]} over ${#pages[@]} pages: $(tail -n 1 "$plog")"
+    else
+      failed=1
+      say "   nbval at PPTC_TOL_SCALE=${PERTURB_SCALES[0]} FAILED (a checked number moves with the tolerance):"
+      tail -n 60 "$plog" >&2
+    fi
+  fi
+  rm -f "$log" "$plog"
   [ "$failed" = 0 ] || die "nbval or the book build failed: see above."
   stage_done
 }

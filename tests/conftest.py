@@ -7,6 +7,8 @@ when a scenario is retuned. Every simulation is session-scoped: each runs once p
 from __future__ import annotations
 
 import math
+import os
+import zlib
 
 import numpy as np
 import pytest
@@ -117,3 +119,37 @@ def ex2_run_fine(ex2_ctrl):
 @pytest.fixture
 def rng():
     return np.random.default_rng(20240611)
+
+
+# --------------------------------------------------------------------------- shards
+def parse_shard(text: str) -> tuple[int, int]:
+    """'k/N' (0 <= k < N) of $PPTC_TEST_SHARD as (k, N); anything else is refused, naming the variable."""
+    try:
+        k, n = (int(s) for s in text.split("/"))
+    except ValueError:
+        k, n = -1, 0
+    if not (n >= 1 and 0 <= k < n):
+        raise ValueError(f"$PPTC_TEST_SHARD must be 'k/N' with 0 <= k < N, e.g. '0/2'; got PPTC_TEST_SHARD={text!r}.")
+    return k, n
+
+
+def in_shard(nodeid: str, k: int, n: int) -> bool:
+    """Whether a test belongs to shard k of n: by a checksum of its name, so the same on every machine."""
+    return zlib.crc32(nodeid.encode()) % n == k
+
+
+def pytest_collection_modifyitems(config, items):
+    """With $PPTC_TEST_SHARD = 'k/N', keep the tests of shard k only (CI's perturbed stage runs each simulating
+    test at one of two tolerance factors, half the cost of both; ./run.sh perturbed runs all at both)."""
+    text = os.environ.get("PPTC_TEST_SHARD")
+    if not text:
+        return
+    try:
+        k, n = parse_shard(text)
+    except ValueError as err:
+        raise pytest.UsageError(str(err)) from None
+    keep = [it for it in items if in_shard(it.nodeid, k, n)]
+    dropped = [it for it in items if not in_shard(it.nodeid, k, n)]
+    if dropped:
+        config.hook.pytest_deselected(items=dropped)
+    items[:] = keep

@@ -66,9 +66,14 @@ build() {
   say "book built in $((SECONDS - start)) s: $n pages in _build/html (open _build/html/index.html)"
 }
 
+# With notebooks among its arguments, nbval runs those alone: pytest drops a path given twice, so adding them to
+# book/*.ipynb would run every page (the perturbed stage once ran the sweep pages that way, recomputing their
+# 6,918 runs at its tolerance). Other arguments go to pytest.
 nbval() {
+  local a pages=(book/*.ipynb)
+  for a in "$@"; do case "$a" in *.ipynb) pages=(); break ;; esac; done
   MPLBACKEND=module://matplotlib_inline.backend_inline "$PY" -m pytest --nbval-lax --nbval-current-env \
-    -p no:cacheprovider -q book/*.ipynb "$@"
+    -p no:cacheprovider -q "${pages[@]}" "$@"
 }
 
 browser() { "$PY" tools/check_site.py _build/html --report _build/browser-check.json "$@"; }
