@@ -899,6 +899,7 @@ def simulate(
     rows = _Rows(controller)  # the signals, recomputed segment by segment
     done = 0  # chunks of ts/ys whose rows are in `rows`
     fallbacks = []
+    rechecks = []  # user faults at a solver's trial state that Radau found to be a boundary reached first
     t_end = t_final
     try:
         for a, b in zip(bps[:-1], bps[1:]):
@@ -943,7 +944,7 @@ def simulate(
                     t_end, yh = stop[0], stop[1]
                     ts.append(np.array([t_end])), ys.append(np.asarray(yh, dtype=float)[:, None])
                     status, message = "boundary", _boundary_message(controller, t_end, yh, stop)
-                    fallbacks.append(f"user fault at a trial state, t = {uf.t:.6g} s: {uf.text}")
+                    rechecks.append(f"user fault at a trial state, t = {uf.t:.6g} s: {uf.text}")
                 else:
                     status, message = "failed", f"{uf.text}; the run stops there."
                 break
@@ -1037,6 +1038,7 @@ def simulate(
     _assumption2(controller, res)
     _finite_or_failed(controller, res)
     res.meta["radau_fallback_segments"] = fallbacks
+    res.meta["user_fault_rechecks"] = rechecks
     res.meta["T"] = float(controller.params.T)
     res.meta["t_requested"] = t_final
     res.meta["intervals"] = _interval_record(controller)

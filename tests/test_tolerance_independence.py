@@ -76,3 +76,26 @@ def test_the_scale_reaches_a_run_and_the_sweep_tables(monkeypatch):
     assert tight.nfev > base.nfev  # the tighter solve did more work: the scale was used
     # and it is the same run: the state at t = 1 agrees to the default solve's accuracy (measured 2e-7)
     assert math.isclose(tight.x[0, -1], base.x[0, -1], rel_tol=1e-5)
+
+
+@pytest.mark.parametrize("scale", [1.0, 1.2, 1e-3])
+def test_a_fault_at_a_trial_state_near_a_boundary_is_the_boundary(scale):
+    """fig3-variant with its x_2 box x6 (the parameters page's box ladder) at rtol 1.2e-6 once ended 'failed':
+    LSODA tried a state with x_1 = -1405 at 20.272 s, where f_1 returned -inf, while x_2 was reaching its boundary.
+    Radau from the last sample before the fault tells the two apart; at every scale the run reaches x_2's boundary."""
+    from dataclasses import replace
+
+    from pptc.scenarios import x2_box
+
+    run = RUNS["fig3-variant"]
+    c2 = run.constraints[1]
+    lo, hi = x2_box(6.0, c2.upper.amp / c2.upper.offset)
+    res = replace(run, constraints=(run.constraints[0], replace(c2, lower=lo, upper=hi))).simulate(
+        rtol=DEFAULT_RTOL * scale, atol=DEFAULT_ATOL * scale)
+    assert res.status == "boundary", res.message
+    assert res.message.startswith("state 2 (x_2) reached its stretched boundary at t = 20.3 s")
+    # here LSODA meets the fault at scale 1.2 only ('f_1 returned -inf at t = 20.272 s'); where a machine's
+    # solver meets it, the recheck is recorded apart from the Radau fallbacks
+    for text in res.meta["user_fault_rechecks"]:
+        assert text.startswith("user fault at a trial state") and "returned" in text
+    assert not any("user fault" in s for s in res.meta["radau_fallback_segments"])
