@@ -41,6 +41,9 @@ __all__ = [
     "MISPRINTS",
 ]
 
+# Every function of the library that implements a corrected form carries a marker comment "erratum: <id>"
+# naming its record in pptc.claims.MISPRINTS (tests/test_errata.py checks both directions); this dict's:
+# erratum: eq6, eq9, lemma1-limit, lemma2, eq18, eq19, eq22-S, eq22-b12, eq22-b11, eq40, eq42, ex1-comma, ex2-P
 MISPRINTS = {
     "(6) property 2": "kappa is C^(h-1) at t=T, not C^h: the h-th derivative of (1-t/T)^h "
     "is h!/(-T)^h on the left and 0 on the right.",
@@ -49,7 +52,11 @@ MISPRINTS = {
     "Lemma 1": "'V(t) -> rho/c' should read 'limsup V(t) <= rho/c': (10) is an upper bound.",
     "Lemma 2": "the normalising sum runs over the m rules (sum_{i=1}^m), not to n.",
     "(18)": "(eta_i/H_i) lacks the exponent 2m; (22) uses H_i^{2m}, so hbar_i2 = 1 - Nbar_i (eta_i/H_i)^{2m}.",
+    "(19)": "chi_i = chi_i/(hbar_i1 hbar_i2) for i >= 2 defines chi_i by itself; the numerator is x_i (nmf).",
     "(22)": "'S_i(t) = 0 for t in [t_s, t_e]' means dS_i/dt = 0 there.",
+    "(22) b_12": "b_12 is garbled in print; differentiating chi_1 = e_1/script-H_1 gives the printed b_i2 with "
+    "x_i -> e_1 (nmf_mu_upsilon).",
+    "(22) b_i1": "b_i1's second term has Nbar_i (printed Ntilde_i), and 'v_i' is upsilon_i (nmf_mu_upsilon).",
     "(40)": "Psi_n is printed sqrt(1+Theta_n^2)||Pi_n||^2; (29) and (35) give sqrt(1+Theta^2 ||Pi||^2). "
     "We use the latter for every step.",
     "(42)": "the constant from Lemma 4 is kbar_j nu_j / P_j, not nu_j / sigma_j "
@@ -304,6 +311,7 @@ def kappa(t, T: float, eps: float, h: int = 2):
     ``h`` is the exponent printed as ``n`` (the system order) in (6).
     kappa(0) = 1/(1+eps), kappa(T) = 1/eps, nondecreasing and continuous.
     """
+    # erratum: eq6
     T, eps, h = _check_T_eps(T, eps, h)
     t = real_array(t, "t")
     s = np.clip(1.0 - t / T, 0.0, None)
@@ -378,6 +386,7 @@ def nmf(xi, S, L, H, m: int = 2):
     Returns ``chi``; ``inf`` with the sign of ``xi`` where ``eta`` lies on or beyond the bound.
     ValueError for S outside [0, 1], a non-positive or non-finite L or H, or m not a positive integer.
     """
+    # erratum: eq17-m, eq18, eq19
     S, L, H, m = _nmf_args(S, L, H, m)
     xi = real_array(xi, "xi")
     eta = xi * S
@@ -393,6 +402,7 @@ def nmf_product(xi, S, L, H, m: int = 2):
 
     Validates S, L, H and m as :func:`nmf` does.
     """
+    # erratum: o1-bound
     S, L, H, m = _nmf_args(S, L, H, m)
     xi = real_array(xi, "xi")
     eta = xi * S
@@ -464,6 +474,7 @@ def nmf_mu_upsilon(xi, S, Sdot, L, Ldot, H, Hdot, m: int = 2):
     with ``Hm = 1 - (eta/B)^{2m}``, ``eta = xi S`` and ``B, Bdot`` the branch selected by N_i.
     Validates S, L, H and m as :func:`nmf` does, and that the rates Sdot, Ldot, Hdot are finite.
     """
+    # erratum: eq22-b12, eq22-b11
     S, L, H, Sdot, Ldot, Hdot, m = _nmf_args(S, L, H, m, Sdot=Sdot, Ldot=Ldot, Hdot=Hdot)
     xi = real_array(xi, "xi")
     eta = xi * S
@@ -525,6 +536,7 @@ def stretch(t, intervals, sigma=0.01, q: int = 2, derivative: bool = False):
         finite (or has neither 1 nor k+1 entries), a q that is not a positive integer, or a
         ``derivative`` that is not a bool.
     """
+    # erratum: eq22-S
     if not isinstance(derivative, (bool, np.bool_)):
         raise ValueError(f"`derivative` must be True or False; got derivative={derivative!r}.")
     t = real_array(t, "t")
@@ -578,6 +590,7 @@ def _exponents(p, p_i):
 
 def Psi(theta_hat, pi_norm2, a):
     """Psi_i of (29)/(35): ``sqrt(1 + Theta_hat^2 ||Pi||^2) / (4 a) + a`` (see MISPRINTS for (40))."""
+    # erratum: eq40
     th, n2 = real_array(theta_hat, "theta_hat"), real_array(pi_norm2, "pi_norm2")
     a = _positive_array(a, "a")
     return np.sqrt(1.0 + th**2 * n2) / (4.0 * a) + a
