@@ -24,7 +24,7 @@ from .metrics import compute_metrics
 __all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
            "verdict_sentence", "matched_verdict", "tradeoff", "matched_accuracy", "TRADEOFF_LADDERS", "fmt",
            "NOT_RUN", "MARK_LEGEND", "HEADERS", "LAW", "margin_header", "metric_cell", "u0_cell", "status_cell",
-           "tracks_cell", "horizon_cell"]
+           "tracks_cell", "horizon_cell", "ref20_note", "REF20_STATED", "REF20_MISSING"]
 
 # g_lower ladders of the accuracy/input trade-off (both controllers scale every alpha_i by
 # 1/g_lower); [47] is kept to the values it runs in well under a second
@@ -217,7 +217,7 @@ def _lead(holds) -> str:
         return "Not decided"
     if holds == "mixed":
         return "Mixed"
-    return f"Holds {holds}" if str(holds).startswith("only") else f"Holds: {holds}"
+    return f"Holds {holds}" if str(holds).startswith(("only", "by construction")) else f"Holds: {holds}"
 
 
 def verdict_sentence(v: dict) -> str:
@@ -243,15 +243,38 @@ def _ends(results, name) -> str:
     return res.status
 
 
+#: What the paper states of [20], and what a design of [20]'s own would need that it does not state.
+REF20_STATED = ("an NMF-based unified scheme for full-state constrained stochastic HONSs (Introduction), fixed-time "
+                "(FxTC for HONSs [19], [20]), whose barrier function is (17) when S_i = 1 (Remark 9(1)), with "
+                "Assumption 2 and Lemma 4 taken from it, a settling time set by the control parameters and the initial "
+                "state required inside the constraints (Section IV)")
+REF20_MISSING = ("[20]'s virtual and actual control laws, its fixed-time Lyapunov condition (exponents and constants), "
+                 "its adaptive laws, the stochastic terms of its plant and its gains")
+
+
+def ref20_note(run: str) -> str:
+    """Why a verdict on the [20] runs holds by construction and says nothing about [20]'s own design."""
+    return (f"By construction: run {run} is the proposed law with kappa = 1 and S_i = 1 (pptc.baselines.ref20; "
+            f"it meets V' <= -c V + rho, exponential), not [20]'s fixed-time design, which cannot be built from the "
+            f"paper: it gives [20]'s barrier (17) (Remark 9(1)) and Assumption 2, not {REF20_MISSING}")
+
+
 def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outside_what):
-    """The three claims of Figs. 6 and 11 from the statuses of four runs."""
+    """The three claims of Figs. 6 and 11 from the statuses of four runs.
+
+    The first two hold by construction (``holds = 'by construction'`` when the run ends as the claim says):
+    the [20] runs are the PPTC law with kappa = 1 (:mod:`pptc.baselines.ref20`), and the simulator refuses
+    every initial state outside an active constraint, for every controller, because the mapping (17)-(19)
+    is not defined there (chi is infinite at eta on or beyond a bound).
+    """
     st = {k: results[k].status for k in (inside, outside, full, deferred)}
     holds = (True if st[full] == "ok" and st[deferred] == "ok" else
              "only with a deferred start of the constraints (Remark 9(3))" if st[deferred] == "ok" else False)
     c1 = f"[20] works from {inside_what}, inside the constraints"
     c2 = f"[20] does not work from {outside_what}, outside the constraints"
     c3 = f"the proposed scheme works from {outside_what} as well"
-    h1, h2 = st[inside] == "ok", st[outside] == "infeasible"
+    h1 = "by construction" if st[inside] == "ok" else False
+    h2 = "by construction" if st[outside] == "infeasible" else False
     later = f"run {deferred} ends {_ends(results, deferred)}"
     t0 = f"run {full} ends {_ends(results, full)}"
     if holds is True:
@@ -264,10 +287,14 @@ def _ref20_verdicts(results, inside, outside, full, deferred, inside_what, outsi
               f"({later}), not with them from t = 0 ({t0}).")
     return [
         {"claim": c1, "numbers": {inside: st[inside]}, "holds": h1,
-         "sentence": f"{_lead(h1)}: {c1}: run {inside} ends {_ends(results, inside)}."},
+         "sentence": f"{_lead(h1)}: {c1}: run {inside} ends {_ends(results, inside)}. {ref20_note(inside)}: "
+                     "that it tracks from inside is a property of the proposed law with kappa = 1."},
         {"claim": c2, "numbers": {outside: st[outside]}, "holds": h2,
          "sentence": f"{_lead(h2)}: {c2}: run {outside} ends {_ends(results, outside)}"
-                     + (" (its initial state is refused at t = 0)." if h2 else ".")},
+                     + (" (its initial state is refused at t = 0)" if h2 else "")
+                     + f". {ref20_note(outside)}; the refusal is the simulator's initial check, the same for every "
+                       "controller: the mapping (17)-(19) is not defined outside the box (chi is infinite on or beyond a "
+                       "bound), so no scheme with the barrier (17) and S_i = 1 at t = 0 can start there."},
         {"claim": c3,
          "numbers": {f"{full} (constraints from t = 0)": st[full], f"{deferred} (constraints from t = 1)": st[deferred]},
          "holds": holds, "sentence": s3},

@@ -23,7 +23,10 @@ Sections
   :func:`underflow_time`, :func:`underflow_intervals`;
 * the mapping (16)-(22): :func:`nmf_derivation` (mu_i, upsilon_i and b_i2 by differentiating
   (19)), :func:`nmf_smoothness`, :func:`nmf_mu_upsilon_symbolic`, :func:`nmf_rate_check`
-  ((22) against central differences), :func:`nmf_roundtrip_errors` (Remark 7).
+  ((22) against central differences), :func:`nmf_roundtrip_errors` (Remark 7);
+* claims decided analytically: :func:`remark8_range` (Remark 8, e_1 = z_1 script-H_1 against [17]-[19]'s
+  e_1 = z_1 p), :func:`remark4_relaxation` (Remark 4, (7) against V' <= -kappa_1 V of [42], [43]),
+  :func:`nmf_blowup` ((20) in both directions), :func:`stf_at_T` (Remark 11, T/(T - t) against (6) at T).
 """
 from __future__ import annotations
 
@@ -53,6 +56,8 @@ __all__ = [
     "LOG_TINY",
     "nmf_derivation", "nmf_smoothness", "nmf_mu_upsilon_symbolic", "RateCheck", "nmf_rate_check",
     "nmf_roundtrip_errors",
+    "Remark8Range", "remark8_range", "Remark4Relaxation", "remark4_relaxation", "NmfBlowup", "nmf_blowup",
+    "StfAtT", "stf_at_T",
 ]
 
 # The paper's symbols (positive reals).
@@ -947,3 +952,201 @@ def nmf_roundtrip_errors(chi, S, L, H, m: int = 2) -> dict:
     inc = bool(np.all(np.diff(xi, axis=-1) > 0)) if xi.ndim and xi.shape[-1] > 1 else True
     return {"max_rel_error": float(rel.max()), "inside": bool(np.all((eta > -L) & (eta < H))),
             "increasing": inc, "samples": int(chi.size)}
+
+
+# =========================================================================== claims decided analytically
+@dataclass(frozen=True)
+class Remark8Range:
+    """Remark 8 decided analytically: the range of e_1/z_1 in this paper and in [17]-[19].
+
+    ``ratio_range``: sympy's range of script-H_1 = 1 - u^{2m} (u = eta_1/B on either branch of N_1,
+    u in (-1, 1)), the factor in e_1 = z_1 script-H_1; ``p_max``: the largest value of
+    p = (L_1 + e_1)(H_1 - e_1) of [17]-[19] on (-L_1, H_1), (L_1 + H_1)^2/4, at e_1 = (H_1 - L_1)/2;
+    ``grid``: |e_1| - |z_1| over a grid of (e_1, S_1, L_1, H_1) through :func:`pptc.functions.nmf`.
+    """
+
+    m: int
+    ratio_range: sp.Set
+    p_max: sp.Expr
+    p_argmax: sp.Expr
+    grid_max_excess: float  # max(|e_1| - |z_1|) over the grid (<= 0 when Remark 8 holds)
+    grid_points: int
+    equality_points: int  # grid points with |e_1| = |z_1| exactly
+    equality_only_at_eta0: bool  # every equality point has eta_1 = 0 (e_1 = 0 or S_1 = 0)
+    p_at: tuple  # ((L, H, p_max), ...) at sample boundaries
+
+    @property
+    def holds(self) -> bool:
+        """|e_1| <= |z_1|: script-H_1 in (0, 1] and no grid point above."""
+        return self.ratio_range == sp.Interval.Lopen(0, 1) and self.grid_max_excess <= 0.0
+
+
+def remark8_range(m: int = 2, boundaries=((1.25, 1.25), (0.1, 0.1), (2.5, 2.5), (0.5, 3.0)),
+                  n_e: int = 41, S_values=(0.0, 1e-3, 0.5, 1.0)) -> Remark8Range:
+    """Remark 8 (|e_1| <= |z_1|, against e_1 = z_1 p(L_1, H_1) of [17]-[19]) decided analytically.
+
+    (19) gives e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^{2m} (B = L_1
+    for eta_1 <= 0, H_1 for eta_1 > 0); sympy's ``function_range`` of 1 - u^{2m} over u in (-1, 1) is
+    (0, 1], so |e_1| <= |z_1| with equality exactly where eta_1 = e_1 S_1 = 0 (including S_1 = 0).
+    In [17]-[19], p = (L_1 + e_1)(H_1 - e_1) ranges over (0, (L_1 + H_1)^2/4]: above 1 when
+    L_1 + H_1 > 2, so there |e_1| > |z_1| is possible and the range depends on the boundaries.
+    The grid: e_1 from -L_1/S_1 to H_1/S_1 (open ends; |e_1| <= 3 max(L, H) where S_1 = 0) at every
+    ``S_values`` and ``boundaries`` pair.
+    """
+    m = _pos_int("m", m)
+    n_e = _pos_int("n_e", n_e)
+    u = sp.Symbol("u", real=True)
+    from sympy.calculus.util import function_range
+
+    rng = function_range(1 - u ** (2 * m), u, sp.Interval.open(-1, 1))
+    Ls, Hs = sp.symbols("L_1 H_1", positive=True)
+    e = sp.Symbol("e_1", real=True)
+    p = (Ls + e) * (Hs - e)
+    crit = sp.solve(sp.diff(p, e), e)[0]
+    pmax = sp.factor(p.subs(e, crit))
+    worst, count, eq, eq_ok, p_at = -np.inf, 0, 0, True, []
+    for L_, H_ in boundaries:
+        _pos("L", L_), _pos("H", H_)
+        p_at.append((float(L_), float(H_), float(pmax.subs({Ls: L_, Hs: H_}))))
+        for S_ in S_values:
+            S_ = float(S_)
+            lo, hi = (-L_ / S_, H_ / S_) if S_ > 0 else (-3 * max(L_, H_), 3 * max(L_, H_))
+            xi = np.concatenate([np.linspace(lo, hi, n_e + 2)[1:-1], [0.0]])
+            chi = _nmf(xi, S_, L_, H_, m)
+            d = np.abs(xi) - np.abs(chi)
+            worst = max(worst, float(d.max()))
+            count += xi.size
+            on = d == 0.0
+            eq += int(on.sum())
+            eq_ok &= bool(np.all(xi[on] * S_ == 0.0))
+    return Remark8Range(m, rng, pmax, crit, worst, count, eq, eq_ok, tuple(p_at))
+
+
+@dataclass(frozen=True)
+class Remark4Relaxation:
+    """Remark 4 decided: V' <= -kappa_1 V of [42], [43] (kappa_1 = c + kappa_dot/kappa) against (7)."""
+
+    implication: Step  # the right-hand side of (7) minus -kappa_1 V: rho (>= 0), so [42]'s condition implies (7)
+    times: tuple  # t of the sample points
+    V: tuple  # V(t) of a V meeting (7) with equality (Lemma1Case)
+    excess: tuple  # V' + kappa_1 V at those t (central differences): rho > 0, so V' <= -kappa_1 V fails
+    excess_rel_error: float  # max |excess/rho - 1|: the differencing and quadrature error
+    forced: tuple  # the bound V(0) kappa(0) e^{-ct}/kappa(t) that V' <= -kappa_1 V would force
+    limit: float  # rho/c, where this V tends
+    rho: float
+    c: float
+
+
+def remark4_relaxation(c: float = 1.0, rho: float = 0.1, T: float = 4.0, eps: float = 1e-4, h: int = 2,
+                       V0: float = 1.0, times=(0.5, 2.0, 3.9, 4.5, 8.0, 20.0)) -> Remark4Relaxation:
+    """Remark 4: is (7) more relaxed than the condition V' <= -kappa_1(t) V of [42], [43]?
+
+    With kappa_1 = c + kappa_dot/kappa (the one (7) contains), the right-hand side of (7) minus
+    -kappa_1 V is rho >= 0 (sympy), so every V meeting [42]'s condition meets (7). The converse
+    fails: :class:`Lemma1Case` (V meeting (7) with equality) has V' + kappa_1 V = rho > 0 at every t
+    and tends to rho/c, while [42]'s condition forces V(t) <= V(0) kappa(0) e^{-ct}/kappa(t) -> 0.
+    So (7) is strictly weaker for rho > 0 (and the same condition for rho = 0, Remark 3).
+    """
+    from .functions import kappa_log_rate
+
+    Vs, kr, cs, rs = sp.symbols("V kappa_r c varrho", nonnegative=True)  # kappa_r = kappa_dot/kappa >= 0
+    gap = sp.expand((-cs * Vs - kr * Vs + rs) - (-(cs + kr) * Vs))
+    imp = Step("implication", "RHS of (7) minus -kappa_1 V equals rho >= 0", gap, sp.simplify(gap - rs))
+    c, rho, V0 = _pos("c", c), _pos("rho", rho), _pos("V0", V0)
+    case = Lemma1Case(V0=V0, c=c, rho=rho, T=T, eps=eps, h=h)
+    ts = np.asarray(times, dtype=float)
+    if np.any(ts <= 0) or not np.all(np.isfinite(ts)):
+        raise ValueError(f"`times` must be finite and positive; got times={times!r}.")
+    dt = 1e-5
+    Vt = case.V(ts)
+    dV = (case.V(ts + dt) - case.V(ts - dt)) / (2 * dt)
+    k1 = c + kappa_log_rate(ts, T, eps, h)
+    excess = dV + k1 * Vt
+    forced = V0 * _kappa_num(0.0, T, eps, h) * np.exp(-c * ts) / _kappa_num(ts, T, eps, h)
+    return Remark4Relaxation(imp, tuple(ts.tolist()), tuple(Vt.tolist()), tuple(excess.tolist()),
+                             float(np.max(np.abs(excess / rho - 1))), tuple(np.asarray(forced).tolist()), rho / c,
+                             float(rho), float(c))
+
+
+@dataclass(frozen=True)
+class NmfBlowup:
+    """(20): chi_i -> infinity if and only if eta_i reaches a boundary, checked on :func:`pptc.functions.nmf`."""
+
+    limits: tuple  # sympy one-sided limits of chi at eta -> H^- and eta -> -L^+ (each oo or -oo)
+    toward: tuple  # (S, side, distances, chi values, |chi| * distance): chi grows like 1/distance, B^2/(2m S) times
+    compact: tuple  # (S, d, max |chi| on |eta| <= (1 - d) B over a grid, closed-form bound)
+    s_zero: tuple  # (xi, eta, chi) at S = 0: chi = xi, unbounded with eta = 0 inside
+    m: int
+
+
+def nmf_blowup(L: float = 1.0, H: float = 2.0, m: int = 2, S_values=(1.0, 0.5), depths=(1, 3, 6, 9, 12),
+               margins=(0.5, 0.1, 0.01), n_grid: int = 2001) -> NmfBlowup:
+    """(20) in both directions on the mapping (17)-(19) (:func:`pptc.functions.nmf`).
+
+    'If': sympy's one-sided limits of xi/(1 - (xi S/B)^{2m}) at xi -> B/S are infinite, and numerically
+    chi at eta = H(1 - 10^-k), -L(1 - 10^-k) grows like 1/distance (chi times the distance tends to
+    B^2/(2m S)). 'Only if' for S > 0: on |eta| <= (1 - d) B the largest |chi| over a grid equals the
+    closed form (1 - d) B/(S (1 - (1 - d)^{2m})), finite. At S = 0, eta = 0 and chi = xi: chi is
+    unbounded whenever xi is, with eta inside, so the 'only if' needs S_i > 0.
+    """
+    L, H = _pos("L", L), _pos("H", H)
+    m = _pos_int("m", m)
+    n_grid = _pos_int("n_grid", n_grid)
+    xs, Ss, Bs = sp.symbols("xi S B", positive=True)
+    f = xs / (1 - (xs * Ss / Bs) ** (2 * m))
+    lim_hi = sp.limit(f, xs, Bs / Ss, "-")
+    lim_lo = sp.limit(f.subs(xs, -xs), xs, Bs / Ss, "-")  # xi -> -B/S from above
+    toward, compact = [], []
+    for S_ in S_values:
+        if isinstance(S_, bool) or not isinstance(S_, (int, float, np.floating)) or not (0 < S_ <= 1):
+            raise ValueError(f"`S_values` must lie in (0, 1] (S = 0 is checked separately); got S={S_!r}.")
+        S_ = float(S_)
+        for side, B in (("H", H), ("-L", L)):
+            dist = np.array([B * 10.0 ** -k for k in depths])
+            eta = (B - dist) * (1 if side == "H" else -1)
+            chi = _nmf(eta / S_, S_, L, H, m)
+            toward.append((S_, side, tuple(dist.tolist()), tuple(chi.tolist()), tuple((np.abs(chi) * dist).tolist())))
+        for d in margins:
+            eta = np.linspace(-(1 - d) * L, (1 - d) * H, n_grid)
+            chi = _nmf(eta / S_, S_, L, H, m)
+            bound = max(B * (1 - d) / (S_ * (1 - (1 - d) ** (2 * m))) for B in (L, H))
+            compact.append((S_, float(d), float(np.max(np.abs(chi))), float(bound)))
+    xi0 = np.array([1.0, 1e3, 1e6, 1e12])
+    chi0 = _nmf(xi0, 0.0, L, H, m)
+    s_zero = tuple((float(a), 0.0, float(b)) for a, b in zip(xi0, chi0))
+    return NmfBlowup((lim_hi, lim_lo), tuple(toward), tuple(compact), s_zero, m)
+
+
+@dataclass(frozen=True)
+class StfAtT:
+    """Remark 11: the STF T/(T - t) of [39], [40] (Remark 3) and (6) near the prescribed time T."""
+
+    T: float
+    distances: tuple  # T - t
+    singular: tuple  # T/(T - t) there
+    left_limit: sp.Expr  # sympy limit of T/(T - t) at t -> T^-: oo
+    kappa_left: float  # (6) at T - 1e-9
+    kappa_T: float  # (6) at T: 1/eps
+    kappa_limits: tuple  # sympy one-sided limits of (6) at T
+
+
+def stf_at_T(T: float = 4.0, eps: float = 1e-4, h: int = 2, depths=(1, 3, 6, 9)) -> StfAtT:
+    """Remark 11's 'the existing STFs are discontinuous at T', on the one STF the paper writes out.
+
+    T/(T - t) (Remark 3, [39], [40]) has the left limit +oo at T (sympy) and is not defined there:
+    no value at T makes it continuous, so it is discontinuous in the sense of a pole (unbounded),
+    not of a finite jump. (6) has equal one-sided limits 1/eps at T. The other STFs Remark 11 names
+    ([35]-[38], [41], [44], [45]) are not written in the paper.
+    """
+    T = _pos("T", T)
+    _unit("eps", eps)
+    h = _pos_int("h", h)
+    d = np.array([10.0 ** -k for k in depths])
+    k_s, _ = singular_scaling(T - d, T)
+    ts, Ts, es = sp.symbols("t T varepsilon", positive=True)
+    lim = sp.limit(Ts / (Ts - ts), ts, Ts, "-")
+    left = sp.limit(1 / (es + (1 - ts / Ts) ** h), ts, Ts, "-")  # the first branch of (6) at T^-
+    right = 1 / es  # the second branch
+    return StfAtT(float(T), tuple(d.tolist()), tuple(k_s.tolist()), lim,
+                  float(_kappa_num(T - 1e-9, T, eps, h)), float(_kappa_num(T, T, eps, h)),
+                  (sp.simplify(left), sp.simplify(right)))

@@ -13,6 +13,14 @@ and say so: it is the PPTC law (24)-(26) with
 It is not [20]'s stochastic fixed-time design in full (the paper does not restate it); it is
 the comparison the paper itself draws. An initial state outside the constraints gives status
 ``infeasible`` from the simulator's initial check, as for any run.
+
+So the verdicts on these runs (Figs. 6 and 11: "[20] works from inside", "[20] does not work
+from outside") hold by construction and say nothing about [20]'s own design. That design
+cannot be built from the paper: it says [20] is NMF-based and fixed-time (Introduction), that
+its barrier is (17) with S_i = 1 (Remark 9(1)), and takes Assumption 2 and Lemma 4 from it, but
+gives none of [20]'s control or adaptive laws, its fixed-time Lyapunov condition (exponents and
+constants), the stochastic terms of its plant or its gains (``pptc.comparisons.REF20_MISSING``).
+With kappa = 1 the law meets V' <= -c V + rho: exponential, not fixed-time.
 """
 from __future__ import annotations
 
