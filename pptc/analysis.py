@@ -57,6 +57,14 @@ __all__ = [
     "fls_fit",
     "step_terms",
     "refit",
+    "fitted_constants",
+    "transfer",
+    "classify_rows",
+    "can_fail_counts",
+    "CAN_FAIL",
+    "out_of_sample",
+    "out_of_sample_markdown",
+    "o1_circular_step",
     "ThetaPoly",
     "lyapunov_polys",
     "inequality_row",
@@ -96,7 +104,7 @@ MISPRINTS_III = {
     "our copy (nor the tilde in 'Let Theta_tilde_i = Theta_i - Theta_hat_i').",
 }
 
-FIT_METHODS = ("lsq", "zero", "minimax")
+FIT_METHODS = ("lsq", "zero", "minimax", "minnorm")
 HOLD_RTOL = 1e4 * np.finfo(float).eps  # rounding allowance, relative to the magnitude of every term summed
 FD_RTOL = 1e-5  # accuracy of the finite-difference dz_i/dt, as checked by the (23) rows
 
@@ -272,7 +280,7 @@ def kappa_rate_peak(T: float, eps: float, h: int) -> dict:
 
 
 # --------------------------------------------------------------------------- the FLS weights
-def fls_fit(Pi, F, method: str = "lsq") -> dict:
+def fls_fit(Pi, F, method: str = "lsq", delta: float | None = None) -> dict:
     """Weights Upsilon with F ~ Upsilon^T Pi (Lemma 2, (11)) on given samples.
 
     Parameters
@@ -281,8 +289,13 @@ def fls_fit(Pi, F, method: str = "lsq") -> dict:
         Basis vectors at the samples.
     F : array (N,)
         Values of the function to approximate.
-    method : "lsq", "zero" or "minimax"
-        Least squares; Upsilon = 0; or the smallest largest error (a linear programme).
+    method : "lsq", "zero", "minimax" or "minnorm"
+        Least squares; Upsilon = 0; the smallest largest error (a linear programme); or the
+        smallest Theta = ||Upsilon||^2 whose largest error is at most ``delta`` (a quadratic
+        programme, SLSQP started from the least-squares weights, which are feasible for the default).
+    delta : float, optional
+        The error budget of ``"minnorm"`` (default: the least-squares fit's largest error, so that
+        the two fits have the same Delta and "minnorm" the smallest Theta for it). Ignored otherwise.
 
     Returns
     -------
@@ -296,11 +309,16 @@ def fls_fit(Pi, F, method: str = "lsq") -> dict:
         raise ValueError(f"`Pi` must be (N, m) and `F` (N,); got shapes {Pi.shape} and {F.shape}.")
     if not (np.all(np.isfinite(Pi)) and np.all(np.isfinite(F))):
         raise ValueError("`Pi` and `F` must be finite.")
+    if delta is not None and not (isinstance(delta, (int, float)) and not isinstance(delta, bool)
+                                  and math.isfinite(delta) and delta > 0):
+        raise ValueError(f"`delta` must be a positive finite number; got delta={delta!r}.")
     m = Pi.shape[1]
     if method == "zero":
         w = np.zeros(m)
     elif method == "lsq":
         w = np.linalg.lstsq(Pi, F, rcond=None)[0]
+    elif method == "minnorm":
+        w = _min_norm_weights(Pi, F, delta)
     else:
         from scipy.optimize import linprog
 
@@ -318,6 +336,29 @@ def fls_fit(Pi, F, method: str = "lsq") -> dict:
     resid = F - Pi @ w
     return {"method": method, "Upsilon": w, "Theta": float(w @ w), "residual": resid,
             "Delta": float(np.max(np.abs(resid)))}
+
+
+def _min_norm_weights(Pi, F, delta):
+    """argmin ||w||^2 subject to |F - Pi w| <= delta (SLSQP, scaled by max |F|; from the lsq weights)."""
+    from scipy.optimize import minimize
+
+    w_lsq = np.linalg.lstsq(Pi, F, rcond=None)[0]
+    d_lsq = float(np.max(np.abs(F - Pi @ w_lsq)))
+    d = d_lsq if delta is None else float(delta)
+    sc = max(float(np.max(np.abs(F))), 1e-300)
+    f, dd = F / sc, d / sc
+    cons = [{"type": "ineq", "fun": lambda w: dd - (f - Pi @ w), "jac": lambda w: Pi},
+            {"type": "ineq", "fun": lambda w: dd + (f - Pi @ w), "jac": lambda w: -Pi}]
+    w0 = w_lsq / sc if d >= d_lsq else np.zeros(Pi.shape[1])
+    res = minimize(lambda w: float(w @ w), w0, jac=lambda w: 2 * w, constraints=cons, method="SLSQP",
+                   options={"maxiter": 1000, "ftol": 1e-12})
+    w = res.x * sc
+    # SLSQP may end a hair outside the budget (the returned Delta is the weights' own largest error anyway), or
+    # report status 8 ("positive directional derivative") at a point where no step improves: both accepted when
+    # the weights are feasible
+    if res.status not in (0, 8) or float(np.max(np.abs(F - Pi @ w))) > d * (1 + 1e-6):
+        raise RuntimeError(f"minimum-norm fit failed for delta={d!r}: {res.message}")
+    return w
 
 
 # --------------------------------------------------------------------------- along a run
@@ -539,45 +580,108 @@ def step_terms(source, result=None, *, fit: str = "lsq", fd_rel: float = 1e-4) -
         "theta_dot": thdot, "p": p, "P": P, "p_i": pf, "sigma": sig, "Xi": Xi, "c": c, "a": a, "r": r,
         "delta": delta, "nu": nu, "g_lower": gl, "T": float(par.T), "eps": float(par.eps), "h": int(ctrl.h),
         "breaks": brk, "fd_rel": fd_rel,
+        "yd_breaks": np.array(sorted(float(b) for b in getattr(ctrl.reference, "breaks", ()) if 0 < b < t[-1])),
     }
     return refit(terms, fit)
 
 
-def refit(terms: dict, fit: str) -> dict:
-    """``terms`` of :func:`step_terms` with the FLS weights chosen by ``fit`` (a new dict).
+_FIT_WORDS = {
+    "lsq": "least-squares fit of F_i on the run's samples with the law's basis Pi_i(Z_i); "
+           "Theta_i = ||Upsilon_i||^2, Delta_i = largest residual",
+    "zero": "Upsilon_i = 0: Theta_i = 0, Delta_i = max |F_i| on the run",
+    "minimax": "the weights with the smallest largest error on the run's samples "
+               "(linear programme); Theta_i = ||Upsilon_i||^2, Delta_i = that error",
+    "minnorm": "the weights with the smallest Theta_i = ||Upsilon_i||^2 whose largest error on the run's samples "
+               "is at most the least-squares fit's (quadratic programme); Delta_i = their largest residual",
+}
 
-    Recomputes what depends on Upsilon_i: Theta_i, Delta_i, Delta_i(Z), Theta_tilde_i, rho_j,
-    V_i and dV_i/dt, and the list of choices.
+
+def _with_weights(terms: dict, Upsilon, Delta, constants: dict) -> dict:
+    """``terms`` with the FLS weights ``Upsilon`` (list of (m_i,)) and error bounds ``Delta`` (n,): a new dict.
+
+    Recomputes what depends on them: Theta_i, Delta_i(Z) (this run's residual F_i - Upsilon_i^T Pi_i),
+    Theta_tilde_i, rho_j, V_i, dV_i/dt and the choices; ``constants`` says where they came from.
     """
-    if fit not in FIT_METHODS:
-        raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
     T_ = dict(terms)
     n, P, r, z = T_["n"], T_["P"], T_["r"], T_["z"]
-    fits = [fls_fit(T_["Pi"][i], T_["F"][i], fit) for i in range(n)]
-    Theta = np.array([ft["Theta"] for ft in fits])
-    Delta = np.array([ft["Delta"] for ft in fits])
+    W = [np.asarray(w, dtype=float) for w in Upsilon]
+    Theta = np.array([float(w @ w) for w in W])
+    Delta = np.asarray(Delta, dtype=float)
     tt = Theta[:, None] - T_["theta_hat"]
     Vterm = np.abs(z) ** P[:, None] / P[:, None] + tt**2 / (2 * r[:, None])
     dVterm = (np.vstack([spow(z[i], P[i] - 1) for i in range(n)]) * T_["zdot"]
               - tt * T_["theta_dot"] / r[:, None])
     T_.update({
-        "fit": fit, "Theta": Theta, "Delta": Delta, "Delta_Z": np.vstack([ft["residual"] for ft in fits]),
-        "Upsilon": [ft["Upsilon"] for ft in fits], "theta_tilde": tt, "rho_j": T_["delta"] + Delta**P / P,
-        "V": np.cumsum(Vterm, axis=0), "Vdot": np.cumsum(dVterm, axis=0),
+        "fit": constants["fit"], "Theta": Theta, "Delta": Delta,
+        "Delta_Z": np.vstack([T_["F"][i] - T_["Pi"][i] @ W[i] for i in range(n)]),
+        "Upsilon": W, "theta_tilde": tt, "rho_j": T_["delta"] + Delta**P / P,
+        "V": np.cumsum(Vterm, axis=0), "Vdot": np.cumsum(dVterm, axis=0), "constants": dict(constants),
     })
+    where = ("on this run's samples" if constants["in_sample"]
+             else f"on run {constants['run']!r}, applied here unchanged (out of sample)")
     T_["choices"] = [
         "dalpha_{i-1}/dt: the law's alpha_{i-1} differentiated along the closed-loop vector field by second-order "
         "differences on a ladder of steps (1e-3 s down to "
         f"{T_['fd_rel']:g} times the local time scale), the best-agreeing rung per signal; one-sided at t = 0, "
         "at T, at the interval ends and at the kinks of y_d",
-        {"lsq": "Upsilon_i: least-squares fit of F_i on the run's samples with the law's basis Pi_i(Z_i); "
-                "Theta_i = ||Upsilon_i||^2, Delta_i = largest residual",
-         "zero": "Upsilon_i = 0: Theta_i = 0, Delta_i = max |F_i| on the run",
-         "minimax": "Upsilon_i: the weights with the smallest largest error on the run's samples "
-                    "(linear programme); Theta_i = ||Upsilon_i||^2, Delta_i = that error"}[fit],
+        f"Upsilon_i: {_FIT_WORDS[constants['fit']]}; fitted {where}",
         f"delta_i = {T_['delta'].tolist()}, nu_i = {T_['nu'].tolist()} (the run's; not printed)",
     ]
     return T_
+
+
+def refit(terms: dict, fit: str) -> dict:
+    """``terms`` of :func:`step_terms` with the FLS weights chosen by ``fit`` on its own samples (a new dict).
+
+    Recomputes what depends on Upsilon_i: Theta_i, Delta_i, Delta_i(Z), Theta_tilde_i, rho_j,
+    V_i and dV_i/dt, and the list of choices. ``constants`` records that they are in sample.
+    """
+    if fit not in FIT_METHODS:
+        raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
+    fits = [fls_fit(terms["Pi"][i], terms["F"][i], fit) for i in range(terms["n"])]
+    return _with_weights(terms, [ft["Upsilon"] for ft in fits], [ft["Delta"] for ft in fits],
+                         {"run": terms["run"], "fit": fit, "in_sample": True, "t_end": float(terms["t"][-1]),
+                          "N": int(terms["N"])})
+
+
+def fitted_constants(terms: dict) -> dict:
+    """The FLS constants of ``terms`` (Upsilon_i, Theta_i, Delta_i and where they were fitted), to carry
+    to another run with :func:`transfer`."""
+    c = dict(terms["constants"])
+    c.update({"Upsilon": [np.array(w) for w in terms["Upsilon"]], "Theta": np.array(terms["Theta"]),
+              "Delta": np.array(terms["Delta"]), "n": int(terms["n"]), "P": np.array(terms["P"]),
+              "p_i": np.array(terms["p_i"]), "m": [int(np.size(w)) for w in terms["Upsilon"]]})
+    return c
+
+
+def transfer(terms: dict, constants: dict) -> dict:
+    """``terms`` of one run with the FLS constants fitted on another (:func:`fitted_constants`): out of sample.
+
+    Upsilon_i and Delta_i are taken as they are (Lemma 2 asserts ONE Upsilon_i and ONE Delta_i for the
+    function F_i on a compact set, so a fit that is Lemma 2's must serve every run of the same closed loop
+    whose Z_i stays in that set); Delta_i(Z) is this run's residual F_i - Upsilon_i^T Pi_i, which may now exceed
+    Delta_i. They carry over only between runs with the same n and powers p_i (the same F_i formulas, (28),
+    (34), (39)) and basis sizes: anything else is a ValueError naming what differs.
+    """
+    for key in ("Upsilon", "Delta", "run", "fit", "n", "p_i"):
+        if key not in constants:
+            raise ValueError(f"`constants` must come from fitted_constants(); it lacks {key!r}.")
+    if int(constants["n"]) != int(terms["n"]):
+        raise ValueError(f"`constants` of run {constants['run']!r} are for n = {constants['n']} steps; run "
+                         f"{terms['run']!r} has n = {terms['n']}: no Upsilon_i for its steps, and F_i of another "
+                         "plant is another function.")
+    if not np.array_equal(np.asarray(constants["p_i"]), np.asarray(terms["p_i"])):
+        raise ValueError(f"`constants` of run {constants['run']!r} are for powers p_i = {np.asarray(constants['p_i']).tolist()}; "
+                         f"run {terms['run']!r} has p_i = {np.asarray(terms['p_i']).tolist()}: P_i and F_i differ.")
+    for i, w in enumerate(constants["Upsilon"]):
+        if np.size(w) != terms["Pi"][i].shape[1]:
+            raise ValueError(f"`constants`: Upsilon_{i + 1} has {np.size(w)} weights; run {terms['run']!r}'s basis "
+                             f"has {terms['Pi'][i].shape[1]}.")
+    same = (constants["run"] == terms["run"] and constants.get("N") == terms["N"]
+            and constants.get("t_end") == float(terms["t"][-1]))
+    return _with_weights(terms, constants["Upsilon"], constants["Delta"],
+                         {"run": constants["run"], "fit": constants["fit"], "in_sample": bool(same),
+                          "t_end": constants.get("t_end"), "N": constants.get("N")})
 
 
 # --------------------------------------------------------------------------- inequality rows
@@ -929,7 +1033,246 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
         if pf[i] > 1:
             rows.append(inequality_row("(14)", i + 1, r"Lemma 4 as used in (42): $z_i^{P_i} \le \nu_i + \sigma_i z_i^{p+1}$",
                                        zP[i], T_["nu"][i] + sig[i] * zq[i], t))
+    return classify_rows(rows, T_)
+
+
+#: the classes of :func:`classify_rows`, from "cannot fail at all" to "can fail"
+CAN_FAIL = ("identity", "holds by construction", "tests something")
+
+
+def _worst(*classes):
+    return max(classes, key=CAN_FAIL.index)
+
+
+def _step_no(step, n):
+    return n if step == "n" else int(step)
+
+
+def classify_rows(rows, terms: dict) -> list:
+    """Add ``can_fail`` (one of :data:`CAN_FAIL`) and ``can_fail_reason`` to each row of :func:`inequality_table`.
+
+    Decided per row from what its two sides are made of and where its constants come from
+    (``terms["constants"]``: fitted on these samples, or carried from another run by :func:`transfer`):
+
+    * "identity": (23), (28), equal in exact arithmetic; the check measures the code and the finite
+      differences of dalpha/dt, to the row's relative tolerance;
+    * "holds by construction": a lemma true for all arguments ((13), (14), (31)/(36) and the steps
+      (41) => (42) => (43) => (44), Remark 8); the FLS bound (29)/(35)/(40) when Delta_i is the largest residual
+      on the same samples; (30) when g_i is constant and >= g_lower on the run; a sum of such rows ((32), (34),
+      (37), (39), (41)-(44)); (45)-(47) when bar rho/c alone exceeds V_n at every sample (the bounds never fall
+      below it, so the decay from V_n(0) is never tested), or when (44) holds by construction and V_n is
+      continuous (Lemma 1);
+    * "tests something": the same rows when Delta_i was fitted on another run (the residual here may exceed
+      it), (30) where g_i varies (it tests g_i >= g_lower), (45)-(47) where y_d has kinks (V_n jumps, (44) is
+      not integrable across them) and bar rho/c does not cover V_n, and the printed forms the lemmas do not imply.
+    """
+    n = int(terms["n"])
+    cons = terms.get("constants", {"in_sample": True, "run": terms.get("run"), "fit": terms.get("fit")})
+    ins = bool(cons["in_sample"])
+    Delta, Theta = np.asarray(terms["Delta"]), np.asarray(terms["Theta"])
+    g, gl = np.asarray(terms["g"]), float(terms["g_lower"])
+    cmin = float(np.min(terms["c"]))
+    kinks = np.asarray(terms.get("yd_breaks", ()))
+    by_step = {}  # step number -> worst class of the rows that sum into dV_i
+    for rw in rows:  # classify afresh (rows classified with other constants are re-decided)
+        rw.pop("can_fail", None)
+        rw.pop("can_fail_reason", None)
+    for rw in rows:
+        eq, st, form = rw["eq"], rw["step"], rw["form"]
+        k = _step_no(st, n) if eq not in ("(47)", "Remark 8") else 1
+        cls = reason = None
+        if eq in ("(23)", "(28)"):
+            cls = "identity"
+            reason = (f"an identity in exact arithmetic ({'(22) differentiated' if eq == '(23)' else 'the expansion of dV_1/dt'}); "
+                      f"the check measures the code and the finite-difference dalpha/dt, to a relative {rw['rtol']:.0e}")
+        elif eq in ("(29)", "(35)", "(40)"):
+            i = k - 1
+            if ins:
+                cls = "holds by construction"
+                reason = (f"Young's inequality plus |Delta_{k}(Z)| <= Delta_{k}, and Delta_{k} = {Delta[i]:.3g} is the largest "
+                          f"residual of the {cons['fit']} fit on these same samples (Theta_{k} = {Theta[i]:.3g})")
+            else:
+                cls = "tests something"
+                reason = (f"Upsilon_{k}, Delta_{k} = {Delta[i]:.3g} and Theta_{k} = {Theta[i]:.3g} fitted on {cons['run']!r}: fails "
+                          f"where this run's residual |F_{k} - Upsilon_{k}^T Pi_{k}| exceeds what Delta_{k} and Young's slack cover")
+        elif eq == "(30)":
+            gi = g[k - 1]
+            if np.ptp(gi) == 0 and gi[0] >= gl:
+                cls = "holds by construction"
+                reason = f"(25) makes it exact for g_{k} = g_lower; here g_{k} = {gi[0]:.3g} is constant and >= g_lower = {gl:.3g}"
+            else:
+                cls = "tests something"
+                reason = (f"holds where g_{k}(x) >= g_lower = {gl:.3g} (Assumption 2 with the design's g_lower); g_{k} varies "
+                          f"along the run, min g_{k}/g_lower = {float(np.min(gi)) / gl:.3g}")
+        elif eq == "(13)":
+            cls, reason = "holds by construction", "Lemma 3 (13), true for all real arguments"
+        elif eq == "(14)":
+            cls, reason = "holds by construction", "Lemma 4 (14) with phi = z^{P_i}, true for all z"
+        elif eq == "Remark 8":
+            cls, reason = "holds by construction", "z_1 = e_1/H_1 with 0 < H_1 <= 1 by (17)-(19), at every state"
+        elif eq in ("(31)", "(36)"):
+            if form == "corrected":
+                cls, reason = "holds by construction", "Lemma 3 and Young's inequality (12) with gamma = 1, for all arguments"
+            else:
+                cls, reason = "tests something", "the printed factor z_i^{p_i-1} is not what Lemma 3 bounds: no lemma implies it"
+        rw["_k"] = k
+        if cls is not None:
+            rw["can_fail"], rw["can_fail_reason"] = cls, reason
+            if eq in ("(29)", "(35)", "(40)", "(30)", "(31)", "(36)", "(23)") and form == "corrected":
+                by_step[k] = _worst(by_step.get(k, "holds by construction"), cls if cls != "identity" else
+                                    "holds by construction")
+    upto = {}
+    acc = "holds by construction"
+    for k in range(1, n + 1):
+        acc = _worst(acc, by_step.get(k, "holds by construction"))
+        upto[k] = acc
+    chain44 = upto[n]
+    for rw in rows:
+        if "can_fail" in rw:
+            rw.pop("_k")
+            continue
+        eq, form, k = rw["eq"], rw["form"], rw.pop("_k")
+        is_step = "step RHS" in rw["what"]
+        src = (f"its Delta_j, Theta_j fitted on these samples" if ins
+               else f"Delta_j, Theta_j fitted on {cons['run']!r}")
+        if eq in ("(32)", "(34)", "(37)", "(39)", "(41)") or (eq in ("(42)", "(43)", "(44)") and not is_step):
+            base = upto[k if eq not in ("(41)", "(42)", "(43)", "(44)") else n]
+            if form == "printed" and eq == "(42)" and np.any(terms["p_i"] > 1):
+                cls, reason = "tests something", "the printed constant nu_j/sigma_j is smaller than Lemma 4's kbar_j nu_j/P_j"
+            elif form == "printed" and eq == "(43)":
+                cls, reason = "tests something", "Theta_j^2 for Theta_tilde_j^2 drops a term no lemma bounds"
+            else:
+                cls = base
+                reason = (f"the sum of (28) and the bounds (29)-(31) of steps 1..{k if eq in ('(32)', '(34)', '(37)', '(39)') else n}"
+                          f"{' with Lemma 4 and the steps to ' + eq if eq in ('(42)', '(43)', '(44)') else ''}: "
+                          + ("it holds whenever they do, and they hold by construction here" if cls != "tests something"
+                             else f"as they do, it tests {src}"))
+        elif is_step:
+            if eq == "(42)" and form == "printed":
+                if np.any(terms["p_i"] > 1):
+                    cls, reason = "tests something", ("kbar_j/P_j (z^{P_j} - sigma_j z^{p+1}) reaches kbar_j nu_j/P_j (Lemma 4 "
+                                                      "is sharp), above the printed nu_j/sigma_j")
+                else:
+                    cls, reason = "holds by construction", "every p_j = 1: both sides are equal up to the constant nu_j/sigma_j >= 0"
+            else:
+                cls = "holds by construction"
+                reason = {"(42)": "Lemma 4 (14) times kbar_j/P_j, for all z_j",
+                          "(43)": "Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2, for all numbers",
+                          "(44)": f"kbar_j = c_j + kappa_dot/kappa >= c = {cmin:.3g} + kappa_dot/kappa and V_n's terms >= 0"}[eq]
+        elif eq in ("(45)", "(46)", "(47)"):
+            rc = rho_along(terms)
+            V = np.asarray(terms["V"][-1])
+            nums = (f"bar rho/c = {rc['rho_sup'] / cmin:.3g} against V_n(0) = {float(V[0]):.3g} and max V_n = "
+                    f"{float(np.max(V)):.3g}")
+            rs_c = rc["rho_sup"] / cmin
+            if rs_c >= float(np.max(V)):
+                # (45) >= bar rho/(c eps kappa) >= bar rho/c since eps kappa <= 1, and (46) >= bar rho/c: the constant
+                # part alone covers V_n, so the decay from V_n(0) is never tested
+                cls = "holds by construction"
+                reason = (f"the bound never falls below bar rho/c (eps kappa <= 1), and with these Theta_j (up to "
+                          f"{float(np.max(Theta)):.3g}) and Delta_j {nums}: the row reduces to V_n <= bar rho/c and "
+                          "never tests the decay from V_n(0)")
+            elif kinks.size:
+                cls = "tests something"
+                reason = (f"V_n jumps at the kinks of y_d (t = {', '.join(f'{b:.4g}' for b in kinks)}), across which (44) "
+                          f"does not integrate, so Lemma 1 does not imply it; {nums}")
+            else:
+                cls = chain44
+                reason = ("Lemma 1 applied to (44) (V_n is continuous here): it holds whenever (44) does, "
+                          + ("which holds by construction; " if cls != "tests something" else f"which tests {src}; ") + nums)
+            if eq == "(45)" and form == "printed":
+                if cmin >= 1:
+                    reason = f"e^(-t) >= e^(-ct) for c = {cmin:.3g} >= 1, so weaker than the corrected (45): " + reason
+                else:
+                    cls, reason = "tests something", f"e^(-t) < e^(-ct) for c = {cmin:.3g} < 1: not implied by Lemma 1"
+            if eq == "(47)":
+                reason = "|z_1|^{P_1}/P_1 <= V_n and (46); " + reason
+        else:
+            cls, reason = "tests something", "not classified: no reason is known why it must hold"
+        rw["can_fail"], rw["can_fail_reason"] = cls, reason
     return rows
+
+
+def can_fail_counts(rows) -> dict:
+    """{class: number of rows} over :data:`CAN_FAIL`, and per form ("corrected", "printed")."""
+    out = {c: sum(r["can_fail"] == c for r in rows) for c in CAN_FAIL}
+    out["by_form"] = {f: {c: sum(r["can_fail"] == c and r["form"] == f for r in rows) for c in CAN_FAIL}
+                      for f in ("corrected", "printed")}
+    return out
+
+
+def out_of_sample(source: dict, targets: dict, fits=("lsq", "minnorm")) -> dict:
+    """Fit Upsilon_i, Theta_i, Delta_i on one run and check the inequalities on others (out of sample).
+
+    Parameters
+    ----------
+    source : dict
+        :func:`step_terms` of the run the FLS weights are fitted on.
+    targets : dict
+        {name: step_terms} of the runs they are checked on. A run to which the constants cannot carry
+        (another n or other powers p_i: :func:`transfer`) is reported with the reason instead of rows.
+    fits : tuple of :data:`FIT_METHODS`
+        The fits compared (default least squares and the smallest Theta with the same Delta).
+
+    Returns
+    -------
+    dict with ``source`` (name), ``fits`` {fit: {"Theta", "Delta", "in_sample": rows of the source}},
+    ``runs`` {fit: {name: {"rows": rows, "N", "residual_over_Delta" (n,) = max_t |F_i - Upsilon_i^T Pi_i| /
+    Delta_i on that run}}}, ``not_transferable`` {name: reason}, and ``failing``: (fit, run, eq, step, fails,
+    samples) for every corrected row that "tests something" and fails at a sample.
+    """
+    for f in fits:
+        if f not in FIT_METHODS:
+            raise ValueError(f"`fits` must hold names of {FIT_METHODS}; got {f!r}.")
+    if not isinstance(targets, dict) or not targets:
+        raise ValueError(f"`targets` must be a non-empty dict of name -> step_terms; got {type(targets).__name__}.")
+    out = {"source": source["run"], "fits": {}, "runs": {}, "not_transferable": {}, "failing": []}
+    for f in fits:
+        S = source if (source.get("fit") == f and source.get("constants", {}).get("in_sample", True)) else refit(source, f)
+        C = fitted_constants(S)
+        out["fits"][f] = {"Theta": C["Theta"], "Delta": C["Delta"], "in_sample": inequality_table(terms=S)}
+        per = out["runs"][f] = {}
+        for name, T in targets.items():
+            try:
+                TT = transfer(T, C)
+            except ValueError as err:
+                out["not_transferable"][name] = str(err)
+                continue
+            rows = inequality_table(terms=TT)
+            ratio = np.max(np.abs(TT["Delta_Z"]), axis=1) / np.where(C["Delta"] > 0, C["Delta"], np.inf)
+            per[name] = {"rows": rows, "N": int(TT["N"]), "residual_over_Delta": ratio}
+            for r in rows:
+                if r["form"] == "corrected" and r["can_fail"] == "tests something" and r["holds"] < r["samples"]:
+                    out["failing"].append((f, name, r["eq"], r["step"], r["samples"] - r["holds"], r["samples"]))
+    return out
+
+
+def out_of_sample_markdown(oos: dict, fit: str, caption: str = "") -> str:
+    """One fit of :func:`out_of_sample` as a Markdown table: a row per corrected inequality that tests
+    something out of sample, a column per run, "k of N" (samples at which it holds) in each cell; the
+    last row gives max |F_i - Upsilon_i^T Pi_i| / Delta_i per step on each run."""
+    if fit not in oos["runs"]:
+        raise ValueError(f"`fit` must be one of {sorted(oos['runs'])}; got fit={fit!r}.")
+    per = oos["runs"][fit]
+    names = list(per)
+    if not names:
+        return caption + "\n\n(no run to which the constants transfer)\n"
+    first = per[names[0]]["rows"]
+    keep = [k for k, r in enumerate(first) if r["form"] == "corrected" and r["can_fail"] == "tests something"]
+    head = "| eq. (step) | " + " | ".join(f"`{n}`" for n in names) + " |\n|---|" + "---|" * len(names) + "\n"
+    lines = []
+    for k in keep:
+        r0 = first[k]
+        cells = []
+        for n in names:
+            r = per[n]["rows"][k]
+            c = f"{r['holds']} of {r['samples']}"
+            cells.append(f"**{c}**" if r["holds"] < r["samples"] else c)
+        lines.append(f"| {r0['eq']} ({r0['step']}) | " + " | ".join(cells) + " |")
+    lines.append("| max residual / Delta_i | " + " | ".join(
+        ", ".join(f"{v:.2g}" for v in per[n]["residual_over_Delta"]) for n in names) + " |")
+    cap = f"{caption}\n\n" if caption else ""
+    return cap + head + "\n".join(lines) + "\n"
 
 
 def _fmt(v, spec=".3g"):
@@ -950,10 +1293,11 @@ def inequality_markdown(rows, caption: str = "") -> str:
 
     Columns: the inequality (linked) and its step; what it bounds (rows of a printed form say
     "as printed"); samples at which it holds (and how many of them only within the rounding allowance); the
-    worst margin RHS - LHS, its relative size, and the time at which it occurs.
+    worst margin RHS - LHS, its relative size, and the time at which it occurs; whether it can fail
+    (:func:`classify_rows`: "identity", "holds by construction", "tests something") and why.
     """
-    head = ("| eq. (step) | what is bounded | holds at | worst RHS - LHS | relative | t (s) |\n"
-            "|---|---|---|---|---|---|\n")
+    head = ("| eq. (step) | what is bounded | holds at | worst RHS - LHS | relative | t (s) | can it fail? |\n"
+            "|---|---|---|---|---|---|---|\n")
     lines = []
     for rw in rows:
         eq = rw["eq"]
@@ -968,7 +1312,8 @@ def inequality_markdown(rows, caption: str = "") -> str:
             held += f" (equality, relative {rw['rtol']:.0e})"
         what = rw["what"] if rw["form"] == "corrected" or rw["what"].startswith("as printed") else f"as printed: {rw['what']}"
         lines.append(f"| {link} ({rw['step']}) | {_cell(what)} | {held} | "
-                     f"{_fmt(rw['worst_margin'])} | {_fmt(rw['worst_rel_margin'], '.2g')} | {_fmt(rw['t_worst'], '.4g')} |")
+                     f"{_fmt(rw['worst_margin'])} | {_fmt(rw['worst_rel_margin'], '.2g')} | {_fmt(rw['t_worst'], '.4g')} | "
+                     + (f"{rw['can_fail']}: {_cell(rw['can_fail_reason'])} |" if "can_fail" in rw else "|"))
     cap = f"{caption}\n\n" if caption else ""
     return cap + head + "\n".join(lines) + "\n"
 
@@ -1257,3 +1602,86 @@ def barrier_sweep(controller, t: float, x, theta, state: int, decades=(1.0, 9.0)
               for key in ("Lambda_prev", "alpha_prev", "chi", "z", "Lambda", "u")}
     return {"t": float(t), "state": state, "side": "upper" if side > 0 else "lower", "x_k": xs, **rows,
             "slopes": slopes}
+
+
+# --------------------------------------------------------------------------- the O1 proof's circular step
+def o1_circular_step(source, result=None, *, state: int | None = None, levels=(1e-1, 1e-2, 1e-3)) -> dict:
+    """The step of the O1 proof that assumes what O2 proves, measured along a run.
+
+    The proof of the Theorem (O1) reads: V_n bounded, so z_i and Theta_tilde_i are bounded; "from
+    (24)-(26), alpha_i, u and Theta_hat_i are bounded"; then chi_i = z_i + alpha_{i-1} is bounded, and O2
+    follows from bounded chi_i by (20). But (24)-(25) give alpha_i = -Lambda_i z_i with Lambda_i =
+    Lt_i / Hm_{i+1} (:func:`barrier_growth`): Lambda_i grows like 1/Hm_{i+1}, and Hm_{i+1} -> 0 exactly as
+    eta_{i+1} nears -L_{i+1} or H_{i+1}. A bound on z_i bounds alpha_i (hence chi_{i+1}) only together with a
+    lower bound on Hm_{i+1}, that is with eta_{i+1} kept a margin inside (-L_{i+1}, H_{i+1}): O2 with a
+    margin, which the proof derives afterwards from the boundedness of chi it is establishing.
+
+    ``state`` is the 1-based k = i + 1 >= 2 (default: the state with the smallest Hm at the run's end).
+    ``levels`` are relative margins of eta_k (1 - x_k/bound, the bound being H_k/S_k or -L_k/S_k on
+    x_k's side) at which the first sample below each is reported: its t, Lambda_i, |alpha_i| and |z_i|.
+
+    Returns the arrays (``t``, ``margin``, ``Lambda``, ``Lambda_tilde``, ``alpha``, ``z``, ``Hm``), ``max_abs_z``
+    (|z_i| over the run), the range of Lt_i = Lambda_i Hm_k (``Lambda_tilde_min``/``_max``), ``at_levels``,
+    ``min_margin`` (the run's), ``status`` and ``verdict`` (a sentence with the numbers).
+    """
+    ctrl, res, name = _resolve(source, result)
+    n = ctrl.n
+    if state is None:
+        state = int(np.argmin(res.Hm[1:, -1])) + 2 if n > 1 else 2
+    if isinstance(state, bool) or int(state) != state or not (2 <= state <= n):
+        raise ValueError(f"`state` must be an integer in 2..{n} (the state x_k after alpha_(k-1)); got state={state!r}.")
+    lv = np.asarray(levels, dtype=float)
+    if lv.ndim != 1 or lv.size == 0 or not np.all((lv > 0) & (lv < 1)):
+        raise ValueError(f"`levels` must be relative margins in (0, 1); got levels={levels!r}.")
+    k = int(state) - 1
+    i = k - 1
+    t = np.asarray(res.t, dtype=float)
+    x, lo, hi = res.x[k], res.lo[k], res.hi[k]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        margin = np.where(x >= 0, np.where(np.isfinite(hi), 1.0 - x / hi, 1.0),
+                          np.where(np.isfinite(lo), 1.0 - x / lo, 1.0))
+    margin = np.clip(margin, 0.0, 1.0)
+    Lam = np.array([ctrl.law(float(t[j]), res.x[:, j].tolist(), res.theta[:, j].tolist(), full=True)["Lambda"][i]
+                    for j in range(t.size)])
+    Hm = res.Hm[k]
+    Lt = Lam * Hm
+    z, alpha = res.z[i], res.alpha[i]
+    fin = np.isfinite(Lam) & np.isfinite(alpha)
+    at = []
+    for level in lv:
+        idx = np.nonzero(margin < level)[0]
+        if idx.size:
+            j = int(idx[0])
+            at.append({"level": float(level), "t": float(t[j]), "margin": float(margin[j]), "Lambda": float(Lam[j]),
+                       "abs_alpha": float(abs(alpha[j])), "abs_z": float(abs(z[j])), "Lambda_times_margin":
+                       float(Lam[j] * margin[j])})
+        else:
+            at.append({"level": float(level), "t": None})
+    out = {
+        "run": name, "state": int(state), "step": i + 1, "status": res.status, "t": t, "margin": margin,
+        "Lambda": Lam, "Lambda_tilde": Lt, "alpha": alpha, "z": z, "Hm": Hm,
+        "max_abs_z": float(np.max(np.abs(z[fin]))), "Lambda_tilde_min": float(np.min(Lt[fin])),
+        "Lambda_tilde_max": float(np.max(Lt[fin])), "Lambda_start": float(Lam[0]), "min_margin": float(np.min(margin)),
+        "max_Lambda": float(np.max(Lam[fin])), "at_levels": at, "m": int(ctrl.m),
+    }
+    reached = [a for a in at if a["t"] is not None]
+    s, st = i + 1, int(state)
+    if reached:
+        last = reached[-1]
+        out["verdict"] = (
+            f"Circular: the O1 step 'from (24)-(26), alpha_i and u are bounded' needs Hm_{st} bounded away from 0, "
+            f"i.e. eta_{st} a margin inside its bounds, which is O2. Along {name} |z_{s}| is at most "
+            f"{out['max_abs_z']:.3g} over the whole run, yet Lambda_{s} = Lt_{s}/Hm_{st} (Lt_{s} between "
+            f"{out['Lambda_tilde_min']:.3g} and {out['Lambda_tilde_max']:.3g}) grows from {out['Lambda_start']:.3g} at "
+            f"t = 0 to {last['Lambda']:.3g} when the margin of eta_{st} first falls below {last['level']:.0e} "
+            f"(t = {last['t']:.4g} s), where |z_{s}| = {last['abs_z']:.2g} and |alpha_{s}| = {last['abs_alpha']:.3g}; "
+            f"Lambda_{s} times the margin stays between {min(a['Lambda_times_margin'] for a in reached):.3g} and "
+            f"{max(a['Lambda_times_margin'] for a in reached):.3g} (about Lt_{s}/(2m), m = {ctrl.m}): Lambda_{s} grows like "
+            f"1/margin. The run ends '{res.status}'. A bound on z_{s} bounds alpha_{s} = -Lambda_{s} z_{s} only with a lower bound on the "
+            f"margin of eta_{st}, which the proof derives afterwards from the boundedness of chi it is proving.")
+    else:
+        out["verdict"] = (
+            f"Along {name} the margin of eta_{st} stays above {out['min_margin']:.3g} (never below {lv.max():.0e}), "
+            f"so Lambda_{s} stays below {out['max_Lambda']:.3g} and |z_{s}| is at most {out['max_abs_z']:.3g}: bounded "
+            f"here because O2 holds with that margin, which is what the O1 step assumes.")
+    return out

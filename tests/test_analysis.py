@@ -371,7 +371,117 @@ def test_markdown_tables_escape_pipes():
     row = A.inequality_row("(47)", 1, "|z_1| <= bound", np.zeros(2), np.ones(2), np.arange(2.0))
     md = A.inequality_markdown([row], "caption")
     body = md.splitlines()[-1]
-    assert "\\|z_1\\|" in body and body.count(" | ") == 5  # 6 cells, none split by the pipes of |z_1|
+    assert "\\|z_1\\|" in body and body.count(" | ") == 6  # 7 cells, none split by the pipes of |z_1|
     assert body.startswith("| [(47)](eq-47) (1) |")
     mp = A.misprints_markdown({"(x)": "a |b| c"})
     assert mp.splitlines()[-1] == "| (x) | a \\|b\\| c |"
+
+
+# --------------------------------------------------------------------------- can a row fail? (issue 12)
+def test_min_norm_fit_analytic():
+    # rows e_1..e_m (the simplex's vertices) and interior rows, F = c: |c - Pi w| <= d needs w_j >= c - d at the
+    # vertices, and w = (c - d) 1 meets every row (Pi w = c - d), so Theta = m (c - d)^2 exactly
+    m, c, d = 5, 3.0, 0.5
+    Pi = np.vstack([np.eye(m), _basis_samples(N=200, m=m, seed=5)])
+    F = np.full(Pi.shape[0], c)
+    out = A.fls_fit(Pi, F, "minnorm", delta=d)
+    # SLSQP (ftol 1e-12) on the scaled problem: measured Theta/(m (c-d)^2) - 1 = 1.0e-14, Delta/d - 1 = -2.1e-14
+    assert out["Theta"] == pytest.approx(m * (c - d) ** 2, rel=1e-9)
+    assert out["Delta"] <= d * (1 + 1e-9)
+    lsq = A.fls_fit(Pi, F + np.sin(np.arange(F.size)), "lsq")
+    mn = A.fls_fit(Pi, F + np.sin(np.arange(F.size)), "minnorm")  # default budget: the lsq fit's Delta
+    assert mn["Theta"] <= lsq["Theta"] and mn["Delta"] <= lsq["Delta"] * (1 + 1e-6)
+    with pytest.raises(ValueError, match="`delta` must be a positive finite number"):
+        A.fls_fit(Pi, F, "minnorm", delta=-1.0)
+
+
+def test_rows_say_whether_they_can_fail(ex1, ex2):
+    for T in (ex1[2], ex2[2]):
+        rows = A.inequality_table(terms=T)
+        assert all(r["can_fail"] in A.CAN_FAIL and r["can_fail_reason"] for r in rows)
+        cls = {(r["eq"], r["step"], r["form"]): r["can_fail"] for r in rows if "step RHS" not in r["what"]}
+        assert cls[("(23)", 1, "corrected")] == cls[("(28)", 1, "corrected")] == "identity"
+        # in sample, Delta_i is the largest residual on the same samples: the FLS bound cannot fail
+        assert cls[("(29)", 1, "corrected")] == "holds by construction"
+        assert cls[("(31)", 1, "printed")] == "tests something"
+        counts = A.can_fail_counts(rows)
+        assert sum(counts[c] for c in A.CAN_FAIL) == len(rows)
+    rows1 = A.inequality_table(terms=ex1[2])
+    # Example 1: g_i = 1 constant, y_d smooth: no corrected row tests anything in sample
+    assert A.can_fail_counts(rows1)["by_form"]["corrected"]["tests something"] == 0
+    # Example 2: g_3 = (1 + x_1^2)/L_m varies, so (30) tests g_3 >= g_lower, and so do the sums containing it
+    tab2 = A.inequality_table(terms=ex2[2])
+    rows2 = {(r["eq"], r["step"], r["form"]): r for r in tab2 if "step RHS" not in r["what"]}
+    assert rows2[("(30)", 3, "corrected")]["can_fail"] == "tests something"
+    assert rows2[("(41)", "n", "corrected")]["can_fail"] == "tests something"
+    # (45): bar rho/c = 1.15e17 exceeds max V_n = V_n(0) = 7.87e16 (measured), so the bound's constant part alone
+    # covers V_n, whatever the kinks of y_d do
+    r45 = rows2[("(45)", "n", "corrected")]
+    assert r45["can_fail"] == "holds by construction" and "never tests the decay" in r45["can_fail_reason"]
+    # with Theta = Delta = 0 (a perfect approximator) bar rho/c = sum delta_j / c no longer covers V_n, and across
+    # the kinks of y_d (V_n jumps) Lemma 1 does not imply (45): it tests something
+    T0 = A._with_weights(ex2[2], [np.zeros_like(w) for w in ex2[2]["Upsilon"]], np.zeros(3),
+                         {"run": "fig8", "fit": "zero", "in_sample": True})
+    rows0 = {(r["eq"], r["form"]): r for r in A.classify_rows([dict(r) for r in tab2], T0)}
+    assert rows0[("(45)", "corrected")]["can_fail"] == "tests something"
+    assert "kinks" in rows0[("(45)", "corrected")]["can_fail_reason"]
+
+
+def test_transfer_validated_and_in_sample_is_identity(ex1, ex2):
+    T = ex1[2]
+    same = A.transfer(T, A.fitted_constants(T))
+    assert same["constants"]["in_sample"] and np.array_equal(same["Delta"], T["Delta"])
+    with pytest.raises(ValueError, match="n = 2 steps; run 'fig8' has n = 3"):
+        A.transfer(ex2[2], A.fitted_constants(T))
+    with pytest.raises(ValueError, match="lacks"):
+        A.transfer(T, {"run": "x"})
+
+
+@pytest.fixture(scope="module")
+def ex1_targets():
+    return {n: A.step_terms(RUNS[n], RUNS[n].simulate()) for n in ("fig7-upper", "fig7-case4")}
+
+
+def test_out_of_sample_rows_can_fail(ex1, ex1_targets):
+    oos = A.out_of_sample(ex1[2], ex1_targets)
+    lsq, mn = oos["fits"]["lsq"], oos["fits"]["minnorm"]
+    # the same Delta, a smaller Theta: Theta_1 9.74e4 -> 409, Theta_2 2.55e15 -> 1.18e15 (measured; 7 digits agree
+    # at PPTC_TOL_SCALE 1e-3 to 1.2)
+    assert np.allclose(mn["Delta"], lsq["Delta"], rtol=1e-9)
+    assert mn["Theta"][0] < 1e-2 * lsq["Theta"][0] and mn["Theta"][1] < 0.5 * lsq["Theta"][1]
+    for name in ex1_targets:
+        rows = oos["runs"]["lsq"][name]["rows"]
+        r29 = [r for r in rows if r["eq"] == "(29)"][0]
+        # out of sample, the FLS rows can fail: they are classified so, whatever they do
+        assert r29["can_fail"] == "tests something"
+        # least squares: the residual exceeds Delta_1 on these runs (measured 14.7 and 22.0 times), yet Young's
+        # slack from the large Theta_1 covers it at every sample
+        assert oos["runs"]["lsq"][name]["residual_over_Delta"][0] > 10
+        assert r29["holds"] == r29["samples"]
+    # the smallest Theta: (29) fails at 206 of 2371 samples of fig7-upper and 247 of fig7-case4, the same counts
+    # at PPTC_TOL_SCALE 1e-3, 1, 1.1 and 1.2 (the margins are far from 0 where the sign changes); allow 2 % for a
+    # sample on a sign edge
+    fails = {(f, n, eq): (k, N) for f, n, eq, st, k, N in oos["failing"]}
+    assert set(fails) == {("minnorm", "fig7-upper", "(29)"), ("minnorm", "fig7-case4", "(29)")}
+    assert fails[("minnorm", "fig7-upper", "(29)")][0] == pytest.approx(206, rel=0.02)
+    assert fails[("minnorm", "fig7-case4", "(29)")][0] == pytest.approx(247, rel=0.02)
+    md = A.out_of_sample_markdown(oos, "minnorm", "cap")
+    assert "**" in md and "`fig7-upper`" in md
+    with pytest.raises(ValueError, match="`fit` must be one of"):
+        A.out_of_sample_markdown(oos, "zero")
+
+
+def test_o1_circular_step_along_fig3():
+    run = RUNS["fig3"]
+    o = A.o1_circular_step(run)
+    assert o["status"] == "boundary" and o["state"] == 2 and o["verdict"].startswith("Circular")
+    assert o["max_abs_z"] <= 5.0 + 1e-9  # |z_1| <= |z_1(0)| = 5 (x_1(0) = 5, y_d(0) = 0)
+    lev = o["at_levels"]
+    # Lambda_1 ~ Lt_1 / Hm_2 ~ Lt_1 / (2m margin): Lambda_1 margin measured 19.94, 17.35, 17.23 at the first
+    # samples below 1e-1, 1e-2, 1e-3 (4 digits alike at PPTC_TOL_SCALE 1e-3 to 1.2), Lt_1/(2m) = 17.2 near the stop
+    assert all(17.0 < a["Lambda_times_margin"] < 20.0 for a in lev)
+    assert lev[-1]["Lambda"] > 500 * o["Lambda_start"] and lev[-1]["abs_z"] < 0.02  # measured 4.62e4 vs 70.1; 0.0131
+    ok = A.o1_circular_step(RUNS["fig3-variant"])
+    assert all(a["t"] is None for a in ok["at_levels"]) and ok["min_margin"] > 0.1  # measured 0.106
+    with pytest.raises(ValueError, match="`levels` must be"):
+        A.o1_circular_step(run, levels=(0.0,))
