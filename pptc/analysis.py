@@ -83,6 +83,7 @@ __all__ = [
     "FD_RTOL",
 ]
 
+# erratum: eq12, eq28, eq28-p1, eq31, eq34-theta-dot, eq40, eq42, eq43, eq9, theta-tilde
 #: misprints of Section III.B beyond those of :data:`pptc.functions.MISPRINTS` (which lists (40), (42))
 MISPRINTS_III = {
     "(12)": "our copy prints the coefficient of |psi|^{alpha+beta} as beta gamma^{-overline beta}/(alpha+beta), "
@@ -102,6 +103,10 @@ MISPRINTS_III = {
     "(45)": "e^{-t} is e^{-ct}, as in (9) (Lemma 1's proof); for c >= 1 the printed form is weaker and still true.",
     "(28), (39)": "the last term of the first line is -Theta_tilde_i dTheta_hat_i/dt / r_i; the dot is not visible in "
     "our copy (nor the tilde in 'Let Theta_tilde_i = Theta_i - Theta_hat_i').",
+    "(28) p_1": "chi_2^{P_1} and alpha_1^{P_1} (three places) are chi_2^{p_1} and alpha_1^{p_1}: dz_1/dt of (23) "
+    "contains G_1 chi_2^{p_1}, and (30), (31) use alpha_1^{p_1}; the same P/p confusion as (31)'s z_1^{p_1-1}.",
+    "(34)": "the term -Theta_tilde_i dTheta_tilde_i/dt / r_i is -Theta_tilde_i dTheta_hat_i/dt / r_i, the "
+    "derivative of Theta_tilde_i^2/(2 r_i) into which (26) is substituted.",
 }
 
 FIT_METHODS = ("lsq", "zero", "minimax", "minnorm")
@@ -139,6 +144,7 @@ def lemma3_check(form: str = "alpha/beta", n_draws: int = 20000, seed: int = 0) 
     and the draw that attains it; plus, for the corrected form, the smallest margin at the point
     of equality |psi| = gamma^{1/b} |phi| (sharpness).
     """
+    # erratum: eq12
     if form not in _YOUNG_EXPONENTS:
         raise ValueError(f"`form` must be one of {sorted(_YOUNG_EXPONENTS)}; got form={form!r}.")
     n = _check_draws(n_draws)
@@ -471,6 +477,7 @@ def step_terms(source, result=None, *, fit: str = "lsq", fd_rel: float = 1e-4) -
     ``Xi``, ``c``, ``a``, ``r``, ``delta``, ``nu``, ``g_lower``, ``T``, ``eps``, ``h``; and
     ``choices`` (sentences), ``run``, ``status``.
     """
+    # erratum: eq31
     if fit not in FIT_METHODS:
         raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
     if not (isinstance(fd_rel, float) and 0 < fd_rel < 1e-2):
@@ -636,6 +643,7 @@ def refit(terms: dict, fit: str) -> dict:
     Recomputes what depends on Upsilon_i: Theta_i, Delta_i, Delta_i(Z), Theta_tilde_i, rho_j,
     V_i and dV_i/dt, and the list of choices. ``constants`` records that they are in sample.
     """
+    # erratum: theta-tilde
     if fit not in FIT_METHODS:
         raise ValueError(f"`fit` must be one of {FIT_METHODS}; got fit={fit!r}.")
     fits = [fls_fit(terms["Pi"][i], terms["F"][i], fit) for i in range(terms["n"])]
@@ -878,6 +886,7 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     (45) (corrected e^{-ct}, printed e^{-t}), (46), (47), Remark 8's |e_1| <= |z_1| and Lemma 4 as
     used in (42). See :func:`inequality_row`.
     """
+    # erratum: eq28, eq28-p1, eq31, eq34-theta-dot, eq37, eq43, theta-tilde, eq42
     T_ = terms if terms is not None else step_terms(source, result, fit=fit)
     n, N, t, p, P, pf = T_["n"], T_["N"], T_["t"], T_["p"], T_["P"], T_["p_i"]
     z, G, chi, alpha, kbar = T_["z"], T_["G"], T_["chi"], T_["alpha"], T_["kbar"]
@@ -947,6 +956,7 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
                                    "differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
                                    kind="==", rtol=FD_RTOL, atol=1e-9 * float(np.max(np.abs(T_["zdot"][i])))))
         if i == 0:  # (28): dV_1/dt = z^{P-1} F_1 + G(chi^p - alpha^p) z^{P-1} - tt dThat/r - (P-1)/P z^P - G psi z^{p+1} + G z^{P-1} alpha^p
+            # erratum: eq28-p1, eq28, theta-tilde
             rhs28 = AF(0) + Gx(0) - Ga(0) - tt_thd[0] * (1.0 / r[0]) - Pz(0) + Ga(0)
             if n > 1:
                 rhs28 = rhs28 - Gpsi(0)
@@ -970,6 +980,7 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
                                        r"($\psi_i$ corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t,
                                        form="printed"))
         if i >= 1:  # (34) for a middle step, (39) for step n
+            # erratum: eq34-theta-dot, theta-tilde
             rhs = closed(i - 1) - tt_thd[i] * (1.0 / r[i]) + AF(i) - Pz(i) + Ga(i)
             if i < n - 1:
                 rhs = rhs + Gx(i) - Ga(i) - Gpsi(i)
@@ -1335,6 +1346,7 @@ def rho_along(terms: dict) -> dict:
     with t, so rho does: Lemma 1 needs a constant, and its supremum (``rho_sup``) is one.
     ``affine`` = (A, B) with rho(t) = A + B kappa_dot/kappa.
     """
+    # erratum: eq42
     n, kbar, P, pf, nu, sig = terms["n"], terms["kbar"], terms["P"], terms["p_i"], terms["nu"], terms["sigma"]
     Theta, r = terms["Theta"], terms["r"]
     need = (pf > 1)[:, None]
@@ -1369,6 +1381,7 @@ def lyapunov_chain(terms: dict, rho: dict | None = None) -> dict:
     measured max |z_1| and |e_1| after T, and the ratio bound/measured. (V_n jumps where y_d has
     a kink: :func:`v_jumps`.)
     """
+    # erratum: eq9
     rc = rho if rho is not None else rho_along(terms)
     t, Vn, dVn = terms["t"], terms["V"][-1], terms["Vdot"][-1]
     c = float(np.min(terms["c"]))

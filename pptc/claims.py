@@ -334,18 +334,8 @@ def _v_fig7_lower(ev):
 
 
 # ---- Fig. 5 / Remark 6: alpha_1 leaves the box of x_2 while x_2 stays inside
-def alpha_outside_box(result, state: int = 1) -> dict:
-    """Where the virtual control alpha_state lies outside the box of x_{state+1} (while constrained).
-
-    Returns the time spans, the extreme alpha and the box there, and whether x_{state+1} stays
-    inside its box at every constrained sample.
-    """
-    t = np.asarray(result.t, float)
-    a, x = np.asarray(result.alpha[state - 1], float), np.asarray(result.x[state], float)
-    on = np.asarray(result.S[state], float) >= 1.0 - 1e-12
-    L, H = np.asarray(result.L[state], float), np.asarray(result.H[state], float)
-    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
-    x_in = bool(np.all((x[on] > -L[on]) & (x[on] < H[on]))) if on.any() else None
+def _spans(t, out):
+    """The [start, end] time spans of the samples where ``out`` is True."""
     spans, k0 = [], None
     for k in range(t.size):
         if out[k] and k0 is None:
@@ -353,37 +343,110 @@ def alpha_outside_box(result, state: int = 1) -> dict:
         if k0 is not None and (not out[k] or k == t.size - 1):
             spans.append((float(t[k0]), float(t[k if not out[k] else k])))
             k0 = None
+    return spans
+
+
+def alpha_outside_box(result, state: int = 1) -> dict:
+    """Where the virtual control alpha_state, and the physical request it makes, lie outside the box of
+    x_{state+1} (while constrained).
+
+    alpha_i is a request on chi_{i+1}, which is unconstrained; on x_{i+1} it requests
+    x*_{i+1} = script-H_{i+1} alpha_i (z_{i+1} = (x_{i+1} - x*_{i+1})/script-H_{i+1}, see the
+    backstepping page and :func:`pptc.analysis.barrier_growth`). Returns the time spans, the extreme
+    alpha and the box there, whether x_{state+1} stays inside its box at every constrained sample, and
+    (where ``result`` has ``Hm``) the same for the request: its spans outside the box, the time it
+    spends there, the end of its last span, and its smallest margin to the box (negative: outside).
+    A span runs from its first sample outside to the first sample back inside (or the last sample).
+    """
+    t = np.asarray(result.t, float)
+    a, x = np.asarray(result.alpha[state - 1], float), np.asarray(result.x[state], float)
+    on = np.asarray(result.S[state], float) >= 1.0 - 1e-12
+    L, H = np.asarray(result.L[state], float), np.asarray(result.H[state], float)
+    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
+    x_in = bool(np.all((x[on] > -L[on]) & (x[on] < H[on]))) if on.any() else None
+    spans = _spans(t, out)
     if out.any():
         k = int(np.argmax(np.where(out, np.abs(a) / np.where(a < 0, L, H), -np.inf)))
         extreme = {"t": float(t[k]), "alpha": float(a[k]), "bound": float(-L[k] if a[k] < 0 else H[k])}
     else:
         extreme = None
-    return {"spans": spans, "extreme": extreme, "x_inside": x_in, "samples_out": int(out.sum()),
-            "samples_constrained": int(on.sum()), "time_out": float(sum(b - a_ for a_, b in spans))}
+    d = {"spans": spans, "extreme": extreme, "x_inside": x_in, "samples_out": int(out.sum()),
+         "samples_constrained": int(on.sum()), "time_out": float(sum(b - a_ for a_, b in spans))}
+    Hm = getattr(result, "Hm", None)
+    if Hm is not None:
+        req = np.asarray(Hm[state], float) * a
+        marg = np.minimum(H - req, req + L)
+        rout = on & np.isfinite(req) & (marg <= 0)
+        rsp = _spans(t, rout)
+        k = int(np.argmin(np.where(on, marg, np.inf))) if on.any() else None
+        d.update({"request_spans": rsp, "request_time_out": float(sum(b - a_ for a_, b in rsp)),
+                  "request_samples_out": int(rout.sum()), "request_last_out": rsp[-1][1] if rsp else None,
+                  "request_min_margin": float(marg[k]) if k is not None else None,
+                  "request_min_margin_t": float(t[k]) if k is not None else None})
+    return d
+
+
+def _fc_rows(ev):
+    """alpha_i and the request Hm_{i+1} alpha_i against x_{i+1}'s box, for every constrained pair of every
+    PPTC run that ends ok or reaches a boundary (one row per run and state)."""
+    rows = {}
+    for n in _started(ev):
+        res = ev.result(n)
+        if res.status not in ("ok", "boundary") or res.t.size < 2:
+            continue
+        for i in range(1, res.x.shape[0]):
+            if not np.any(np.asarray(res.S[i]) >= 1.0 - 1e-12):
+                continue
+            rows[(n, i)] = dict(alpha_outside_box(res, i), status=res.status, t_final=float(res.t_final),
+                                T=float(RUNS[n].params.T))
+    return rows
 
 
 def _v_alpha1(ev):
-    names = [n for n in ("fig5-variant", "fig3-variant", "fig4-variant", "fig6-case1-boxA") if n in RUNS]
-    parts, nums = [], {}
-    for n in names:
-        if ev.result(n).status != "ok":
-            continue
-        d = alpha_outside_box(ev.result(n))
-        nums[n] = d
-        if d["extreme"]:
-            sp_ = d["spans"]
-            parts.append(f"{n}: alpha_1 lies outside x_2's box on {len(sp_)} span(s) totalling {fmt(d['time_out'])} s, "
-                         f"the first [{fmt(sp_[0][0])}, {fmt(sp_[0][1])}] s, reaching {fmt(d['extreme']['alpha'])} "
-                         f"against {fmt(d['extreme']['bound'])} at t = {fmt(d['extreme']['t'])} s, while x_2 "
-                         f"{'stays inside' if d['x_inside'] else 'leaves'}")
-        else:
-            parts.append(f"{n}: alpha_1 stays inside x_2's box")
-    main = nums.get("fig5-variant")
-    holds = bool(main and main["extreme"] and main["x_inside"])
-    first = main["spans"][-1][1] if main and main["spans"] else None
-    s = (f"{_lead(holds)} on the Fig. 5 variant: " + "; ".join(parts)
-         + (f". In the Fig. 5 variant the claim shows only during the first {fmt(first)} s of the run" if first else "")
-         + f" (the printed Fig. 5 cannot start: {_short(ev.result('fig5').message, 80)}).")
+    rows = ev.once("fc_rows", lambda: _fc_rows(ev))
+    main = rows.get(("fig5-variant", 1))
+    ok_rows = {k: d for k, d in rows.items() if d["status"] == "ok"}
+    a_out = {k: d for k, d in ok_rows.items() if d["extreme"] and d["x_inside"]}
+    r_out = {k: d for k, d in ok_rows.items() if d["request_spans"]}
+    # the physical request outside the box after T, in a run that ends ok: the FC removed for x too
+    r_late = {k: d for k, d in r_out.items() if d["request_last_out"] > d["T"]}
+    literal = bool(main and main["extreme"] and main["x_inside"])
+    holds = (False if not literal else True if r_late else "only in the mapped coordinates chi")
+
+    def who(k):
+        return f"{k[0]} (alpha_{k[1]}, x_{k[1] + 1})"
+
+    sp_ = main["spans"] if main else []
+    lit = (f"alpha_i requests chi_(i+1), which is unconstrained, and alpha_1 lies outside x_2's box in fig5-variant "
+           f"for {fmt(main['time_out'])} s (last at t = {fmt(sp_[-1][1])} s; extreme {fmt(main['extreme']['alpha'])} "
+           f"against {fmt(main['extreme']['bound'])}; the request script-H_2 alpha_1 is outside for "
+           f"{fmt(main['request_time_out'])} s) while x_2 stays inside, and alpha_i leaves the box in {len(a_out)} of "
+           f"the {len(ok_rows)} constrained (run, state) pairs that end ok"
+           if literal else "alpha_1 does not leave x_2's box in fig5-variant while x_2 stays inside")
+    if r_out:
+        worst = min(r_out.items(), key=lambda kv: kv[1]["request_min_margin"])
+        longest = max(r_out.values(), key=lambda d: d["request_last_out"])
+        phys = (f"On x_(i+1) it requests x*_(i+1) = script-H_(i+1) alpha_i, and that request is outside the box in "
+                f"{len(r_out)} pair(s) ({', '.join(who(k) for k in r_out)}), only in the initial transient: at most "
+                f"{fmt(max(d['request_time_out'] for d in r_out.values()))} s, the last at t = "
+                f"{fmt(longest['request_last_out'])} s (T = {fmt(longest['T'])} s), deepest "
+                f"{fmt(-worst[1]['request_min_margin'])} beyond the box in {who(worst[0])}")
+    else:
+        phys = "On x_(i+1) it requests x*_(i+1) = script-H_(i+1) alpha_i, which stays inside the box in every run"
+    inside = [d["request_min_margin"] for k, d in ok_rows.items() if k not in r_out]
+    phys += (f"; in the other {len(inside)} pairs the request stays inside (smallest margin {fmt(min(inside))})"
+             if inside else "")
+    b = rows.get(("fig3", 1))
+    ends = (f". Fig. 3 as printed ends ({b['status']} at t = {fmt(b['t_final'])} s) when its request reaches x_2's "
+            f"boundary (margin {_below(b['request_min_margin'], 1e-3)} at the end)" if b and b["status"] == "boundary"
+            else "")
+    cond = ("No run that ends ok keeps the request outside after T: the condition returns as 'the request "
+            "script-H_(i+1) alpha_i stays inside the box' after a transient, in place of 'alpha_i inside the box'"
+            if not r_late else f"The request stays outside after T in {', '.join(who(k) for k in r_late)}, and the "
+            "run ends ok: the FC is removed for the physical request as well")
+    s = (f"{_lead(holds)}: {lit}. {phys}{ends}. {cond} (the printed Fig. 5 cannot start: "
+         f"{_short(ev.result('fig5').message, 80)}).")
+    nums = {f"{k[0]}:{k[1]}": d for k, d in rows.items()}
     return Verdict(holds, s, nums)
 
 
@@ -410,16 +473,72 @@ def _v_unified(ev):
 
 
 # ---- Abstract: settling bound independent of the initial state
+def _sweep_x0_rows(example="Example 1"):
+    """The rows of the sweep of settling against T (:func:`pptc.sweepstudy.t_specs`) at the example's printed T, or
+    (None, why) when its table is not in :func:`pptc.sweepstudy.results_dir` (the sweep stage computes it)."""
+    from . import sweepstudy as ss
+    from .sweeps import read_table, table_path
+
+    spec = ss.t_specs()[example]
+    path = table_path(spec, ss.results_dir())
+    if not path.is_file():
+        # no file name or folder in the sentence: they hold the source hash and the machine's path, and the page
+        # checks every number of a verdict sentence
+        return None, (f"its table (pptc.sweepstudy.t_specs) is not in the sweep folder (pptc.sweepstudy.results_dir); "
+                      f"the sweep stage, ./run.sh sweep, computes it: {spec.samples} initial states x T = "
+                      f"{', '.join(fmt(T) for T in ss.T_VALUES[example])} s")
+    tab = read_table(path)
+    T0 = RUNS[ss.EXAMPLES[example]["base"]].params.T
+    rows = [r for r in tab.rows if r["T"] is not None and abs(r["T"] - T0) <= 1e-9 * T0]
+    return {"rows": rows, "T": T0, "complete": tab.complete, "box": ss.EXAMPLES[example]["box"],
+            "base": ss.EXAMPLES[example]["base"]}, ""
+
+
 def _v_settling_x0(ev):
+    from .semiglobal import bound47_x0
+
     names = [f"fig7-case{k}" for k in range(1, 5)] + ["fig11-inside", "fig11-outside-variant"]
     rows = [(n, RUNS[n].x0, ev.metrics(n)["settling_time"], RUNS[n].params.T, ev.metrics(n)["max_abs_e1_after_T"])
             for n in names]
     within = all(st is not None and st <= T for _, _, st, T, _ in rows)
-    s = (f"{_lead(within)} on these runs: " + "; ".join(
-        f"{n} from x0 = {ps._show(x0)} settles at {fmt(st)} s (T = {fmt(T)} s, max |e_1| after T {fmt(e)})"
-        for n, x0, st, T, e in rows) + ". Remark 9(4)'s 'even arbitrary bounded initial values' is measured on the "
-        "parameters page: Example 1 fails from x_1(0) = -10.")
-    return Verdict(within, s, {"runs": rows})
+    sw, why = ev.once("sweep_x0", _sweep_x0_rows)
+    nums = {"runs": rows}
+    if sw is not None:
+        at = sw["rows"]
+        bad = [r for r in at if r["status"] != "ok"]
+        good = [r for r in at if r["status"] == "ok"]
+        late = [r for r in at if r["settled_by_T"] is False]
+        nums["sweep"] = {"states": len(at), "failed": len(bad), "late": len(late),
+                         "max_x0_1_failed": max((r["x0_1"] for r in bad), default=None),
+                         "min_x0_1_ok": min((r["x0_1"] for r in good), default=None), "complete": sw["complete"]}
+        d = nums["sweep"]
+        sweep_txt = (f"over the sweep of settling against T (page sweep_T: {d['states']} initial states drawn in "
+                     f"{' x '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in sw['box'])}, {sw['base']}'s design and funnel, "
+                     f"T = {fmt(sw['T'])} s{'' if sw['complete'] else ', table incomplete'}), {d['failed']} states do not "
+                     "end ok" + (f", all with x_1(0) <= {fmt(d['max_x0_1_failed'])} (every state that ends ok has x_1(0) "
+                                 f">= {fmt(d['min_x0_1_ok'])})" if bad else "")
+                     + f", and {d['late']} of those that end ok settle after T")
+    else:
+        sweep_txt = f"the sweep over 1,000 initial states is not read here: {why}"
+    pair = ("fig7-case2", "fig7-case1")
+    b47 = bound47_x0(RUNS[pair[1]], [RUNS[n].x0 for n in pair])
+    nums["bound47"] = {n: b for n, b in zip(pair, b47)}
+    fails = sw is not None and nums["sweep"]["failed"] > 0
+    holds = "only semi-globally" if within else False
+    s = (f"{_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
+        f"{n} from x0 = {ps._show(x0)} at {ps.fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {ps.fmt_known(e)}"
+        for n, x0, st, T, e in rows) + f"); but {sweep_txt}"
+        + ("" if not fails else ": the set of initial states from which the bound holds is bounded")
+        + f". And (47) bounds |z_1| for t >= T by [P_1 (eps V_n(0) + rho/c)]^(1/P_1), which depends on the initial "
+        f"state through V_n(0): its floor (V_n(0) >= sum |z_j(0)|^P_j/P_j, rho >= sum delta_j; "
+        f"pptc.semiglobal.bound47_x0) is {fmt(b47[0]['bound47_floor'])} from {pair[0]}'s x0 = {ps._show(RUNS[pair[0]].x0)} "
+        f"and {fmt(b47[1]['bound47_floor'])} from {pair[1]}'s {ps._show(RUNS[pair[1]].x0)} (eps V_n(0) >= "
+        f"{fmt(b47[0]['eps_V0'])} and {fmt(b47[1]['eps_V0'])} against rho/c >= {fmt(b47[0]['rho_over_c'])}): the "
+        "time T is fixed, the accuracy the proof guarantees at T is not (the measured accuracy is: max |e_1| after T "
+        f"is {ps.fmt_known(rows[1][4])} from {rows[1][0]}'s x0 and {ps.fmt_known(rows[0][4])} from {rows[0][0]}'s, so "
+        "the x0 dependence shows in the bound and in which states end ok). Remark 9(4)'s 'even arbitrary bounded "
+        "initial values' is measured on the parameters page: Example 1 fails from x_1(0) = -10.")
+    return Verdict(holds, s, nums)
 
 
 # ---- singularity
@@ -499,26 +618,116 @@ def _started(ev):
     return [n for n in PPTC_NAMES if ev.result(n).status != "infeasible"]
 
 
+def _hypotheses(ev):
+    """{run: pptc.semiglobal.hypotheses(...)} for every PPTC run: which of the Theorem's hypotheses each breaks
+    (the standing -L_i(t) < 0 < H_i(t) of (2), x(0) in B_x, Assumptions 1 and 2), computed on its data."""
+    from .semiglobal import hypotheses
+
+    return ev.once("hypotheses", lambda: {n: hypotheses(RUNS[n], ev.result(n)) for n in PPTC_NAMES})
+
+
+def _meets(ev):
+    """(runs that meet every hypothesis of the Theorem, {run: its breaches} for the others)."""
+    h = _hypotheses(ev)
+    return [n for n in PPTC_NAMES if h[n]["meets"]], {n: h[n]["breaks"] for n in PPTC_NAMES if not h[n]["meets"]}
+
+
+def _excluded_words(ev, broken: dict) -> str:
+    """'fig3 (ends boundary; H_2(0) = 0: ...), ...', grouped by the hypothesis broken."""
+    groups: dict = {}
+    for n, br in broken.items():
+        key = "; ".join(w for _, w, _ in br)
+        groups.setdefault(key, []).append(n)
+    parts = []
+    for why, names in groups.items():
+        sts = sorted({ev.result(n).status for n in names})
+        parts.append(f"{', '.join(names)} ({'/'.join(sts)}): {why}")
+    return "; ".join(parts)
+
+
+def _semiglobal(ev):
+    from . import semiglobal as sg
+
+    return ev.once("semiglobal", lambda: sg.verdict(sg.search()))
+
+
 def _v_o1(ev):
-    st = _started(ev)
-    ok = [n for n in st if ev.result(n).status == "ok"]
-    bad = [n for n in st if ev.result(n).status != "ok"]
+    meets, broken = _meets(ev)
+    ok = [n for n in meets if ev.result(n).status == "ok"]
+    bad = [n for n in meets if ev.result(n).status != "ok"]
     big = {n: float(max(np.max(np.abs(ev.result(n).x)), np.max(np.abs(ev.result(n).theta)), np.max(np.abs(ev.result(n).u))))
            for n in ok}
     worst = max(big, key=big.get)
-    holds = not bad
-    s = (f"{_lead(holds)}: of the {len(st)} runs of the proposed scheme that start inside B_x, {len(ok)} end ok with "
-         f"every signal bounded (largest |x|, |Theta_hat| or |u|: {fmt(big[worst])}, in {worst}); "
-         + ("; ".join(f"{n} ends {ev.result(n).status} at t = {fmt(ev.result(n).t_final)} s" for n in bad)
-            + ": the barrier was reached, so chi_i and u grow without bound there, which O1 excludes."
-            if bad else "none fails."))
-    return Verdict(holds, s, {"started": st, "ok": ok, "not_ok": bad})
+    sgv = _semiglobal(ev) if "fig6-case2-boxA" in bad else None
+    others = [n for n in bad if n != "fig6-case2-boxA"]
+    if not bad:
+        holds = True
+    elif sgv is not None and not others and sgv.holds not in (False, None):
+        holds = "only with design values chosen for the initial state"
+    else:
+        holds = False
+    s = (f"{_lead(holds)}: {len(meets)} runs of the proposed scheme meet every hypothesis of the Theorem (checked on "
+         f"their data: -L_i(t) < 0 < H_i(t) of (2) on the horizon, x(0) in B_x, Assumption 1's continuous dy_d/dt, "
+         f"Assumption 2's g_lower <= g_i; pptc.semiglobal.hypotheses); {len(ok)} of them end ok with every signal "
+         f"bounded (largest |x|, |Theta_hat| or |u|: {fmt(big[worst])}, in {worst})"
+         + ("" if not bad else "; " + "; ".join(f"{n} ends {ev.result(n).status} at t = {ps.fmt_known(ev.result(n).t_final, 2)} s"
+                                                 for n in bad)
+            + ": the barrier was reached, so chi_i and u grow without bound there, which O1 excludes")
+         + ". ")
+    if sgv is not None:
+        s += "Semi-global reading, the design values searched for fig6-case2-boxA's x0 (pptc.semiglobal): " + sgv.sentence + " "
+    s += (f"Not counted, as they break a hypothesis ({len(broken)} runs, evidence about the printed data rather than "
+          f"about O1): {_excluded_words(ev, broken)}.")
+    return Verdict(holds, s, {"meets": meets, "ok": ok, "not_ok": bad, "broken": {n: [b[0] for b in v] for n, v in broken.items()},
+                              "semiglobal": None if sgv is None else sgv.numbers})
+
+
+@_guarded
+def _v_o1_proof(ev):
+    """The proof's step 'from (24)-(26), alpha_i and u are bounded': does a bound on z_i bound alpha_i?"""
+    an = optional_module("analysis")
+    if an is None or not hasattr(an, "o1_circular_step"):
+        return Verdict(None, "Not decided here: needs pptc.analysis.o1_circular_step.", {})
+    rows = {n: ev.once(("o1_step", n), lambda n=n: an.o1_circular_step(RUNS[n], ev.result(n)))
+            for n in ("fig6-case2-boxA", "fig3")}
+    meets, _ = _meets(ev)
+
+    def circular(d):  # alpha_i grows without bound (Lambda_i x 1000 and more) while |z_i| stays bounded
+        deep = [a for a in d["at_levels"] if a["t"] is not None]
+        return bool(deep) and d["max_Lambda"] > 1e3 * d["Lambda_start"] and np.isfinite(d["max_abs_z"])
+
+    flagged = {n: circular(d) for n, d in rows.items()}
+    holds = not any(flagged.values())
+    parts = []
+    for n, d in rows.items():
+        deep = [x for x in d["at_levels"] if x["t"] is not None]
+        a, lm = deep[-1], [x["Lambda_times_margin"] for x in deep]
+        head = (f"along {n} ({'meets the hypotheses' if n in meets else 'breaks a hypothesis'}; ends {d['status']}) "
+                f"|z_{d['step']}| stays at most {fmt(d['max_abs_z'], 2)}, while Lambda_{d['step']} grows from "
+                f"{fmt(d['Lambda_start'])} at t = 0")
+        if a["t"] >= float(d["t"][-1]):
+            # the first sample below the deepest level is the stop itself, where Lambda is not converged (fig6-case2-boxA:
+            # 9.6e8, 2.2e9 and 1.7e9 at PPTC_TOL_SCALE 1, 1.2 and 1e-3): the check's own criterion is stated instead
+            parts.append(head + f" to more than 1000 times that at the stop (t = {ps.fmt_known(a['t'], 2)} s, margin of "
+                         f"eta_{d['state']} below {fmt(a['level'])}), Lambda times the margin staying between "
+                         f"{fmt(min(lm))} and {fmt(max(lm))}")
+        else:
+            parts.append(head + f" to {fmt(a['Lambda'])} when the margin of eta_{d['state']} first falls below "
+                         f"{fmt(a['level'])} (t = {ps.fmt_known(a['t'], 3)} s; |alpha_{d['step']}| = {fmt(a['abs_alpha'])}), "
+                         f"Lambda times the margin staying between {fmt(min(lm))} and {fmt(max(lm))}")
+    s = (("Holds" if holds else "Does not follow as written (circular)")
+         + ": (24)-(25) give alpha_i = -Lambda_i z_i with Lambda_i = Lt_i/Hm_(i+1), which grows like 1/margin of "
+           "eta_(i+1): a bound on z_i bounds alpha_i, chi_(i+1) and u only with eta_(i+1) kept a margin inside its "
+           "bounds, which is O2 with a margin, derived afterwards from the boundedness of chi. Measured: "
+         + "; ".join(parts) + " (pptc.analysis.o1_circular_step). O1 needs that margin as a hypothesis or a proof of it.")
+    return Verdict(holds, s, {n: {k: d[k] for k in ("max_abs_z", "Lambda_start", "max_Lambda", "status", "at_levels")}
+                              for n, d in rows.items()})
 
 
 def _v_o2(ev):
-    st = _started(ev)
+    meets, broken = _meets(ev)
     crossed, reached = [], []
-    for n in st:
+    for n in meets:
         m = ev.metrics(n)
         if any(v is not None and v < 0 for v in m["min_margin"]):
             crossed.append(n)
@@ -527,25 +736,40 @@ def _v_o2(ev):
     holds = "partly" if reached else (not crossed)
     if crossed:
         holds = False
-    s = (f"{_lead(holds)}: no sample of the {len(st)} runs that start lies outside a constraint"
+    s = (f"{_lead(holds)}: no sample of the {len(meets)} runs that meet the Theorem's hypotheses lies outside a constraint"
          + ("" if not crossed else f" except in {', '.join(crossed)}")
          + (f"; but {len(reached)} run(s) reach a boundary and stop there ({', '.join(reached)}), which O2 "
-            "('not transgressed') excludes only if the boundary is never reached." if reached else "."))
-    return Verdict(holds, s, {"crossed": crossed, "reached": reached})
+            "('not transgressed') excludes only if the boundary is never reached" if reached else "")
+         + f". Not counted ({len(broken)} runs break a hypothesis, see O1): {', '.join(broken)}.")
+    return Verdict(holds, s, {"crossed": crossed, "reached": reached, "meets": meets})
 
 
 def _v_o3(ev):
-    ok = [n for n in _started(ev) if ev.result(n).status == "ok"]
+    meets, broken = _meets(ev)
+    ok = [n for n in meets if ev.result(n).status == "ok"]
     tr = [n for n in ok if ev.tracks(n)]
     st = [ev.metrics(n)["settling_time"] for n in tr]
     late = [n for n in tr if ev.metrics(n)["settling_time"] > RUNS[n].params.T]
     holds = bool(len(tr) == len(ok) and not late)
+    sgv = _semiglobal(ev) if "fig6-case2-boxA" in meets and ev.result("fig6-case2-boxA").status != "ok" else None
+    if holds and sgv is not None and not sgv.numbers["tracks"]:
+        holds = "only for the runs that end ok"
     Ts = sorted({RUNS[n].params.T for n in tr})
-    s = (f"{_lead(holds)} for the runs that end ok: {len(tr)} of {len(ok)} track within 5% of max |y_d| after T, "
-         f"settling at {fmt(min(st))} to {fmt(max(st))} s, all before T ({' or '.join(fmt(T) + ' s' for T in Ts)})"
+    brok_ok = [n for n in broken if ev.result(n).status == "ok"]
+    s = (f"{_lead(holds)} for the runs that meet the Theorem's hypotheses and end ok: {len(tr)} of {len(ok)} track within "
+         f"5% of max |y_d| after T, settling at {fmt(min(st))} to {fmt(max(st))} s, all before T "
+         f"({' or '.join(fmt(T) + ' s' for T in Ts)})"
          + (f" except {', '.join(late)}" if late else "")
-         + ". The runs that reach a boundary are counted under O1 and O2.")
-    return Verdict(holds, s, {"ok": ok, "tracks": tr, "settling_range": [min(st), max(st)]})
+         + ". The runs that reach a boundary are counted under O1 and O2; of the runs that break a hypothesis "
+           f"(see O1), {sum(ev.tracks(n) for n in brok_ok)} of the {len(brok_ok)} that end ok track all the same.")
+    if sgv is not None:
+        b = sgv.numbers["best"]
+        s += (f" From fig6-case2-boxA's x0 none of the {sgv.numbers['designs']} designs searched tracks (pptc.semiglobal; "
+              + (f"the closest, {b['label']}, leaves max |e_1| after T = {ps.fmt_known(b['max_abs_e1_after_T'])} against "
+                 f"{ps.fmt_known(b['tolerance'])}; " if b else "")
+              + "see O1).")
+    return Verdict(holds, s, {"ok": ok, "tracks": tr, "settling_range": [min(st), max(st)], "meets": meets,
+                              "semiglobal_tracks": None if sgv is None else sgv.numbers["tracks"]})
 
 
 # ---- rho of (43), the chain (41)-(47), Lemma 1 along a run, u at T
@@ -606,8 +830,14 @@ def _v_chain(ev):
         pbad = [r for r in pri if r["holds"] < r["samples"]]
         nums[n] = {"corrected": len(cor), "corrected_failing": [r["eq"] for r in bad],
                    "printed_failing": {r["eq"]: (r["holds"], r["samples"]) for r in pbad}}
+        # whether each row can fail at all (pptc.analysis.classify_rows), where the build has it
+        cls = {c: sum(r.get("can_fail") == c for r in cor) for c in getattr(an, "CAN_FAIL", ())}
+        if cls:
+            nums[n]["can_fail"] = cls
         parts.append(f"{n}: {len(cor) - len(bad)} of {len(cor)} corrected inequalities hold at every sample"
                      + (f" (not: {', '.join(r['eq'] for r in bad)})" if bad else "")
+                     + (" (" + ", ".join(f"{v} {c}" for c, v in cls.items()) + ": with FLS constants fitted on the "
+                        "same samples)" if cls else "")
                      + ("; as printed, " + ", ".join(f"{r['eq']} fails at {r['samples'] - r['holds']} of {r['samples']} samples"
                                                    for r in pbad) if pbad else ""))
     holds = all(not v["corrected_failing"] for v in nums.values())
@@ -783,15 +1013,140 @@ def _v_fig1_sigma(ev):
 
 def _v_s_properties(ev):
     from .derivations import stretch_smoothness
+    from .functions import stretch
 
     sm = stretch_smoothness(FIG1_INTERVALS, 0.01, FIG1_Q)
     S_on = float(np.max(np.abs(RUNS["fig3-variant"].constraints[0].S_array(np.linspace(8, 17.99, 500)) - 1)))
     gap = [s for k, s in sm if "gap" in k]
-    s = (f"Holds as printed, and no more: S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}) "
-         "and S_i is continuous (property 3), but at both ends of every gap between two intervals it is only C^0: "
+    # property 2 on Fig. 1's data over [0, 8]: the share of the time outside the intervals with S_i < 0.01
+    # (grid step 1e-4: the share moves by at most 4 crossings x 1e-4 / 6 s = 7e-5, below the 2 digits printed)
+    tg = np.linspace(0.0, 8.0, 80001)
+    off = ~np.any([(tg >= a) & (tg < b) for a, b in FIG1_INTERVALS], axis=0)
+    share = {sg: float(np.mean(stretch(tg[off], FIG1_INTERVALS, sg, FIG1_Q) < 0.01)) for sg in FIG1_SIGMAS}
+    ends = [float(v) for a, b in FIG1_INTERVALS for v in stretch(np.array([a, b - 1e-12]), FIG1_INTERVALS, 0.01, FIG1_Q)]
+    ok = S_on == 0.0 and all(v == 1.0 for v in ends) and min(share.values()) > 0.5 and all(
+        s.first_jump is not None for s in gap)
+    s = (f"{_lead(ok)}, as printed: (1) S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}; "
+         "S_i = 1 at both ends of each of Fig. 1's intervals); (2) outside them S_i < 0.01 on "
+         + ", ".join(f"{fmt(v, 2)}" for v in share.values())
+         + f" of the time on [0, 8] for sigma = {', '.join(fmt(sg) for sg in share)} (Fig. 1's data), the share "
+         "tending to 1 on a longer horizon; (3) S_i is continuous. Note, not a downgrade: property 3 says C^0, and at "
+         "both ends of every gap between two intervals S_i is only C^0: "
          + ", ".join(f"dS/dt jumps from {s.first_jump.left} to {s.first_jump.right} at t = {s.at}" for s in gap)
-         + " on Fig. 1's data (pptc.derivations.stretch_smoothness), so upsilon_i of (22) and the law jump there.")
-    return Verdict("partly", s, {"gap_jumps": [(float(s.at), str(s.first_jump.left), str(s.first_jump.right)) for s in gap]})
+         + " on Fig. 1's data (pptc.derivations.stretch_smoothness), so upsilon_i of (22) jumps there; the law "
+           "(24)-(26), which does not contain upsilon_i, stays continuous (claim remark5-continuous).")
+    return Verdict(ok, s, {"gap_jumps": [(float(s.at), str(s.first_jump.left), str(s.first_jump.right)) for s in gap],
+                           "share_below_0_01": share, "S_on_max_dev": S_on})
+
+
+def initial_eta_rows(names=None) -> list:
+    """For each state of each PPTC run: whether x(0) is in B_x (its constraint, if active at t = 0) and whether
+    eta_i(0) = xi_i(0) S_i(0) is inside (-L_i(0), H_i(0)), with the threshold min(L_i(0), H_i(0))/S_i(0) that
+    |xi_i(0)| must stay below (inf where S_i(0) underflows to 0)."""
+    rows = []
+    for n in names or PPTC_NAMES:
+        run = RUNS[n]
+        ctrl = run.build()
+        yd, _ = ctrl.reference(0.0)
+        for i, con in enumerate(ctrl.constraints):
+            if not con.active:
+                continue
+            S0, _ = con.S(0.0)
+            L, _, H, _ = con.bounds(0.0)
+            xi = float(run.x0[0] - yd if i == 0 else run.x0[i])
+            in_Bx = (not con.is_active(0.0)) or (-L < xi < H)
+            eta_in = S0 == 0.0 or (L > 0 and H > 0 and -L < xi * S0 < H)
+            rows.append({"run": n, "state": i + 1, "S0": float(S0), "xi0": xi, "in_Bx": bool(in_Bx),
+                         "eta_inside": bool(eta_in), "threshold": (min(L, H) / S0) if S0 > 0 else math.inf})
+    return rows
+
+
+def _v_o2_initial(ev):
+    from .constraints import Constant, intermittent
+
+    rows = ev.once("initial_eta_rows", initial_eta_rows)
+    bad = [r for r in rows if r["in_Bx"] and not r["eta_inside"]]
+    free0 = [r for r in rows if r["S0"] < 1.0]
+    finite = [r for r in free0 if math.isfinite(r["threshold"])]
+    # a constraint that starts at t_s = 0.5 with Fig. 1's largest sigma, 0.03 (q = 2): not active at t = 0
+    con = intermittent(Constant(1.0), Constant(1.0), [(0.5, 2.0)], 0.03, 2)
+    S0, _ = con.S(0.0)
+    x_bad = 1.5 / S0  # |x(0)| above 1/S0 = the threshold: x(0) in B_x (no constraint at 0), eta(0) outside
+    holds = "only where |x_i(0)| S_i(0) is inside the box" if not bad else False
+    s = (f"{_lead(holds)}: B_x constrains only the states whose interval contains t = 0, but eta_i(0) = x_i(0) S_i(0) "
+         f"must be inside for every state with S_i(0) > 0. In the {len({r['run'] for r in rows})} PPTC runs, "
+         f"{len(free0)} constrained states are free at t = 0; S_i(0) underflows to 0 in "
+         f"{len(free0) - len(finite)} of them"
+         + (f" and the threshold min(L_i, H_i)/S_i(0) is at least {fmt(min(r['threshold'] for r in finite))} in the "
+            f"others" if finite else "")
+         + f", so no run meets the gap ({len(bad)} states with x(0) in B_x and eta(0) outside). The gap is not empty: "
+         f"with an interval starting at t_s = 0.5, sigma = 0.03 (Fig. 1's largest) and q = 2, S_i(0) = {fmt(S0)}, so "
+         f"x_i(0) = {fmt(x_bad)} is in B_x (not constrained at t = 0) while eta_i(0) = {fmt(x_bad * S0)} is beyond "
+         "H_i = 1; the Theorem needs x(0) in B_x and |x_i(0)| S_i(0) inside, which is what the simulator checks.")
+    return Verdict(holds, s, {"rows": rows, "bad": bad, "example": {"S0": S0, "x0": x_bad, "eta0": x_bad * S0}})
+
+
+def _v_remark6_nmf(ev):
+    from .functions import nmf
+
+    rows = {}
+    for name in ("fig3-variant", "fig8"):
+        run, res = RUNS[name], ev.result(name)
+        ctrl = run.build()
+        m = run.params.resolved_m(run.system.n)
+        dev, moved, same = 0.0, 0, 0
+        for j in np.linspace(0, res.t.size - 1, 40).astype(int):
+            t, x, th = float(res.t[j]), res.x[:, j].tolist(), res.theta[:, j].tolist()
+            a = ctrl.law(t, x, th, full=True)
+            b = ctrl.law(t, x, [10.0 * v + 1.0 for v in th], full=True)
+            xi = [x[0] - a["yd"]] + x[1:]
+            bd = [b_ or (1.0, 0.0, 1.0, 0.0) for b_ in a["bounds"]]  # None: an unconstrained state (S_i = 0)
+            ref = [float(nmf(xi[i], a["S"][i], bd[i][0], bd[i][2], m)) for i in range(len(x))]
+            fin = [i for i in range(len(x)) if math.isfinite(ref[i])]
+            dev = max(dev, max(abs(a["chi"][i] - ref[i]) / max(1.0, abs(ref[i])) for i in fin))
+            same += int(list(a["chi"]) == list(b["chi"]))
+            moved += int(any(p_ != q_ for p_, q_ in zip(a["alpha"], b["alpha"])))
+        rows[name] = {"max_rel_dev": dev, "chi_unchanged": same, "alpha_changed": moved, "samples": 40}
+    ok = all(r["max_rel_dev"] < 1e-12 and r["chi_unchanged"] == r["samples"] and r["alpha_changed"] > 0
+             for r in rows.values())
+    s = (f"{'Holds by construction' if ok else 'Does not hold'}: chi_i of (19) is a function of xi_i, S_i(t), L_i(t), H_i(t) "
+         "alone (pptc.functions.nmf), so it contains no virtual control; at 40 states of each of "
+         + ", ".join(f"{n} (the law's chi against nmf of the state: relative difference "
+                     f"{_below(r['max_rel_dev'], 1e-12)}; with Theta_hat changed chi unchanged at "
+                     f"{r['chi_unchanged']} of {r['samples']} states while alpha changes at {r['alpha_changed']})"
+                     for n, r in rows.items())
+         + ". That it removes the FC is decided in the abstract-fc row: only in the mapped coordinates.")
+    return Verdict("by construction" if ok else False, s, rows)
+
+
+def law_across(run, result, times, deltas=(1e-6, 1e-9)) -> list:
+    """|u(t + d) - u(t - d)| of ``run``'s law at the state ``result`` has at the sample nearest each t.
+
+    A law continuous in t at fixed state gives differences that shrink with d (about in proportion);
+    a jump gives differences that do not.
+    """
+    ctrl = run.build()
+    rows = []
+    for te in times:
+        j = int(np.argmin(np.abs(result.t - te)))
+        x, th = result.x[:, j].tolist(), result.theta[:, j].tolist()
+        rows.append((float(te), tuple(abs(ctrl.law(te + d, x, th)[0] - ctrl.law(te - d, x, th)[0]) for d in deltas)))
+    return rows
+
+
+def _v_remark5_continuous(ev):
+    run = RUNS["fig3-variant"]
+    ends = sorted({float(v) for c in run.constraints if c.active for iv in c.intervals for v in iv
+                   if 0 < v < run.t_final and math.isfinite(v)})
+    rows = law_across(run, ev.result(run.name), ends)
+    ratio = [a / b if b > 0 else (math.inf if a > 0 else 1e3) for _, (a, b) in rows]
+    ok = all(r > 100 for r in ratio)  # a jump gives a ratio near 1, a continuous law about 1e-6/1e-9 = 1000
+    s = (f"{_lead(ok)}: at the state of fig3-variant at each interval end t = {', '.join(fmt(t) for t in ends)} s, "
+         "|u(t + d) - u(t - d)| is " + "; ".join(f"{fmt(a, 2)} and {fmt(b, 2)}" for _, (a, b) in rows)
+         + " for d = 1e-6 and 1e-9: it shrinks with d (ratios " + ", ".join(fmt(r, 2) for r in ratio)
+         + "), so u is continuous in t where S_i' jumps (the law (24)-(26) does not contain upsilon_i of (22)); "
+           "the constraint is switched on and off through S_i, with no switching of the law.")
+    return Verdict(ok, s, {"rows": rows, "ratio": ratio})
 
 
 def _v_kappa_props(ev):
@@ -836,6 +1191,9 @@ def _v_remark7(ev):
 
 
 def _v_remark8(ev):
+    from .derivations import remark8_range
+
+    r = ev.once("remark8_range", remark8_range)
     worst, count = -np.inf, 0
     for n in _started(ev):
         res = ev.result(n)
@@ -845,10 +1203,112 @@ def _v_remark8(ev):
         d = d[np.isfinite(d)]
         count += d.size
         worst = max(worst, float(d.max()))
-    ok = worst <= 1e-12
-    return Verdict(ok, f"{_lead(ok)}: max (|e_1| - |z_1|) over {count} samples of every run that starts is {fmt(worst, 2)} "
-                       "(z_1 = chi_1 = e_1/script-H_1 with script-H_1 in (0, 1]); the claim that the error bound no "
-                       "longer depends on the boundaries is measured separately (abstract row).", {"max": worst})
+    p_hi = [(L, H, p) for L, H, p in r.p_at if p > 1]
+    p_lo = [(L, H, p) for L, H, p in r.p_at if p <= 1]
+    ok = bool(r.holds and r.equality_only_at_eta0 and worst <= 1e-12 and p_hi)
+    pts = lambda rows: ", ".join(f"{fmt(p)} for (L_1, H_1) = ({fmt(L)}, {fmt(H)})" for L, H, p in rows)
+    rng = "(0, 1]" if str(r.ratio_range) == "Interval.Lopen(0, 1)" else str(r.ratio_range)
+    s = (f"{_lead(ok)}, analytically: e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^(2m), "
+         f"whose range over eta_1 in (-L_1, H_1) is {rng} (sympy, m = {r.m}), so |e_1| <= |z_1|, with "
+         "equality exactly where eta_1 = e_1 S_1 = 0 (e_1 = 0, or S_1 = 0 outside the intervals; the proof's "
+         "'0 < hbar_11 hbar_12 < 1' is strict only for eta_1 != 0). Through pptc.functions.nmf on "
+         f"{r.grid_points} grid points (S_1 = 0, 1e-3, 0.5, 1 and four boundary pairs) max(|e_1| - |z_1|) is "
+         f"{fmt(r.grid_max_excess)}, reached at {r.equality_points} points, all with eta_1 = 0. In [17]-[19], "
+         f"e_1 = z_1 p with p = (L_1 + e_1)(H_1 - e_1) up to {str(r.p_max).replace('**', '^')} (at e_1 = {r.p_argmax}): {pts(p_hi)} "
+         f"(there |e_1| > |z_1| is possible), {pts(p_lo)}: its range is set by the boundaries, as Remark 8 says. "
+         f"Along the runs: max(|e_1| - |z_1|) over {count} samples of every run that starts is {fmt(worst, 2)}. "
+         "Whether the measured tracking error depends on the boundaries is a separate finding (claim "
+         "abstract-boundaries, measured on the parameters page).")
+    return Verdict(ok, s, {"max": worst, "grid_max_excess": r.grid_max_excess, "range": str(r.ratio_range),
+                           "p_max": str(r.p_max), "p_at": r.p_at, "equality_points": r.equality_points,
+                           "equality_only_at_eta0": r.equality_only_at_eta0, "see": "abstract-boundaries"})
+
+
+def _v_remark4(ev):
+    from .derivations import remark4_relaxation
+
+    r = ev.once("remark4_relaxation", remark4_relaxation)
+    viol = all(e > 0 for e in r.excess)
+    k45 = r.times.index(4.5) if 4.5 in r.times else len(r.times) // 2
+    strictly = viol and r.V[k45] > r.forced[k45] and abs(r.V[-1] / r.limit - 1) < 1e-3
+    holds = bool(r.implication.holds and strictly)
+    s = (f"{_lead(holds)}: with kappa_1 = c + kappa_dot/kappa, the right-hand side of (7) minus -kappa_1 V is "
+         f"{str(r.implication.expr).replace('varrho', 'rho')} (sympy), so V' <= -kappa_1 V of [42], [43] implies (7) for every rho >= 0: it is the "
+         f"case rho = 0 (Remark 3). (7) is strictly weaker for rho > 0: the V meeting (7) with equality (c = "
+         f"{fmt(r.c)}, rho = {fmt(r.rho)}, T = 4, eps = 1e-4, V(0) = 1; pptc.derivations.remark4_relaxation) has "
+         f"V' + kappa_1 V = rho at t = {', '.join(fmt(t) for t in r.times)} s (to a relative "
+         f"{_below(r.excess_rel_error, 1e-6)}, the differencing error), so it violates V' <= -kappa_1 V at every t; "
+         f"at t = {fmt(r.times[k45])} s V = {fmt(r.V[k45])} where [42]'s condition would force V <= "
+         f"{fmt(r.forced[k45])}, and V({fmt(r.times[-1])}) = {fmt(r.V[-1])} = rho/c. The price is the conclusion: V "
+         "ends in the ball rho/c, not at 0. That [42]'s condition 'does not apply to HONSs with unknown functions' "
+         "is not measured.")
+    return Verdict(holds, s, {"implication": str(r.implication.expr), "excess": r.excess, "V": r.V,
+                              "forced": r.forced, "times": r.times, "excess_rel_error": r.excess_rel_error})
+
+
+def _inf(v) -> str:
+    """sympy's oo / -oo as '+inf' / '-inf' (any other value as its text)."""
+    return {"oo": "+inf", "-oo": "-inf"}.get(str(v), str(v))
+
+
+def _eps(v) -> str:
+    return str(v).replace("varepsilon", "eps")
+
+
+def _v_eq20(ev):
+    from .derivations import nmf_blowup
+
+    r = ev.once("nmf_blowup", nmf_blowup)
+    lim_ok = str(r.limits[0]) == "oo" and str(r.limits[1]) == "-oo"
+    B2 = {"H": 2.0 ** 2, "-L": 1.0 ** 2}  # nmf_blowup's defaults L = 1, H = 2
+    grow = all(abs(prod[2] / (B2[side] / (2 * r.m * S)) - 1) < 1e-3 for S, side, _, _, prod in r.toward)
+    bounded = all(abs(mx / bd - 1) < 1e-9 for _, _, mx, bd in r.compact)
+    s0 = all(chi == xi and eta == 0.0 for xi, eta, chi in r.s_zero)
+    holds = "for S_i > 0" if lim_ok and grow and bounded and s0 else False
+    h1 = next(x for x in r.toward if x[0] == 1.0 and x[1] == "H")
+    s = (f"{_lead(holds)}: toward a boundary chi_i -> +-inf (sympy's one-sided limits of xi/(1 - (xi S/B)^(2m)) at "
+         f"xi -> +-B/S: {_inf(r.limits[0])}, {_inf(r.limits[1])}); on pptc.functions.nmf with L = 1, H = 2, m = {r.m}, S = 1, chi = "
+         f"{', '.join(fmt(c) for c in h1[3][:4])} at distances {', '.join(fmt(d) for d in h1[2][:4])} below H, growing "
+         f"like 1/distance (|chi| x distance = {fmt(h1[4][2], 4)} at {fmt(h1[2][2])}, against H^2/(2m S) = "
+         f"{fmt(B2['H'] / (2 * r.m))}), the same at -L and at S = 0.5. On every compact subset inside it is bounded: "
+         "on |eta| <= (1 - d)B the largest |chi| over the grid is "
+         + ", ".join(f"{fmt(mx)} (S = {fmt(S)}, d = {fmt(d)})" for S, d, mx, _ in r.compact)
+         + ", each equal to (1 - d)B/(S(1 - (1 - d)^(2m))). At S_i = 0 (outside the intervals, where S_i underflows) "
+         f"eta_i = 0 and chi_i = x_i ({fmt(r.s_zero[-1][2])} at x_i = {fmt(r.s_zero[-1][0])}): chi_i is unbounded with "
+         "eta_i inside, so 'only if' needs S_i > 0; the direction (20) uses (chi_i bounded, so eta_i stays inside) "
+         "holds at every S_i.")
+    return Verdict(holds, s, {"limits": [str(v) for v in r.limits], "toward": r.toward, "compact": r.compact,
+                              "s_zero": r.s_zero})
+
+
+def _v_remark4_ftppf(ev):
+    ns = {ex: RUNS[name].system.n for ex, name in (("Example 1", "fig3-variant"), ("Example 2", "fig8"))}
+    s = ("Not decided here: 'simpler' is a design claim with no measure in the paper (it names the computational "
+         "complexity of a variable transformation but gives none, and prints no FTPPF design of [25]-[28]). Counting "
+         "transformations: the prescribed time needs none in the proposed design (kappa enters only the gains "
+         "kbar_i = c_i + kappa_dot/kappa of (25)-(26)), but the design does transform every state, by (16) and the "
+         "mapping (19) (Remark 7's invertible x_i -> chi_i, the identity only where S_i = 0): "
+         + ", ".join(f"{n} maps in {ex}" for ex, n in ns.items())
+         + ". So 'does not require any state transition' holds for the timing, not for the constraints.")
+    return Verdict(None, s, {"maps": ns})
+
+
+def _v_remark11_stf(ev):
+    from .derivations import stf_at_T
+
+    r = ev.once("stf_at_T", stf_at_T)
+    pole = str(r.left_limit) == "oo" and all(b > a for a, b in zip(r.singular, r.singular[1:]))
+    own = r.kappa_limits[0] == r.kappa_limits[1]
+    holds = "only as unbounded at T" if pole and own else False
+    s = (f"{_lead(holds)}: the one existing STF the paper writes out, T/(T - t) of [39], [40] (Remark 3), is "
+         f"{', '.join(fmt(k) for k in r.singular)} at T - t = {', '.join(fmt(d) for d in r.distances)} (T = "
+         f"{fmt(r.T)}), its left limit at T is {_inf(r.left_limit)} (sympy) and it is not defined at T: no value there makes "
+         "it continuous, a pole rather than a finite jump. (6) has the one-sided limits "
+         f"{_eps(r.kappa_limits[0])} and {_eps(r.kappa_limits[1])} at T ({fmt(r.kappa_left)} at T - 1e-9 and {fmt(r.kappa_T)} at "
+         "T for eps = 1e-4). The other STFs Remark 11 names ([35]-[38], [41], [44], [45]) are not written in the "
+         "paper and are not checked.")
+    return Verdict(holds, s, {"singular": r.singular, "distances": r.distances, "left_limit": str(r.left_limit),
+                              "kappa_limits": [str(v) for v in r.kappa_limits]})
 
 
 def _v_remark9_1(ev):
@@ -866,10 +1326,16 @@ def _v_remark9_1(ev):
               - ref.law(float(res.t[j]), res.x[:, j].tolist(), res.theta[:, j].tolist())[0]) for j in kb]
     e_ours, e_ref = ev.metrics("fig6-case1-boxA")["max_abs_e1_after_T"], ev.metrics("fig6-case1-ref20-boxA")["max_abs_e1_after_T"]
     ok = max(du) == 0.0
-    s = (f"{_lead(ok)}: with one interval [0, inf) (S_i = 1) the law equals [20]'s (kappa = 1) exactly after T: largest "
-         f"|u - u_[20]| at {len(du)} states of fig6-case1-boxA after T is {fmt(max(du), 2)} (before T, where kappa acts, "
-         f"{fmt(max(db))}); the two runs reach max |e_1| after T = {fmt(e_ours)} and {fmt(e_ref)}.")
-    return Verdict(ok, s, {"after_T": max(du), "before_T": max(db)})
+    # the [20] twin is this law with kappa = 1 (pptc.baselines.ref20), and after T kappa is constant, so kbar_i = c_i in
+    # both: equal after T as the twin is built, whatever [20]'s own design is (the paper does not give it)
+    from .comparisons import REF20_MISSING
+
+    s = (f"{'Holds by construction' if ok else 'Does not hold'}: with one interval [0, inf) (S_i = 1) the law equals "
+         f"the [20] twin's (the same law with kappa = 1) exactly after T, where kappa is constant and kbar_i = c_i: "
+         f"largest |u - u_[20]| at {len(du)} states of fig6-case1-boxA after T is {fmt(max(du), 2)} (before T, where "
+         f"kappa acts, {fmt(max(db))}); the two runs reach max |e_1| after T = {fmt(e_ours)} and {fmt(e_ref)}. This "
+         f"compares the law with itself, not with [20]'s fixed-time design, which the paper does not give ({REF20_MISSING}).")
+    return Verdict("by construction" if ok else False, s, {"after_T": max(du), "before_T": max(db)})
 
 
 def _v_remark9_2(ev):
@@ -930,7 +1396,8 @@ CLAIMS = (
     Claim("abstract-fc", A, "Abstract; Remark 6; Section IV after Fig. 5",
           "the virtual control need not satisfy the feasibility condition: alpha_1 is not within the constraint "
           "boundaries while x_2 is (Fig. 5)", "Fig. 5 variant; Figs. 3, 4, 6 variants",
-          "alpha_1 against -L_2, H_2 at every constrained sample (pptc.claims.alpha_outside_box)", _v_alpha1,
+          "alpha_i and the physical request script-H_(i+1) alpha_i against x_(i+1)'s box at every constrained sample of "
+          "every run (pptc.claims.alpha_outside_box)", _v_alpha1,
           shown_on="example1", keys=("fig5", "alpha")),
     Claim("abstract-boundaries", A, "Abstract; Contribution 1; Remarks 6, 8",
           "the tracking error no longer depends on the constraint boundaries",
@@ -943,8 +1410,9 @@ CLAIMS = (
           _v_unified, shown_on="example1", keys=("unified",)),
     Claim("abstract-settling-x0", A, "Abstract; Contribution 2; Conclusion",
           "the upper bound of the settling time does not depend on the initial state",
-          "Fig. 7 lower (x_1(0) = +-5.5, +-7.5), Fig. 11 inside/outside", "settling times against T",
-          _v_settling_x0, shown_on="example1", keys=("fig7",), at_scale=("sweep_T", "verdict_sweep_T")),
+          "Fig. 7 lower (x_1(0) = +-5.5, +-7.5), Fig. 11 inside/outside; Example 1's sweep of 1,000 initial states",
+          "settling times against T; the sweep table's failures at the printed T (pptc.sweepstudy.t_specs); the floor "
+          "of (47) from two x0 (pptc.semiglobal.bound47_x0)", _v_settling_x0, shown_on="example1", keys=("fig7",), at_scale=("sweep_T", "verdict_sweep_T")),
     Claim("abstract-settling-params", A, "Abstract; Contribution 2",
           "the settling-time bound does not depend on the control parameters (is the settling time set by T or by c_i?)",
           "Examples 1 and 2 unconstrained, c_i in 25, 5, 1, 0.2 and T in 0.1, 1, 4, 8",
@@ -962,14 +1430,24 @@ CLAIMS = (
           words_from="pptc.comparisons"),
     # ---- Theorem and proof
     Claim("thm-o1", B, "Theorem, O1", "all signals of the closed loop are semi-globally bounded",
-          "every run of the proposed scheme that starts inside B_x", "status of each run; largest |x|, |Theta_hat|, |u|",
-          _v_o1, shown_on="backstepping", keys=("o1", "bounded")),
+          "every run of the proposed scheme that meets the Theorem's hypotheses (pptc.semiglobal.hypotheses); "
+          "fig6-case2-boxA's x0 with 42 designs", "status of each run; largest |x|, |Theta_hat|, |u|; a design search "
+          "for fig6-case2-boxA's x0 (pptc.semiglobal.search)", _v_o1, shown_on="backstepping", keys=("o1", "bounded")),
+    Claim("o1-proof-step", B, "Theorem, proof of O1", "from (24)-(26), alpha_i, u and Theta_hat_i are bounded, since z_i "
+          "and Theta_tilde_i are", "fig6-case2-boxA (meets the hypotheses), fig3 (H_2(0) = 0)",
+          "Lambda_i, alpha_i, z_i and the margin of eta_(i+1) along each run (pptc.analysis.o1_circular_step)",
+          _v_o1_proof, shown_on="backstepping", keys=("o1-circular",), needs="pptc.analysis.o1_circular_step",
+          reviewer=True),
     Claim("thm-o2", B, "Theorem, O2", "the intermittent state constraints are not transgressed, without the FC",
-          "every run that starts", "constraint margins at every constrained sample; runs that reach a boundary",
-          _v_o2, shown_on="backstepping", keys=("o2",)),
+          "every run that meets the Theorem's hypotheses", "constraint margins at every constrained sample; runs that "
+          "reach a boundary", _v_o2, shown_on="backstepping", keys=("o2",)),
     Claim("thm-o3", B, "Theorem, O3", "y tracks y_d within the prescribed time",
-          "every run that ends ok", "max |e_1| after T against 5% of max |y_d|; settling time against T",
-          _v_o3, shown_on="backstepping", keys=("o3",)),
+          "every run that meets the Theorem's hypotheses and ends ok; fig6-case2-boxA's designs",
+          "max |e_1| after T against 5% of max |y_d|; settling time against T", _v_o3, shown_on="backstepping", keys=("o3",)),
+    Claim("o2-initial", B, "Theorem, proof of O2", "x(0) in B_x means eta_i(0) in (-L_i(0), H_i(0))",
+          "every PPTC run's constraints at t = 0; one constraint starting at t_s = 0.5",
+          "S_i(0), the boundaries and x(0) of each state (pptc.claims.initial_eta_rows)", _v_o2_initial,
+          reviewer=True),
     Claim("lemma3", B, "Lemma 3, (12)-(13)", "(12) and (13) hold, with Xi = p (2^(p-2) + 2)",
           "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3,
           shown_on="backstepping", keys=("lemma3",), needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
@@ -1001,18 +1479,34 @@ CLAIMS = (
     Claim("remark3", C, "Remark 3", "with rho = 0, V(t) <= eps V(0) after T and then converges to 0",
           "Lemma 1 with rho = 0", "sympy steps (pptc.derivations)", _v_remark3, shown_on="lemma1", keys=("remark3",)),
     Claim("remark4", C, "Remark 4", "condition (7) is more relaxed than V' <= -kappa_1(t) V of [42], [43]",
-          "a statement about sufficient conditions in other papers", "not a measurable claim",
-          lambda ev: Verdict(None, "Not decided here: a comparison of sufficient conditions of other papers; (7) with "
-                                   "rho > 0 does admit V that V' <= -kappa_1 V excludes, but nothing is measured.", {})),
+          "kappa_1 = c + kappa_dot/kappa; a V meeting (7) with equality (c = 1, rho = 0.1)",
+          "the implication by sympy; V' + kappa_1 V of that V, and the bound [42]'s condition would force "
+          "(pptc.derivations.remark4_relaxation)", _v_remark4),
+    Claim("remark4-ftppf", C, "Remark 4 (last sentence)", "compared with the FTPPF-based FTC [25]-[28], the proposed "
+          "algorithm does not require any state transition, so the design is simpler", "Examples 1 and 2",
+          "a design claim with no measure: the transformations of the design counted", _v_remark4_ftppf,
+          reviewer=False),
     Claim("remark5", C, "Remark 5; (20)-(21)", "outside the intervals the stretched bounds -L_i/S_i, H_i/S_i go to "
           "-inf, +inf", "Fig. 3's e_1 constraint", "fall times of S_1, underflow time, H_1/S_1 along fig3-variant",
           _v_remark5, shown_on="stretching", keys=("remark5", "stretch")),
     Claim("s-properties", C, "(15), properties 1-3", "S_i = 1 on the intervals, continuous, near 0 on most of the "
-          "rest", "Fig. 1's data; Fig. 3's e_1 constraint", "one-sided derivatives at each interval end (sympy)",
-          _v_s_properties, shown_on="stretching", keys=("smooth", "15"), reviewer=True),
+          "rest", "Fig. 1's data; Fig. 3's e_1 constraint", "S_i on the intervals and at their ends; the share of the "
+          "rest with S_i < 0.01; one-sided derivatives at each interval end (sympy), as a note",
+          _v_s_properties, shown_on="stretching", keys=("properties", "smooth", "15"), reviewer=True),
     Claim("fig1-sigma", C, "(15), Fig. 1", "the smaller sigma, the faster S_i converges at the piecewise point",
           "Fig. 1: sigma = 0.01, 0.02, 0.03, intervals [2, 3], [5, 6]", "closed-form fall times to 0.01 "
           "(pptc.derivations.stretch_fall_times)", _v_fig1_sigma, shown_on="stretching", keys=("fig1", "sigma")),
+    Claim("eq20", C, "(20), Section III.A", "chi_i -> infinity if and only if eta_i tends to H_i or -L_i, so a bounded "
+          "chi_i keeps eta_i inside", "pptc.functions.nmf: L = 1, H = 2, m = 2, S = 1, 0.5 and S = 0",
+          "sympy one-sided limits; chi toward each bound; max |chi| on compact subsets inside; S = 0 "
+          "(pptc.derivations.nmf_blowup)", _v_eq20),
+    Claim("remark5-continuous", C, "Remark 5 (last sentence)", "the intermittent constraints are dealt with in a "
+          "'continuous' way, unlike a switched system", "fig3-variant at every interval end (8, 18, 32, 42 s)",
+          "the law at one state on both sides of each end (pptc.claims.law_across)", _v_remark5_continuous,
+          shown_on="stretching", keys=("properties",), reviewer=True),
+    Claim("remark6-nmf", C, "Remark 6", "the designed NMF (19) contains only state variables (not the virtual "
+          "controls)", "fig3-variant, fig8: 40 states each", "the law's chi against pptc.functions.nmf of the state; "
+          "chi with Theta_hat changed", _v_remark6_nmf, shown_on="stretching", keys=("inverse",)),
     Claim("remark7", C, "Remark 7", "the mapping (19) has an inverse: x_i can be represented by chi_i",
           "fig3-variant, x_2 while constrained", "round trip nmf(nmf_inverse(chi)) (pptc.derivations)", _v_remark7,
           shown_on="stretching", keys=("remark7", "inverse")),
@@ -1047,6 +1541,10 @@ CLAIMS = (
     Claim("remark11-smooth", C, "Remark 11", "the designed scaling function is continuously differentiable at T",
           "(6) with exponent n = 1, 2, 3", "one-sided derivatives at T (pptc.derivations.kappa_smoothness)",
           _v_remark11_smooth, shown_on="lemma1", keys=("smoothness",)),
+    Claim("remark11-stf", C, "Remarks 3, 11", "in the existing PTC algorithms the STF is discontinuous at the "
+          "prescribed time", "T/(T - t) of [39], [40] (the one existing STF the paper writes), against (6); T = 4",
+          "values toward T, sympy limits at T (pptc.derivations.stf_at_T)", _v_remark11_stf, shown_on="lemma1",
+          keys=("peak", "smoothness")),
     Claim("asm2", C, "Assumption 2; Remark 2", "g_i is bounded away from 0 (the examples satisfy it)",
           "Examples 1 and 2", "g_i over a box (pptc.derivations.g_range)", _v_asm2, shown_on="problem",
           keys=("g-range", "asm2", "assumption")),
@@ -1068,10 +1566,12 @@ CLAIMS = (
           "settling time of both laws over c_i (pptc.paramstudy.settling_study)", _p("settling", "verdict_ref20_settling"),
           page="parameters", target="check-settling"),
     Claim("fig6-inside", D, "Section IV, Fig. 6", "[20] works from case 1, inside the constraints",
-          "fig6-case1-ref20-boxA", "status", _ref20_claim("fig6", 0), shown_on="comparisons", keys=("fig6",),
+          "fig6-case1-ref20-boxA", "status (by construction: the [20] run is the PPTC law with kappa = 1)",
+          _ref20_claim("fig6", 0), shown_on="comparisons", keys=("fig6",),
           words_from="pptc.comparisons"),
     Claim("fig6-outside", D, "Section IV, Fig. 6", "[20] does not work from case 2, outside",
-          "fig6-case2-ref20-boxB", "initial check", _ref20_claim("fig6", 1), shown_on="comparisons", keys=("fig6",),
+          "fig6-case2-ref20-boxB", "initial check (by construction: refused for every controller)",
+          _ref20_claim("fig6", 1), shown_on="comparisons", keys=("fig6",),
           words_from="pptc.comparisons"),
     Claim("fig6-any-x0", D, "Section IV, Fig. 6", "the proposed method is applicable to any bounded initial state "
           "(case 2)", "fig6-case2-boxA (constraints from t = 0), fig6-case2-deferred-boxB", "status",
@@ -1091,10 +1591,11 @@ CLAIMS = (
     Claim("fig10", D, "Section IV, Fig. 10", "the conventional full-state constraints are handled",
           "fig10 (boundaries chosen)", "simulate", _run_claim("fig10", ()), shown_on="example2", keys=("fig10",)),
     Claim("fig11-inside", D, "Section IV, Fig. 11", "[20] works from inside the constraints", "fig11-inside-ref20",
-          "status", _ref20_claim("fig11", 0), shown_on="comparisons", keys=("fig11",),
+          "status (by construction: the [20] run is the PPTC law with kappa = 1)", _ref20_claim("fig11", 0), shown_on="comparisons", keys=("fig11",),
           words_from="pptc.comparisons"),
     Claim("fig11-outside", D, "Section IV, Fig. 11", "[20] requires the initial state inside the constraints",
-          "fig11-outside-ref20", "initial check", _ref20_claim("fig11", 1), shown_on="comparisons", keys=("fig11",),
+          "fig11-outside-ref20", "initial check (by construction: refused for every controller)",
+          _ref20_claim("fig11", 1), shown_on="comparisons", keys=("fig11",),
           words_from="pptc.comparisons"),
     Claim("fig11-any-x0", D, "Section IV, Fig. 11", "the proposed method is applicable to any bounded initial state",
           "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), shown_on="comparisons",
@@ -1265,6 +1766,161 @@ def _m_42(ev):
                          "kbar/P (z^P - nu): the constant is kbar_j nu_j/P_j, time-varying with kbar_j.", {})
 
 
+def _p1_rows(T_):
+    """(28)'s identity along a run with chi_2^{p_1} (corrected) and chi_2^{P_1} (as printed): relative residuals."""
+    from .functions import spow
+
+    z, P, pf, G, chi, F, p = T_["z"], T_["P"], T_["p_i"], T_["G"], T_["chi"], T_["F"], T_["p"]
+    A = spow(z[0], P[0] - 1)
+    lhs = A * T_["zdot_law"][0]  # z_1^{P_1-1} dz_1/dt, the law's z_1 differentiated along the run
+    rest = A * F[0] - (P[0] - 1) / P[0] * np.abs(z[0]) ** P[0] - G[0] * T_["psi"][0] * np.abs(z[0]) ** (p + 1)
+    out = {}
+    for name, e in (("corrected", pf[0]), ("printed", P[0])):
+        gx = G[0] * A * spow(chi[1], e)
+        scale = np.abs(lhs) + np.abs(A * F[0]) + np.abs(gx) + np.abs(rest - A * F[0])
+        with np.errstate(all="ignore"):
+            rel = np.abs(lhs - (rest + gx)) / np.where(scale > 0, scale, 1.0)
+        out[name] = rel[np.isfinite(rel)]
+    return out
+
+
+@_guarded
+def _m_28_p1(ev):
+    parts, worst_c, num = [], 0.0, {}
+    for n in ("fig3-variant", "fig8"):
+        T_ = ev.terms(n)
+        if T_ is None:
+            return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
+        r = _p1_rows(T_)
+        c, pr = r["corrected"], r["printed"]
+        worst_c = max(worst_c, float(c.max()))
+        bad = int(np.sum(pr > 1e-3))
+        num[n] = {"corrected_max": float(c.max()), "printed_max": float(pr.max()), "printed_over_1e-3": bad,
+                  "samples": int(c.size)}
+        parts.append(f"{n} (p_1 = {fmt(T_['p_i'][0])}, P_1 = {fmt(T_['P'][0])}): largest relative residual "
+                     f"{fmt(float(c.max()), 2)} with p_1, {fmt(float(pr.max()), 2)} with P_1 (above 1e-3 at {bad} of "
+                     f"{c.size} samples)")
+    ok = worst_c < 10 * 1e-5  # FD_RTOL of pptc.analysis: the accuracy of the differentiated z_1
+    return Verdict(ok, f"{'Corrected form holds' if ok else 'Corrected form fails'}: z_1^(P_1-1) dz_1/dt (the law's z_1 "
+                       "differentiated along the run) against the first two lines of (28) without the Theta_tilde term, "
+                       "which both sides share: " + "; ".join(parts) + ". (23) gives G_1 chi_2^(p_1), so the power is p_1.",
+                   num)
+
+
+@_guarded
+def _m_34(ev):
+    T_ = ev.terms("fig8")
+    if T_ is None:
+        return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
+    t, th, thd, r = T_["t"], T_["theta_hat"], T_["theta_dot"], T_["r"]
+    Th = 2.0 * np.max(np.abs(th), axis=1)  # a constant Theta_i (the identity holds for any; chosen of the estimates' size)
+    parts, num, ok = [], {}, True
+    for i in range(T_["n"]):
+        tt = Th[i] - th[i]
+        W = tt**2 / (2 * r[i])
+        dW = W - W[0]
+        integ = np.concatenate([[0.0], np.cumsum(np.diff(t) * 0.5 * ((-tt * thd[i])[1:] + (-tt * thd[i])[:-1])) / r[i]])
+        scale = float(np.max(np.abs(dW)))
+        ec, ep = float(np.max(np.abs(dW - integ))) / scale, float(np.max(np.abs(dW + integ))) / scale
+        num[i + 1] = {"corrected": ec, "printed": ep}
+        # the trapezoidal rule on the run's samples is accurate to 1.5e-3..9.6e-3 of the change here (measured);
+        # the printed factor is off by 2 (the sign), so 0.05 separates the two readings
+        ok &= ec < 0.05 and ep > 1.0
+        parts.append(f"step {i + 1}: {fmt(ec, 2)} with dTheta_hat, {fmt(ep, 2)} with dTheta_tilde")
+    return Verdict(bool(ok), f"{'Corrected form holds' if ok else 'Corrected form fails'}: along fig8 (n = 3, the run "
+                             "with a middle step), Theta_tilde_i^2/(2 r_i) changes by the integral of -Theta_tilde_i "
+                             "dTheta_hat_i/dt / r_i (trapezoidal rule on the run's samples, dTheta_hat_i/dt of (26)); "
+                             "largest error relative to the change: " + "; ".join(parts)
+                             + ". The printed factor dTheta_tilde_i/dt = -dTheta_hat_i/dt gives the change with the "
+                               "wrong sign.", num)
+
+
+def _m_21(ev):
+    res = ev.result("fig3-variant")
+    xi = np.vstack([res.e1, res.x[1:]])
+    inside = (xi > res.lo) & (xi < res.hi)
+    on = res.S == 1.0
+    same = bool(np.all(res.lo[on] == -res.L[on]) and np.all(res.hi[on] == res.H[on]))
+    k = int(inside.sum())
+    ok = bool(inside.all() and same)
+    return Verdict(ok, f"{'Corrected form holds' if ok else 'Corrected form fails'}: along fig3-variant every state lies "
+                       f"inside (-L_i/S_i, H_i/S_i) ({k} of {inside.size} state-samples), and where S_i = 1 these bounds "
+                       f"are (-L_i, H_i) exactly ({int(on.sum())} state-samples): (21) is (2) on the intervals. F_i, the "
+                       "unknown function of (28) and (34), is not a function of t alone and bounds nothing here.",
+                   {"inside": k, "samples": int(inside.size)})
+
+
+def _sigma_lemma4(p_i, p, nu):
+    """sigma of z^P <= nu + sigma z^(p+1) from Lemma 4 (14), phi = z^P, psi = nu, gamma = (p+1)/P: the coefficient
+    (1/gamma)^gamma ((gamma - 1)/psi)^(gamma - 1) of (14) with phi^gamma = z^(p+1)."""
+    P = p - p_i + 2.0
+    g = (p + 1.0) / P
+    return (1.0 / g) ** g * ((g - 1.0) / nu) ** (g - 1.0)
+
+
+def _m_25(ev):
+    from .controller import lemma4_sigma
+
+    parts, num, ok = [], {}, True
+    for p_i, p in ((3.0, 3.0), (3.0, 5.0)):
+        P = p - p_i + 2.0
+        for nu in (0.5, 2.0):
+            s_lib, s_der = lemma4_sigma(p_i, p, nu), _sigma_lemma4(p_i, p, nu)
+            s_pr = ((p_i - 1.0) * nu / P) ** ((p_i - 1.0) / P) * (P / (p + 1.0)) ** ((p + 1.0) / P)
+            zs = (P / (s_lib * (p + 1.0))) ** (1.0 / (p_i - 1.0))  # tangent point: d/dz (nu + s z^(p+1) - z^P) = 0
+            z = np.linspace(0.0, 3.0 * zs, 30001)
+            gap_c = nu + s_lib * z ** (p + 1) - z**P
+            gap_p = nu + s_pr * z ** (p + 1) - z**P
+            at_c = nu + s_lib * zs ** (p + 1) - zs**P
+            num[(p_i, p, nu)] = {"lib_vs_lemma4": abs(s_lib - s_der) / s_der, "min_gap": float(gap_c.min()),
+                                 "at_tangent": at_c, "printed_min_gap": float(gap_p.min())}
+            ok &= abs(s_lib - s_der) <= 1e-14 * s_der and gap_c.min() >= -1e-12 and abs(at_c) <= 1e-12 * (1 + zs**P)
+            parts.append(f"p_i = {fmt(p_i)}, p = {fmt(p)}, nu = {fmt(nu)}: sigma = {fmt(s_lib, 4)} (the printed reading "
+                         f"{fmt(s_pr, 4)}), nu + sigma z^(p+1) - z^P_i = {_below(abs(at_c), 1e-12)} at z = {fmt(zs, 4)}, "
+                         f"smallest {fmt(float(gap_c.min()), 2)}; printed reading smallest {fmt(float(gap_p.min()), 3)}")
+    return Verdict(bool(ok), f"{'Corrected form holds' if ok else 'Corrected form fails'}: Lemma 4 (14) with phi = z^P_i, "
+                             "psi = nu_i, gamma = (p+1)/P_i gives sigma_i = (P_i/(p+1))^((p+1)/P_i) ((p_i-1)/(P_i nu_i))"
+                             "^((p_i-1)/P_i), which pptc.controller.lemma4_sigma computes (to 1e-14); it makes "
+                             "z^P_i <= nu_i + sigma_i z^(p+1) an equality at its tangent point: " + "; ".join(parts)
+                             + ". The printed reading ((p_i-1) nu_i/P_i) fails for nu_i < 1 and is not sharp for "
+                               "nu_i > 1; at nu_i = 1 (both examples) the two coincide.", num)
+
+
+def _m_o1(ev):
+    eq, n_all, s0, eta0, rnd, runs, e1_eq, e1_all, worst = 0, 0, 0, 0, 0, 0, 0, 0, -np.inf
+    for n in _started(ev):
+        res = ev.result(n)
+        if res.t.size < 2:
+            continue
+        runs += 1
+        Hm, S = np.asarray(res.Hm), np.asarray(res.S)
+        eta = np.vstack([res.e1, res.x[1:]]) * S
+        one = Hm == 1.0
+        n_all += int(np.isfinite(Hm).sum())
+        eq += int(one.sum())
+        s0 += int((one & (S == 0.0)).sum())
+        eta0 += int((one & (S > 0.0) & (eta == 0.0)).sum())
+        rnd += int((one & (eta != 0.0)).sum())
+        e1_eq, e1_all = e1_eq + int(one[0].sum()), e1_all + int(np.isfinite(Hm[0]).sum())
+        d = np.abs(res.e1) - np.abs(res.z[0])
+        worst = max(worst, float(np.max(d[np.isfinite(d)], initial=-np.inf)))
+    ok = eq > 0  # the printed strict bound fails where any script-H_i is 1
+    # where (eta_i/B_i)^(2m) is near half an ulp of 1 a sample counts or not by the last bit (53,193 pairs at
+    # PPTC_TOL_SCALE 1 and 1e-3, 53,192 at 1.2): the counts that contain those samples are published as shares, to 2
+    # digits; the S_i = 0 and eta_i = 0 counts do not move
+    pct = lambda a, b: f"{100 * a / b:.2g}%"
+    return Verdict(not ok,
+                   f"{'Printed form fails' if ok else 'Printed form holds on these runs'}: script-H_i = hbar_i1 hbar_i2 "
+                   f"equals 1 exactly at {pct(eq, n_all)} of the {n_all} (state, sample) pairs of the {runs} runs that "
+                   f"start: at the {s0} pairs where S_i = 0 (a state without constraint, or S_i below the smallest double "
+                   f"between intervals), the {eta0} where eta_i = 0 with S_i > 0, and {pct(rnd, n_all)} of the pairs "
+                   f"where (eta_i/B_i)^(2m) is below half an ulp of 1. So 0 < script-H_i <= 1, not < 1; for i = 1 at "
+                   f"{pct(e1_eq, e1_all)} of {e1_all} samples, where |e_1| = |z_1|: O3's |e_1| <= |z_1| needs its "
+                   f"equality case (max(|e_1| - |z_1|) over these runs: {fmt(worst, 2)}).",
+                   {"equal": eq, "e1_equal": e1_eq, "e1_samples": e1_all, "pairs": n_all, "S0": s0, "eta0": eta0,
+                    "rounding": rnd, "runs": runs, "max_e1_minus_z1": worst})
+
+
 MISPRINTS = (
     Misprint("eq2", "(2)", "y_d - L_1(t) < x_1 < y_d + H_1(t) - L_i(t) < x_i < H_i(t) for all t in [t^i_s,j, t^i_e,j]",
              "y_d - L_1 < x_1 < y_d + H_1 on the intervals of x_1, and -L_i < x_i < H_i on the intervals of x_i, "
@@ -1288,39 +1944,69 @@ MISPRINTS = (
              "pptc.fuzzy.basis", check=_m_fuzzy, covers=("Lemma 2",)),
     Misprint("eq12", "(12), Lemma 3", "beta gamma^(-overline beta)/(alpha + beta) |psi|^(alpha+beta)",
              "beta gamma^(-alpha/beta)/(alpha + beta) |psi|^(alpha+beta)",
-             "weighted Young's inequality; the numerator of the exponent is lost in print",
-             "pptc.analysis (the law does not use (12))", check=_m_lemma3, needs="pptc.analysis.lemma3_check",
+             "a garble of our copy of the text, not the authors' misprint: the stacked exponent alpha/beta lost its "
+             "numerator alpha in the extraction, leaving an overlined beta; weighted Young's inequality gives "
+             "gamma^(-alpha/beta), and the literal readings gamma^(-beta), gamma^(-1/beta) are false",
+             "pptc.analysis.lemma3_check (the law does not use (12))", "typesetting", check=_m_lemma3,
+             needs="pptc.analysis.lemma3_check",
              covers=("analysis:(12)",)),
     Misprint("eq18", "(18)", "hbar_i2 = -Nbar_i (eta_i/H_i) + 1", "hbar_i2 = -Nbar_i (eta_i/H_i)^(2m) + 1",
              "(22) uses H_i^(2m); as printed the product is not C^n at eta = 0", "pptc.functions.nmf",
              check=_m_18, covers=("(18)",)),
     Misprint("eq19", "(19)", "chi_i = chi_i / (hbar_i1 hbar_i2), i = 2..n", "chi_i = x_i / (hbar_i1 hbar_i2)",
              "as printed chi_i is defined by itself; (16) builds eta_i from x_i, and O1's proof uses x_i = chi_i hbar hbar",
-             "pptc.functions.nmf (corrected silently until now)", "typesetting",
+             "pptc.functions.nmf (corrected silently until now)", "typesetting", covers=("(19)",),
              check=_m_nmf("mu", "Corrected form holds: differentiating x_i/script-H_i gives the printed mu_i")),
     Misprint("eq22-b12", "(22), b_12", "(garbled: 'e_1 S_1 L_1 - eta_1 L_1, ..., e_1 S_1 H_1 - eta_1 H_1' with "
              "U_12 - U_11 ... placeholders)", "b_12 = ((e_1 Sdot_1 L_1 - eta_1 Ldot_1)/L_1^(2m+1) N_1 + "
              "(e_1 Sdot_1 H_1 - eta_1 Hdot_1)/H_1^(2m+1) Nbar_1) e_1",
              "b_i2 of the next line with x_i -> e_1, as the derivative of chi_1 = e_1/script-H_1 requires",
-             "pptc.functions.nmf_mu_upsilon (corrected silently until now)", "typesetting", check=_m_b12),
+             "pptc.functions.nmf_mu_upsilon (corrected silently until now)", "typesetting", check=_m_b12,
+             covers=("(22) b_12",)),
     Misprint("eq22-S", "(22)", "with S_i(t) = 0 for t in [t_s,j, t_e,j]", "with dS_i/dt = 0 there (S_i = 1)",
              "S_i = 1 on the intervals by (15)", "pptc.functions.stretch", "typesetting", covers=("(22)",)),
     Misprint("theta-tilde", "below (23); (28), (39)", "Let Theta_hat_i = Theta_i - Theta_hat_i; -Theta_tilde_1 Theta_hat_1/r_1",
              "Theta_tilde_i = Theta_i - Theta_hat_i; -Theta_tilde_1 (dTheta_hat_1/dt)/r_1",
              "the estimation error needs its own symbol; the derivative of (27) brings dTheta_hat/dt",
-             "pptc.analysis.step_terms", "typesetting", covers=("analysis:(28), (39)",)),
+             "pptc.analysis.refit (dV_i/dt); pptc.analysis.inequality_table", "typesetting",
+             covers=("analysis:(28), (39)",)),
+    Misprint("eq21", "(21)", "-L_i(t)/F_i(t) < x_i < H_i(t)/F_i(t) (and for e_1)", "-L_i(t)/S_i(t) < x_i < "
+             "H_i(t)/S_i(t) (and for e_1), S_i the stretching function (15)",
+             "(21) divides (20) by S_i of (16); F_i is the unknown function of (28) and (34), not a function of t alone",
+             "pptc.derivations.stretched_bounds", "typesetting", check=_m_21),
+    Misprint("eq25-sigma", "(25)", "sigma_i = ((p_i - 1)/P_i v_i)^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i)",
+             "sigma_i = ((p_i - 1)/(P_i nu_i))^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i), and sigma_i = 1 for p_i = 1",
+             "Lemma 4 (14) with phi = z^(P_i), psi = nu_i, gamma = (p+1)/P_i gives z^(P_i) <= nu_i + sigma_i z^(p+1) "
+             "with this sigma_i (equality at the tangent point); the flat '(p_i - 1)/P_i v_i' reads (p_i - 1) nu_i/P_i, "
+             "which fails for nu_i < 1 (it agrees at nu_i = 1, the value of both examples); v_i is the nu_i of (42)",
+             "pptc.controller.lemma4_sigma", check=_m_25),
+    Misprint("eq28-p1", "(28)", "G_1 z_1^(P_1-1) chi_2^(P_1); G_1 z_1^(P_1-1) (chi_2^(P_1) - alpha_1^(P_1)); "
+             "G_1 z_1^(P_1-1) alpha_1^(P_1)", "chi_2^(p_1) and alpha_1^(p_1) in all three places, as (23) "
+             "(G_1 chi_2^(p_1)), (30) and (31) have them", "dz_1/dt of (23) contains G_1 chi_2^(p_1); the printed "
+             "P_1 = p - p_1 + 2 is another number (4 for fig3-variant, 2 for fig8, p_1 = 1). The same P/p "
+             "confusion as (31)'s z_1^(p_1-1) for z_1^(P_1-1) (eq31), in the other direction",
+             "pptc.analysis.inequality_table (the (28) row)", check=_m_28_p1, needs="pptc.analysis.step_terms",
+             covers=("analysis:(28) p_1",)),
+    Misprint("eq34-theta-dot", "(34)", "... - Theta_tilde_i (dTheta_tilde_i/dt)/r_i ...",
+             "... - Theta_tilde_i (dTheta_hat_i/dt)/r_i ...", "d/dt Theta_tilde_i^2/(2 r_i) = Theta_tilde_i "
+             "(dTheta_tilde_i/dt)/r_i = -Theta_tilde_i (dTheta_hat_i/dt)/r_i: with the printed factor the minus sign "
+             "makes the term the negative of the derivative, and (26)'s dTheta_hat_i/dt cannot be substituted",
+             "pptc.analysis.inequality_table (the (34) row)", check=_m_34, needs="pptc.analysis.step_terms",
+             covers=("analysis:(34)",)),
     Misprint("eq28", "(28)", "... - G_1 psi_1 z_1^(P_1+1)", "... - G_1 psi_1 z_1^(p+1)",
-             "F_1 contains G_1 psi_1 z_1^(p_1), and z_1^(P_1-1) z_1^(p_1) = z_1^(p+1)", "pptc.analysis.step_terms",
+             "F_1 contains G_1 psi_1 z_1^(p_1), and z_1^(P_1-1) z_1^(p_1) = z_1^(p+1)",
+             "pptc.analysis.inequality_table (the (28) row)",
              check=_m_analysis_row("(28)", "corrected"), needs="pptc.analysis.inequality_table", covers=("analysis:(28)",)),
     Misprint("eq31", "(31), (36)", "G_i z_i^(p_i-1) (chi_(i+1)^(p_i) - alpha_i^(p_i)) <= ...; in (31), psi_1 with "
              "Xi_1^((p+1)/(p_1-1))", "G_i z_i^(P_i-1) (...) <= ...; psi_1 with Xi_1^((p+1)/(P_1-1)), as (36) prints",
-             "the factor of (28) and (34) is z_i^(P_i-1); (p+1)/(p_1-1) is undefined for p_1 = 1",
-             "pptc.analysis.step_terms", check=_m_analysis_row("(31)"), needs="pptc.analysis.inequality_table",
-             covers=("analysis:(31), (36)",)),
+             "the factor of (28) and (34) is z_i^(P_i-1); (p+1)/(p_1-1) is undefined for p_1 = 1. The same P/p "
+             "confusion as (28)'s chi_2^(P_1) for chi_2^(p_1) (eq28-p1), in the other direction",
+             "pptc.analysis.step_terms (psi_i); pptc.analysis.inequality_table", check=_m_analysis_row("(31)"),
+             needs="pptc.analysis.inequality_table", covers=("analysis:(31), (36)",)),
     Misprint("eq35", "(35)", "||Pi_i(script-Z_i)||^2", "||Pi_i(Z_i)||^2", "script-Z_i names the rule centres of "
              "Lemma 2; the input is Z_i", "pptc.controller.PPTC.law", "typesetting"),
     Misprint("eq37", "(37)", "sum_{j=1}^{l}", "sum_{j=1}^{i}", "l is not defined; Step i sums over its i steps",
-             "pptc.analysis.step_terms", "typesetting"),
+             "pptc.analysis.inequality_table (the (32)/(37) rows)", "typesetting"),
     Misprint("eq40", "(40)", "Psi_n = sqrt(1 + Theta_hat_n^2) ||Pi_n||^2/(4 a_n) + a_n",
              "Psi_n = sqrt(1 + Theta_hat_n^2 ||Pi_n||^2)/(4 a_n) + a_n", "as in (29) and (35)", "pptc.functions.Psi",
              covers=("(40)", "analysis:(40)")),
@@ -1331,6 +2017,24 @@ MISPRINTS = (
              "from Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2; with Theta_j it cancels the same sum inside "
              "rho and (44) does not follow", "pptc.analysis.inequality_table", check=_m_analysis_row("(43)"),
              needs="pptc.analysis.inequality_table", covers=("analysis:(43)",)),
+    Misprint("o1-bound", "Theorem, proofs of O1 and O3", "0 < hbar_i1 hbar_i2 < 1 ... so |e_1| <= |z_1|",
+             "0 < hbar_i1 hbar_i2 <= 1 (= 1 exactly where eta_i = 0, in particular wherever S_i = 0), so |e_1| <= "
+             "|z_1| with equality there", "hbar_i1 hbar_i2 = 1 - (eta_i/B_i)^(2m) by (17)-(18): 1 at eta_i = 0, which "
+             "holds for every x_i where S_i = 0 (a state without constraint; in the computation also where S_i "
+             "underflows between intervals); the strict bound would make |e_1| < |z_1| for e_1 != 0, false there",
+             "pptc.functions.nmf_product (in (0, 1])", check=_m_o1),
+    Misprint("eq17-m", "(17)", "where 2m > n, m in z^+", "2m > n, m a positive integer (Z^+)",
+             "the exponent 2m of (17)-(18) is an even integer; z is not a set", "pptc.functions.nmf (m validated as "
+             "a positive integer)", "typesetting"),
+    Misprint("o1-theta", "Theorem, proof of O1", "from the expression of V_n, z_i and Theta_i are bounded",
+             "z_i and Theta_tilde_i are bounded", "Theta_i = ||Upsilon_i||^2 is a constant; V_n bounds Theta_tilde_i, "
+             "and with it Theta_hat_i = Theta_i - Theta_tilde_i", kind="typesetting"),
+    Misprint("eq22-b11", "(22)", "b_i1 = N_i/L_i^(2m) + Ntilde_i/H_i^(2m); v_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
+             "b_i1 = N_i/L_i^(2m) + Nbar_i/H_i^(2m); upsilon_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
+             "Nbar_i = 1 - N_i of (18) selects the H_i branch (Ntilde is not defined); v_i is the upsilon_i of the "
+             "line above", "pptc.functions.nmf_mu_upsilon", "typesetting", covers=("(22) b_i1",),
+             check=_m_nmf("mu", "Corrected form holds: on each branch, differentiating x_i/script-H_i gives mu_i with "
+                          "b_i1 = 1/B_i^(2m), that is N_i/L_i^(2m) + Nbar_i/H_i^(2m)")),
     Misprint("remark4", "Remark 4", "V < V - kappa_1(t) V", "dV/dt <= -kappa_1(t) V", "the condition of [42], [43] "
              "as the Introduction states it", kind="typesetting"),
     Misprint("remark4-47", "Introduction; Remark 4", "dV/dt <= (pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho (for [46], [47])",

@@ -240,6 +240,7 @@ class StateConstraint:
     2n: the default None means "the order n of the system this constraint is used with", which
     the controller fills in (:meth:`resolved`); an explicit q is kept as given.
     """
+    # erratum: eq2
 
     lower: Boundary | None = None  # L_i(t) of (2)
     upper: Boundary | None = None  # H_i(t) of (2)
@@ -314,6 +315,7 @@ class StateConstraint:
 
     def S(self, t: float) -> tuple[float, float]:
         """S_i(t) and dS_i/dt of (15) for a float t."""
+        # erratum: eq22-S
         if not self._pieces:
             if self._pieces is None and self.intervals:
                 self._need_q()

@@ -162,6 +162,7 @@ class PPTCParams:
 
 def lemma4_sigma(p_i, p, nu_i) -> float:
     """sigma_i of (25) from Lemma 4: z^{P_i} <= nu_i + sigma_i z^{p+1}; 1 when p_i = 1."""
+    # erratum: eq25-sigma
     p_i, p, nu_i = real(p_i, "p_i"), real(p, "p"), real(nu_i, "nu_i")
     if not (math.isfinite(p_i) and 1.0 <= p_i <= p and math.isfinite(p)):
         raise ValueError(f"`p_i` and `p` must satisfy 1 <= p_i <= p (p = max_j p_j); got p_i={p_i!r}, p={p!r}.")
@@ -360,6 +361,7 @@ class PPTC:
 
     def law(self, t: float, x, theta, full: bool = False):
         """The control u = alpha_n of (24) and dTheta_hat/dt of (26)."""
+        # erratum: eq18, eq19, eq35, eq40
         yd, ydd, ka, lr, cons = self._time_terms(t)
         bounds = [] if full else None
         eta, Hm, mu, chi, S = self._map(t, x, yd, bounds, cons)
@@ -412,6 +414,7 @@ class PPTC:
         sample, wherever it gives a value that is not finite, or raises). NumPy warnings are silenced:
         an overflow gives inf, which the caller checks for.
         """
+        # erratum: eq18, eq19, eq35, eq40
         from .functions import pair_values
 
         t = np.asarray(t, dtype=float).ravel()

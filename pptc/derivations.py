@@ -28,6 +28,7 @@ Sections
   e_1 = z_1 p), :func:`remark4_relaxation` (Remark 4, (7) against V' <= -kappa_1 V of [42], [43]),
   :func:`nmf_blowup` ((20) in both directions), :func:`stf_at_T` (Remark 11, T/(T - t) against (6) at T).
 """
+# erratum: eq8, eq9, lemma1-limit, eq18, eq19, eq22-b12, eq21
 from __future__ import annotations
 
 import functools
@@ -253,6 +254,7 @@ def stretched_bounds(constraint, t):
     Equal to (-L_i, H_i) on the constraint intervals (S_i = 1); -inf and +inf where S_i is 0
     in double precision, and for a state with no constraint at all.
     """
+    # erratum: eq21
     t = np.asarray(t, dtype=float)
     if not constraint.active:
         return np.full(t.shape, -np.inf), np.full(t.shape, np.inf)
@@ -430,11 +432,13 @@ def lemma1_derivation() -> dict:
         V = V0 e^{-ct}/((1+eps) kappa) meets (7) with rho = 0 with equality and so, for every
         rho > 0, with strict inequality; it tends to 0, not to rho/c.
     """
+    # erratum: eq8, eq9, lemma1-limit
     return dict(_lemma1_steps())
 
 
 @functools.lru_cache(maxsize=None)
 def _lemma1_steps():
+    # erratum: eq8, eq9, lemma1-limit
     kap = sp.Function("kappa", positive=True)(t)
     V = sp.Function("V", positive=True)(t)
     kd = sp.diff(kap, t)
@@ -501,6 +505,7 @@ class Lemma1Case:
     exponent h. It is positive, satisfies (7) (with equality), and so every bound Lemma 1 proves
     must hold for it.
     """
+    # erratum: eq9
 
     V0: float = 1.0  # V(0)
     c: float = 0.1  # c of (7)
@@ -820,11 +825,13 @@ def nmf_derivation(m: int = 2) -> dict:
                would follow, and its difference from (22)'s mu (the residual is that nonzero difference,
                kept in ``expr``; ``holds`` is False on purpose).
     """
+    # erratum: eq18, eq19, eq22-b12, eq22-b11
     return dict(_nmf_steps(_pos_int("m", m)))
 
 
 @functools.lru_cache(maxsize=None)
 def _nmf_steps(m):
+    # erratum: eq18, eq19, eq22-b12
     xi, S, B = (sp.Function(nm)(t) for nm in ("xi", "S", "B"))
     eta = xi * S
     Hm = 1 - (eta / B) ** (2 * m)
@@ -859,6 +866,7 @@ def nmf_smoothness(m: int = 2, printed_18: bool = False) -> Smoothness:
     ``printed_18=True`` ((18) as printed, without the exponent 2m). With 2m the product is
     C^{2m-1} (the paper's "C^n" needs 2m > n); as printed it would be only C^0.
     """
+    # erratum: eq18
     m = _pos_int("m", m)
     e_ = sp.Symbol("eta", real=True)
     L_, H_ = sp.symbols("L H", positive=True)

@@ -15,6 +15,7 @@ your basis                                      this library
 ``exp(-|Z - c|^2 / (2 s^2))`` (a Gaussian, s)   ``FuzzyBasis.from_std(s)`` (iota = sqrt(2) s)
 ==============================================  =====================================================
 """
+# erratum: lemma2
 from __future__ import annotations
 
 import math
@@ -65,6 +66,7 @@ def basis(Z, centres, widths):
         for non-real entries, a width that is not positive and finite (0, negative, NaN), or
         shapes that do not match.
     """
+    # erratum: lemma2
     Z = real_array(Z, "Z")
     c = real_array(centres, "centres")
     if c.ndim != 2 or c.shape[0] == 0 or not np.all(np.isfinite(c)):

@@ -131,6 +131,7 @@ NOTATION = (
       "(22), (23), (25)", ("pptc.functions.nmf_product", "pptc.simulate.SimulationResult.Hm"), signals=("Hm",),
       clash=r"the boundary $H_i$"),
     E(r"\mu_i,\ \upsilon_i,\ b_{i1},\ b_{i2}", r"$\dot\chi_i = \mu_i \dot\xi_i + \upsilon_i$ ($\xi_1 = e_1$, $\xi_i = x_i$) "
+    # erratum: eq22-b12
       r"and its coefficients; $b_{12}$ is garbled in print", "(22), (23), (25)", ("pptc.functions.nmf_mu_upsilon",),
       signals=("mu",), clash=r"$\nu_i$ (nu) of Lemma 4, printed $v_i$ in (25); $\Upsilon_i$ (FLS weights)"),
     # ---- design (23)-(47)

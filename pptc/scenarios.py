@@ -147,6 +147,7 @@ EX1_LIN = example1(1, 1)  # Fig. 4: p_1 = p_2 = 1
 G_LOWER_EX1 = 0.1  # g_lower: see COMMON_CHOICES
 PAR1 = PPTCParams(T=4.0, eps=1e-4, c=25.0, a=1.0, r=50.0, theta0=0.1, g_lower=G_LOWER_EX1)
 L1_INT, H1_INT = Sinusoid(1.25, -0.1), Sinusoid(1.25, 0.1)  # L_1 = 1.25 - 0.1 sin t, H_1 = 1.25 + 0.1 sin t
+# erratum: fig5-L2
 L2, H2 = Sinusoid(1.0, 0.2, 1.0, 5.0), ExpApproach(1.0, 1.0, 2.0, 0.3)  # L_2 = 1 + 0.2 sin(5+t), H_2 = 1 - 2^{-0.3t}
 L1_FS, H1_FS = Sinusoid(2.5, -0.1), Sinusoid(2.5, 0.1)  # Fig. 5: 2.5 -/+ 0.1 sin t
 FUNNEL = Hyperbolic(0.15, 3.5, 1.0)  # Fig. 7: 0.15 + 3.5/(t+1)
@@ -192,6 +193,7 @@ fig3_variant = replace(
 # Fig. 4: p1 = p2 = 1, x1 on [1, inf), x2 on [0, inf) (t_s,k^2 = 0), y_d = 0.5 sin t, L1 = H1 = 0.1, x0 = [1, 1.2].
 # L_2, H_2 are not restated: Example 1's (so H_2(0) = 0 while x_2's constraint is active at t = 0).
 _fig4_cons = (intermittent(Constant(0.1), Constant(0.1), [(1, INF)], SIGMA, 2), full_state(L2, H2, SIGMA, 2))
+# erratum: fig4-x0
 fig4_printed = Run("fig4", "fig4", "proposed, as printed", EX1_LIN, YD_FIG4, _fig4_cons, PAR1, (1.0, 1.2), 20.0,
                    choices=("L_2, H_2 of Example 1 (not restated for Fig. 4)", "horizon 20 s (not printed)"))
 fig4_variant = replace(

@@ -314,6 +314,7 @@ class PiecewiseReference(Reference):
 # --------------------------------------------------------------------------- examples
 def example1(p1=1, p2=3) -> HighOrderSystem:
     """Example 1 (48): f_1 = x_1 e^{-0.5 x_1}, f_2 = -3 x_1 - 0.5 x_2, g_1 = g_2 = 1."""
+    # erratum: ex1-comma
     return HighOrderSystem(
         f=(lambda x: x[0] * math.exp(-0.5 * x[0]), lambda x: -3.0 * x[0] - 0.5 * x[1]),
         g=(lambda x: 1.0, lambda x: 1.0),
@@ -329,6 +330,7 @@ E2 = dict(E=10.0, P=1.0, S=1.0, Lm=0.05, KB=0.5, R=0.5)
 
 def example2() -> HighOrderSystem:
     """Example 2 (49): single-link manipulator with motor dynamics, p_i = 1."""
+    # erratum: ex2-P
     E, P, S, Lm, KB, R = (E2[k] for k in ("E", "P", "S", "Lm", "KB", "R"))
     return HighOrderSystem(
         f=(

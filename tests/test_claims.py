@@ -114,8 +114,24 @@ def test_abstract_intermittent(ev):
 
 def test_abstract_fc(ev):
     v = V(ev, "abstract-fc")
-    d = v.numbers["fig5-variant"]
-    assert v.holds is True and d["x_inside"] and d["extreme"]["alpha"] < d["extreme"]["bound"] < 0
+    assert v.holds == "only in the mapped coordinates chi"
+    d = v.numbers["fig5-variant:1"]
+    # the literal claim: alpha_1 outside x_2's box (measured -130 against -32.3) while x_2 stays inside
+    assert d["x_inside"] and d["extreme"]["alpha"] < d["extreme"]["bound"] < 0
+    # the physical request Hm_2 alpha_1 is outside too, but only in the first ms (measured 0.0014 s; the span
+    # ends are output-grid times, fixed by the sampling, not by the solver)
+    assert 0 < d["request_time_out"] < 0.01 and d["request_last_out"] < 0.01
+    ok = {k: r for k, r in v.numbers.items() if r["status"] == "ok"}
+    # no run that ends ok has its request outside the box after T (last measured at 0.27 s, T = 3 s, fig10)
+    assert all(r["request_last_out"] is None or r["request_last_out"] < r["T"] for r in ok.values())
+    # the runs whose request never leaves keep a margin (smallest measured 0.269, fig4-variant; 3 digits
+    # are far above the solver tolerance, 1e-6 relative)
+    inside = [r["request_min_margin"] for r in ok.values() if not r["request_spans"]]
+    assert inside and min(inside) > 0.1
+    # Fig. 3 as printed ends when its request reaches x_2's boundary: margin measured 1.2e-4 at the stop
+    # (the stop is at Hm_2 = 1e-9, set by the simulator; the backstepping page checks < 1e-3 the same way)
+    f3 = v.numbers["fig3:1"]
+    assert f3["status"] == "boundary" and 0 < f3["request_min_margin"] < 1e-3
 
 
 def test_abstract_boundaries(ev):
@@ -135,8 +151,33 @@ def test_abstract_unified(ev):
 
 def test_abstract_settling_x0(ev):
     v = V(ev, "abstract-settling-x0")
-    assert v.holds is True
+    assert v.holds == "only semi-globally" and v.sentence.startswith("Holds only semi-globally")
     assert all(st <= T for _, _, st, T, _ in v.numbers["runs"])
+    # (47)'s floor grows with V_n(0): 2.36 from [5.5, 5.2], 2.75 from [7.5, 5.2] (a law evaluation at t = 0, no
+    # solver: rounding only)
+    b = v.numbers["bound47"]
+    assert b["fig7-case2"]["bound47_floor"] < b["fig7-case1"]["bound47_floor"]
+    assert b["fig7-case1"]["eps_V0"] > 100 * b["fig7-case1"]["rho_over_c"]  # 14.2 against 0.08
+    if "sweep" not in v.numbers:  # no sweep table in this checkout: the sentence says what it needs
+        assert "sweep stage" in v.sentence
+
+
+def test_abstract_settling_x0_reads_the_sweep_table(tmp_path, monkeypatch):
+    """The verdict reads the settling-against-T table through pptc.sweepstudy: a two-state table of the same kind
+    (fig7-case1 at T = 4) in a temporary sweep folder, one state that fails (x_1(0) = -10, as on the parameters
+    page) and one that settles."""
+    from pptc import sweepstudy as ss
+    from pptc.sweeps import SweepSpec
+
+    spec = SweepSpec("fig7-case1", grid={"T": (4.0,)}, x0s=((-10.0, 0.0), (5.0, 0.0)), after_T=ss.AFTER_T,
+                     label="settling-T-1")
+    monkeypatch.setenv(ss.RESULTS_ENV, str(tmp_path))
+    monkeypatch.setattr(ss, "t_specs", lambda samples=ss.SAMPLES: {"Example 1": spec})
+    ss.run(spec, folder=tmp_path, workers=1)
+    v = claims._v_settling_x0(claims.Evidence())
+    d = v.numbers["sweep"]
+    assert d["states"] == 2 and d["failed"] == 1 and d["max_x0_1_failed"] == -10.0 and d["min_x0_1_ok"] == 5.0
+    assert v.holds == "only semi-globally" and "1 states do not end ok, all with x_1(0) <= -10" in v.sentence
 
 
 def test_abstract_settling_params(ev):
@@ -165,18 +206,64 @@ def test_abstract_initial_input(ev):
 # --------------------------------------------------------------------------- Theorem
 def test_thm_o1(ev):
     v = V(ev, "thm-o1")
-    assert v.holds is False and "fig3" in v.numbers["not_ok"]
-    assert ev.result("fig3").status == "boundary"
+    assert v.holds == "only with design values chosen for the initial state"
+    # fig3 breaks the standing assumption (H_2(0) = 1 - 2^0 = 0, analytic), Example 2's y_d Assumption 1 (dy_d/dt
+    # jumps by 0.5 at 2 pi and 6 pi): not counted, each with the hypothesis it breaks
+    assert v.numbers["broken"]["fig3"] == ["standing"] and v.numbers["broken"]["fig8"] == ["assumption1"]
+    assert "fig3" not in v.numbers["meets"] and ev.result("fig3").status == "boundary"
+    # of the runs that meet every hypothesis only fig6-case2-boxA fails, and the search finds bounded designs for its
+    # x0 (none that tracks: pptc.semiglobal, tests/test_semiglobal.py)
+    assert v.numbers["not_ok"] == ["fig6-case2-boxA"]
+    sg_ = v.numbers["semiglobal"]
+    assert sg_["bounded"] > 0 and sg_["tracks"] == 0 and sg_["own"]["status"] == "boundary"
+    assert "H_2(0) = 0" in v.sentence and "none of the 42 designs tracks" in v.sentence
+
+
+def test_o1_proof_step(ev):
+    v = V(ev, "o1-proof-step")
+    assert v.holds is False and v.sentence.startswith("Does not follow as written (circular)")
+    for n in ("fig6-case2-boxA", "fig3"):
+        d = v.numbers[n]
+        deep = [a for a in d["at_levels"] if a["t"] is not None]
+        # the margin of eta_2 falls below 1e-3 in both runs (they end on x_2's boundary); Lambda_1 x margin stays
+        # near Lt_1/(2m): measured 17.2-19.9 (fig3) and 11-12.1 (fig6-case2-boxA), the same at 1000x tighter
+        # tolerances to 4 digits; |z_1| stays below 5 while Lambda_1 grows by more than 600x
+        assert d["status"] == "boundary" and deep[-1]["level"] == 1e-3
+        lm = [a["Lambda_times_margin"] for a in deep]
+        assert max(lm) < 1.3 * min(lm)
+        assert d["max_abs_z"] <= 5.0 + 1e-9 and deep[-1]["Lambda"] > 600 * d["Lambda_start"]
 
 
 def test_thm_o2(ev):
     v = V(ev, "thm-o2")
-    assert v.holds == "partly" and not v.numbers["crossed"] and "fig3" in v.numbers["reached"]
+    assert v.holds == "partly" and not v.numbers["crossed"] and v.numbers["reached"] == ["fig6-case2-boxA"]
+    assert "fig3" not in v.numbers["meets"]
 
 
 def test_thm_o3(ev):
     v = V(ev, "thm-o3")
-    assert v.holds is True and v.numbers["tracks"] == v.numbers["ok"]
+    assert v.holds == "only for the runs that end ok" and v.numbers["tracks"] == v.numbers["ok"]
+    assert v.numbers["semiglobal_tracks"] == 0
+
+
+def test_o2_initial(ev):
+    from pptc.simulate import check_initial_state
+
+    v = V(ev, "o2-initial")
+    assert v.holds == "only where |x_i(0)| S_i(0) is inside the box" and v.numbers["bad"] == []
+    # every run's states free at t = 0 have S_i(0) = 0 or a threshold above 1e40 (measured 2.69e42): closed form
+    assert all(r["threshold"] > 1e40 for r in v.numbers["rows"] if r["S0"] < 1.0)
+    ex = v.numbers["example"]
+    # S(0) = exp(-0.5^4/0.03) exactly (closed form of (15) before the first interval)
+    assert ex["S0"] == pytest.approx(math.exp(-0.5 ** 4 / 0.03), rel=1e-15) and ex["eta0"] > 1.0
+    # the simulator's initial check agrees: some run with that constraint on x_2 is refused at x_2(0) = ex["x0"]
+    from dataclasses import replace
+    from pptc.constraints import Constant, intermittent
+    run = RUNS["fig4-unconstrained"]
+    con = intermittent(Constant(1.0), Constant(1.0), [(0.5, 2.0)], 0.03, 2)
+    ctrl = replace(run, constraints=(run.constraints[0], con)).build()
+    assert check_initial_state(ctrl, [run.x0[0], ex["x0"]])[0] == "infeasible"
+    assert check_initial_state(ctrl, [run.x0[0], 0.9 / ex["S0"]])[0] == "ok"
 
 
 def test_lemma3(ev):
@@ -207,6 +294,11 @@ def test_thm_chain(ev):
     else:
         assert v.holds == "only in the corrected forms"
         assert all(not d["corrected_failing"] for d in v.numbers.values())
+        # in sample none of Example 1's corrected rows can fail (3 identities, 20 by construction); Example 2's
+        # 6 that can are (30) at step 3 (g_3 varies) and the sums containing it, (39), (41)-(44)
+        cf = {n: d["can_fail"] for n, d in v.numbers.items() if "can_fail" in d}
+        if cf:
+            assert cf["fig3-variant"]["tests something"] == 0 and cf["fig8"]["tests something"] > 0, cf
 
 
 def test_lemma1_run(ev):
@@ -239,7 +331,23 @@ def test_remark3(ev):
 
 
 def test_remark4(ev):
-    assert V(ev, "remark4").holds is None
+    from pptc.derivations import remark4_relaxation
+
+    v = V(ev, "remark4")
+    assert v.holds is True and v.numbers["implication"] == "varrho"  # sympy: RHS(7) - (-kappa_1 V) = rho
+    # V' + kappa_1 V = rho = 0.1 at every sample (relative differencing error measured 5.5e-10), so > 0
+    assert all(abs(e / 0.1 - 1) < 1e-6 for e in v.numbers["excess"])
+    # the bound [42]'s condition would force is far below this V after T (measured 1.11e-6 against 0.0428)
+    k = v.numbers["times"].index(4.5)
+    assert v.numbers["forced"][k] < 1e-3 * v.numbers["V"][k]
+    with pytest.raises(ValueError, match="`rho` must be positive"):
+        remark4_relaxation(rho=0.0)
+
+
+def test_remark4_ftppf(ev):
+    v = V(ev, "remark4-ftppf")
+    # a design claim: not decided; the count of maps is by construction (one per state)
+    assert v.holds is None and v.numbers["maps"] == {"Example 1": 2, "Example 2": 3}
 
 
 def test_remark5(ev):
@@ -249,9 +357,45 @@ def test_remark5(ev):
 
 def test_s_properties(ev):
     v = V(ev, "s-properties")
-    assert v.holds == "partly"
+    assert v.holds is True and v.sentence.startswith("Holds")
+    # the note: S_i' jumps at both gap ends (sympy, exact)
     jumps = v.numbers["gap_jumps"]
     assert [t for t, _, _ in jumps] == [3.0, 5.0] and jumps[0][2] == "-400"
+    # property 1 exactly (S = 1.0 in double on the intervals); property 2: shares measured 0.842, 0.808, 0.785
+    # on a 1e-4 grid (at most 7e-5 from the exact share), falling with sigma
+    assert v.numbers["S_on_max_dev"] == 0.0
+    share = list(v.numbers["share_below_0_01"].values())
+    assert 0.8 < share[0] < 0.85 and share == sorted(share, reverse=True)
+
+
+def test_eq20(ev):
+    from pptc.derivations import nmf_blowup
+
+    v = V(ev, "eq20")
+    assert v.holds == "for S_i > 0" and v.numbers["limits"] == ["oo", "-oo"]
+    for S, side, dist, chi, prod in v.numbers["toward"]:
+        # |chi| x distance -> B^2/(2m S), B = 2 (H) or 1 (L): at distance 1e-6 B relative error measured 5e-7
+        assert abs(prod[2] / ((4.0 if side == "H" else 1.0) / (4 * S)) - 1) < 1e-5
+        assert all(abs(b) > abs(a) for a, b in zip(chi, chi[1:]))
+    # bounded inside: the grid maximum is at the ends, equal to the closed form to rounding (measured < 1e-15)
+    assert all(abs(mx / bd - 1) < 1e-12 for _, _, mx, bd in v.numbers["compact"])
+    # S = 0: chi = x exactly, unbounded with eta = 0
+    assert all(chi == xi for xi, _, chi in v.numbers["s_zero"])
+    with pytest.raises(ValueError, match="`S_values` must lie in"):
+        nmf_blowup(S_values=(0.0,))
+
+
+def test_remark11_stf(ev):
+    from pptc.derivations import stf_at_T
+
+    v = V(ev, "remark11-stf")
+    assert v.holds == "only as unbounded at T" and v.numbers["left_limit"] == "oo"
+    # T/(T - t) at T - t = 1e-k is 4 x 10^k (relative rounding measured < 1e-7 at 1e-9)
+    for d, k in zip(v.numbers["distances"], v.numbers["singular"]):
+        assert k == pytest.approx(4.0 / d, rel=1e-6)
+    assert v.numbers["kappa_limits"] == ["1/varepsilon", "1/varepsilon"]
+    with pytest.raises(ValueError, match="`T` must be positive"):
+        stf_at_T(T=-1.0)
 
 
 def test_fig1_sigma(ev):
@@ -262,18 +406,50 @@ def test_fig1_sigma(ev):
     assert falls[0][0] == pytest.approx((0.01 * math.log(100)) ** 0.25)
 
 
+def test_remark5_continuous(ev):
+    v = V(ev, "remark5-continuous")
+    assert v.holds is True and [t for t, _ in v.numbers["rows"]] == [8.0, 18.0, 32.0, 42.0]
+    # a continuous law: the difference across t scales with d (ratio measured 1000 at every end, as
+    # 1e-6/1e-9 gives; a jump would give about 1); at d = 1e-9 it is 2e-7 to 2.4e-7, du/dt x 2d
+    assert all(abs(r / 1000 - 1) < 0.05 for r in v.numbers["ratio"])
+    assert all(b < 1e-6 for _, (a, b) in v.numbers["rows"])
+
+
+def test_remark6_nmf(ev):
+    v = V(ev, "remark6-nmf")
+    assert v.holds == "by construction" and v.sentence.startswith("Holds by construction")
+    for r in v.numbers.values():
+        # the law's chi is nmf of the state to rounding (measured < 1e-12 relative), and Theta_hat does not move it
+        assert r["max_rel_dev"] < 1e-12 and r["chi_unchanged"] == r["samples"] and r["alpha_changed"] > 0
+
+
 def test_remark7(ev):
     v = V(ev, "remark7")
     assert v.holds is True and v.numbers["max_rel_error"] < 1e-9
 
 
 def test_remark8(ev):
-    assert V(ev, "remark8").holds is True
+    from pptc.derivations import remark8_range
+
+    v = V(ev, "remark8")
+    assert v.holds is True and v.numbers["range"] == "Interval.Lopen(0, 1)"
+    # exact: chi = xi / Hm with Hm in (0, 1] rounds to |chi| >= |xi| (IEEE division is monotone)
+    assert v.numbers["grid_max_excess"] == 0.0 and v.numbers["max"] <= 0.0
+    assert v.numbers["equality_only_at_eta0"] and v.numbers["equality_points"] > 0
+    # [17]-[19]: p_max = (L + H)^2/4: 1.5625 at L = H = 1.25 (above 1), 0.01 at 0.1 (exact in binary to 1e-16)
+    p = {(L, H): pm for L, H, pm in v.numbers["p_at"]}
+    assert p[(1.25, 1.25)] == 1.5625 and abs(p[(0.1, 0.1)] - 0.01) < 1e-15
+    assert v.numbers["see"] == "abstract-boundaries"
+    with pytest.raises(ValueError, match="`m` must be a positive integer"):
+        remark8_range(m=0)
 
 
 def test_remark9_1(ev):
     v = V(ev, "remark9-1")
-    assert v.holds is True and v.numbers["after_T"] == 0.0 and v.numbers["before_T"] > 0
+    # the [20] twin is the same law with kappa = 1: after T (kbar_i = c_i in both) the two are equal to the last bit,
+    # which is why the verdict says 'by construction'
+    assert v.holds == "by construction" and v.numbers["after_T"] == 0.0 and v.numbers["before_T"] > 0
+    assert v.sentence.startswith("Holds by construction") and "not with [20]'s fixed-time design" in v.sentence
 
 
 def test_remark9_2(ev):
@@ -352,11 +528,16 @@ def test_fig5_ref20_settling(ev):
 
 
 def test_fig6_inside(ev):
-    assert V(ev, "fig6-inside").holds is True
+    # by construction: the [20] run is the PPTC law with kappa = 1; it tracks (metrics, not the sentence)
+    v = V(ev, "fig6-inside")
+    assert v.holds == "by construction" and "[20]'s fixed-time design" in v.sentence
+    assert ev.result("fig6-case1-ref20-boxA").status == "ok" and ev.tracks("fig6-case1-ref20-boxA")
 
 
 def test_fig6_outside(ev):
-    assert V(ev, "fig6-outside").holds is True and ev.result("fig6-case2-ref20-boxB").status == "infeasible"
+    v = V(ev, "fig6-outside")
+    assert v.holds == "by construction" and ev.result("fig6-case2-ref20-boxB").status == "infeasible"
+    assert "initial check" in v.sentence
 
 
 def test_fig6_any_x0(ev):
@@ -384,11 +565,13 @@ def test_fig10(ev):
 
 
 def test_fig11_inside(ev):
-    assert V(ev, "fig11-inside").holds is True
+    v = V(ev, "fig11-inside")
+    assert v.holds == "by construction" and ev.tracks("fig11-inside-ref20")
 
 
 def test_fig11_outside(ev):
-    assert V(ev, "fig11-outside").holds is True
+    v = V(ev, "fig11-outside")
+    assert v.holds == "by construction" and ev.result("fig11-outside-ref20").status == "infeasible"
 
 
 def test_fig11_any_x0(ev):
@@ -455,6 +638,23 @@ def test_alpha_outside_box_on_a_made_up_result():
 
     d = claims.alpha_outside_box(R())
     assert d["spans"] == [(0.0, 1.0), (3.0, 3.0)] and d["extreme"]["alpha"] == -5.0 and d["x_inside"]
+
+
+def test_alpha_outside_box_measures_the_physical_request():
+    class R:
+        t = np.array([0.0, 1.0, 2.0, 3.0])
+        alpha = np.array([[-5.0, -3.0, 0.2, 3.0]])
+        x = np.array([[0.0] * 4, [0.1, 0.1, 0.1, 0.1]])
+        S = np.array([[1.0] * 4, [1.0] * 4])
+        L = np.array([[1.0] * 4, [1.0] * 4])
+        H = np.array([[1.0] * 4, [2.0] * 4])
+        Hm = np.array([[1.0] * 4, [0.5, 0.2, 0.9, 0.5]])  # request = Hm_2 alpha_1 = -2.5, -0.6, 0.18, 1.5
+
+    d = claims.alpha_outside_box(R())
+    # a span runs to the first sample back inside (or the last sample): alpha_1 is outside at t = 0, 1, 3
+    assert d["spans"] == [(0.0, 2.0), (3.0, 3.0)]
+    assert d["request_spans"] == [(0.0, 1.0)] and d["request_last_out"] == 1.0  # the request only at t = 0
+    assert d["request_min_margin"] == pytest.approx(-1.5) and d["request_min_margin_t"] == 0.0
 
 
 def test_u_near_t_measures_around_T():

@@ -140,8 +140,11 @@ def test_fig9_verdicts_the_proposed_scheme_uses_less_input_and_energy(results, r
 
 def test_fig6_and_fig11_verdicts(results):
     for fig in ("fig6", "fig11"):
-        assert _verdict(results, fig, "[20] works")["holds"] is True
-        assert _verdict(results, fig, "[20] does not work")["holds"] is True
+        # by construction: the [20] runs are the PPTC law with kappa = 1, refused outside by the initial check
+        assert _verdict(results, fig, "[20] works")["holds"] == "by construction"
+        assert _verdict(results, fig, "[20] does not work")["holds"] == "by construction"
+        assert _verdict(results, fig, "[20] works")["sentence"].startswith("Holds by construction")
+        assert "initial check" in _verdict(results, fig, "[20] does not work")["sentence"]
         assert _verdict(results, fig, "the proposed scheme works")["holds"] == (
             "only with a deferred start of the constraints (Remark 9(3))")
 

@@ -132,6 +132,7 @@ Signals for the simulator
 mapping at the identity: chi = (e_1, x_2, ..., x_n) (the PPTC's chi_i with every Hm_i = 1),
 eta = S = 0, Hm = mu = 1, kappa = 1. The law is evaluated in plain-Python scalar arithmetic.
 """
+# erratum: remark4-47
 from __future__ import annotations
 
 import math
