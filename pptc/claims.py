@@ -474,24 +474,27 @@ def _v_unified(ev):
 
 # ---- Abstract: settling bound independent of the initial state
 def _sweep_x0_rows(example="Example 1"):
-    """The rows of the sweep of settling against T (:func:`pptc.sweepstudy.t_specs`) at the example's printed T, or
-    (None, why) when its table is not in :func:`pptc.sweepstudy.results_dir` (the sweep stage computes it)."""
+    """The rows of the sweep of settling against T (:func:`pptc.sweepstudy.t_specs`) at the example's printed T.
+
+    Read from the sweep page's table where the sweep stage has computed it; where it has not (another tolerance
+    scale, or this page run alone), the same initial states at the printed T alone are computed into the sweep
+    folder (about 1,000 runs; the states do not depend on the grid of T, so the rows are those of the full table)."""
+    from dataclasses import replace as _replace
+
     from . import sweepstudy as ss
     from .sweeps import read_table, table_path
 
     spec = ss.t_specs()[example]
-    path = table_path(spec, ss.results_dir())
-    if not path.is_file():
-        # no file name or folder in the sentence: they hold the source hash and the machine's path, and the page
-        # checks every number of a verdict sentence
-        return None, (f"its table (pptc.sweepstudy.t_specs) is not in the sweep folder (pptc.sweepstudy.results_dir); "
-                      f"the sweep stage, ./run.sh sweep, computes it: {spec.samples} initial states x T = "
-                      f"{', '.join(fmt(T) for T in ss.T_VALUES[example])} s")
-    tab = read_table(path)
     T0 = RUNS[ss.EXAMPLES[example]["base"]].params.T
+    path = table_path(spec, ss.results_dir())
+    if path.is_file():
+        tab, source = read_table(path), "the sweep page's table"
+    else:
+        tab = ss.run(_replace(spec, grid={"T": (T0,)}, label=spec.label + "-printed-T"))
+        source = "computed here, the sweep page's table being absent"
     rows = [r for r in tab.rows if r["T"] is not None and abs(r["T"] - T0) <= 1e-9 * T0]
     return {"rows": rows, "T": T0, "complete": tab.complete, "box": ss.EXAMPLES[example]["box"],
-            "base": ss.EXAMPLES[example]["base"]}, ""
+            "base": ss.EXAMPLES[example]["base"], "source": source}, ""
 
 
 def _v_settling_x0(ev):
@@ -514,7 +517,7 @@ def _v_settling_x0(ev):
         d = nums["sweep"]
         sweep_txt = (f"over the sweep of settling against T (page sweep_T: {d['states']} initial states drawn in "
                      f"{' x '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in sw['box'])}, {sw['base']}'s design and funnel, "
-                     f"T = {fmt(sw['T'])} s{'' if sw['complete'] else ', table incomplete'}), {d['failed']} states do not "
+                     f"T = {fmt(sw['T'])} s; {sw['source']}{'' if sw['complete'] else ', table incomplete'}), {d['failed']} states do not "
                      "end ok" + (f", all with x_1(0) <= {fmt(d['max_x0_1_failed'])} (every state that ends ok has x_1(0) "
                                  f">= {fmt(d['min_x0_1_ok'])})" if bad else "")
                      + f", and {d['late']} of those that end ok settle after T")
@@ -1436,8 +1439,7 @@ CLAIMS = (
     Claim("o1-proof-step", B, "Theorem, proof of O1", "from (24)-(26), alpha_i, u and Theta_hat_i are bounded, since z_i "
           "and Theta_tilde_i are", "fig6-case2-boxA (meets the hypotheses), fig3 (H_2(0) = 0)",
           "Lambda_i, alpha_i, z_i and the margin of eta_(i+1) along each run (pptc.analysis.o1_circular_step)",
-          _v_o1_proof, shown_on="backstepping", keys=("o1-circular",), needs="pptc.analysis.o1_circular_step",
-          reviewer=True),
+          _v_o1_proof, shown_on="backstepping", keys=("o1-circular",), reviewer=True),
     Claim("thm-o2", B, "Theorem, O2", "the intermittent state constraints are not transgressed, without the FC",
           "every run that meets the Theorem's hypotheses", "constraint margins at every constrained sample; runs that "
           "reach a boundary", _v_o2, shown_on="backstepping", keys=("o2",)),

@@ -149,17 +149,27 @@ def test_abstract_unified(ev):
     assert v.holds == "only with the listed changes" and v.numbers["same_class"]
 
 
-def test_abstract_settling_x0(ev):
+def test_abstract_settling_x0(ev, tmp_path, monkeypatch):
+    """With no sweep table the verdict computes the printed T's slice itself (here of a two-state spec of the same
+    kind, in a temporary sweep folder: x_1(0) = -10 fails, as on the parameters page, and 5 settles)."""
+    from pptc import sweepstudy as ss
+    from pptc.sweeps import SweepSpec
+
+    spec = SweepSpec("fig7-case1", grid={"T": (3.0, 4.0)}, x0s=((-10.0, 0.0), (5.0, 0.0)), after_T=ss.AFTER_T,
+                     label="settling-T-1")
+    monkeypatch.setenv(ss.RESULTS_ENV, str(tmp_path))
+    monkeypatch.setattr(ss, "t_specs", lambda samples=ss.SAMPLES: {"Example 1": spec})
     v = V(ev, "abstract-settling-x0")
     assert v.holds == "only semi-globally" and v.sentence.startswith("Holds only semi-globally")
+    assert "computed here" in v.sentence and list(tmp_path.glob("settling-T-1-printed-T-*.csv"))
+    d = v.numbers["sweep"]
+    assert d["states"] == 2 and d["failed"] == 1 and d["max_x0_1_failed"] == -10.0 and d["min_x0_1_ok"] == 5.0
     assert all(st <= T for _, _, st, T, _ in v.numbers["runs"])
     # (47)'s floor grows with V_n(0): 2.36 from [5.5, 5.2], 2.75 from [7.5, 5.2] (a law evaluation at t = 0, no
     # solver: rounding only)
     b = v.numbers["bound47"]
     assert b["fig7-case2"]["bound47_floor"] < b["fig7-case1"]["bound47_floor"]
     assert b["fig7-case1"]["eps_V0"] > 100 * b["fig7-case1"]["rho_over_c"]  # 14.2 against 0.08
-    if "sweep" not in v.numbers:  # no sweep table in this checkout: the sentence says what it needs
-        assert "sweep stage" in v.sentence
 
 
 def test_abstract_settling_x0_reads_the_sweep_table(tmp_path, monkeypatch):
