@@ -138,7 +138,8 @@ def test_fig4_verdicts_are_sentences_with_numbers_and_runs(fig4):
 
 def test_fig6_verdicts_say_which_run_ended_how(fig6):
     vs = verdicts("fig6", fig6)
-    assert vs[0]["sentence"].startswith("Holds: [20] works from case 1, inside the constraints: run "
+    # the [20] run is the proposed law with kappa = 1, so the verdict is marked as holding by construction
+    assert vs[0]["sentence"].startswith("Holds by construction: [20] works from case 1, inside the constraints: run "
                                         "fig6-case1-ref20-boxA ends ok")
     assert "run fig6-case2-ref20-boxB ends infeasible" in vs[1]["sentence"]
     s = vs[2]["sentence"]
