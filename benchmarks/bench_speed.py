@@ -33,9 +33,9 @@ import time
 
 import numpy as np
 
-from pptc.interop import simulate_iosys
-from pptc.scenarios import RUNS
-from pptc.simulate import simulate
+from pptc.sim.interop import simulate_iosys
+from pptc.paper.scenarios import RUNS
+from pptc.sim.simulate import simulate
 
 # The first run of each list whose library status is 'ok' is benchmarked. The first entry is
 # the run the targets were set for; the others are fall-backs of the same example and horizon.

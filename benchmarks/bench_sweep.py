@@ -29,7 +29,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from pptc.sweeps import SweepSpec, run_sweep, source_hash
+from pptc.studies.sweeps import SweepSpec, run_sweep, source_hash
 
 BASE = "fig7-case1"
 BOX = ((-8.0, 8.0), (-6.0, 6.0))

@@ -27,8 +27,8 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from pptc import widgets  # noqa: E402
-from pptc.scenarios import RUNS  # noqa: E402
+from pptc.present import widgets  # noqa: E402
+from pptc.paper.scenarios import RUNS  # noqa: E402
 
 # per example: the base run and the moves (control, value); each move starts from the base values
 MOVES = {

@@ -154,7 +154,7 @@ def _wrap(text: str, indent: str, first: str | None = None) -> str:
 
 # --------------------------------------------------------------------------- argument checks
 def _figures():
-    from .scenarios import FIGURES
+    from .paper.scenarios import FIGURES
 
     return FIGURES
 
@@ -203,8 +203,8 @@ def _check_dpi(text) -> int:
 
 def _check_runs(names) -> list:
     """The runs named by ``sensitivity --runs``, in the order given, without repeats."""
-    from .scenarios import RUNS
-    from .sensitivity import PLAN, _with
+    from .paper.scenarios import RUNS
+    from .studies.sensitivity import PLAN, _with
 
     bad = [n for n in names if n not in RUNS]
     if bad:
@@ -270,7 +270,7 @@ def _prepare_out(out: Path, text) -> Path:
 def simulate_run(run, dt: float = 0.01):
     """Simulate ``run``; an exception becomes a result with status 'failed' and its message
     (:func:`pptc.figures.simulate_run`)."""
-    from .figures import simulate_run as _simulate_run
+    from .present.figures import simulate_run as _simulate_run
 
     return _simulate_run(run, dt=dt)
 
@@ -297,7 +297,7 @@ def _tracking_counts(metrics_list) -> str:
 def _save(fig, out: Path, name: str, dpi: int, written: list | None = None):
     import matplotlib.pyplot as plt
 
-    from .records import save_figure
+    from .paper.records import save_figure
 
     paths = []
     try:
@@ -312,7 +312,7 @@ def _save(fig, out: Path, name: str, dpi: int, written: list | None = None):
 
 
 def _verdict_lines(verdicts) -> list[str]:
-    from .comparisons import verdict_sentence
+    from .paper.comparisons import verdict_sentence
 
     return [f"- {verdict_sentence(v)}" for v in verdicts]
 
@@ -323,10 +323,10 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
     Every file is written atomically; the JSON comes last. ``written`` (a list), if given, gets
     each path as soon as that file is in place, so that an interrupted caller knows what is there.
     """
-    from . import records
-    from .figures import draw
-    from .metrics import compute_metrics
-    from .scenarios import RUNS
+    from .paper import records
+    from .present.figures import draw
+    from .sim.metrics import compute_metrics
+    from .paper.scenarios import RUNS
 
     figure = _figures()[name]
     written = [] if written is None else written
@@ -362,14 +362,14 @@ def reproduce_figure(name: str, out: Path, bar=None, dpi: int = 150, written: li
                 bar.update(1)
         drawing = draw(name, results, title=True)
         rec = records.figure_record(figure, run_recs)
-        from .comparisons import COMPARISON_FIGURES, comparison_table, table_markdown, verdicts
+        from .paper.comparisons import COMPARISON_FIGURES, comparison_table, table_markdown, verdicts
 
         if name in COMPARISON_FIGURES:  # the metrics table and the claims, measured
             rows = comparison_table(figure, results)
             rec["comparison_table"] = rows
             rec["verdicts"] = verdicts(name, results)
             if name in ("fig4", "fig9"):  # the two laws at matched accuracy, over g_lower
-                from .comparisons import matched_verdict, tradeoff
+                from .paper.comparisons import matched_verdict, tradeoff
 
                 rec["verdicts"].append(matched_verdict(name, tradeoff(RUNS[f"{name}-unconstrained"],
                                                                       RUNS[f"{name}-ref47-g1"])))
@@ -480,7 +480,7 @@ def cmd_reproduce(args) -> int:
 # --------------------------------------------------------------------------- list, check
 def _feasibility_text(run) -> tuple[str, list[str]]:
     """('can run', []) or ('cannot run as given', issues) from pptc.feasibility.check_run (no simulation)."""
-    from .feasibility import check_run
+    from .paper.feasibility import check_run
 
     f = check_run(run)
     return ("can run" if f.ok else "cannot run as given"), list(f.issues)
@@ -491,7 +491,7 @@ def cmd_list(args) -> int:
     figs = _figures()
     total = sum(len(figs[n].runs) for n in names)
     bar = _progress(total, "simulate", disable=args.no_progress) if args.run else None
-    from .metrics import compute_metrics
+    from .sim.metrics import compute_metrics
 
     try:
         for name in names:
@@ -529,7 +529,7 @@ def cmd_list(args) -> int:
 
 def cmd_check(args) -> int:
     """Feasibility of every run's data against its own constraints (pptc.feasibility)."""
-    from .feasibility import check_run
+    from .paper.feasibility import check_run
 
     names = _figure_names(args.figures)
     figs = _figures()
@@ -553,7 +553,7 @@ def sensitivity_markdown(rows) -> str:
     ``[v]``; ``—`` is "not run" (refused at t = 0), ``none`` / ``n/a`` "does not exist" / "not
     measurable", ``free`` a state without a constraint. The legend of the marks is under the table.
     """
-    from .comparisons import HEADERS, margin_header, metric_cell, status_cell, table_legend, tracks_cell, u0_cell
+    from .paper.comparisons import HEADERS, margin_header, metric_cell, status_cell, table_legend, tracks_cell, u0_cell
 
     n = max((len(r.get("min_margin") or []) for r in rows), default=0)
     head = (["run", "parameter", "value", HEADERS["status"], HEADERS["tracks"], HEADERS["max_abs_e1_after_T"],
@@ -576,9 +576,9 @@ def cmd_sensitivity(args) -> int:
     """The plan of pptc.sensitivity on Example 1 and Example 2, as JSON and a Markdown table."""
     import json
 
-    from . import records
-    from .records import sanitize  # strict JSON (null for non-finite)
-    from .sensitivity import PLAN, choose_g_lower, run_sensitivity
+    from .paper import records
+    from .paper.records import sanitize  # strict JSON (null for non-finite)
+    from .studies.sensitivity import PLAN, choose_g_lower, run_sensitivity
 
     runs = _check_runs(args.runs)
     out = _prepare_out(_check_out(args.out), args.out)
@@ -664,8 +664,8 @@ def _sweep_spec(args):
     """The SweepSpec of the command line, every value checked with its flag named (UsageError)."""
     from dataclasses import replace
 
-    from .scenarios import RUNS
-    from .sweeps import SweepSpec
+    from .paper.scenarios import RUNS
+    from .studies.sweeps import SweepSpec
 
     if args.run not in RUNS:
         raise UsageError(f"unknown run {_shown(args.run)}{_suggest(args.run, RUNS)}; `python -m pptc list` shows the "
@@ -735,7 +735,7 @@ def _sweep_spec(args):
 
 def _check_existing_table(out: Path, spec, fresh: bool):
     """A table already at --out must be this sweep's (resumed) unless --fresh (replaced)."""
-    from .sweeps import SweepError, read_table, source_hash
+    from .studies.sweeps import SweepError, read_table, source_hash
 
     if fresh or not out.exists():
         return 0
@@ -803,7 +803,7 @@ def sweep_summary(table, spec, wall: float, new: int, where: str) -> str:
 
 def cmd_sweep(args) -> int:
     """A grid or a random sample of one run (pptc.sweeps), in parallel, into one resumable table."""
-    from .sweeps import SweepError, SweepInterrupted, run_sweep, source_hash
+    from .studies.sweeps import SweepError, SweepInterrupted, run_sweep, source_hash
 
     spec = _sweep_spec(args)
     out = _check_sweep_out(args.out)
@@ -816,7 +816,7 @@ def cmd_sweep(args) -> int:
         _check_address(args.scheduler)
     had = _check_existing_table(out, spec, args.fresh)
     client = _connect(args.scheduler) if args.scheduler is not None else None
-    from .sweeps import default_workers
+    from .studies.sweeps import default_workers
 
     where = (f"on the Dask cluster {args.scheduler}" if client is not None
              else f"with {workers or default_workers()} worker{'s' if (workers or default_workers()) > 1 else ''}")

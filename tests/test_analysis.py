@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from pptc import analysis as A
-from pptc.functions import kappa_log_rate
-from pptc.scenarios import RUNS
+from pptc.paper import analysis as A
+from pptc.core.functions import kappa_log_rate
+from pptc.paper.scenarios import RUNS
 
 
 # --------------------------------------------------------------------------- Lemmas 3 and 4

@@ -12,9 +12,10 @@ import warnings
 import numpy as np
 import pytest
 
-from pptc import claims, paramstudy as ps
-from pptc.functions import MISPRINTS as FUNCTION_MISPRINTS
-from pptc.scenarios import RUNS
+from pptc.verdicts import claims
+from pptc.studies import paramstudy as ps
+from pptc.core.functions import MISPRINTS as FUNCTION_MISPRINTS
+from pptc.paper.scenarios import RUNS
 
 
 @pytest.fixture(autouse=True)
@@ -166,8 +167,8 @@ def test_abstract_settling_x0_reads_the_sweep_table(tmp_path, monkeypatch):
     """The verdict reads the settling-against-T table through pptc.sweepstudy: a two-state table of the same kind
     (fig7-case1 at T = 4) in a temporary sweep folder, one state that fails (x_1(0) = -10, as on the parameters
     page) and one that settles."""
-    from pptc import sweepstudy as ss
-    from pptc.sweeps import SweepSpec
+    from pptc.studies import sweepstudy as ss
+    from pptc.studies.sweeps import SweepSpec
 
     spec = SweepSpec("fig7-case1", grid={"T": (4.0,)}, x0s=((-10.0, 0.0), (5.0, 0.0)), after_T=ss.AFTER_T,
                      label="settling-T-1")
@@ -247,7 +248,7 @@ def test_thm_o3(ev):
 
 
 def test_o2_initial(ev):
-    from pptc.simulate import check_initial_state
+    from pptc.sim.simulate import check_initial_state
 
     v = V(ev, "o2-initial")
     assert v.holds == "only where |x_i(0)| S_i(0) is inside the box" and v.numbers["bad"] == []
@@ -258,7 +259,7 @@ def test_o2_initial(ev):
     assert ex["S0"] == pytest.approx(math.exp(-0.5 ** 4 / 0.03), rel=1e-15) and ex["eta0"] > 1.0
     # the simulator's initial check agrees: some run with that constraint on x_2 is refused at x_2(0) = ex["x0"]
     from dataclasses import replace
-    from pptc.constraints import Constant, intermittent
+    from pptc.core.constraints import Constant, intermittent
     run = RUNS["fig4-unconstrained"]
     con = intermittent(Constant(1.0), Constant(1.0), [(0.5, 2.0)], 0.03, 2)
     ctrl = replace(run, constraints=(run.constraints[0], con)).build()
@@ -331,7 +332,7 @@ def test_remark3(ev):
 
 
 def test_remark4(ev):
-    from pptc.derivations import remark4_relaxation
+    from pptc.paper.derivations import remark4_relaxation
 
     v = V(ev, "remark4")
     assert v.holds is True and v.numbers["implication"] == "varrho"  # sympy: RHS(7) - (-kappa_1 V) = rho
@@ -369,7 +370,7 @@ def test_s_properties(ev):
 
 
 def test_eq20(ev):
-    from pptc.derivations import nmf_blowup
+    from pptc.paper.derivations import nmf_blowup
 
     v = V(ev, "eq20")
     assert v.holds == "for S_i > 0" and v.numbers["limits"] == ["oo", "-oo"]
@@ -386,7 +387,7 @@ def test_eq20(ev):
 
 
 def test_remark11_stf(ev):
-    from pptc.derivations import stf_at_T
+    from pptc.paper.derivations import stf_at_T
 
     v = V(ev, "remark11-stf")
     assert v.holds == "only as unbounded at T" and v.numbers["left_limit"] == "oo"
@@ -429,7 +430,7 @@ def test_remark7(ev):
 
 
 def test_remark8(ev):
-    from pptc.derivations import remark8_range
+    from pptc.paper.derivations import remark8_range
 
     v = V(ev, "remark8")
     assert v.holds is True and v.numbers["range"] == "Interval.Lopen(0, 1)"

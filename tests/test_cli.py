@@ -1,4 +1,4 @@
-"""The command line and the records it writes (pptc/__main__.py, pptc/records.py)."""
+"""The command line and the records it writes (pptc/__main__.py, pptc/paper/records.py)."""
 import csv
 import json
 import math
@@ -12,10 +12,10 @@ matplotlib.use("Agg")
 import numpy as np
 import pytest
 
-from pptc import records
+from pptc.paper import records
 from pptc.__main__ import main, simulate_run
-from pptc.scenarios import FIG1_INTERVALS, FIG1_SIGMAS, FIGURES, RUNS, Run
-from pptc.simulate import STATUSES
+from pptc.paper.scenarios import FIG1_INTERVALS, FIG1_SIGMAS, FIGURES, RUNS, Run
+from pptc.sim.simulate import STATUSES
 
 REPRODUCED = ("fig1", "fig3", "fig8")
 RUN_KEYS = {"name": str, "controller": str, "as_printed": bool, "changes": list, "status": str, "message": str,
@@ -223,7 +223,7 @@ def test_list_without_running_names_all_twelve_with_feasibility_verdicts(capsys,
 
 
 def test_list_wraps_long_messages_between_words(capsys):
-    from pptc.feasibility import check_run
+    from pptc.paper.feasibility import check_run
 
     assert main(["list", "fig4"]) == 0
     text = capsys.readouterr().out

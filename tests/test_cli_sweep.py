@@ -14,7 +14,7 @@ import time
 import pytest
 
 from pptc.__main__ import main
-from pptc.sweeps import SweepSpec, read_table, run_sweep, source_hash
+from pptc.studies.sweeps import SweepSpec, read_table, run_sweep, source_hash
 
 SMALL = ["fig7-case1", "--x0-box", "-8", "8", "-6", "6", "--samples", "3", "--seed", "7", "--T", "0.5", "1",
          "--after-T", "1", "--no-progress"]

@@ -12,10 +12,10 @@ import warnings
 import numpy as np
 import pytest
 
-from pptc.baselines import Ref20, build
-from pptc.controller import PPTC
-from pptc.metrics import compute_metrics
-from pptc.scenarios import FIGURES, RUNS
+from pptc.core.baselines import Ref20, build
+from pptc.core.controller import PPTC
+from pptc.sim.metrics import compute_metrics
+from pptc.paper.scenarios import FIGURES, RUNS
 
 
 @pytest.fixture(scope="module")
@@ -108,7 +108,7 @@ def test_fig11_ref20_inside_works_outside_is_infeasible_proposed_deferred_works(
 
 # ----------------------------------------------------------------------------- the verdicts
 def _verdict(results, fig, claim_start, against=None):
-    from pptc.comparisons import verdicts
+    from pptc.paper.comparisons import verdicts
 
     vs = [v for v in verdicts(fig, results) if v["claim"].startswith(claim_start)
           and (against is None or v.get("against") == against)]
@@ -163,7 +163,7 @@ def test_comparison_runs_share_plant_reference_initial_state_and_solver():
 def test_initial_input_at_matched_tracking_accuracy(fig, expected, bound):
     """Both laws over g_lower: at the error [47] reaches with g_lower = 1, the proposed |u(0)| is
     6.6 times [47]'s on Example 1 and half of it on Example 2 (measured)."""
-    from pptc.comparisons import matched_verdict, tradeoff
+    from pptc.paper.comparisons import matched_verdict, tradeoff
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

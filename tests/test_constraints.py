@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from pptc import functions as F
-from pptc.constraints import (Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint,
+from pptc.core import functions as F
+from pptc.core.constraints import (Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint,
                               deferred, full_state, funnel, intermittent, unconstrained)
 
 INF = math.inf

@@ -8,11 +8,11 @@ import numpy as np
 import pytest
 from scipy.optimize import minimize_scalar
 
-from pptc import functions as F
-from pptc.constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, funnel, intermittent, unconstrained
-from pptc.controller import PPTC, PPTCParams, design_constants, lemma4_sigma
-from pptc.fuzzy import FuzzyBasis, basis_norm2
-from pptc.systems import EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, example1, example2
+from pptc.core import functions as F
+from pptc.core.constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, funnel, intermittent, unconstrained
+from pptc.core.controller import PPTC, PPTCParams, design_constants, lemma4_sigma
+from pptc.core.fuzzy import FuzzyBasis, basis_norm2
+from pptc.core.systems import EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, example1, example2
 
 from conftest import ex1_intermittent_controller, ex2_funnel_controller, ex2_intermittent_controller
 
@@ -25,7 +25,7 @@ def _per_state(v, n):
 
 
 def reference_law(ctrl: PPTC, t, X, TH):
-    """(24)-(26) as listed in pptc/controller.py's docstring, vectorised over samples.
+    """(24)-(26) as listed in pptc/core/controller.py's docstring, vectorised over samples.
 
     t: (N,), X: (n, N) plant states, TH: (n, N) estimates. Returns u (N,), dTheta/dt (n, N).
     Built only from pptc.functions, pptc.fuzzy.basis_norm2 and the problem data.

@@ -12,10 +12,10 @@ import pytest
 import sympy as sp
 from scipy.optimize import brentq
 
-from pptc import derivations as D
-from pptc import functions as F
-from pptc.constraints import Constant, Sinusoid, intermittent
-from pptc.systems import EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, example1, example2
+from pptc.paper import derivations as D
+from pptc.core import functions as F
+from pptc.core.constraints import Constant, Sinusoid, intermittent
+from pptc.core.systems import EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, example1, example2
 
 INF = math.inf
 FIG1 = ((2.0, 3.0), (5.0, 6.0))

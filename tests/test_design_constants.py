@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from pptc import functions as F
-from pptc.controller import design_constants
-from pptc.fuzzy import basis_norm2
-from pptc.scenarios import RUNS
+from pptc.core import functions as F
+from pptc.core.controller import design_constants
+from pptc.core.fuzzy import basis_norm2
+from pptc.paper.scenarios import RUNS
 
 
 @pytest.mark.parametrize("name", ["fig3-variant", "fig8"])
@@ -38,8 +38,8 @@ def test_a_boundary_not_positive_inside_an_active_interval_is_refused():
     import math
     from dataclasses import replace
 
-    from pptc.constraints import Custom, intermittent
-    from pptc.simulate import simulate
+    from pptc.core.constraints import Custom, intermittent
+    from pptc.sim.simulate import simulate
 
     run = RUNS["fig3-variant"]
     dips = Custom(lambda t: 1.0 - 0.1 * t, lambda t: -0.1, label="1 - 0.1 t")  # 0 at t = 10

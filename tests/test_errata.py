@@ -27,36 +27,37 @@ from pathlib import Path
 
 import pytest
 
-from pptc import claims
+import pptc
+from pptc.verdicts import claims
 
 ROOT = Path(__file__).resolve().parents[1]
 MARKER = re.compile(r"#\s*erratum:\s*([A-Za-z0-9_\-]+(?:\s*,\s*[A-Za-z0-9_\-]+)*)")
 WORDS = re.compile(r"[Mm]isprint|[Cc]orrected|[Gg]arbled|\b[Aa]s printed")
 FORM_NAME = re.compile(r"""["']corrected["']""")  # the name of a reading (form="corrected"), not a correction
 IN_CODE = re.compile(r"\bpptc(?:\.[A-Za-z_][A-Za-z0-9_]*)+")
-SKIP_FILES = {"pptc/claims.py"}  # the registry itself: its text is the errata
+SKIP_FILES = {"pptc/verdicts/claims.py"}  # the registry itself: its text is the errata
 
 #: definitions (and module-level text) whose words "as printed"/"corrected" are not a correction of the paper
 NOT_A_CORRECTION = {
     "pptc/__main__.py::<module>": "'can each run work as printed?': the paper's data, unchanged",
     "pptc/__main__.py::cmd_list": "'as printed' labels runs that use the paper's data",
     "pptc/__main__.py::build_parser": "help text of `check`: the paper's data",
-    "pptc/comparisons.py::comparison_table": "a column saying whether a run uses the paper's data",
-    "pptc/controller.py::<module>": "'Z_1 as printed below (28)': the paper's form, used unchanged",
-    "pptc/feasibility.py::<module>": "'can a scenario run as printed': the paper's data",
-    "pptc/pages.py::<module>": "'why a run cannot work as printed': the paper's data",
-    "pptc/pages.py::feasibility_story": "the paper's data",
-    "pptc/report.py::run_kind": "'as printed' labels runs that use the paper's data",
-    "pptc/report.py::run_outcome": "outcome labels of runs with the paper's data",
-    "pptc/report.py::summary_markdown": "a column saying whether a run uses the paper's data",
-    "pptc/report.py::tolerance_nudge": "'fig3 as printed': a run with the paper's data",
-    "pptc/simulate.py::<module>": "'fig3 as printed': a run with the paper's data",
-    "pptc/analysis.py::inequality_markdown": "renders rows of both readings; the rows carry the markers",
-    "pptc/analysis.py::misprints_markdown": "renders MISPRINTS_III, whose entries the records cover",
-    "pptc/analysis.py::classify_rows": "'weaker than the corrected (45)': compares the two readings of a row",
-    "pptc/analysis.py::out_of_sample": "'every corrected row': the reading a row checks",
-    "pptc/analysis.py::out_of_sample_markdown": "'a row per corrected inequality': the reading a row checks",
-    "pptc/semiglobal.py::<module>": "'c_2 as printed': the paper's value, in a grid of designs",
+    "pptc/paper/comparisons.py::comparison_table": "a column saying whether a run uses the paper's data",
+    "pptc/core/controller.py::<module>": "'Z_1 as printed below (28)': the paper's form, used unchanged",
+    "pptc/paper/feasibility.py::<module>": "'can a scenario run as printed': the paper's data",
+    "pptc/present/pages.py::<module>": "'why a run cannot work as printed': the paper's data",
+    "pptc/present/pages.py::feasibility_story": "the paper's data",
+    "pptc/present/report.py::run_kind": "'as printed' labels runs that use the paper's data",
+    "pptc/present/report.py::run_outcome": "outcome labels of runs with the paper's data",
+    "pptc/present/report.py::summary_markdown": "a column saying whether a run uses the paper's data",
+    "pptc/present/report.py::tolerance_nudge": "'fig3 as printed': a run with the paper's data",
+    "pptc/sim/simulate.py::<module>": "'fig3 as printed': a run with the paper's data",
+    "pptc/paper/analysis.py::inequality_markdown": "renders rows of both readings; the rows carry the markers",
+    "pptc/paper/analysis.py::misprints_markdown": "renders MISPRINTS_III, whose entries the records cover",
+    "pptc/paper/analysis.py::classify_rows": "'weaker than the corrected (45)': compares the two readings of a row",
+    "pptc/paper/analysis.py::out_of_sample": "'every corrected row': the reading a row checks",
+    "pptc/paper/analysis.py::out_of_sample_markdown": "'a row per corrected inequality': the reading a row checks",
+    "pptc/studies/semiglobal.py::<module>": "'c_2 as printed': the paper's value, in a grid of designs",
 }
 
 
@@ -113,6 +114,8 @@ def _ids_in(info, qualname=None):
 def _resolve(files, dotted):
     """(file, qualname or None for a module) of a dotted ``pptc...`` name, or None."""
     parts = dotted.split(".")
+    if len(parts) > 1 and parts[1] in pptc.FLAT_NAMES:  # the flat name the records print: pptc.<floor>.<name>
+        parts.insert(1, pptc.FLAT_NAMES[parts[1]])
     for k in range(len(parts), 0, -1):
         base = "/".join(parts[:k])
         for rel in (f"{base}.py", f"{base}/__init__.py"):
@@ -223,25 +226,25 @@ def _append(path: Path, text: str):
 
 
 def test_a_marker_naming_no_record_is_reported(copy):
-    _append(copy / "pptc" / "functions.py", "\n\ndef _planted(x):\n    return x  # erratum: eq99-planted\n")
+    _append(copy / "pptc" / "core" / "functions.py", "\n\ndef _planted(x):\n    return x  # erratum: eq99-planted\n")
     rep = errata_report(copy)
     assert any("eq99-planted" in s and "functions.py" in s for s in rep["unknown"]), rep["unknown"]
 
 
 def test_an_unlisted_correction_is_reported(copy):
-    _append(copy / "pptc" / "functions.py",
+    _append(copy / "pptc" / "core" / "functions.py",
             '\n\ndef _planted_fix(x):\n    """(99) corrected: the printed sign is wrong."""\n    return -x\n')
     rep = errata_report(copy)
-    assert "pptc/functions.py::_planted_fix (line" in " ".join(rep["unlisted"]), rep["unlisted"]
+    assert "pptc/core/functions.py::_planted_fix (line" in " ".join(rep["unlisted"]), rep["unlisted"]
     # the same function with a marker naming a record passes
-    _append(copy / "pptc" / "functions.py",
+    _append(copy / "pptc" / "core" / "functions.py",
             '\n\ndef _planted_fix2(x):\n    """(28) corrected."""\n    return x  # erratum: eq28-p1\n')
     rep = errata_report(copy)
     assert not any("_planted_fix2" in s for s in rep["unlisted"] + rep["unknown"])
 
 
 def test_a_removed_marker_is_reported(copy):
-    f = copy / "pptc" / "controller.py"
+    f = copy / "pptc" / "core" / "controller.py"
     src = f.read_text(encoding="utf-8")
     assert "# erratum: eq25-sigma" in src
     f.write_text(src.replace("# erratum: eq25-sigma", "#"), encoding="utf-8")

@@ -1,4 +1,4 @@
-"""pptc/figures.py: the paper's figures as a reader can read them, and captions built from the run data."""
+"""pptc/present/figures.py: the paper's figures as a reader can read them, and captions built from the run data."""
 import re
 
 import matplotlib
@@ -9,9 +9,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pytest
 
-from pptc import figures, plotting
-from pptc.comparisons import fmt
-from pptc.scenarios import FIGURES, RUNS
+from pptc.present import figures
+from pptc.sim import plotting
+from pptc.paper.comparisons import fmt
+from pptc.paper.scenarios import FIGURES, RUNS
 
 SIMULATION_FIGURES = [name for name, f in FIGURES.items() if f.kind == "simulation"]
 

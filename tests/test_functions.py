@@ -8,8 +8,8 @@ from fractions import Fraction
 import numpy as np
 import pytest
 
-from pptc import functions as F
-from pptc.constraints import Constant, Sinusoid, StateConstraint, unconstrained
+from pptc.core import functions as F
+from pptc.core.constraints import Constant, Sinusoid, StateConstraint, unconstrained
 
 INF = math.inf
 

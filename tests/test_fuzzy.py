@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from pptc.fuzzy import FuzzyBasis, basis, basis_norm2
+from pptc.core.fuzzy import FuzzyBasis, basis, basis_norm2
 
 
 def _centres_widths(rng, m, d):

@@ -15,12 +15,12 @@ import pytest
 
 import control  # pinned in requirements.txt: a missing install fails here, never skips
 
-from pptc.constraints import Constant, full_state, unconstrained
-from pptc.controller import PPTC
-from pptc.interop import closed_loop_iosys, controller_iosys, plant_iosys, simulate_iosys
-from pptc.scenarios import PAR1, RUNS
-from pptc.simulate import simulate
-from pptc.systems import EXAMPLE1_REFERENCE, example1
+from pptc.core.constraints import Constant, full_state, unconstrained
+from pptc.core.controller import PPTC
+from pptc.sim.interop import closed_loop_iosys, controller_iosys, plant_iosys, simulate_iosys
+from pptc.paper.scenarios import PAR1, RUNS
+from pptc.sim.simulate import simulate
+from pptc.core.systems import EXAMPLE1_REFERENCE, example1
 
 RTOL, ATOL = 1e-9, 1e-11  # requested of BOTH solvers
 # Accepted difference, relative to each signal's peak |value| over the run (at least 1):

@@ -4,9 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from pptc.claims import _below
-from pptc.paramstudy import fmt, fmt_known
-from pptc.report import checked_cells, tolerance_nudge
+from pptc.verdicts.claims import _below
+from pptc.studies.paramstudy import fmt, fmt_known
+from pptc.present.report import checked_cells, tolerance_nudge
 
 BOOK = Path(__file__).resolve().parents[1] / "book"
 

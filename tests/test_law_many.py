@@ -15,10 +15,10 @@ import pytest
 
 from pptc import PPTC, Constant, Custom, ExpApproach, FunctionReference, Hyperbolic, PiecewiseReference, Sinusoid
 from pptc import SumOfSines, intermittent, simulate
-from pptc.fuzzy import FuzzyBasis
-from pptc.scenarios import RUNS
+from pptc.core.fuzzy import FuzzyBasis
+from pptc.paper.scenarios import RUNS
 
-sim = importlib.import_module("pptc.simulate")
+sim = importlib.import_module("pptc.sim.simulate")
 RTOL = 1e-12
 KEYS_1 = ("u", "yd", "yd_dot", "kappa")
 KEYS_N = ("z", "alpha", "Lambda", "chi", "eta", "Hm", "mu", "S", "dtheta")
@@ -80,7 +80,7 @@ def test_the_fuzzy_norm_from_sums_and_vectorised(basis, rng):
     many = basis.norm2_many(Z.sum(axis=1), (Z * Z).sum(axis=1), 4)
     np.testing.assert_allclose(sums, scalar, rtol=1e-13)
     np.testing.assert_allclose(many, scalar, rtol=1e-13)
-    from pptc.fuzzy import basis_norm2
+    from pptc.core.fuzzy import basis_norm2
 
     ref = basis_norm2(Z, basis.centres(4), basis.widths)  # the reference version of Lemma 2
     np.testing.assert_allclose(many, ref, rtol=1e-12)

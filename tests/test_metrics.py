@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from pptc.metrics import METRIC_KEYS, compute_metrics, constraint_margins, settling_time
-from pptc.simulate import SimulationResult
+from pptc.sim.metrics import METRIC_KEYS, compute_metrics, constraint_margins, settling_time
+from pptc.sim.simulate import SimulationResult
 
 
 def synthetic(t, e1, u=None, S=None, L=None, H=None, x2=None, T=None):
@@ -139,7 +139,7 @@ def test_metrics_of_a_stopped_run_cover_its_finite_prefix():
     over the samples before that one, and says so in its horizon."""
     import dataclasses
 
-    from pptc.scenarios import RUNS
+    from pptc.paper.scenarios import RUNS
 
     res = RUNS["fig3"].simulate()  # stops at x_2's boundary near t = 17.8 s
     assert res.status == "boundary"
@@ -154,8 +154,8 @@ def test_metrics_of_a_stopped_run_cover_its_finite_prefix():
 def test_default_tolerance_is_five_percent_of_the_reference():
     import dataclasses
 
-    from pptc.metrics import default_tolerance
-    from pptc.scenarios import RUNS
+    from pptc.sim.metrics import default_tolerance
+    from pptc.paper.scenarios import RUNS
 
     res = RUNS["fig12"].simulate()
     assert default_tolerance(res) == res.meta["tolerance"]

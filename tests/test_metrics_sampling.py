@@ -3,9 +3,9 @@ import warnings
 
 import pytest
 
-from pptc.metrics import compute_metrics
-from pptc.scenarios import RUNS
-from pptc.simulate import sample_grid, simulate
+from pptc.sim.metrics import compute_metrics
+from pptc.paper.scenarios import RUNS
+from pptc.sim.simulate import sample_grid, simulate
 
 
 def test_sample_grid_is_uniform_dt_plus_geometric_refinement():

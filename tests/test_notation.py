@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import pytest
 
-from pptc import notation as N
-from pptc.scenarios import get_run
+from pptc.core import notation as N
+from pptc.paper.scenarios import get_run
 
 
 @pytest.mark.parametrize("name", sorted({n for e in N.NOTATION for n in e.pptc}))

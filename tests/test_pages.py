@@ -6,9 +6,9 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from pptc import pages
-from pptc import scenarios as sc
-from pptc.scenarios import Figure
+from pptc.present import pages
+from pptc.paper import scenarios as sc
+from pptc.paper.scenarios import Figure
 
 
 def _table_rows(md):
@@ -181,7 +181,7 @@ def test_stop_summary_names_the_state_on_its_boundary(short_runs):
 
 
 def test_ref47_gain_table_matches_gain_constants():
-    from pptc.baselines.ref47 import gain_constants
+    from pptc.core.baselines.ref47 import gain_constants
 
     run = sc.get_run("fig4-ref47-g1")
     md = pages.ref47_gain_table([run], caption="c")
@@ -200,7 +200,7 @@ def test_tradeoff_table_and_plot():
     rows = _table_rows(pages.tradeoff_table({"fig4": trade}, caption="c", tolerances={"fig4": 0.05}))[1:]
     assert len(rows) == 4 and rows[0][4] == "0.06 (above)" and rows[1][4] == "0.03 (within)"
     assert rows[3][3] == "failed" and rows[3][4] == "n/a"
-    from pptc.comparisons import matched_accuracy
+    from pptc.paper.comparisons import matched_accuracy
 
     m = matched_accuracy(trade)
     h = pages.plot_tradeoff({"fig4": trade}, {"fig4": m}, tolerances={"fig4": 0.05})
@@ -242,7 +242,7 @@ def test_transpose_table_swaps_rows_and_columns_and_keeps_escaped_pipes():
 
 
 def test_comparison_table_is_the_comparisons_table_transposed():
-    from pptc import comparisons
+    from pptc.paper import comparisons
 
     runs = (sc.get_run("fig11-outside"), replace(sc.get_run("fig11-inside"), t_final=4.0))
     fig = Figure("fig11", "t", runs)
@@ -346,7 +346,7 @@ def test_every_sweep_axis_symbol_renders_in_mathtext():
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from pptc.sweepstudy import AXIS_WORDS
+    from pptc.studies.sweepstudy import AXIS_WORDS
 
     for key, word in AXIS_WORDS.items():
         fig, ax = plt.subplots(figsize=(2, 1))

@@ -10,10 +10,10 @@ import warnings
 import numpy as np
 import pytest
 
-from pptc import paramstudy as ps
-from pptc.constraints import Constant, Sinusoid
-from pptc.metrics import compute_metrics
-from pptc.scenarios import RUNS
+from pptc.studies import paramstudy as ps
+from pptc.core.constraints import Constant, Sinusoid
+from pptc.sim.metrics import compute_metrics
+from pptc.paper.scenarios import RUNS
 
 
 @pytest.fixture(autouse=True)

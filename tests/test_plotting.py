@@ -1,4 +1,4 @@
-"""pptc/plotting.py: generic drawing, data in and artists out; no knowledge of the paper's figures."""
+"""pptc/sim/plotting.py: generic drawing, data in and artists out; no knowledge of the paper's figures."""
 import ast
 import math
 import re
@@ -16,9 +16,9 @@ import pytest
 
 from pptc import (PPTC, HighOrderSystem, Hyperbolic, PPTCParams, SumOfSines, funnel, plotting, simulate,
                   unconstrained)
-from pptc.constraints import Constant, intermittent
-from pptc.functions import stretch
-from pptc.systems import EXAMPLE1_REFERENCE
+from pptc.core.constraints import Constant, intermittent
+from pptc.core.functions import stretch
+from pptc.core.systems import EXAMPLE1_REFERENCE
 
 PLOTTING = Path(plotting.__file__)
 
@@ -53,8 +53,8 @@ def res4():
 
 # --------------------------------------------------------------------------- the one-way flow
 def test_import_selects_no_backend_and_knows_no_scenario():
-    code = ("import sys, pptc.plotting as p; assert 'matplotlib.pyplot' not in sys.modules; "
-            "assert 'pptc.scenarios' not in sys.modules and 'pptc.figures' not in sys.modules, "
+    code = ("import sys, pptc.sim.plotting as p; assert 'matplotlib.pyplot' not in sys.modules; "
+            "assert 'pptc.paper.scenarios' not in sys.modules and 'pptc.present.figures' not in sys.modules, "
             "sorted(m for m in sys.modules if m.startswith('pptc'))")
     subprocess.run([sys.executable, "-c", code], check=True, timeout=60)
 
@@ -68,13 +68,13 @@ def test_source_imports_neither_scenarios_nor_figures():
 
 
 def test_drawing_a_result_imports_no_scenario():
-    code = ("import sys, matplotlib; matplotlib.use('Agg'); import pptc, pptc.plotting as p; "
-            "from pptc.constraints import Constant, intermittent; "
+    code = ("import sys, matplotlib; matplotlib.use('Agg'); import pptc, pptc.sim.plotting as p; "
+            "from pptc.core.constraints import Constant, intermittent; "
             "sys.path.insert(0, 'tests'); import conftest as c; "
             "r = pptc.simulate(c.ex1_intermittent_controller(), c.EX1_X0, 2.0); "
             "p.plot_result(r); p.plot_stretching((0.01,), ((1.0, 2.0),), 2, (0.0, 3.0)); "
-            "assert 'pptc.scenarios' not in sys.modules and 'pptc.figures' not in sys.modules")
-    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=PLOTTING.parents[1])
+            "assert 'pptc.paper.scenarios' not in sys.modules and 'pptc.present.figures' not in sys.modules")
+    subprocess.run([sys.executable, "-c", code], check=True, timeout=120, cwd=PLOTTING.parents[2])
 
 
 # --------------------------------------------------------------------------- one run

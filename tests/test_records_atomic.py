@@ -10,7 +10,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import pytest
 
-from pptc import records
+from pptc.paper import records
 
 
 def _tmp_files(d):

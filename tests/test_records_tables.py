@@ -10,9 +10,9 @@ import warnings
 
 import pytest
 
-from pptc import pages
-from pptc.comparisons import MARK_LEGEND, NOT_RUN, comparison_table, fmt, table_markdown, verdict_sentence, verdicts
-from pptc.scenarios import FIGURES
+from pptc.present import pages
+from pptc.paper.comparisons import MARK_LEGEND, NOT_RUN, comparison_table, fmt, table_markdown, verdict_sentence, verdicts
+from pptc.paper.scenarios import FIGURES
 
 
 @pytest.fixture(scope="module")

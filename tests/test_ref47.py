@@ -29,13 +29,13 @@ import math
 import numpy as np
 import pytest
 
-from pptc.constraints import unconstrained
-from pptc.fuzzy import FuzzyBasis, basis, basis_norm2
-from pptc.metrics import compute_metrics
-from pptc.simulate import simulate
-from pptc.systems import EXAMPLE2_REFERENCE, SumOfSines, example1, example2
+from pptc.core.constraints import unconstrained
+from pptc.core.fuzzy import FuzzyBasis, basis, basis_norm2
+from pptc.sim.metrics import compute_metrics
+from pptc.sim.simulate import simulate
+from pptc.core.systems import EXAMPLE2_REFERENCE, SumOfSines, example1, example2
 
-from pptc.baselines.ref47 import (Ref47, Ref47Params, gain_constants, residual_bound, settling_bound,
+from pptc.core.baselines.ref47 import (Ref47, Ref47Params, gain_constants, residual_bound, settling_bound,
                                   sig)
 
 REL_TOL = 0.05  # the project's tracking criterion: 5% of max |y_d|

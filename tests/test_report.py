@@ -4,9 +4,9 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pptc import report
-from pptc.scenarios import FIGURES, RUNS
-from pptc.simulate import SimulationResult
+from pptc.present import report
+from pptc.paper.scenarios import FIGURES, RUNS
+from pptc.sim.simulate import SimulationResult
 
 
 def _result(status, e1_after=0.01, t_end=10.0, T=4.0, tol=0.1):

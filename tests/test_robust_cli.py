@@ -25,9 +25,9 @@ matplotlib.use("Agg")
 import pytest
 
 import pptc.__main__ as cli
-from pptc import records
+from pptc.paper import records
 from pptc.__main__ import main
-from pptc.scenarios import FIGURES, RUNS, Run
+from pptc.paper.scenarios import FIGURES, RUNS, Run
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -133,7 +133,7 @@ def test_a_figure_that_fails_is_one_line_and_the_others_are_written(monkeypatch,
     def broken(*a, **kw):
         raise RuntimeError("cannot draw today")
 
-    monkeypatch.setattr("pptc.plotting.plot_block_diagram", broken)
+    monkeypatch.setattr("pptc.sim.plotting.plot_block_diagram", broken)
     monkeypatch.delenv("PPTC_DEBUG", raising=False)
     assert main(["reproduce", "fig1", "fig2", "--out", str(tmp_path), "--no-progress"]) == 1
     cap = capsys.readouterr()

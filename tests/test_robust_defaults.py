@@ -11,8 +11,8 @@ import pytest
 from pptc import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, PPTC, Constant, FunctionReference, FuzzyBasis,
                   HighOrderSystem, Hyperbolic, PPTCParams, StateConstraint, SumOfSines, basis, basis_norm2,
                   deferred, example1, full_state, funnel, intermittent, simulate, unconstrained)
-from pptc import functions as F
-from pptc.baselines import Ref20, Ref47, Ref47Params
+from pptc.core import functions as F
+from pptc.core.baselines import Ref20, Ref47, Ref47Params
 
 
 def _plant(n):
@@ -54,7 +54,7 @@ def test_an_explicit_q_is_kept_and_the_comparison_controllers_resolve_too():
 
 def test_the_papers_scenarios_pass_q_explicitly():
     """The reproduction does not depend on the default: every constrained state of every run has q = n."""
-    from pptc.scenarios import RUNS
+    from pptc.paper.scenarios import RUNS
 
     for run in RUNS.values():
         for con in run.constraints:

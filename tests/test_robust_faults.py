@@ -12,8 +12,8 @@ import pytest
 
 from pptc import (EXAMPLE1_REFERENCE, PPTC, Constant, Custom, FunctionReference, HighOrderSystem, PPTCParams,
                   SumOfSines, example1, funnel, intermittent, simulate, unconstrained)
-from pptc.interop import simulate_iosys
-from pptc.simulate import FINITE_SIGNALS, _signals
+from pptc.sim.interop import simulate_iosys
+from pptc.sim.simulate import FINITE_SIGNALS, _signals
 
 EX1 = example1()
 F1, F2 = EX1.f
@@ -216,7 +216,7 @@ def test_g_below_the_design_g_lower_is_a_warning():
 
 def test_scenario_g_lower_below_the_true_bound_gives_no_warning():
     """Example 2's design g_lower 0.5 lies below its true bound 1: no warning, message 'ok' as before."""
-    from pptc.scenarios import RUNS
+    from pptc.paper.scenarios import RUNS
 
     res = RUNS["fig12"].simulate()
     assert res.status == "ok" and res.warnings == [] and res.message == "ok"
@@ -262,7 +262,7 @@ def test_simulate_iosys_raises_quickly_on_nan():
 
 
 def test_simulate_iosys_raises_quickly_at_a_boundary():
-    from pptc.scenarios import RUNS
+    from pptc.paper.scenarios import RUNS
 
     run = RUNS["fig3"]  # x_2 reaches its boundary at t = 17.84 s (status 'boundary' in simulate)
     with pytest.raises(RuntimeError, match=r"simulate_iosys: (state 2 \(x_2\) reached its stretched boundary near "

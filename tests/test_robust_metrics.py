@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from pptc import PPTC, PPTCParams, example1, simulate
-from pptc.metrics import METRIC_KEYS, compute_metrics, margin_details, tracking
-from pptc.scenarios import RUNS
+from pptc.sim.metrics import METRIC_KEYS, compute_metrics, margin_details, tracking
+from pptc.paper.scenarios import RUNS
 
 OLD_KEYS = ("settling_time", "tolerance", "max_abs_e1_after_T", "min_margin", "peak_abs_u", "peak_abs_u_0_01",
             "abs_u0", "energy", "wall_time_s", "rhs_evals", "t_final")

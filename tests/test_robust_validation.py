@@ -14,9 +14,9 @@ import pptc
 from pptc import (EXAMPLE1_REFERENCE, PPTC, Constant, Custom, ExpApproach, FunctionReference, FuzzyBasis,
                   HighOrderSystem, Hyperbolic, PiecewiseReference, PPTCParams, Sinusoid, StateConstraint,
                   SumOfSines, deferred, example1, full_state, funnel, intermittent, simulate, unconstrained)
-from pptc import functions as F
-from pptc.baselines import Ref47, Ref47Params
-from pptc.simulate import MAX_DENSE_LEVELS, MAX_SAMPLES, METHODS, sample_grid, validate_x0
+from pptc.core import functions as F
+from pptc.core.baselines import Ref47, Ref47Params
+from pptc.sim.simulate import MAX_DENSE_LEVELS, MAX_SAMPLES, METHODS, sample_grid, validate_x0
 
 EX1 = example1()
 

@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from pptc.feasibility import check_run
-from pptc.metrics import compute_metrics
-from pptc.scenarios import FIGURES, RUNS, G_LOWER_EX1, G_LOWER_EX2
-from pptc.sensitivity import box_ladder, choose_g_lower
-from pptc.simulate import STATUSES
+from pptc.paper.feasibility import check_run
+from pptc.sim.metrics import compute_metrics
+from pptc.paper.scenarios import FIGURES, RUNS, G_LOWER_EX1, G_LOWER_EX2
+from pptc.studies.sensitivity import box_ladder, choose_g_lower
+from pptc.sim.simulate import STATUSES
 
 PPTC_RUNS = [name for name, r in RUNS.items() if r.controller == "pptc"]
 
@@ -122,7 +122,7 @@ def test_full_state_variants_track_and_keep_constraints(results, name):
 
 
 def test_fig6_case2_starts_outside_and_the_deferred_start_handles_it(results):
-    from pptc.simulate import check_initial_state
+    from pptc.sim.simulate import check_initial_state
 
     printed = RUNS["fig6-case2"]
     status, msg = check_initial_state(printed.build(), printed.x0)

@@ -7,9 +7,9 @@ import warnings
 
 import pytest
 
-from pptc import paramstudy as ps
-from pptc import semiglobal as sg
-from pptc.scenarios import RUNS
+from pptc.studies import paramstudy as ps
+from pptc.studies import semiglobal as sg
+from pptc.paper.scenarios import RUNS
 
 
 @pytest.fixture(autouse=True)

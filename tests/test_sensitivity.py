@@ -3,8 +3,8 @@ import warnings
 
 import pytest
 
-from pptc.scenarios import RUNS
-from pptc.sensitivity import PLAN, _with, sweep
+from pptc.paper.scenarios import RUNS
+from pptc.studies.sensitivity import PLAN, _with, sweep
 
 
 @pytest.fixture(autouse=True)

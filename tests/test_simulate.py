@@ -57,7 +57,7 @@ def _ex1_x2_box():
 
 
 # The library recomputes the signals at an infeasible x0 (chi = +-inf there), which emits numpy
-# "invalid value" warnings from pptc/controller.py; the status and message are what is tested.
+# "invalid value" warnings from pptc/core/controller.py; the status and message are what is tested.
 @pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
 @pytest.mark.parametrize("make, x0, pattern", [
     (_ex2_full_state, (1.8, 1.2, 1.1), r"^state 1: .*e_1.* lies above H .* by 0\.3\.$"),
@@ -217,8 +217,8 @@ def test_default_tolerances_converged(ex2_funnel_run, ex2_funnel_run_tight_radau
 def test_a_segment_ends_at_a_breakpoint_off_the_sample_grid():
     """Example 2 restarts at 2 pi and 6 pi, which are not on the 0.01 s grid: each segment must
     end there (the next starts from its state at t = b), not at the last grid sample before it."""
-    from pptc.scenarios import RUNS
-    from pptc.simulate import simulate
+    from pptc.paper.scenarios import RUNS
+    from pptc.sim.simulate import simulate
 
     run = RUNS["fig8"]
     ctrl = run.build()

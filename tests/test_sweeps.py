@@ -1,4 +1,4 @@
-"""Sweeps (pptc/sweeps.py): the spec, the table, resume, failed runs and crashes, seeds, Dask.
+"""Sweeps (pptc/studies/sweeps.py): the spec, the table, resume, failed runs and crashes, seeds, Dask.
 
 Every sweep here is tiny (a few points of a 1-2 s horizon) so that the file runs in well under a
 minute; the Dask test starts a two-process LocalCluster (a few seconds).
@@ -13,12 +13,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pptc import sweeps
-from pptc.constraints import Constant, Custom, intermittent, unconstrained
-from pptc.scenarios import RUNS
-from pptc.sweeps import (SweepError, SweepInterrupted, SweepMismatch, SweepSpec, read_table, run_sweep,
+from pptc.studies import sweeps
+from pptc.core.constraints import Constant, Custom, intermittent, unconstrained
+from pptc.paper.scenarios import RUNS
+from pptc.studies.sweeps import (SweepError, SweepInterrupted, SweepMismatch, SweepSpec, read_table, run_sweep,
                          source_hash, table_path)
-from pptc.systems import HighOrderSystem
+from pptc.core.systems import HighOrderSystem
 
 BASE = "fig7-case1"  # Example 1, funnel on e_1 from t = 2 (Remark 9(4)): any initial state is admitted
 BOX = ((-8.0, 8.0), (-6.0, 6.0))

@@ -1,4 +1,4 @@
-"""The book's sweep studies (pptc/sweepstudy.py, pptc/sweepplots.py): the specs, the summaries and verdicts.
+"""The book's sweep studies (pptc/studies/sweepstudy.py, pptc/present/sweepplots.py): the specs, the summaries and verdicts.
 
 The summaries are checked on small hand-made rows (no simulation); one tiny real sweep checks that
 the specs build and the figures draw from a real table.
@@ -11,8 +11,9 @@ matplotlib.use("Agg")
 
 import pytest
 
-from pptc import sweepplots, sweepstudy as ss
-from pptc.sweeps import SweepTable, run_sweep
+from pptc.present import sweepplots
+from pptc.studies import sweepstudy as ss
+from pptc.studies.sweeps import SweepTable, run_sweep
 
 
 def row(point, T, status="ok", settling=None, tracks=None, e1T=None, after=None, x0=(0.0, 0.0), message="ok", **kw):

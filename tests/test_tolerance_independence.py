@@ -1,6 +1,6 @@
 """Issue 11: a run's status and stop do not depend on the solver tolerance or the machine.
 
-Measured on the machine the book is built on (numbers in pptc/simulate.py beside the constants):
+Measured on the machine the book is built on (numbers in pptc/sim/simulate.py beside the constants):
 fig3 (as printed) stopped at 17.84133 s (LSODA's event at rtol 0.9e-6) or 17.841437 s (the segment's Radau
 fallback, at rtol 1e-6 on some machines) before every stop was located again by Radau; now it stops at
 17.84143741-17.84143747 s from rtol 9e-7 to 1e-10. The three fig6 runs below ended 'boundary' at rtol 1e-6
@@ -10,9 +10,9 @@ import math
 
 import pytest
 
-from pptc.metrics import compute_metrics
-from pptc.scenarios import RUNS
-from pptc.simulate import DEFAULT_ATOL, DEFAULT_RTOL, TOL_SCALE_ENV, default_tolerances, simulate
+from pptc.sim.metrics import compute_metrics
+from pptc.paper.scenarios import RUNS
+from pptc.sim.simulate import DEFAULT_ATOL, DEFAULT_RTOL, TOL_SCALE_ENV, default_tolerances, simulate
 
 
 def test_fig3_stops_at_the_same_time_at_any_tolerance():
@@ -57,7 +57,7 @@ def test_the_default_tolerances_follow_the_scale(monkeypatch):
 
 
 def test_the_scale_reaches_a_run_and_the_sweep_tables(monkeypatch):
-    from pptc import sweeps
+    from pptc.studies import sweeps
 
     monkeypatch.delenv(TOL_SCALE_ENV, raising=False)
     sweeps.source_hash.cache_clear()
@@ -85,7 +85,7 @@ def test_a_fault_at_a_trial_state_near_a_boundary_is_the_boundary(scale):
     Radau from the last sample before the fault tells the two apart; at every scale the run reaches x_2's boundary."""
     from dataclasses import replace
 
-    from pptc.scenarios import x2_box
+    from pptc.paper.scenarios import x2_box
 
     run = RUNS["fig3-variant"]
     c2 = run.constraints[1]

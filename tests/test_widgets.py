@@ -15,9 +15,9 @@ import pytest
 import ipywidgets  # pinned in requirements.txt: a missing install fails here, never skips
 
 import pptc  # noqa: E402
-from pptc import widgets as W  # noqa: E402
-from pptc.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid  # noqa: E402
-from pptc.scenarios import RUNS, Run, get_run  # noqa: E402
+from pptc.present import widgets as W  # noqa: E402
+from pptc.core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid  # noqa: E402
+from pptc.paper.scenarios import RUNS, Run, get_run  # noqa: E402
 
 INF = math.inf
 PNG = b"\x89PNG\r\n\x1a\n"

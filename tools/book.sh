@@ -80,7 +80,7 @@ browser() { "$PY" tools/check_site.py _build/html --report _build/browser-check.
 
 stored() { "$PY" tools/nbstore.py check; }
 
-sweeps() { "$PY" -m pptc.sweepstudy; }
+sweeps() { "$PY" -m pptc.studies.sweepstudy; }
 
 stage=${1:?usage: tools/book.sh sysdeps|vendor|sweeps|build|nbval|browser|stored}
 shift

@@ -20,11 +20,11 @@ import time
 
 os.environ.pop("PPTC_TOL_SCALE", None)  # the default solve is the book's; the tight one sets its own tolerances
 
-from pptc.comparisons import horizon_cell, metric_cell, status_cell, tracks_cell, u0_cell  # noqa: E402
-from pptc.figures import simulate_run  # noqa: E402
-from pptc.pages import run_row  # noqa: E402
-from pptc.scenarios import FIGURES  # noqa: E402
-from pptc.simulate import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402
+from pptc.paper.comparisons import horizon_cell, metric_cell, status_cell, tracks_cell, u0_cell  # noqa: E402
+from pptc.present.figures import simulate_run  # noqa: E402
+from pptc.present.pages import run_row  # noqa: E402
+from pptc.paper.scenarios import FIGURES  # noqa: E402
+from pptc.sim.simulate import DEFAULT_ATOL, DEFAULT_RTOL  # noqa: E402
 
 TIGHT = 1e-3  # the factor of the tight solve's tolerances
 

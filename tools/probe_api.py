@@ -49,9 +49,9 @@ from pptc import (EXAMPLE1_REFERENCE, PPTC, Constant, Custom, ExpApproach, Funct
                   HighOrderSystem, Hyperbolic, PiecewiseReference, PPTCParams, Sinusoid, StateConstraint,
                   SumOfSines, deferred, example1, example2, full_state, funnel, intermittent, simulate,
                   unconstrained)
-from pptc import functions as F  # noqa: E402
-from pptc.baselines import Ref20, Ref47, Ref47Params  # noqa: E402
-from pptc.simulate import FINITE_SIGNALS, SimulationResult  # noqa: E402
+from pptc.core import functions as F  # noqa: E402
+from pptc.core.baselines import Ref20, Ref47, Ref47Params  # noqa: E402
+from pptc.sim.simulate import FINITE_SIGNALS, SimulationResult  # noqa: E402
 
 CLASSES = ("refused clearly", "clear status", "accepted", "unclear", "silent", "hang", "wrongly refused")
 BAD = ("unclear", "silent", "hang", "wrongly refused")
@@ -452,15 +452,15 @@ def _function_cases():
            ("`tol`",), "-1.0")
     refuse("check_initial_state(x0 with a string)", "public functions",
            lambda: pptc.check_initial_state(controller(), ("a", 0.0)), ("`x0`",), "'a'")
-    from pptc.simulate import sample_grid
+    from pptc.sim.simulate import sample_grid
     for kw, names, value in ((dict(t_final=1e12), ("`t_final`",), "1000000000000.0"), (dict(t_final=-1.0), ("`t_final`",), "-1.0"),
                              (dict(t_final=1.0, dense_levels=400), ("`dense_levels`",), "400"),
                              (dict(t_final=1.0, dt=0.0), ("`dt`",), "0.0")):
         refuse(f"sample_grid({kw})", "public functions", (lambda kw=kw: sample_grid(**kw)), names, value)
-    from pptc.feasibility import check_run
+    from pptc.paper.feasibility import check_run
     refuse("check_run(None)", "public functions", lambda: check_run(None), ("`run`",), "None")
-    from pptc.sensitivity import sweep
-    from pptc.scenarios import RUNS
+    from pptc.studies.sensitivity import sweep
+    from pptc.paper.scenarios import RUNS
     refuse("sensitivity.sweep(parameter='nosuch')", "public functions",
            lambda: sweep(RUNS["fig3-variant"], "nosuch", [1.0]), ("`parameter`",), "'nosuch'")
 
@@ -545,7 +545,7 @@ def _extreme_cases():
 
 # --------------------------------------------------------------------------- 5. interop
 def _interop_cases():
-    from pptc.interop import closed_loop_iosys, simulate_iosys
+    from pptc.sim.interop import closed_loop_iosys, simulate_iosys
     status("simulate_iosys: f_2 turns NaN", "interop",
            lambda: simulate_iosys(controller(f=(F1, lambda x: math.nan if x[0] > 0.8 else F2(x))), X0, 5.0,
                                   max_nfev=20_000), ("f_2",))
@@ -568,8 +568,8 @@ def _interop_cases():
 
 
 def _iosys_run(name, budget):
-    from pptc.interop import simulate_iosys
-    from pptc.scenarios import RUNS
+    from pptc.sim.interop import simulate_iosys
+    from pptc.paper.scenarios import RUNS
     r = RUNS[name]
     return simulate_iosys(r.build(), r.x0, r.t_final, max_nfev=budget)
 

@@ -42,9 +42,9 @@ import math
 
 import numpy as np
 
-from .controller import PPTC
-from .functions import MISPRINTS, Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
-from .fuzzy import basis
+from ..core.controller import PPTC
+from ..core.functions import MISPRINTS, Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
+from ..core.fuzzy import basis
 from .scenarios import Run
 
 __all__ = [
@@ -195,7 +195,7 @@ def lemma3_sharp_xi(p, n_angles: int = 200001) -> dict:
     the maximum over the unit circle (phi, psi) = (cos th, sin th); ``n_angles`` points are used.
     Returns the sharp value, the printed Xi = p (2^{p-2} + 2) and the point of the maximum.
     """
-    from .functions import odd_exponent
+    from ..core.functions import odd_exponent
 
     pf = float(odd_exponent(p, "p"))
     th = np.linspace(0.0, 2 * np.pi, int(n_angles), endpoint=False)
@@ -210,7 +210,7 @@ def lemma3_xi_check(p, n_draws: int = 20000, seed: int = 0) -> dict:
     """Check (13) of Lemma 3, ``|phi^p - psi^p| <= Xi |phi-psi| (|phi-psi|^{p-1} + |psi|^{p-1})``,
     with the printed Xi = p (2^{p-2} + 2), over random draws of (phi, psi) (normal times a
     log-uniform scale), and report the sharp constant (:func:`lemma3_sharp_xi`)."""
-    from .functions import odd_exponent
+    from ..core.functions import odd_exponent
 
     pf = float(odd_exponent(p, "p"))
     n = _check_draws(n_draws)

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 
-from .metrics import compute_metrics
+from ..sim.metrics import compute_metrics
 
 __all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
            "verdict_sentence", "matched_verdict", "tradeoff", "matched_accuracy", "TRADEOFF_LADDERS", "fmt",

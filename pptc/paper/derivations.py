@@ -38,10 +38,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
-from .functions import kappa as _kappa_num
-from .functions import nmf as _nmf
-from .functions import nmf_inverse as _nmf_inverse
-from .functions import nmf_mu_upsilon as _nmf_mu_upsilon
+from ..core.functions import kappa as _kappa_num
+from ..core.functions import nmf as _nmf
+from ..core.functions import nmf_inverse as _nmf_inverse
+from ..core.functions import nmf_mu_upsilon as _nmf_mu_upsilon
 
 __all__ = [
     "t", "T", "eps", "c", "rho", "V0",
@@ -344,7 +344,7 @@ def kappa_log_rate_peak_width(T: float, eps: float, h: int = 2, fraction: float 
     """
     from scipy.optimize import brentq
 
-    from .functions import kappa_log_rate
+    from ..core.functions import kappa_log_rate
 
     T, eps, h = _pos("T", T), _unit("eps", eps), _pos_int("h", h)
     fraction = _unit("fraction", fraction)
@@ -588,7 +588,7 @@ class Lemma1Case:
 
         Relative to max(|dV/dt|, rho): a number of the order of the quadrature and differencing error.
         """
-        from .functions import kappa_log_rate
+        from ..core.functions import kappa_log_rate
 
         dt = _pos("dt", dt)
         t = np.asarray(t, dtype=float)
@@ -1055,7 +1055,7 @@ def remark4_relaxation(c: float = 1.0, rho: float = 0.1, T: float = 4.0, eps: fl
     and tends to rho/c, while [42]'s condition forces V(t) <= V(0) kappa(0) e^{-ct}/kappa(t) -> 0.
     So (7) is strictly weaker for rho > 0 (and the same condition for rho = 0, Remark 3).
     """
-    from .functions import kappa_log_rate
+    from ..core.functions import kappa_log_rate
 
     Vs, kr, cs, rs = sp.symbols("V kappa_r c varrho", nonnegative=True)  # kappa_r = kappa_dot/kappa >= 0
     gap = sp.expand((-cs * Vs - kr * Vs + rs) - (-(cs + kr) * Vs))

@@ -22,9 +22,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.optimize import brentq
 
-from .controller import PPTC
-from .functions import real
-from .simulate import check_initial_state
+from ..core.controller import PPTC
+from ..core.functions import real
+from ..sim.simulate import check_initial_state
 
 __all__ = ["Feasibility", "check_run", "ideal_states", "escape_threshold"]
 

@@ -195,7 +195,7 @@ def write_csv(path, result, max_dt: float = MAX_DT) -> int:
 
 def fig1_columns(dt: float = 0.001):
     """t on FIG1_T and S for each sigma of Fig. 1: (header, columns)."""
-    from .functions import stretch
+    from ..core.functions import stretch
     from .scenarios import FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T
 
     t0, t1 = FIG1_T
@@ -263,7 +263,7 @@ def fig1_record(figure, csv_file: str = "fig1.csv") -> dict:
 
 
 def fig2_record(figure, controller, run_name: str = "fig3") -> dict:
-    from .plotting import diagram_structure
+    from ..sim.plotting import diagram_structure
 
     st = diagram_structure(controller)
     st["run"] = run_name

@@ -26,12 +26,12 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from .constraints import (Constant, ExpApproach, Hyperbolic, Sinusoid, deferred,
+from ..core.constraints import (Constant, ExpApproach, Hyperbolic, Sinusoid, deferred,
                           full_state, funnel, intermittent, unconstrained)
-from . import baselines
-from .controller import PPTC, PPTCParams
-from .simulate import SimulationResult, simulate
-from .systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, HighOrderSystem, Reference, SumOfSines,
+from ..core import baselines
+from ..core.controller import PPTC, PPTCParams
+from ..sim.simulate import SimulationResult, simulate
+from ..core.systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, HighOrderSystem, Reference, SumOfSines,
                       example1, example2)
 
 __all__ = ["Run", "Figure", "FIGURES", "RUNS", "get_run", "COMMON_CHOICES", "CONTROLLERS"]

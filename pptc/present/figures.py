@@ -28,10 +28,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import plotting
-from .comparisons import fmt
-from .metrics import compute_metrics
-from .scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
+from ..sim import plotting
+from ..paper.comparisons import fmt
+from ..sim.metrics import compute_metrics
+from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
 __all__ = ["FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw", "simulate_figure",
            "simulate_run", "caption_markdown"]
@@ -175,7 +175,7 @@ def simulate_run(run: Run, **simulate_options):
     try:
         return run.simulate(**simulate_options)
     except Exception as exc:  # a crash of one run is a finding about that run
-        from .simulate import SimulationResult
+        from ..sim.simulate import SimulationResult
 
         n = run.system.n
         z = np.full((n, 1), np.nan)

@@ -34,10 +34,10 @@ import re
 
 import numpy as np
 
-from .comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
+from ..paper.comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
                           status_cell, tracks_cell, u0_cell)
-from .feasibility import check_run
-from .metrics import compute_metrics
+from ..paper.feasibility import check_run
+from ..sim.metrics import compute_metrics
 from .report import markdown_table
 
 __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
@@ -149,7 +149,7 @@ def choices_table(figures, *, caption: str, name: str | None = None, common=None
     One row per choice: the choice as the scenarios state it and the runs that use it ("every run"
     for :data:`pptc.scenarios.COMMON_CHOICES`, which ``common`` replaces when given).
     """
-    from .scenarios import COMMON_CHOICES
+    from ..paper.scenarios import COMMON_CHOICES
 
     common = COMMON_CHOICES if common is None else common
     runs = [r for f in figures for r in f.runs]
@@ -224,7 +224,7 @@ def escape_window(run, dt: float = 0.01) -> dict | None:
     constrained and y_d below the threshold; None if never), ``yd_min`` (the least y_d while x_2
     is constrained) and ``fraction`` (the share of the constrained samples below the threshold).
     """
-    from .feasibility import escape_threshold
+    from ..paper.feasibility import escape_threshold
 
     if run.system.n < 2 or not run.constraints[1].active:
         return None
@@ -406,7 +406,7 @@ def comparison_table(figure, results, *, caption: str, name: str | None = None, 
     fits a page, the columns are numbered as the figure's legend numbers its runs, and ``runs``
     selects some of them.
     """
-    from . import comparisons
+    from ..paper import comparisons
 
     rows = comparisons.comparison_table(figure, results)
     number = {r.name: k for k, r in enumerate(figure.runs, start=1)}
@@ -426,7 +426,7 @@ def ref47_gain_table(runs, *, caption: str, name: str | None = None, theta: floa
     Columns: g_lower, c, K = pi/(rT), k_a, k_b, s, s2 (step 1; every step has the same values in
     these runs when c, gamma are scalars), and the settling bound T/theta.
     """
-    from .baselines.ref47 import gain_constants, settling_bound
+    from ..core.baselines.ref47 import gain_constants, settling_bound
 
     rows = []
     for run in runs:
@@ -632,6 +632,6 @@ def glue_figure(name, results, width: float = BOOK_FIGURE_WIDTH):
 
 def verdict_list(verdicts) -> str:
     """Verdict dicts (:func:`pptc.comparisons.verdicts`) as a Markdown list of their sentences."""
-    from .comparisons import verdict_sentence
+    from ..paper.comparisons import verdict_sentence
 
     return "\n".join(f"- {md_escape(verdict_sentence(v))}" for v in verdicts)

@@ -34,7 +34,7 @@ def environment() -> dict:
             versions[name] = importlib.metadata.version(name)
         except importlib.metadata.PackageNotFoundError:
             versions[name] = None
-    from . import __version__
+    from .. import __version__
 
     return {"python": sys.version.split()[0], "implementation": platform.python_implementation(),
             "platform": platform.platform(), "machine": platform.machine(), "pptc": __version__,
@@ -77,7 +77,7 @@ def environment_markdown(env: dict | None = None) -> str:
 def simulate_all(figures=None) -> dict:
     """Every run of every simulated figure (``{run name: SimulationResult}``), each run once."""
     from .figures import simulate_run
-    from .scenarios import FIGURES
+    from ..paper.scenarios import FIGURES
 
     out = {}
     for name, fig in FIGURES.items():
@@ -116,7 +116,7 @@ def run_outcome(run, result) -> dict:
     "comparison run ok", "cannot run as printed: <why>", "variant fails: <why>",
     "comparison run fails: <why>"; ``tracks`` comes from :func:`pptc.metrics.compute_metrics`.
     """
-    from .metrics import compute_metrics
+    from ..sim.metrics import compute_metrics
 
     m = compute_metrics(result)
     ok = result.status == "ok"
@@ -144,7 +144,7 @@ def run_outcome(run, result) -> dict:
 
 def reproduction_summary(results, figures=None) -> list:
     """:func:`run_outcome` for every run of every simulated figure of the paper, in paper order."""
-    from .scenarios import FIGURES
+    from ..paper.scenarios import FIGURES
 
     rows = []
     for name, fig in FIGURES.items():
@@ -198,7 +198,7 @@ def checked_cells(book_dir=None) -> dict:
     import json
     from pathlib import Path
 
-    folder = Path(book_dir) if book_dir is not None else Path(__file__).resolve().parents[1] / "book"
+    folder = Path(book_dir) if book_dir is not None else Path(__file__).resolve().parents[2] / "book"
     per_page = {}
     for p in sorted(folder.glob("*.ipynb")):
         cells = json.loads(p.read_text(encoding="utf-8")).get("cells", [])
@@ -223,9 +223,9 @@ def tolerance_nudge(run_name: str = "fig3", rel: float = 1e-12) -> dict:
     """
     import numpy as np
 
-    from .metrics import compute_metrics
-    from .scenarios import RUNS
-    from .simulate import default_tolerances
+    from ..sim.metrics import compute_metrics
+    from ..paper.scenarios import RUNS
+    from ..sim.simulate import default_tolerances
 
     run = RUNS[run_name]
     rtol, atol = default_tolerances()

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .sweepstudy import AXIS_WORDS, by_group
+from ..studies.sweepstudy import AXIS_WORDS, by_group
 
 __all__ = ["plot_settling_ecdf", "plot_settling_vs_T", "plot_x0_map", "plot_gain_grid", "plot_one_at_a_time",
            "plot_remark10"]

@@ -43,10 +43,10 @@ from fractions import Fraction
 
 import numpy as np
 
-from .constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint
-from .functions import odd_exponent, real
-from .metrics import compute_metrics
-from .scenarios import CONTROLLERS, Run, get_run
+from ..core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint
+from ..core.functions import odd_exponent, real
+from ..sim.metrics import compute_metrics
+from ..paper.scenarios import CONTROLLERS, Run, get_run
 
 __all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "render", "draw", "text_image", "summary",
            "metrics_html", "scale_boundary", "parse_intervals", "check_intervals", "format_intervals", "vary",
@@ -434,7 +434,7 @@ def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: f
     """
     from matplotlib.figure import Figure
 
-    from .plotting import choose_zoom, plot_result, row_keys, short_message
+    from ..sim.plotting import choose_zoom, plot_result, row_keys, short_message
 
     t = np.asarray(result.t)
     if t.size < 2:

@@ -40,10 +40,10 @@ import numpy as np
 
 import control
 
-from .controller import PPTC
-from .functions import integer, real
+from ..core.controller import PPTC
+from ..core.functions import integer, real
 from .simulate import METHODS, _culprit, _inside, default_tolerances, sample_grid, validate_x0
-from .systems import HighOrderSystem
+from ..core.systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
 

@@ -309,7 +309,7 @@ def _check_result(result):
 
 
 def _check_tol_T(tol, T):
-    from .functions import real
+    from ..core.functions import real
 
     if tol is not None:
         tol = real(tol, "tol")

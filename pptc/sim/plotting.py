@@ -1006,7 +1006,7 @@ def plot_stretching(sigmas, intervals, q, t_range, ax=None, n_samples: int = 400
 
     Returns a dict with ``ax``, ``lines`` (one per sigma) and ``spans``.
     """
-    from .functions import stretch
+    from ..core.functions import stretch
 
     t0, t1 = (float(v) for v in t_range)
     if ax is None:

@@ -25,8 +25,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import odeint, solve_ivp
 
-from .constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid
-from .functions import check_points, derivative_mismatch, integer, real
+from ..core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid
+from ..core.functions import check_points, derivative_mismatch, integer, real
 
 __all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "default_tolerances",
            "STATUSES", "METHODS", "MAX_SAMPLES", "MAX_DENSE_LEVELS", "TOL_SCALE_ENV", "DEFAULT_RTOL", "DEFAULT_ATOL",

@@ -32,10 +32,10 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from .constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, unconstrained
-from .fuzzy import FuzzyBasis
-from .metrics import compute_metrics, settling_time
-from .scenarios import RUNS, Run
+from ..core.constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, unconstrained
+from ..core.fuzzy import FuzzyBasis
+from ..sim.metrics import compute_metrics, settling_time
+from ..paper.scenarios import RUNS, Run
 from .sweeps import WORKERS_ENV, default_workers  # one rule for how many processes any study uses
 
 __all__ = [
@@ -212,7 +212,7 @@ def _simulate(run: Run):
     try:
         return run.simulate()
     except Exception as exc:  # a crash of one variant is a finding about that variant
-        from .simulate import SimulationResult
+        from ..sim.simulate import SimulationResult
 
         n = run.system.n
         z = np.full((n, 1), np.nan)
@@ -421,7 +421,7 @@ def g_lower_slopes(rows) -> dict:
 
 
 def _chosen(example):
-    from .scenarios import G_LOWER_EX1, G_LOWER_EX2
+    from ..paper.scenarios import G_LOWER_EX1, G_LOWER_EX2
 
     return G_LOWER_EX1 if example == "Example 1" else G_LOWER_EX2
 

@@ -31,11 +31,11 @@ import math
 import numpy as np
 
 from . import paramstudy as ps
-from .controller import PPTC
-from .metrics import compute_metrics
+from ..core.controller import PPTC
+from ..sim.metrics import compute_metrics
 from .paramstudy import Verdict, fmt
-from .scenarios import RUNS, Run
-from .simulate import check_initial_state
+from ..paper.scenarios import RUNS, Run
+from ..sim.simulate import check_initial_state
 
 __all__ = ["BASE", "C1_GRID", "G_GRID", "AROUND", "hypotheses", "start_demand", "c1_limit", "design_row", "search",
            "best", "verdict", "rows_markdown", "hypotheses_markdown", "bound47_x0"]

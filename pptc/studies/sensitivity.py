@@ -13,9 +13,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from .constraints import unconstrained
-from .fuzzy import FuzzyBasis
-from .metrics import compute_metrics
+from ..core.constraints import unconstrained
+from ..core.fuzzy import FuzzyBasis
+from ..sim.metrics import compute_metrics
 
 __all__ = ["G_LADDER", "BOX_LADDER", "PLAN", "choose_g_lower", "sweep", "run_sensitivity", "box_ladder",
 ]
@@ -37,7 +37,7 @@ PLAN = {
 
 def _scaled(b, k):
     """Boundary ``b`` multiplied by ``k`` (Constant, Sinusoid, ExpApproach, Hyperbolic)."""
-    from .constraints import Constant, ExpApproach, Hyperbolic, Sinusoid
+    from ..core.constraints import Constant, ExpApproach, Hyperbolic, Sinusoid
 
     if isinstance(b, Constant):
         return Constant(b.c * k)
@@ -107,7 +107,7 @@ def box_ladder(run, ladder=BOX_LADDER, stop_at_first: bool = False, side: str = 
     and H_2 amplitude are kept. ``side="both"`` scales L_2 and H_2 by k, ``side="lower"`` only
     L_2 (H_2 as in the variant). One metrics row per k (``value`` = k).
     """
-    from .scenarios import x2_box
+    from ..paper.scenarios import x2_box
 
     if side not in ("both", "lower"):
         raise ValueError(f"`side` must be 'both' or 'lower'; got side={side!r}.")

@@ -68,7 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .functions import integer, real
+from ..core.functions import integer, real
 
 __all__ = ["SweepSpec", "Point", "SweepTable", "SweepError", "SweepMismatch", "SweepInterrupted", "run_sweep",
            "read_table", "source_hash", "table_path", "default_workers", "AXES", "COLUMNS", "MAX_POINTS",
@@ -102,7 +102,7 @@ class SweepInterrupted(KeyboardInterrupt):
 
 # --------------------------------------------------------------------------- the code's identity
 def _package_files():
-    root = Path(__file__).resolve().parent
+    root = Path(__file__).resolve().parents[1]  # the pptc package (this file is pptc/studies/sweeps.py)
     return root, sorted(p for p in root.rglob("*.py") if "__pycache__" not in p.parts)
 
 
@@ -114,7 +114,7 @@ def source_hash() -> str:
     Computed once per process. A sweep table records it; a table made by other code, or at other default
     tolerances, is not resumed. (numpy and scipy versions are recorded too, but do not decide reuse.)
     """
-    from .simulate import DEFAULT_ATOL, DEFAULT_RTOL, default_tolerances
+    from ..sim.simulate import DEFAULT_ATOL, DEFAULT_RTOL, default_tolerances
 
     root, files = _package_files()
     h = hashlib.sha256()
@@ -206,7 +206,7 @@ class SweepSpec:
     _tol: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        from .scenarios import RUNS, Run
+        from ..paper.scenarios import RUNS, Run
 
         base = self.base
         if isinstance(base, str):
@@ -290,7 +290,7 @@ class SweepSpec:
         x0s = self.x0s
         if isinstance(x0s, (str, bytes)) or not hasattr(x0s, "__iter__"):
             raise ValueError(f"`x0s` must be a sequence of initial states; got x0s={x0s!r}.")
-        from .simulate import validate_x0
+        from ..sim.simulate import validate_x0
 
         x0s = tuple(tuple(float(v) for v in validate_x0(x, n)) for x in x0s)
         if x0s and samples:
@@ -393,10 +393,10 @@ class SweepSpec:
 
     def describe(self) -> dict:
         """The spec as plain JSON values (what its hash is taken over)."""
-        from .records import sanitize
+        from ..paper.records import sanitize
 
         run = self._run
-        from .scenarios import RUNS
+        from ..paper.scenarios import RUNS
 
         base = run.name if isinstance(self.base, str) or RUNS.get(run.name) is run else {
             "name": run.name, "controller": run.controller, "parameters": sanitize(run.parameters())}
@@ -506,7 +506,7 @@ def _point_row(spec: SweepSpec, point: Point, status: str, message: str, metrics
 
 def run_point(spec: SweepSpec, point: Point) -> dict:
     """Simulate one point and return its row. Never raises (an exception is a ``failed`` row)."""
-    from .metrics import compute_metrics, settling_time
+    from ..sim.metrics import compute_metrics, settling_time
 
     start = time.perf_counter()
     extra = {}
@@ -612,7 +612,7 @@ def _meta(spec: SweepSpec, columns) -> dict:
 
     import scipy
 
-    from . import __version__
+    from .. import __version__
 
     return {"format": TABLE_FORMAT, "spec": spec.describe(), "spec_key": spec.key, "source_hash": source_hash(),
             "columns": [[c, t] for c, t in columns], "created": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
@@ -757,7 +757,7 @@ class _Writer:
     """The table file, locked for this sweep, appended one chunk at a time (one write, then fsync)."""
 
     def __init__(self, path: Path, spec: SweepSpec, columns, fresh: bool):
-        from .records import atomic_path
+        from ..paper.records import atomic_path
 
         self.path, self.columns = path, columns
         meta = _meta(spec, columns)

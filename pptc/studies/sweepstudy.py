@@ -79,7 +79,7 @@ def results_dir() -> Path:
     env = os.environ.get(RESULTS_ENV)
     if env:
         return Path(env)
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]  # above the pptc package (this file is pptc/studies/)
     return root / "_sweeps" if (root / "_toc.yml").is_file() else Path.cwd() / "_sweeps"
 
 
@@ -91,7 +91,7 @@ def run(spec: SweepSpec, folder=None, workers=None) -> SweepTable:
 
 
 def _base(example):
-    from .scenarios import RUNS
+    from ..paper.scenarios import RUNS
 
     return RUNS[EXAMPLES[example]["base"]]
 
@@ -108,7 +108,7 @@ def t_specs(samples: int = SAMPLES) -> dict:
 def free_base(example: str):
     """The example's base run of :func:`t_specs` without any constraint (a variant Run): the gains' own effect
     on the timing, not a boundary's. Its name ends in ``-free``."""
-    from .constraints import unconstrained
+    from ..core.constraints import unconstrained
 
     run = _base(example)
     return replace(run, name=f"{run.name}-free", label=f"{run.label}; variant: no constraints", as_printed=False,

@@ -33,12 +33,12 @@ from typing import Callable
 
 import numpy as np
 
-from . import paramstudy as ps
-from .functions import MISPRINTS as FUNCTION_MISPRINTS
-from .functions import kappa
-from .metrics import compute_metrics
-from .paramstudy import Verdict, fmt
-from .scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
+from ..studies import paramstudy as ps
+from ..core.functions import MISPRINTS as FUNCTION_MISPRINTS
+from ..core.functions import kappa
+from ..sim.metrics import compute_metrics
+from ..studies.paramstudy import Verdict, fmt
+from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
 
 __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence", "CLAIMS", "MISPRINTS", "UNPRINTED",
            "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
@@ -457,7 +457,7 @@ UNIFIED = {"intermittent": ("fig3-variant", "fig8"), "full-state (continuous)": 
 
 
 def _v_unified(ev):
-    from .controller import PPTC
+    from ..core.controller import PPTC
 
     parts, ok, same = [], True, True
     for kind, names in UNIFIED.items():
@@ -476,8 +476,8 @@ def _v_unified(ev):
 def _sweep_x0_rows(example="Example 1"):
     """The rows of the sweep of settling against T (:func:`pptc.sweepstudy.t_specs`) at the example's printed T, or
     (None, why) when its table is not in :func:`pptc.sweepstudy.results_dir` (the sweep stage computes it)."""
-    from . import sweepstudy as ss
-    from .sweeps import read_table, table_path
+    from ..studies import sweepstudy as ss
+    from ..studies.sweeps import read_table, table_path
 
     spec = ss.t_specs()[example]
     path = table_path(spec, ss.results_dir())
@@ -495,7 +495,7 @@ def _sweep_x0_rows(example="Example 1"):
 
 
 def _v_settling_x0(ev):
-    from .semiglobal import bound47_x0
+    from ..studies.semiglobal import bound47_x0
 
     names = [f"fig7-case{k}" for k in range(1, 5)] + ["fig11-inside", "fig11-outside-variant"]
     rows = [(n, RUNS[n].x0, ev.metrics(n)["settling_time"], RUNS[n].params.T, ev.metrics(n)["max_abs_e1_after_T"])
@@ -543,7 +543,7 @@ def _v_settling_x0(ev):
 
 # ---- singularity
 def _v_singularity(ev):
-    from .derivations import singular_scaling
+    from ..paper.derivations import singular_scaling
 
     ok = [n for n in PPTC_NAMES if ev.result(n).status == "ok"]
     kmax = max(float(np.max(ev.result(n).kappa)) for n in ok)
@@ -561,7 +561,7 @@ def _v_singularity(ev):
 # ---- initial input and energy against [47] (Figs. 4, 9)
 def _comparison(name):
     def results(ev):
-        from .scenarios import FIGURES
+        from ..paper.scenarios import FIGURES
 
         return {r.name: ev.result(r.name) for r in FIGURES[name].runs}
 
@@ -569,13 +569,13 @@ def _comparison(name):
 
 
 def _trade(ev, name):
-    from .comparisons import tradeoff
+    from ..paper.comparisons import tradeoff
 
     return ev.once(("tradeoff", name), lambda: tradeoff(RUNS[f"{name}-unconstrained"], RUNS[f"{name}-ref47-g1"]))
 
 
 def _comparison_verdicts(ev, name):
-    from .comparisons import verdicts
+    from ..paper.comparisons import verdicts
 
     return ev.once(("verdicts", name), lambda: verdicts(name, _comparison(name)(ev)))
 
@@ -586,7 +586,7 @@ def _from_comparison(name, claim_word, matched=False):
         sentences = [v["sentence"] for v in vs]
         holds = [v["holds"] for v in vs]
         if matched:
-            from .comparisons import matched_verdict
+            from ..paper.comparisons import matched_verdict
 
             mv = ev.once(("matched", name), lambda: matched_verdict(name, _trade(ev, name)))
             sentences.append("Law against law: " + mv["sentence"])
@@ -621,7 +621,7 @@ def _started(ev):
 def _hypotheses(ev):
     """{run: pptc.semiglobal.hypotheses(...)} for every PPTC run: which of the Theorem's hypotheses each breaks
     (the standing -L_i(t) < 0 < H_i(t) of (2), x(0) in B_x, Assumptions 1 and 2), computed on its data."""
-    from .semiglobal import hypotheses
+    from ..studies.semiglobal import hypotheses
 
     return ev.once("hypotheses", lambda: {n: hypotheses(RUNS[n], ev.result(n)) for n in PPTC_NAMES})
 
@@ -646,7 +646,7 @@ def _excluded_words(ev, broken: dict) -> str:
 
 
 def _semiglobal(ev):
-    from . import semiglobal as sg
+    from ..studies import semiglobal as sg
 
     return ev.once("semiglobal", lambda: sg.verdict(sg.search()))
 
@@ -775,7 +775,7 @@ def _v_o3(ev):
 # ---- rho of (43), the chain (41)-(47), Lemma 1 along a run, u at T
 def _kbar_range(run):
     """(min, max) over [0, inf) of kbar = c + kappa_dot/kappa (6), for the run's c, T, eps, h."""
-    from .derivations import kappa_log_rate_peak
+    from ..paper.derivations import kappa_log_rate_peak
 
     p = run.params
     h = p.h if p.h is not None else run.system.n
@@ -950,7 +950,7 @@ def _v_u_at_T(ev):
 
 # ---- Lemma 1 and Remarks
 def _v_lemma1_bound(ev):
-    from .derivations import Lemma1Case, lemma1_derivation
+    from ..paper.derivations import Lemma1Case, lemma1_derivation
 
     steps = lemma1_derivation()
     rows = []
@@ -968,7 +968,7 @@ def _v_lemma1_bound(ev):
 
 
 def _v_lemma1_limit(ev):
-    from .derivations import lemma1_derivation
+    from ..paper.derivations import lemma1_derivation
 
     st = lemma1_derivation()["counterexample"]
     return Verdict(False, "Does not hold as stated: V = V0 e^(-ct)/((1+eps) kappa) meets (7) for every rho > 0 (with "
@@ -977,7 +977,7 @@ def _v_lemma1_limit(ev):
 
 
 def _v_remark3(ev):
-    from .derivations import lemma1_derivation
+    from ..paper.derivations import lemma1_derivation
 
     st = lemma1_derivation()
     return Verdict(True, "Holds: with rho = 0 the corrected (10) gives V(t) <= eps V(0) e^(-ct)/(1+eps) <= eps V(0) for "
@@ -986,7 +986,7 @@ def _v_remark3(ev):
 
 
 def _v_remark11_smooth(ev):
-    from .derivations import kappa_smoothness
+    from ..paper.derivations import kappa_smoothness
 
     rows = [(h, kappa_smoothness(h).continuous_up_to) for h in (1, 2, 3)]
     s = ("Holds for n >= 2: kappa of (6) is C^(n-1) at T (sympy one-sided derivatives: "
@@ -997,7 +997,7 @@ def _v_remark11_smooth(ev):
 
 
 def _v_fig1_sigma(ev):
-    from .derivations import stretch_fall_times
+    from ..paper.derivations import stretch_fall_times
 
     rows = []
     for sg in FIG1_SIGMAS:
@@ -1012,8 +1012,8 @@ def _v_fig1_sigma(ev):
 
 
 def _v_s_properties(ev):
-    from .derivations import stretch_smoothness
-    from .functions import stretch
+    from ..paper.derivations import stretch_smoothness
+    from ..core.functions import stretch
 
     sm = stretch_smoothness(FIG1_INTERVALS, 0.01, FIG1_Q)
     S_on = float(np.max(np.abs(RUNS["fig3-variant"].constraints[0].S_array(np.linspace(8, 17.99, 500)) - 1)))
@@ -1062,7 +1062,7 @@ def initial_eta_rows(names=None) -> list:
 
 
 def _v_o2_initial(ev):
-    from .constraints import Constant, intermittent
+    from ..core.constraints import Constant, intermittent
 
     rows = ev.once("initial_eta_rows", initial_eta_rows)
     bad = [r for r in rows if r["in_Bx"] and not r["eta_inside"]]
@@ -1087,7 +1087,7 @@ def _v_o2_initial(ev):
 
 
 def _v_remark6_nmf(ev):
-    from .functions import nmf
+    from ..core.functions import nmf
 
     rows = {}
     for name in ("fig3-variant", "fig8"):
@@ -1161,7 +1161,7 @@ def _v_kappa_props(ev):
 
 
 def _v_remark5(ev):
-    from .derivations import stretch_fall_times, underflow_time
+    from ..paper.derivations import stretch_fall_times, underflow_time
 
     con = RUNS["fig3-variant"].constraints[0]
     f = stretch_fall_times(con.intervals, con.sigma, con.q or 2, 0.01)
@@ -1177,7 +1177,7 @@ def _v_remark5(ev):
 
 
 def _v_remark7(ev):
-    from .derivations import nmf_roundtrip_errors
+    from ..paper.derivations import nmf_roundtrip_errors
 
     res = ev.result("fig3-variant")
     on = res.S[1] > 0
@@ -1191,7 +1191,7 @@ def _v_remark7(ev):
 
 
 def _v_remark8(ev):
-    from .derivations import remark8_range
+    from ..paper.derivations import remark8_range
 
     r = ev.once("remark8_range", remark8_range)
     worst, count = -np.inf, 0
@@ -1225,7 +1225,7 @@ def _v_remark8(ev):
 
 
 def _v_remark4(ev):
-    from .derivations import remark4_relaxation
+    from ..paper.derivations import remark4_relaxation
 
     r = ev.once("remark4_relaxation", remark4_relaxation)
     viol = all(e > 0 for e in r.excess)
@@ -1256,7 +1256,7 @@ def _eps(v) -> str:
 
 
 def _v_eq20(ev):
-    from .derivations import nmf_blowup
+    from ..paper.derivations import nmf_blowup
 
     r = ev.once("nmf_blowup", nmf_blowup)
     lim_ok = str(r.limits[0]) == "oo" and str(r.limits[1]) == "-oo"
@@ -1294,7 +1294,7 @@ def _v_remark4_ftppf(ev):
 
 
 def _v_remark11_stf(ev):
-    from .derivations import stf_at_T
+    from ..paper.derivations import stf_at_T
 
     r = ev.once("stf_at_T", stf_at_T)
     pole = str(r.left_limit) == "oo" and all(b > a for a, b in zip(r.singular, r.singular[1:]))
@@ -1312,7 +1312,7 @@ def _v_remark11_stf(ev):
 
 
 def _v_remark9_1(ev):
-    from .baselines import Ref20
+    from ..core.baselines import Ref20
 
     run = RUNS["fig6-case1-boxA"]
     res = ev.result(run.name)
@@ -1328,7 +1328,7 @@ def _v_remark9_1(ev):
     ok = max(du) == 0.0
     # the [20] twin is this law with kappa = 1 (pptc.baselines.ref20), and after T kappa is constant, so kbar_i = c_i in
     # both: equal after T as the twin is built, whatever [20]'s own design is (the paper does not give it)
-    from .comparisons import REF20_MISSING
+    from ..paper.comparisons import REF20_MISSING
 
     s = (f"{'Holds by construction' if ok else 'Does not hold'}: with one interval [0, inf) (S_i = 1) the law equals "
          f"the [20] twin's (the same law with kappa = 1) exactly after T, where kappa is constant and kbar_i = c_i: "
@@ -1339,9 +1339,9 @@ def _v_remark9_1(ev):
 
 
 def _v_remark9_2(ev):
-    from .constraints import intermittent
-    from .scenarios import H2, L2
-    from .simulate import check_initial_state
+    from ..core.constraints import intermittent
+    from ..paper.scenarios import H2, L2
+    from ..sim.simulate import check_initial_state
 
     lit = intermittent(L2, H2, [(0.0, 0.0)], 0.01, 2)
     S0, _ = lit.S(0.0)
@@ -1364,8 +1364,8 @@ def _v_remark9_3(ev):
 
 # ---- Assumption 2 on the examples
 def _v_asm2(ev):
-    from .derivations import g_range
-    from .scenarios import EX1, EX2, G_LOWER_EX1, G_LOWER_EX2
+    from ..paper.derivations import g_range
+    from ..paper.scenarios import EX1, EX2, G_LOWER_EX1, G_LOWER_EX2
 
     r1, r2 = g_range(EX1, -5, 5, 5), g_range(EX2, -5, 5, 5)
     lo1, lo2 = min(a for a, _ in r1), min(a for a, _ in r2)
@@ -1644,7 +1644,7 @@ def verdict_counts(verdicts: dict) -> dict:
 
 # =========================================================================== misprints
 def _m_kappa(ev):
-    from .derivations import kappa_smoothness
+    from ..paper.derivations import kappa_smoothness
 
     rows = [(h, kappa_smoothness(h)) for h in (2, 3)]
     return Verdict(False, "Printed form fails: " + "; ".join(
@@ -1654,7 +1654,7 @@ def _m_kappa(ev):
 
 
 def _m_lemma1_9(ev):
-    from .derivations import Lemma1Case
+    from ..paper.derivations import Lemma1Case
 
     case = Lemma1Case(V0=1.0, c=0.1, rho=1e-6, T=4.0, eps=1e-4, h=2)
     t = np.linspace(0.01, 40.0, 2000)
@@ -1671,7 +1671,7 @@ def _m_lemma1_9(ev):
 
 def _m_step(key, ok_word):
     def check(ev):
-        from .derivations import lemma1_derivation
+        from ..paper.derivations import lemma1_derivation
 
         st = lemma1_derivation()[key]
         return Verdict(st.holds, f"{ok_word}: sympy step '{key}' ({st.statement}) {'holds' if st.holds else 'fails'}.", {})
@@ -1680,7 +1680,7 @@ def _m_step(key, ok_word):
 
 def _m_nmf(key, words):
     def check(ev):
-        from .derivations import nmf_derivation
+        from ..paper.derivations import nmf_derivation
 
         st = nmf_derivation(2)[key]
         return Verdict(st.holds if key != "mu if (18) as printed" else False,
@@ -1690,7 +1690,7 @@ def _m_nmf(key, words):
 
 
 def _m_18(ev):
-    from .derivations import nmf_derivation, nmf_smoothness
+    from ..paper.derivations import nmf_derivation, nmf_smoothness
 
     pr, co = nmf_smoothness(2, printed_18=True), nmf_smoothness(2)
     st = nmf_derivation(2)["mu if (18) as printed"]
@@ -1700,7 +1700,7 @@ def _m_18(ev):
 
 
 def _m_b12(ev):
-    from .derivations import nmf_derivation, nmf_rate_check
+    from ..paper.derivations import nmf_derivation, nmf_rate_check
 
     con = RUNS["fig3-variant"].constraints[0]
     t = np.linspace(0.0, 50.0, 50001)
@@ -1742,7 +1742,7 @@ def _m_lemma3(ev):
 
 
 def _m_fuzzy(ev):
-    from .fuzzy import basis
+    from ..core.fuzzy import basis
 
     Z = np.random.default_rng(0).normal(size=(200, 4)) * 3
     cen = np.outer(np.linspace(-3, 3, 7), np.ones(4))
@@ -1753,7 +1753,7 @@ def _m_fuzzy(ev):
 
 
 def _m_42(ev):
-    from .controller import lemma4_sigma
+    from ..core.controller import lemma4_sigma
 
     p_i, p, nu = 1.0, 3.0, 1.0
     P = p - p_i + 2
@@ -1768,7 +1768,7 @@ def _m_42(ev):
 
 def _p1_rows(T_):
     """(28)'s identity along a run with chi_2^{p_1} (corrected) and chi_2^{P_1} (as printed): relative residuals."""
-    from .functions import spow
+    from ..core.functions import spow
 
     z, P, pf, G, chi, F, p = T_["z"], T_["P"], T_["p_i"], T_["G"], T_["chi"], T_["F"], T_["p"]
     A = spow(z[0], P[0] - 1)
@@ -1859,7 +1859,7 @@ def _sigma_lemma4(p_i, p, nu):
 
 
 def _m_25(ev):
-    from .controller import lemma4_sigma
+    from ..core.controller import lemma4_sigma
 
     parts, num, ok = [], {}, True
     for p_i, p in ((3.0, 3.0), (3.0, 5.0)):
@@ -2197,7 +2197,7 @@ def _c_h2(ev):
 
 
 def _c_fig3(ev):
-    from .feasibility import check_run
+    from ..paper.feasibility import check_run
 
     f = check_run(RUNS["fig3"])
     return Verdict(False, "As printed, " + " ".join(_short(i, 260) for i in f.issues) + f" The run: {_run_sentence(ev, 'fig3')}.",
@@ -2205,8 +2205,8 @@ def _c_fig3(ev):
 
 
 def _c_yd(ev):
-    from .derivations import reference_kinks
-    from .scenarios import EXAMPLE2_REFERENCE
+    from ..paper.derivations import reference_kinks
+    from ..paper.scenarios import EXAMPLE2_REFERENCE
 
     ks = reference_kinks(EXAMPLE2_REFERENCE)
     return Verdict(False, "Example 2's y_d is continuous but dy_d/dt jumps: " + "; ".join(
