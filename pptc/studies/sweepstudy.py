@@ -75,12 +75,12 @@ REMARK10_SAMPLES = 3
 # --------------------------------------------------------------------------- where and how
 def results_dir() -> Path:
     """$PPTC_SWEEP_DIR, else ``_sweeps/`` at the repository root (the folder above the pptc package, when
-    it holds the book's _toc.yml), else ``_sweeps/`` in the current directory."""
+    it holds the project's pyproject.toml: a source checkout), else ``_sweeps/`` in the current directory."""
     env = os.environ.get(RESULTS_ENV)
     if env:
         return Path(env)
     root = Path(__file__).resolve().parents[2]  # above the pptc package (this file is pptc/studies/)
-    return root / "_sweeps" if (root / "_toc.yml").is_file() else Path.cwd() / "_sweeps"
+    return root / "_sweeps" if (root / "pyproject.toml").is_file() else Path.cwd() / "_sweeps"
 
 
 def run(spec: SweepSpec, folder=None, workers=None) -> SweepTable:
