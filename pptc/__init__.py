@@ -77,11 +77,14 @@ class _FlatName(_abc.MetaPathFinder, _abc.Loader):
                        "alter_sys=True)", f"<{fullname}: {self._real(fullname)}>", "exec")
 
 
-# the flat names of the modules imported above are registered now: ``import pptc.simulate`` then finds the module
-# and leaves the attribute ``pptc.simulate`` (the function) as it is
+# the flat names of the modules imported above are registered now, and are attributes as before the floors
+# (``import pptc; pptc.functions.kappa``); ``pptc.simulate`` stays the function, and ``import pptc.simulate``
+# finds the module registered and leaves it so
 for _name, _floor in FLAT_NAMES.items():
     if f"{__name__}.{_floor}.{_name}" in _sys.modules:
         _sys.modules.setdefault(f"{__name__}.{_name}", _sys.modules[f"{__name__}.{_floor}.{_name}"])
+        if _name not in globals():
+            globals()[_name] = _sys.modules[f"{__name__}.{_floor}.{_name}"]
 del _name, _floor
 if not any(isinstance(f, _FlatName) for f in _sys.meta_path):
     _sys.meta_path.insert(0, _FlatName())  # first: it answers only for pptc.<flat name>

@@ -235,6 +235,9 @@ def test_the_flat_names_are_the_floor_modules_themselves():
     for name, floor in pptc.FLAT_NAMES.items():
         assert importlib.import_module(f"pptc.{name}") is importlib.import_module(f"pptc.{floor}.{name}"), name
     assert callable(pptc.simulate) and pptc.simulate is importlib.import_module("pptc.sim.simulate").simulate
+    # ``import pptc`` alone gives the attributes it gave before the floors (the book writes pptc.functions.kappa)
+    for name in ("functions", "fuzzy", "systems", "constraints", "controller", "metrics"):
+        assert getattr(pptc, name) is importlib.import_module(f"pptc.{pptc.FLAT_NAMES[name]}.{name}"), name
     with pytest.raises(ModuleNotFoundError):
         importlib.import_module("pptc.no_such_module")
 
