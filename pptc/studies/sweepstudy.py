@@ -75,12 +75,12 @@ REMARK10_SAMPLES = 3
 # --------------------------------------------------------------------------- where and how
 def results_dir() -> Path:
     """$PPTC_SWEEP_DIR, else ``_sweeps/`` at the repository root (the folder above the pptc package, when
-    it holds the book's _toc.yml), else ``_sweeps/`` in the current directory."""
+    it holds the project's pyproject.toml: a source checkout), else ``_sweeps/`` in the current directory."""
     env = os.environ.get(RESULTS_ENV)
     if env:
         return Path(env)
-    root = Path(__file__).resolve().parents[1]
-    return root / "_sweeps" if (root / "_toc.yml").is_file() else Path.cwd() / "_sweeps"
+    root = Path(__file__).resolve().parents[2]  # above the pptc package (this file is pptc/studies/)
+    return root / "_sweeps" if (root / "pyproject.toml").is_file() else Path.cwd() / "_sweeps"
 
 
 def run(spec: SweepSpec, folder=None, workers=None) -> SweepTable:
@@ -91,7 +91,7 @@ def run(spec: SweepSpec, folder=None, workers=None) -> SweepTable:
 
 
 def _base(example):
-    from .scenarios import RUNS
+    from ..paper.scenarios import RUNS
 
     return RUNS[EXAMPLES[example]["base"]]
 
@@ -108,7 +108,7 @@ def t_specs(samples: int = SAMPLES) -> dict:
 def free_base(example: str):
     """The example's base run of :func:`t_specs` without any constraint (a variant Run): the gains' own effect
     on the timing, not a boundary's. Its name ends in ``-free``."""
-    from .constraints import unconstrained
+    from ..core.constraints import unconstrained
 
     run = _base(example)
     return replace(run, name=f"{run.name}-free", label=f"{run.label}; variant: no constraints", as_printed=False,
