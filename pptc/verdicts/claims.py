@@ -494,7 +494,7 @@ def _sweep_x0_rows(example="Example 1"):
         source = "computed here, the sweep page's table being absent"
     rows = [r for r in tab.rows if r["T"] is not None and abs(r["T"] - T0) <= 1e-9 * T0]
     return {"rows": rows, "T": T0, "complete": tab.complete, "box": ss.EXAMPLES[example]["box"],
-            "base": ss.EXAMPLES[example]["base"], "source": source}, ""
+            "base": ss.EXAMPLES[example]["base"], "source": source}
 
 
 def _v_settling_x0(ev):
@@ -504,29 +504,26 @@ def _v_settling_x0(ev):
     rows = [(n, RUNS[n].x0, ev.metrics(n)["settling_time"], RUNS[n].params.T, ev.metrics(n)["max_abs_e1_after_T"])
             for n in names]
     within = all(st is not None and st <= T for _, _, st, T, _ in rows)
-    sw, why = ev.once("sweep_x0", _sweep_x0_rows)
-    nums = {"runs": rows}
-    if sw is not None:
-        at = sw["rows"]
-        bad = [r for r in at if r["status"] != "ok"]
-        good = [r for r in at if r["status"] == "ok"]
-        late = [r for r in at if r["settled_by_T"] is False]
-        nums["sweep"] = {"states": len(at), "failed": len(bad), "late": len(late),
-                         "max_x0_1_failed": max((r["x0_1"] for r in bad), default=None),
-                         "min_x0_1_ok": min((r["x0_1"] for r in good), default=None), "complete": sw["complete"]}
-        d = nums["sweep"]
-        sweep_txt = (f"over the sweep of settling against T (page sweep_T: {d['states']} initial states drawn in "
-                     f"{' x '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in sw['box'])}, {sw['base']}'s design and funnel, "
-                     f"T = {fmt(sw['T'])} s; {sw['source']}{'' if sw['complete'] else ', table incomplete'}), {d['failed']} states do not "
-                     "end ok" + (f", all with x_1(0) <= {fmt(d['max_x0_1_failed'])} (every state that ends ok has x_1(0) "
-                                 f">= {fmt(d['min_x0_1_ok'])})" if bad else "")
-                     + f", and {d['late']} of those that end ok settle after T")
-    else:
-        sweep_txt = f"the sweep over 1,000 initial states is not read here: {why}"
+    sw = ev.once("sweep_x0", _sweep_x0_rows)
+    at = sw["rows"]
+    bad = [r for r in at if r["status"] != "ok"]
+    good = [r for r in at if r["status"] == "ok"]
+    late = [r for r in at if r["settled_by_T"] is False]
+    nums = {"runs": rows, "sweep": {"states": len(at), "failed": len(bad), "late": len(late),
+                                    "max_x0_1_failed": max((r["x0_1"] for r in bad), default=None),
+                                    "min_x0_1_ok": min((r["x0_1"] for r in good), default=None),
+                                    "complete": sw["complete"]}}
+    d = nums["sweep"]
+    sweep_txt = (f"over the sweep of settling against T (page sweep_T: {d['states']} initial states drawn in "
+                 f"{' x '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in sw['box'])}, {sw['base']}'s design and funnel, "
+                 f"T = {fmt(sw['T'])} s; {sw['source']}{'' if sw['complete'] else ', table incomplete'}), {d['failed']} states do not "
+                 "end ok" + (f", all with x_1(0) <= {fmt(d['max_x0_1_failed'])} (every state that ends ok has x_1(0) "
+                             f">= {fmt(d['min_x0_1_ok'])})" if bad else "")
+                 + f", and {d['late']} of those that end ok settle after T")
     pair = ("fig7-case2", "fig7-case1")
     b47 = bound47_x0(RUNS[pair[1]], [RUNS[n].x0 for n in pair])
     nums["bound47"] = {n: b for n, b in zip(pair, b47)}
-    fails = sw is not None and nums["sweep"]["failed"] > 0
+    fails = d["failed"] > 0
     holds = "only semi-globally" if within else False
     s = (f"{_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
         f"{n} from x0 = {ps._show(x0)} at {ps.fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {ps.fmt_known(e)}"
@@ -685,13 +682,11 @@ def _v_o1(ev):
                               "semiglobal": None if sgv is None else sgv.numbers})
 
 
-@_guarded
 def _v_o1_proof(ev):
     """The proof's step 'from (24)-(26), alpha_i and u are bounded': does a bound on z_i bound alpha_i?"""
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "o1_circular_step"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.o1_circular_step.", {})
-    rows = {n: ev.once(("o1_step", n), lambda n=n: an.o1_circular_step(RUNS[n], ev.result(n)))
+    from ..paper.analysis import o1_circular_step
+
+    rows = {n: ev.once(("o1_step", n), lambda n=n: o1_circular_step(RUNS[n], ev.result(n)))
             for n in ("fig6-case2-boxA", "fig3")}
     meets, _ = _meets(ev)
 
