@@ -11,15 +11,16 @@ The exponent of (15) is printed 2n, n the order of the system. A constraint buil
 """
 from __future__ import annotations
 
-import bisect
 import math
 from dataclasses import dataclass, field, replace
 from typing import Callable
 
 import numpy as np
 
-from .functions import (DERIVATIVE_RTOL, check_intervals, check_points, check_sigma, derivative_mismatch,
-                        finite, integer, pair_values, real, stretch)
+from .checks import (DERIVATIVE_RTOL, check_intervals, check_points, check_sigma, derivative_mismatch, finite, integer,
+                     real)
+from .functions import pair_values, stretch
+from .kernels import gamma_many, gamma_scalar, stretch_pieces
 
 __all__ = [
     "Boundary",
@@ -269,26 +270,11 @@ class StateConstraint:
             object.__setattr__(self, "_pieces", None)
             object.__setattr__(self, "_e", None)
             return
-        # piecewise description for the fast scalar evaluation: (start, kind, a, b, sigma)
+        # piecewise description of (15) for the kernels (pptc.core.kernels.stretch_pieces)
         e = 2 * int(self.q)
-        pieces, breaks = [], []
-        if ivs:
-            ts1 = ivs[0][0]
-            if ts1 > 0:
-                breaks.append(0.0)
-                pieces.append(("before", ts1, 0.0, sig[0]))
-            for j, (ts, te) in enumerate(ivs):
-                breaks.append(ts)
-                pieces.append(("one", 0.0, 0.0, 1.0))
-                if math.isfinite(te):
-                    breaks.append(te)
-                    if j + 1 < len(ivs):
-                        ts2 = ivs[j + 1][0]
-                        pieces.append(("gap", 0.5 * (te + ts2), 0.5 * (te - ts2), sig[j + 1]))
-                    else:
-                        pieces.append(("after", te, 0.0, sig[-1]))
-        object.__setattr__(self, "_breaks", tuple(breaks))
-        object.__setattr__(self, "_pieces", tuple(pieces))
+        breaks, pieces = stretch_pieces(ivs, sig)
+        object.__setattr__(self, "_breaks", breaks)
+        object.__setattr__(self, "_pieces", pieces)
         object.__setattr__(self, "_e", e)
 
     def resolved(self, n: int) -> "StateConstraint":
@@ -320,22 +306,9 @@ class StateConstraint:
             if self._pieces is None and self.intervals:
                 self._need_q()
             return 0.0, 0.0
-        k = bisect.bisect_right(self._breaks, t) - 1
-        if k < 0:
-            k = 0
-        kind, a, b, sg = self._pieces[k]
-        e = self._e
-        if kind == "one":
+        g, dg = gamma_scalar(t, self._breaks, self._pieces, self._e)
+        if g == 0.0 and dg == 0.0:  # on an interval: exp(0) without the call
             return 1.0, 0.0
-        if kind == "before":
-            d = t - a
-            g, dg = -(d**e) / sg, -e * d ** (e - 1) / sg
-        elif kind == "gap":
-            d = t - a
-            g, dg = (d**e - b**e) / sg, e * d ** (e - 1) / sg
-        else:  # after
-            d = a - t
-            g, dg = -(d**e) / sg, e * d ** (e - 1) / sg
         if g < -745.0:  # exp underflows to 0 in double precision
             return 0.0, 0.0
         s = math.exp(g)
@@ -350,21 +323,8 @@ class StateConstraint:
             if self._pieces is None and self.intervals:
                 self._need_q()
             return np.zeros(t.shape)
-        k = np.searchsorted(np.asarray(self._breaks), t, side="right") - 1
-        k = np.clip(k, 0, None)
-        e = self._e
-        g = np.zeros(t.shape)
+        g = gamma_many(t, self._breaks, self._pieces, self._e)[0]
         with np.errstate(all="ignore"):
-            for j, (kind, a, b, sg) in enumerate(self._pieces):
-                sel = k == j
-                if not sel.any() or kind == "one":
-                    continue
-                if kind == "before":
-                    g[sel] = -((t[sel] - a) ** e) / sg
-                elif kind == "gap":
-                    g[sel] = ((t[sel] - a) ** e - b ** e) / sg
-                else:  # after
-                    g[sel] = -((a - t[sel]) ** e) / sg
             return np.where(g < -745.0, 0.0, np.exp(g))
 
     def S_array(self, t, derivative: bool = False):

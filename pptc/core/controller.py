@@ -33,7 +33,9 @@ from typing import Sequence
 import numpy as np
 
 from .constraints import StateConstraint, unconstrained
-from .functions import integer, odd_exponent, real
+from . import kernels as _k
+from .checks import integer, real, unit_open
+from .functions import odd_exponent
 from .fuzzy import FuzzyBasis
 from .systems import HighOrderSystem, Reference
 
@@ -129,10 +131,7 @@ class PPTCParams:
         if not (math.isfinite(T) and T > 0):
             raise ValueError(f"`T` must be positive; got T={self.T!r}.")
         object.__setattr__(self, "T", T)
-        eps = real(self.eps, "eps")
-        if not (0 < eps < 1):
-            raise ValueError(f"`eps` must lie in (0, 1); got eps={self.eps!r}.")
-        object.__setattr__(self, "eps", eps)
+        object.__setattr__(self, "eps", unit_open(self.eps, "eps"))
         if self.g_lower is not None:
             gl = real(self.g_lower, "g_lower")
             if not (math.isfinite(gl) and gl > 0):
@@ -235,7 +234,8 @@ def check_constraints(constraints, n: int) -> list:
     return [c.resolved(n) for c in constraints]
 
 
-_FREE = (0.0, None)  # (S_i, bounds_i) of a state without constraint at t
+_FREE = (0.0, None)
+_kappa_terms, _nmf_ratio, _nmf_mu_chi = _k.kappa_terms, _k.nmf_ratio, _k.nmf_mu_chi  # module globals: one lookup  # (S_i, bounds_i) of a state without constraint at t
 
 
 class PPTC:
@@ -288,12 +288,8 @@ class PPTC:
 
     # ---- pieces shared by law, signals and margins
     def kappa_terms(self, t: float) -> tuple[float, float]:
-        """(kappa(t), kappa_dot/kappa) of (6)."""
-        s = 1.0 - t / self._T
-        if s <= 0.0:
-            return 1.0 / self._eps, 0.0
-        sh = s**self.h
-        return 1.0 / (self._eps + sh), self.h * s ** (self.h - 1) / (self._T * (self._eps + sh))
+        """(kappa(t), kappa_dot/kappa) of (6) (:func:`pptc.core.kernels.kappa_terms`)."""
+        return _kappa_terms(t, self._T, self._eps, self.h)
 
     def _time_terms(self, t):
         """What the law needs of t alone: (y_d, dy_d/dt, kappa, kappa_dot/kappa, [(S_i, bounds_i or None)]).
@@ -325,6 +321,7 @@ class PPTC:
         ``cons`` is the list of (S_i, bounds_i) of :meth:`_time_terms` (computed here when None).
         """
         twom = 2 * self.m
+        ratio, mu_chi = _nmf_ratio, _nmf_mu_chi
         Hm, mu, chi, S, eta = [], [], [], [], []
         if cons is None:
             cons = self._time_terms(t)[4]
@@ -342,7 +339,7 @@ class PPTC:
             B = L if e <= 0.0 else H
             try:
                 # a boundary that is not positive (or NaN) leaves no room: outside, whichever side e is on
-                w = (e / B) ** twom if (L > 0.0 and H > 0.0) else math.inf
+                w = ratio(e, B, twom) if (L > 0.0 and H > 0.0) else math.inf
             except OverflowError:  # |eta/B| far beyond 1: far outside the bounds
                 w = math.inf
             hm = 1.0 - w
@@ -350,7 +347,8 @@ class PPTC:
             if hm <= 0.0:
                 mu.append(math.inf), chi.append(math.copysign(math.inf, xi))
             else:
-                mu.append((hm + twom * w) / (hm * hm)), chi.append(xi / hm)
+                m_, c_ = mu_chi(xi, w, hm, twom)
+                mu.append(m_), chi.append(c_)
         return eta, Hm, mu, chi, S
 
     def margins(self, t: float, x) -> list[float]:
@@ -431,12 +429,7 @@ class PPTC:
         bounds = []
         with np.errstate(all="ignore"):
             if type(self).kappa_terms is PPTC.kappa_terms:  # kappa (6) and kappa_dot/kappa, as kappa_terms
-                s = 1.0 - t / self._T
-                pos = s > 0.0
-                sp = np.where(pos, s, 0.0)
-                sh = sp**self.h
-                kappa = np.where(pos, 1.0 / (self._eps + sh), 1.0 / self._eps)
-                lr = np.where(pos, self.h * sp ** (self.h - 1) / (self._T * (self._eps + sh)), 0.0)
+                kappa, _, lr = _k.kappa_many(t, self._T, self._eps, self.h)
             else:  # a subclass with its own scaling (pptc.baselines.Ref20: none)
                 kl = np.array([self.kappa_terms(tk) for tk in t.tolist()], dtype=float).reshape(N, 2)
                 kappa, lr = kl[:, 0], kl[:, 1]
@@ -454,14 +447,15 @@ class PPTC:
                 on = Si != 0.0
                 e = xi * Si
                 room = (L > 0.0) & (H > 0.0)
-                w = np.where(room, (e / np.where(e <= 0.0, L, H)) ** twom, np.inf)
+                w = np.where(room, _k.nmf_ratio(e, np.where(e <= 0.0, L, H), twom), np.inf)
                 hm = 1.0 - w
                 inside = hm > 0.0
+                mu_i, chi_i = _k.nmf_mu_chi(xi, w, hm, twom)
                 S[i] = np.where(on, Si, 0.0)
                 eta[i] = np.where(on, e, 0.0)
                 Hm[i] = np.where(on, hm, 1.0)
-                mu[i] = np.where(on, np.where(inside, (hm + twom * w) / (hm * hm), np.inf), 1.0)
-                chi[i] = np.where(on, np.where(inside, xi / hm, np.copysign(np.inf, xi)), xi)
+                mu[i] = np.where(on, np.where(inside, mu_i, np.inf), 1.0)
+                chi[i] = np.where(on, np.where(inside, chi_i, np.copysign(np.inf, xi)), xi)
             fz, gl = self._fz, self.g_lower
             z, alpha, Lam, dth = (np.empty((n, N)) for _ in range(4))
             alpha_prev = np.zeros(N)

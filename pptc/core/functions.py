@@ -19,8 +19,9 @@ from fractions import Fraction
 
 import numpy as np
 
+from . import kernels as _k
+
 INF = math.inf
-DERIVATIVE_RTOL = 1e-4  # rate vs central difference of the value, for Custom boundaries and references
 
 __all__ = [
     "odd_exponent",
@@ -69,168 +70,11 @@ MISPRINTS = {
 
 
 # --------------------------------------------------------------------------- validation helpers
-# Every public constructor and function of the library checks its arguments with these, so that a
-# bad value is refused with one kind of message: "`name` must be ...; got name=value."
-REAL_TYPES = "an int, a float, a NumPy real scalar, a Fraction or a Decimal"
-
-
-def real(v, name: str) -> float:
-    """``v`` as a Python float, or ValueError naming ``name`` and the value.
-
-    Accepts every real number type users pass: int, float, NumPy integer and floating scalars
-    (and 0-d arrays of them), :class:`fractions.Fraction`, :class:`decimal.Decimal`. Refuses
-    bool (``True`` is not a time or an exponent), strings, None, complex numbers and
-    containers. NaN and inf pass through: the caller states the range it needs.
-    """
-    if v.__class__ is float:  # the common case first (np.float64, a float subclass, is made a float below)
-        return v
-    ok = False
-    if isinstance(v, (bool, np.bool_)) or isinstance(v, (str, bytes)):
-        ok = False
-    elif isinstance(v, numbers.Real) or isinstance(v, decimal.Decimal):
-        ok = True
-    elif isinstance(v, np.ndarray) and v.ndim == 0 and v.dtype.kind in "iuf":
-        ok = True
-    if ok:
-        try:
-            return float(v)
-        except (ValueError, OverflowError, TypeError):
-            pass
-    kind = type(v).__name__
-    hint = "; write 1 or 1.0 for a number" if isinstance(v, (bool, np.bool_)) else ""
-    raise ValueError(f"`{name}` must be a real number ({REAL_TYPES}); got {name}={v!r} (a {kind}{hint}).")
-
-
-def positive(v, name: str, finite: bool = True) -> float:
-    """``v`` as a float > 0 (finite unless ``finite=False``), else ValueError naming it."""
-    x = real(v, name)
-    if not (x > 0 and (math.isfinite(x) or (not finite and x == math.inf))):
-        raise ValueError(f"`{name}` must be positive{' and finite' if finite else ''}; got {name}={v!r}.")
-    return x
-
-
-def finite(v, name: str) -> float:
-    """``v`` as a finite float, else ValueError naming it."""
-    x = real(v, name)
-    if not math.isfinite(x):
-        raise ValueError(f"`{name}` must be a finite number; got {name}={v!r}.")
-    return x
-
-
-def integer(v, name: str, minimum: int | None = 1, maximum: int | None = None, what: str = "") -> int:
-    """``v`` as an int in [minimum, maximum] (a float with an integral value counts), else ValueError.
-
-    Refuses bool. ``what`` is inserted after the name in the message, e.g. ``" (the exponent 2q of (15))"``.
-    """
-    ok = not isinstance(v, (bool, np.bool_))
-    x = None
-    if ok:
-        try:
-            x = real(v, name)
-        except ValueError:
-            ok = False
-    if ok and not (math.isfinite(x) and x == int(x)):
-        ok = False
-    if ok and ((minimum is not None and x < minimum) or (maximum is not None and x > maximum)):
-        ok = False
-    if not ok:
-        if minimum == 1 and maximum is None:
-            rng = "a positive integer"
-        elif minimum == 0 and maximum is None:
-            rng = "a non-negative integer"
-        elif maximum is None:
-            rng = f"an integer >= {minimum}"
-        else:
-            rng = f"an integer in {minimum}..{maximum}"
-        raise ValueError(f"`{name}`{what} must be {rng}; got {name}={v!r}.")
-    return int(x)
-
-
-def real_array(v, name: str) -> np.ndarray:
-    """``v`` as a float array (any shape), or ValueError naming it (strings, None, bool, complex refused)."""
-    if isinstance(v, np.ndarray) and v.dtype.kind in "iuf":
-        return v.astype(float, copy=False)
-    if isinstance(v, (float, int)) and not isinstance(v, bool):
-        return np.asarray(v, dtype=float)
-    a = np.asarray(v, dtype=object)
-    flat = a.ravel()
-    for k, e in enumerate(flat):
-        try:
-            real(e, name)
-        except ValueError:
-            where = f"{name}[{k}]={e!r} in " if a.ndim else ""
-            raise ValueError(f"`{name}` must hold real numbers ({REAL_TYPES}); got {where}{name}={v!r}.") from None
-    return np.array([float(e) for e in flat], dtype=float).reshape(a.shape)
-
-
-def check_intervals(intervals, name: str = "intervals") -> tuple[tuple[float, float], ...]:
-    """Constraint intervals [(t_s, t_e), ...] of (2)/(15): ordered, disjoint, 0 <= t_s <= t_e <= inf.
-
-    ``t_e`` may be ``inf`` or None (no end); an interval after one that never ends is refused.
-    Returns float pairs; ValueError naming the offending interval otherwise.
-    """
-    if isinstance(intervals, (str, bytes)) or not hasattr(intervals, "__iter__"):
-        raise ValueError(f"`{name}` must be a sequence of pairs (t_s, t_e); got {name}={intervals!r}.")
-    out = []
-    prev_end = 0.0
-    for j, iv in enumerate(intervals):
-        try:
-            if isinstance(iv, (str, bytes)) or len(iv) != 2:
-                raise ValueError
-            ts, te = (real(v, "t") if v is not None else INF for v in iv)
-        except (TypeError, ValueError):
-            raise ValueError(f"`{name}[{j}]` must be a pair (t_s, t_e); got {iv!r}.") from None
-        if not (math.isfinite(ts) and ts >= 0) or math.isnan(te):
-            raise ValueError(f"`{name}[{j}]` needs a finite t_s >= 0; got {iv!r}.")
-        if te < ts:
-            raise ValueError(f"`{name}[{j}]` has t_e < t_s; got {iv!r}.")
-        if j and ts < prev_end:
-            raise ValueError(
-                f"`{name}` must be ordered and disjoint; {name}[{j}]={iv!r} starts before "
-                f"the previous one ends at {prev_end!r}."
-            )
-        if j and not math.isfinite(prev_end):
-            raise ValueError(f"`{name}[{j}]` follows an interval that never ends; got {intervals!r}.")
-        prev_end = te
-        out.append((ts, te))
-    return tuple(out)
-
-
-def derivative_mismatch(pair, times, rtol: float = DERIVATIVE_RTOL):
-    """First t in ``times`` where the rate of ``pair(t) -> (value, rate)`` is not the derivative of its value.
-
-    Compared with the central difference ``(value(t+h) - value(t-h)) / (2h)``, ``h = 1e-6 max(1, |t|)``:
-    a mismatch is ``|rate - fd| > rtol max(1, |rate|, |fd|) + 100 eps max|value(t +- h)| / h`` (the second
-    term is the rounding error of the difference). Returns None, or ``(t, rate, fd, h)``. Exceptions and
-    non-finite values of ``pair`` propagate / are returned as a mismatch with the non-finite number, for
-    the caller to report.
-    """
-    for t in times:
-        t = float(t)
-        h = 1e-6 * max(1.0, abs(t))
-        v0, r = pair(t)
-        vp, _ = pair(t + h)
-        vm, _ = pair(t - h)
-        vals = [float(v) for v in (v0, r, vp, vm)]
-        if not all(math.isfinite(v) for v in vals):
-            return t, float(r), math.nan, h
-        r = vals[1]
-        fd = (vals[2] - vals[3]) / (2.0 * h)
-        tol = rtol * max(1.0, abs(r), abs(fd)) + 100 * np.finfo(float).eps * max(abs(vals[2]), abs(vals[3])) / h
-        if abs(r - fd) > tol:
-            return t, r, fd, h
-    return None
-
-
-def check_points(t_final: float, avoid=(), k: int = 7) -> list[float]:
-    """``k`` irregular times in (0, t_final] (and at least 1e-3 s from each time in ``avoid``)."""
-    fr = (0.0531, 0.1687, 0.3119, 0.4603, 0.6217, 0.7883, 0.9719, 0.2377, 0.5521, 0.8839)[:k]
-    pts = []
-    for f in fr:
-        t = f * float(t_final)
-        if all(abs(t - b) > 1e-3 for b in avoid):
-            pts.append(t)
-    return pts
+# The argument checks live in pptc.core.checks (one checker for the library); re-exported here, so that
+# ``from pptc.core.functions import real`` keeps working.
+from .checks import (DERIVATIVE_RTOL, REAL_TYPES, check_intervals, check_points, check_sigma,  # noqa: E402,F401
+                     derivative_mismatch, finite, integer, positive, real, real_array, unit_open)
+from .checks import show as _show  # noqa: E402
 
 
 # --------------------------------------------------------------------------- helpers
@@ -298,11 +142,7 @@ def spow(x, p):
 # --------------------------------------------------------------------------- kappa (6)
 def _check_T_eps(T, eps, h=1):
     """Validated (T, eps, h) of (6): T > 0 finite, 0 < eps < 1, h a positive integer."""
-    Tf = positive(T, "T")
-    e = real(eps, "eps")
-    if not (0 < e < 1):
-        raise ValueError(f"`eps` must lie in (0, 1); got eps={eps!r}.")
-    return Tf, e, integer(h, "h", what=" (the exponent of (6))")
+    return positive(T, "T"), unit_open(eps, "eps"), integer(h, "h", what=" (the exponent of (6))")
 
 
 def kappa(t, T: float, eps: float, h: int = 2):
@@ -313,26 +153,19 @@ def kappa(t, T: float, eps: float, h: int = 2):
     """
     # erratum: eq6
     T, eps, h = _check_T_eps(T, eps, h)
-    t = real_array(t, "t")
-    s = np.clip(1.0 - t / T, 0.0, None)
-    return 1.0 / (eps + s**h)
+    return _k.kappa_many(real_array(t, "t"), T, eps, h)[0]
 
 
 def kappa_dot(t, T: float, eps: float, h: int = 2):
     """Time derivative of (6): ``h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h)^2)`` on [0, T], 0 after."""
     T, eps, h = _check_T_eps(T, eps, h)
-    t = real_array(t, "t")
-    s = np.clip(1.0 - t / T, 0.0, None)
-    # s**(h-1) is 0**0 = 1 after T when h = 1; kappa is constant there, so the rate is 0
-    return np.where(t < T, h * s ** (h - 1) / (T * (eps + s**h) ** 2), 0.0)
+    return _k.kappa_many(real_array(t, "t"), T, eps, h)[1]
 
 
 def kappa_log_rate(t, T: float, eps: float, h: int = 2):
     """``kappa_dot/kappa = h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h))``, the term of kbar_i in (25)."""
     T, eps, h = _check_T_eps(T, eps, h)
-    t = real_array(t, "t")
-    s = np.clip(1.0 - t / T, 0.0, None)
-    return np.where(t < T, h * s ** (h - 1) / (T * (eps + s**h)), 0.0)
+    return _k.kappa_many(real_array(t, "t"), T, eps, h)[2]
 
 
 # --------------------------------------------------------------------------- NMF (16)-(19), (22)
@@ -363,14 +196,6 @@ def _nmf_args(S, L, H, m, **rates):
     return out
 
 
-def _show(a):
-    """A short text of an array argument for an error message: the value, or its offending entries."""
-    a = np.asarray(a)
-    if a.size <= 6:
-        return repr(a.tolist() if a.ndim else float(a))
-    return f"an array of shape {a.shape} (min {np.nanmin(a):.6g}, max {np.nanmax(a):.6g}, {int(np.isnan(a).sum())} NaN)"
-
-
 def _bound(eta, L, H):
     """The boundary that the branch N_i of (17)-(18) selects: L if eta <= 0 else H."""
     return np.where(eta <= 0.0, L, H)
@@ -392,8 +217,9 @@ def nmf(xi, S, L, H, m: int = 2):
     eta = xi * S
     B = _bound(eta, L, H)
     with np.errstate(divide="ignore", invalid="ignore"):
-        Hm = 1.0 - (eta / B) ** (2 * m)
-        chi = np.where(Hm > 0.0, xi / Hm, np.sign(xi) * np.inf)
+        w = _k.nmf_ratio(eta, B, 2 * m)
+        Hm = 1.0 - w
+        chi = np.where(Hm > 0.0, _k.nmf_mu_chi(xi, w, Hm, 2 * m)[1], np.sign(xi) * np.inf)
     return chi
 
 
@@ -408,7 +234,7 @@ def nmf_product(xi, S, L, H, m: int = 2):
     eta = xi * S
     B = _bound(eta, L, H)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return 1.0 - (eta / B) ** (2 * m)
+        return 1.0 - _k.nmf_ratio(eta, B, 2 * m)
 
 
 def nmf_inverse(chi, S, L, H, m: int = 2, tol: float = 1e-14, maxiter: int = 200):
@@ -481,26 +307,14 @@ def nmf_mu_upsilon(xi, S, Sdot, L, Ldot, H, Hdot, m: int = 2):
     neg = eta <= 0.0
     B = np.where(neg, L, H)
     Bdot = np.where(neg, Ldot, Hdot)
-    w = (eta / B) ** (2 * m)
+    w = _k.nmf_ratio(eta, B, 2 * m)
     Hm = 1.0 - w
-    mu = (Hm + 2 * m * w) / Hm**2
+    mu = _k.nmf_mu_chi(xi, w, Hm, 2 * m)[0]
     ups = 2 * m * eta ** (2 * m - 1) * xi * (xi * Sdot * B - eta * Bdot) / (B ** (2 * m + 1) * Hm**2)
     return mu, ups
 
 
 # --------------------------------------------------------------------------- stretching (15)
-def check_sigma(sigma, k: int) -> np.ndarray:
-    """sigma_j of (15): one positive finite number, or k+1 of them (before, gaps, after)."""
-    sig = real_array(sigma, "sigma").ravel() if not isinstance(sigma, float) else np.asarray([sigma])
-    if sig.size not in (1, k + 1):
-        raise ValueError(f"`sigma` must be one number or {k + 1} numbers (k + 1 for k = {k} intervals); "
-                         f"got sigma={sigma!r}.")
-    for s in sig:
-        if not (np.isfinite(s) and s > 0):
-            raise ValueError(f"`sigma` must be positive and finite; got sigma={sigma!r}.")
-    return np.broadcast_to(sig, (k + 1,))
-
-
 def _stretch_pieces(intervals, sigma, q):
     """Validate and return (intervals as float pairs, per-gap sigmas, q) for (15)."""
     ivs = list(check_intervals(intervals))
@@ -541,29 +355,7 @@ def stretch(t, intervals, sigma=0.01, q: int = 2, derivative: bool = False):
         raise ValueError(f"`derivative` must be True or False; got derivative={derivative!r}.")
     t = real_array(t, "t")
     ivs, sig, q = _stretch_pieces(intervals, sigma, q)
-    e = 2 * int(q)
-    gam = np.full(t.shape, -np.inf)
-    dgam = np.zeros(t.shape)
-    if ivs:
-        ts1 = ivs[0][0]
-        before = t < ts1
-        gam = np.where(before, -((t - ts1) ** e) / sig[0], gam)
-        dgam = np.where(before, -e * (t - ts1) ** (e - 1) / sig[0], dgam)
-        for j, (ts, te) in enumerate(ivs):
-            inside = (t >= ts) & (t < te) if np.isfinite(te) else (t >= ts)
-            gam = np.where(inside, 0.0, gam)
-            dgam = np.where(inside, 0.0, dgam)
-            if j + 1 < len(ivs):
-                ts2 = ivs[j + 1][0]
-                mid, half = 0.5 * (te + ts2), 0.5 * (te - ts2)
-                gap = (t >= te) & (t < ts2)
-                gam = np.where(gap, ((t - mid) ** e - half**e) / sig[j + 1], gam)
-                dgam = np.where(gap, e * (t - mid) ** (e - 1) / sig[j + 1], dgam)
-        te_k = ivs[-1][1]
-        if np.isfinite(te_k):
-            after = t >= te_k
-            gam = np.where(after, -((te_k - t) ** e) / sig[-1], gam)
-            dgam = np.where(after, e * (te_k - t) ** (e - 1) / sig[-1], dgam)
+    gam, dgam = _k.gamma_many(t, *_k.stretch_pieces(ivs, sig), 2 * int(q))
     S = np.exp(gam)
     if derivative:
         return S, S * dgam
