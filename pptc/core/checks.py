@@ -16,7 +16,7 @@ INF = math.inf
 DERIVATIVE_RTOL = 1e-4  # rate vs central difference of the value, for Custom boundaries and references
 
 __all__ = ["REAL_TYPES", "DERIVATIVE_RTOL", "real", "positive", "finite", "unit_open", "integer", "real_array",
-           "show", "check_intervals", "check_sigma", "derivative_mismatch", "check_points"]
+           "show", "finite_sequence", "check_breaks", "check_intervals", "check_sigma", "derivative_mismatch", "check_points"]
 
 # Every public constructor and function of the library checks its arguments with these, so that a
 # bad value is refused with one kind of message: "`name` must be ...; got name=value."
@@ -138,6 +138,24 @@ def check_sigma(sigma, k: int) -> np.ndarray:
         if not (np.isfinite(s) and s > 0):
             raise ValueError(f"`sigma` must be positive and finite; got sigma={sigma!r}.")
     return np.broadcast_to(sig, (k + 1,))
+
+
+def finite_sequence(v, name: str, allow_empty: bool = True) -> tuple[float, ...]:
+    """``v``, a sequence of finite numbers, as a tuple of floats (non-empty unless ``allow_empty``), else ValueError."""
+    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
+        raise ValueError(f"`{name}` must be a sequence of finite numbers; got {name}={v!r}.")
+    out = tuple(finite(a, name) for a in v)
+    if not out and not allow_empty:
+        raise ValueError(f"`{name}` must be non-empty; got {name}={v!r}.")
+    return out
+
+
+def check_breaks(breaks, name: str = "breaks") -> tuple[float, ...]:
+    """Break points of a piecewise function: increasing times >= 0, as floats, else ValueError naming them."""
+    b = finite_sequence(breaks, name)
+    if any(v < 0 for v in b) or any(b2 <= b1 for b1, b2 in zip(b, b[1:])):
+        raise ValueError(f"`{name}` must be increasing times >= 0; got {name}={breaks!r}.")
+    return b
 
 
 def check_intervals(intervals, name: str = "intervals") -> tuple[tuple[float, float], ...]:

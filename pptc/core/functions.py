@@ -29,6 +29,7 @@ __all__ = [
     "kappa",
     "kappa_dot",
     "kappa_log_rate",
+    "kappa_log_rate_peak",
     "nmf",
     "nmf_inverse",
     "nmf_mu_upsilon",
@@ -166,6 +167,21 @@ def kappa_log_rate(t, T: float, eps: float, h: int = 2):
     """``kappa_dot/kappa = h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h))``, the term of kbar_i in (25)."""
     T, eps, h = _check_T_eps(T, eps, h)
     return _k.kappa_many(real_array(t, "t"), T, eps, h)[2]
+
+
+def kappa_log_rate_peak(T: float, eps: float, h: int = 2) -> tuple[float, float]:
+    """Where kappa_dot/kappa (the term of kbar_i in (25)) is largest, and its value: (t*, peak).
+
+    With s = 1 - t/T, kappa_dot/kappa = h s^{h-1} / (T (eps + s^h)), stationary at
+    s* = ((h-1) eps)^{1/h}; the peak is s*^{h-1}/(T eps) (1/(T sqrt(eps)) for h = 2), and the
+    rate tends to 0 at T from the left. For h = 1 the rate increases up to T: its supremum
+    1/(T eps) is approached as t -> T^- and it drops to 0 at T.
+    """
+    T, eps, h = positive(T, "T"), unit_open(eps, "eps"), integer(h, "h")
+    if h == 1:
+        return T, 1.0 / (T * eps)
+    s_star = ((h - 1) * eps) ** (1.0 / h)
+    return T * (1.0 - s_star), s_star ** (h - 1) / (T * eps)
 
 
 # --------------------------------------------------------------------------- NMF (16)-(19), (22)

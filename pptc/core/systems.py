@@ -22,7 +22,8 @@ from typing import Sequence
 
 import numpy as np
 
-from .functions import check_points, derivative_mismatch, finite, odd_exponent, pair_values, real
+from .checks import check_breaks, check_points, derivative_mismatch, finite, finite_sequence, real
+from .functions import odd_exponent, pair_values
 
 __all__ = [
     "HighOrderSystem",
@@ -163,22 +164,6 @@ class Reference:
                 f"the central difference (y_d(t+h) - y_d(t-h))/(2h) with h = {h:.3g} is {fd!r}")
 
 
-def _reals(name, v, allow_empty=True):
-    if isinstance(v, (str, bytes)) or not hasattr(v, "__iter__"):
-        raise ValueError(f"`{name}` must be a sequence of finite numbers; got {name}={v!r}.")
-    out = tuple(finite(a, name) for a in v)
-    if not out and not allow_empty:
-        raise ValueError(f"`{name}` must be non-empty; got {name}={v!r}.")
-    return out
-
-
-def _check_breaks(breaks):
-    b = _reals("breaks", breaks)
-    if any(v < 0 for v in b) or any(b2 <= b1 for b1, b2 in zip(b, b[1:])):
-        raise ValueError(f"`breaks` must be increasing times >= 0; got breaks={breaks!r}.")
-    return b
-
-
 @dataclass(frozen=True)
 class SumOfSines(Reference):
     """y_d = offset + sum_k amp_k sin(freq_k t + phase_k): a constant plus sines.
@@ -194,16 +179,16 @@ class SumOfSines(Reference):
     phases: tuple | None = None
 
     def __post_init__(self):
-        amps, freqs = _reals("amps", self.amps), _reals("freqs", self.freqs)
+        amps, freqs = finite_sequence(self.amps, "amps"), finite_sequence(self.freqs, "freqs")
         if len(amps) != len(freqs) or (not amps and self.offset == 0.0):
             raise ValueError(f"`amps` and `freqs` must be non-empty and of equal length (empty only with an offset: a "
                              f"constant reference); got {self.amps!r}, {self.freqs!r}.")
         object.__setattr__(self, "amps", amps)
         object.__setattr__(self, "freqs", freqs)
         object.__setattr__(self, "offset", finite(self.offset, "offset"))
-        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
+        object.__setattr__(self, "breaks", check_breaks(self.breaks))
         if self.phases is not None:
-            ph = _reals("phases", self.phases)
+            ph = finite_sequence(self.phases, "phases")
             if len(ph) != len(amps):
                 raise ValueError(f"`phases` must hold one phase per sine ({len(amps)}); got phases={self.phases!r}.")
             object.__setattr__(self, "phases", ph if any(ph) else None)
@@ -259,7 +244,7 @@ class FunctionReference(Reference):
                 raise ValueError(f"`{k}` must be a callable of t; got {k}={getattr(self, k)!r}.")
         if not isinstance(self.label, str):
             raise ValueError(f"`label` must be a string; got label={self.label!r}.")
-        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
+        object.__setattr__(self, "breaks", check_breaks(self.breaks))
 
     def __call__(self, t):
         return float(self.value(t)), float(self.derivative(t))
@@ -279,7 +264,7 @@ class PiecewiseReference(Reference):
         if isinstance(self.pieces, (str, bytes)) or not hasattr(self.pieces, "__len__"):
             raise ValueError(f"`pieces` must be a sequence of references; got pieces={self.pieces!r}.")
         object.__setattr__(self, "pieces", tuple(self.pieces))
-        object.__setattr__(self, "breaks", _check_breaks(self.breaks))
+        object.__setattr__(self, "breaks", check_breaks(self.breaks))
         if len(self.pieces) != len(self.breaks) + 1:
             raise ValueError("`pieces` must have one more entry than `breaks`; "
                              f"got {len(self.pieces)} pieces and breaks={self.breaks!r}.")

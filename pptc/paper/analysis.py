@@ -265,15 +265,13 @@ def kappa_rate_peak(T: float, eps: float, h: int) -> dict:
     s^h = (h-1) eps, i.e. at t* = T (1 - ((h-1) eps)^{1/h}), with the value
     ((h-1) eps)^{(h-1)/h} / (T eps) (1/(T sqrt(eps)) for h = 2); it tends to 0 at T from the left.
     For h = 1 it increases up to 1/(T (1 + ... )) -> 1/(T eps) at T^- and drops to 0 after T.
+    The closed form (t*, peak) is :func:`pptc.core.functions.kappa_log_rate_peak`'s; this adds the grid
+    and the one-sided values at T.
     """
-    if isinstance(h, bool) or int(h) != h or h < 1:
-        raise ValueError(f"`h` must be a positive integer; got h={h!r}.")
-    h = int(h)
-    if h == 1:
-        t_star, peak = float(T), 1.0 / (T * eps)
-    else:
-        s_star = ((h - 1) * eps) ** (1.0 / h)
-        t_star, peak = T * (1.0 - s_star), ((h - 1) * eps) ** ((h - 1) / h) / (T * eps)
+    from ..core.functions import kappa_log_rate_peak
+
+    t_star, peak = kappa_log_rate_peak(T, eps, h)  # checks T, eps and h
+    T, eps, h = float(T), float(eps), int(h)
     tt = np.linspace(0.0, T, 400001)[:-1]
     lr = kappa_log_rate(tt, T, eps, h)
     k = int(np.argmax(lr))

@@ -38,7 +38,10 @@ from dataclasses import dataclass, field
 import numpy as np
 import sympy as sp
 
+from ..core import kernels as _k
+from ..core.checks import check_intervals, check_sigma, integer, positive, unit_open
 from ..core.functions import kappa as _kappa_num
+from ..core.functions import kappa_log_rate_peak  # noqa: F401 (its home is pptc.core.functions; the book calls it here)
 from ..core.functions import nmf as _nmf
 from ..core.functions import nmf_inverse as _nmf_inverse
 from ..core.functions import nmf_mu_upsilon as _nmf_mu_upsilon
@@ -70,46 +73,18 @@ LOG_TINY = math.log(np.nextafter(0.0, 1.0))
 
 
 # =========================================================================== validation
-def _pos_int(name, v):
-    if isinstance(v, bool) or not isinstance(v, (int, np.integer)) or v < 1:
-        raise ValueError(f"`{name}` must be a positive integer; got {name}={v!r}.")
-    return int(v)
-
-
-def _pos(name, v):
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating, np.integer)) or not (
-            math.isfinite(v) and v > 0):
-        raise ValueError(f"`{name}` must be positive and finite; got {name}={v!r}.")
-    return float(v)
-
-
-def _unit(name, v):
-    if isinstance(v, bool) or not isinstance(v, (int, float, np.floating)) or not (0 < v < 1):
-        raise ValueError(f"`{name}` must lie in (0, 1); got {name}={v!r}.")
-    return float(v)
-
-
+# The checks are pptc.core.checks' (one checker for the library): integer, positive, unit_open, check_sigma.
 def _intervals(intervals):
-    """Constraint intervals as float pairs, ordered and disjoint (t_e may be inf)."""
-    out, prev = [], -math.inf
+    """Constraint intervals as float pairs, ordered and disjoint (t_e may be inf): pptc.core.checks.check_intervals."""
     try:
-        pairs = [(float(a), float(b)) for a, b in intervals]
-    except (TypeError, ValueError):
-        raise ValueError(f"`intervals` must be a sequence of pairs (t_s, t_e); got intervals={intervals!r}.") from None
-    for j, (a, b) in enumerate(pairs):
-        if not (math.isfinite(a) and a >= 0) or math.isnan(b) or b < a or a < prev or (j and not math.isfinite(prev)):
-            raise ValueError(
-                f"`intervals` must be ordered, disjoint pairs 0 <= t_s <= t_e (t_e may be inf); got intervals={intervals!r}.")
-        out.append((a, b))
-        prev = b
-    return out
+        return list(check_intervals(intervals))
+    except ValueError as err:
+        raise ValueError(f"`intervals` must be ordered, disjoint pairs 0 <= t_s <= t_e (t_e may be inf); "
+                         f"got intervals={intervals!r} ({err})") from None
 
 
 def _sigmas(sigma, k):
-    sig = np.broadcast_to(np.asarray(sigma, dtype=float), (k + 1,))
-    if not np.all(np.isfinite(sig) & (sig > 0)):
-        raise ValueError(f"`sigma` must be positive and finite; got sigma={sigma!r}.")
-    return [float(v) for v in sig]
+    return [float(v) for v in check_sigma(sigma, k)]
 
 
 # =========================================================================== one-sided derivatives
@@ -222,7 +197,7 @@ def reference_kinks(reference) -> tuple:
 
 def reference_bounds(reference, t_final: float, dt: float = 1e-3) -> dict:
     """max |y_d| and max |dy_d/dt| sampled every ``dt`` on [0, t_final] (Assumption 1: bounded)."""
-    t_final, dt = _pos("t_final", t_final), _pos("dt", dt)
+    t_final, dt = positive(t_final, "t_final"), positive(dt, "dt")
     tt = np.linspace(0.0, t_final, int(math.ceil(t_final / dt)) + 1)
     y, dy = reference.values(tt)
     return {"max_abs_yd": float(np.max(np.abs(y))), "max_abs_yd_dot": float(np.max(np.abs(dy))),
@@ -237,7 +212,7 @@ def g_range(system, lo: float, hi: float, samples: int = 9) -> tuple:
     """
     if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
         raise ValueError(f"`lo` and `hi` must be finite with lo < hi; got lo={lo!r}, hi={hi!r}.")
-    samples = _pos_int("samples", samples)
+    samples = integer(samples, "samples")
     if samples < 2:
         raise ValueError(f"`samples` must be at least 2; got samples={samples!r}.")
     n = system.n
@@ -270,13 +245,13 @@ def stretched_bounds(constraint, t):
 # =========================================================================== kappa (6), Remark 3
 def kappa_expr(h: int = 2) -> sp.Expr:
     """kappa(t) of (6) on [0, T]: ``1/(eps + (1 - t/T)^h)`` (h printed as n); 1/eps after T."""
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     return 1 / (eps + (1 - t / T) ** h)
 
 
 def kappa_rate_expr(h: int = 2) -> sp.Expr:
     """The closed form of dkappa/dt on [0, T): ``h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h)^2)`` (>= 0)."""
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     return h * (1 - t / T) ** (h - 1) / (T * (eps + (1 - t / T) ** h) ** 2)
 
 
@@ -287,7 +262,7 @@ def kappa_smoothness(h: int = 2, max_order: int | None = None) -> Smoothness:
     order is a multiple of h are nonzero at s = 0: kappa is C^{h-1} at T and its h-th derivative
     jumps by ``-(-1)^h h!/(T^h eps^2)`` (the paper's property 2 says C^h).
     """
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     return _kappa_smoothness(h, h + 1 if max_order is None else int(max_order))
 
 
@@ -296,23 +271,9 @@ def _kappa_smoothness(h, max_order):
     return smoothness(kappa_expr(h), 1 / eps, t, T, max_order)
 
 
-def kappa_log_rate_peak(T: float, eps: float, h: int = 2) -> tuple[float, float]:
-    """Where kappa_dot/kappa (the term of kbar_i in (25)) is largest, and its value: (t*, peak).
-
-    With s = 1 - t/T, kappa_dot/kappa = h s^{h-1} / (T (eps + s^h)), stationary at
-    s* = ((h-1) eps)^{1/h}; the peak is s*^{h-1}/(T eps) (h >= 2). For h = 1 the rate increases
-    up to T: its supremum 1/(T eps) is approached as t -> T^- and it drops to 0 at T.
-    """
-    T, eps, h = _pos("T", T), _unit("eps", eps), _pos_int("h", h)
-    if h == 1:
-        return T, 1.0 / (T * eps)
-    s_star = ((h - 1) * eps) ** (1.0 / h)
-    return T * (1.0 - s_star), s_star ** (h - 1) / (T * eps)
-
-
 def kappa_log_rate_peak_symbolic(h: int = 2) -> tuple[sp.Expr, sp.Expr]:
     """(s*, peak) of kappa_dot/kappa by sympy: the positive root of d/ds [h s^{h-1}/(T(eps+s^h))]."""
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     if h == 1:
         return sp.Integer(0), 1 / (T * eps)
     rate = h * _s ** (h - 1) / (T * (eps + _s ** h))
@@ -325,14 +286,14 @@ def kappa_log_rate_peak_symbolic(h: int = 2) -> tuple[sp.Expr, sp.Expr]:
 
 def kappa_log_rate_expr(h: int = 2) -> sp.Expr:
     """kappa_dot/kappa on [0, T) (the term of kbar_i in (25)): ``h (1-t/T)^{h-1} / (T (eps + (1-t/T)^h))``; 0 after T."""
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     return h * (1 - t / T) ** (h - 1) / (T * (eps + (1 - t / T) ** h))
 
 
 def kappa_log_rate_smoothness(h: int = 2, max_order: int = 2) -> Smoothness:
     """One-sided derivatives of kappa_dot/kappa at T (right: 0). For h = 1 it jumps from 1/(T eps)
     to 0; for h = 2 it is continuous and its slope jumps from -2/(T^2 eps) to 0; for h >= 3 it is C^1."""
-    h = _pos_int("h", h)
+    h = integer(h, "h")
     return smoothness(kappa_log_rate_expr(h), sp.Integer(0), t, T, max_order)
 
 
@@ -346,8 +307,8 @@ def kappa_log_rate_peak_width(T: float, eps: float, h: int = 2, fraction: float 
 
     from ..core.functions import kappa_log_rate
 
-    T, eps, h = _pos("T", T), _unit("eps", eps), _pos_int("h", h)
-    fraction = _unit("fraction", fraction)
+    T, eps, h = positive(T, "T"), unit_open(eps, "eps"), integer(h, "h")
+    fraction = unit_open(fraction, "fraction")
     tp, peak = kappa_log_rate_peak(T, eps, h)
     g = lambda s: float(kappa_log_rate(s, T, eps, h)) - fraction * peak  # noqa: E731
     t_left = T * (1 - 1e-15)  # the rate is 0 at T itself (the right branch of (6))
@@ -379,7 +340,7 @@ def singular_scaling(t, T: float):
     Both are +inf at t >= T (the function is not defined there: the singularity the paper
     criticises). Returns ``(kappa, kappa_dot/kappa)`` with the shape of ``t``.
     """
-    T = _pos("T", T)
+    T = positive(T, "T")
     t = np.asarray(t, dtype=float)
     with np.errstate(divide="ignore"):
         d = np.where(t < T, T - t, 0.0)
@@ -516,9 +477,9 @@ class Lemma1Case:
 
     def __post_init__(self):
         for k in ("V0", "c", "rho", "T"):
-            _pos(k, getattr(self, k))
-        _unit("eps", self.eps)
-        _pos_int("h", self.h)
+            positive(getattr(self, k), k)
+        unit_open(self.eps, "eps")
+        integer(self.h, "h")
 
     def _I(self, t):
         """int_0^t e^{cs} kappa(s) ds, for an array of times."""
@@ -590,7 +551,7 @@ class Lemma1Case:
         """
         from ..core.functions import kappa_log_rate
 
-        dt = _pos("dt", dt)
+        dt = positive(dt, "dt")
         t = np.asarray(t, dtype=float)
         Vp, Vm, V = self.V(t + dt), self.V(np.maximum(t - dt, 0.0)), self.V(t)
         dV = (Vp - Vm) / (t + dt - np.maximum(t - dt, 0.0))
@@ -610,24 +571,9 @@ def log_stretch(t, intervals, sigma=0.01, q: int = 2):
     after the last Gamma_{k+1} = -(t_e,k - t)^{2q}/sigma_{k+1}.
     """
     ivs = _intervals(intervals)
-    q = _pos_int("q", q)
+    q = integer(q, "q")
     sig = _sigmas(sigma, len(ivs))
-    t = np.asarray(t, dtype=float)
-    e = 2 * q
-    out = np.full(t.shape, -np.inf)
-    if not ivs:
-        return out
-    out = np.where(t < ivs[0][0], -((t - ivs[0][0]) ** e) / sig[0], out)
-    for j, (ts, te) in enumerate(ivs):
-        out = np.where((t >= ts) & (t < te) | ((t >= ts) & ~np.isfinite(te)), 0.0, out)
-        if j + 1 < len(ivs):
-            ts2 = ivs[j + 1][0]
-            mid, half = 0.5 * (te + ts2), 0.5 * (te - ts2)
-            out = np.where((t >= te) & (t < ts2), ((t - mid) ** e - half ** e) / sig[j + 1], out)
-    te = ivs[-1][1]
-    if math.isfinite(te):
-        out = np.where(t >= te, -((te - t) ** e) / sig[-1], out)
-    return out
+    return _k.gamma_many(np.asarray(t, dtype=float), *_k.stretch_pieces(ivs, sig), 2 * q)[0]
 
 
 def _rat(x):
@@ -645,7 +591,7 @@ def stretch_smoothness(intervals, sigma=0.01, q: int = 2, max_order: int | None 
     every gap (S_i is only continuous there, property 3 of (15)).
     """
     ivs = _intervals(intervals)
-    q = _pos_int("q", q)
+    q = integer(q, "q")
     sig = _sigmas(sigma, len(ivs))
     mo = 2 * q + 1 if max_order is None else max_order
     e = 2 * q
@@ -690,9 +636,9 @@ def stretch_fall_times(intervals, sigma=0.01, q: int = 2, level: float = 0.01) -
     exp(-half^{2q}/sigma) stays above ``level``). This is Fig. 1's claim in numbers.
     """
     ivs = _intervals(intervals)
-    q = _pos_int("q", q)
+    q = integer(q, "q")
     sig = _sigmas(sigma, len(ivs))
-    level = _unit("level", level)
+    level = unit_open(level, "level")
     e = 2 * q
     ln = math.log(level)
     out = []
@@ -731,7 +677,7 @@ def underflow_time(intervals, sigma=0.01, q: int = 2) -> float | None:
     interval.
     """
     ivs = _intervals(intervals)
-    q = _pos_int("q", q)
+    q = integer(q, "q")
     sig = _sigmas(sigma, len(ivs))
     if not ivs or ivs[0][0] == 0:
         return None
@@ -751,9 +697,9 @@ def underflow_intervals(intervals, sigma=0.01, q: int = 2, t_final: float | None
     intervals the stretched bounds (21) are infinite and the constraint is numerically absent.
     """
     ivs = _intervals(intervals)
-    q = _pos_int("q", q)
+    q = integer(q, "q")
     sig = _sigmas(sigma, len(ivs))
-    tf = math.inf if t_final is None else _pos("t_final", t_final)
+    tf = math.inf if t_final is None else positive(t_final, "t_final")
     e = 2 * q
     out = []
     if not ivs:
@@ -826,7 +772,7 @@ def nmf_derivation(m: int = 2) -> dict:
                kept in ``expr``; ``holds`` is False on purpose).
     """
     # erratum: eq18, eq19, eq22-b12, eq22-b11
-    return dict(_nmf_steps(_pos_int("m", m)))
+    return dict(_nmf_steps(integer(m, "m")))
 
 
 @functools.lru_cache(maxsize=None)
@@ -867,7 +813,7 @@ def nmf_smoothness(m: int = 2, printed_18: bool = False) -> Smoothness:
     C^{2m-1} (the paper's "C^n" needs 2m > n); as printed it would be only C^0.
     """
     # erratum: eq18
-    m = _pos_int("m", m)
+    m = integer(m, "m")
     e_ = sp.Symbol("eta", real=True)
     L_, H_ = sp.symbols("L H", positive=True)
     left = 1 - (e_ / L_) ** (2 * m)
@@ -880,7 +826,7 @@ def nmf_mu_upsilon_symbolic(m: int = 2):
 
     Independent of :func:`pptc.functions.nmf_mu_upsilon` (which the tests compare it with).
     """
-    m = _pos_int("m", m)
+    m = integer(m, "m")
     st = nmf_derivation(m)
     xi, S, B = (sp.Function(nm)(t) for nm in ("xi", "S", "B"))
     a = sp.symbols("xi S Sdot B Bdot")
@@ -1001,8 +947,8 @@ def remark8_range(m: int = 2, boundaries=((1.25, 1.25), (0.1, 0.1), (2.5, 2.5), 
     The grid: e_1 from -L_1/S_1 to H_1/S_1 (open ends; |e_1| <= 3 max(L, H) where S_1 = 0) at every
     ``S_values`` and ``boundaries`` pair.
     """
-    m = _pos_int("m", m)
-    n_e = _pos_int("n_e", n_e)
+    m = integer(m, "m")
+    n_e = integer(n_e, "n_e")
     u = sp.Symbol("u", real=True)
     from sympy.calculus.util import function_range
 
@@ -1014,7 +960,7 @@ def remark8_range(m: int = 2, boundaries=((1.25, 1.25), (0.1, 0.1), (2.5, 2.5), 
     pmax = sp.factor(p.subs(e, crit))
     worst, count, eq, eq_ok, p_at = -np.inf, 0, 0, True, []
     for L_, H_ in boundaries:
-        _pos("L", L_), _pos("H", H_)
+        positive(L_, "L"), positive(H_, "H")
         p_at.append((float(L_), float(H_), float(pmax.subs({Ls: L_, Hs: H_}))))
         for S_ in S_values:
             S_ = float(S_)
@@ -1060,7 +1006,7 @@ def remark4_relaxation(c: float = 1.0, rho: float = 0.1, T: float = 4.0, eps: fl
     Vs, kr, cs, rs = sp.symbols("V kappa_r c varrho", nonnegative=True)  # kappa_r = kappa_dot/kappa >= 0
     gap = sp.expand((-cs * Vs - kr * Vs + rs) - (-(cs + kr) * Vs))
     imp = Step("implication", "RHS of (7) minus -kappa_1 V equals rho >= 0", gap, sp.simplify(gap - rs))
-    c, rho, V0 = _pos("c", c), _pos("rho", rho), _pos("V0", V0)
+    c, rho, V0 = positive(c, "c"), positive(rho, "rho"), positive(V0, "V0")
     case = Lemma1Case(V0=V0, c=c, rho=rho, T=T, eps=eps, h=h)
     ts = np.asarray(times, dtype=float)
     if np.any(ts <= 0) or not np.all(np.isfinite(ts)):
@@ -1097,9 +1043,9 @@ def nmf_blowup(L: float = 1.0, H: float = 2.0, m: int = 2, S_values=(1.0, 0.5), 
     closed form (1 - d) B/(S (1 - (1 - d)^{2m})), finite. At S = 0, eta = 0 and chi = xi: chi is
     unbounded whenever xi is, with eta inside, so the 'only if' needs S_i > 0.
     """
-    L, H = _pos("L", L), _pos("H", H)
-    m = _pos_int("m", m)
-    n_grid = _pos_int("n_grid", n_grid)
+    L, H = positive(L, "L"), positive(H, "H")
+    m = integer(m, "m")
+    n_grid = integer(n_grid, "n_grid")
     xs, Ss, Bs = sp.symbols("xi S B", positive=True)
     f = xs / (1 - (xs * Ss / Bs) ** (2 * m))
     lim_hi = sp.limit(f, xs, Bs / Ss, "-")
@@ -1146,9 +1092,9 @@ def stf_at_T(T: float = 4.0, eps: float = 1e-4, h: int = 2, depths=(1, 3, 6, 9))
     not of a finite jump. (6) has equal one-sided limits 1/eps at T. The other STFs Remark 11 names
     ([35]-[38], [41], [44], [45]) are not written in the paper.
     """
-    T = _pos("T", T)
-    _unit("eps", eps)
-    h = _pos_int("h", h)
+    T = positive(T, "T")
+    unit_open(eps, "eps")
+    h = integer(h, "h")
     d = np.array([10.0 ** -k for k in depths])
     k_s, _ = singular_scaling(T - d, T)
     ts, Ts, es = sp.symbols("t T varepsilon", positive=True)
