@@ -40,9 +40,9 @@ UNAWARE = FLOORS[:FLOORS.index("present")]  # floors that must not know the book
 # Rule 1: imports by computed name, which the ast cannot resolve: {file: why}
 DYNAMIC = {
     "pptc/__init__.py": "the finder of the flat names (pptc.FLAT_NAMES) imports pptc.<floor>.<name> for the book",
-    "pptc/core/notation.py": "resolve() checks the names of the NOTATION table that the problem page prints "
-                             "('pptc.functions.kappa', 'pptc.scenarios.SIGMA', ...: flat names, some on floors above "
-                             "core, imported only when a name is checked); phase 2 moves the table's check up",
+    "pptc/present/notation_check.py": "resolve() checks the names of the NOTATION table that the problem page "
+                                      "prints ('pptc.functions.kappa', 'pptc.scenarios.SIGMA', ...: the book's flat "
+                                      "names, imported only when a name is checked)",
     "pptc/verdicts/claims.py": "optional_module(name) imports pptc.<name> for a claim's `needs` text "
                                "('pptc.analysis.lemma3_check', ...; the flat names of pptc.FLAT_NAMES serve them): "
                                "scaffolding from before pptc.analysis existed; phase 2 of issue 13 removes it",

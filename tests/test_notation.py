@@ -1,15 +1,16 @@
-"""pptc.notation: the notation table cannot drift from the code."""
+"""pptc.notation: the notation table cannot drift from the code (pptc.present.notation_check resolves its names)."""
 from __future__ import annotations
 
 import pytest
 
 from pptc.core import notation as N
+from pptc.present.notation_check import resolve
 from pptc.paper.scenarios import get_run
 
 
 @pytest.mark.parametrize("name", sorted({n for e in N.NOTATION for n in e.pptc}))
 def test_every_pptc_name_exists(name):
-    assert N.resolve(name) in ("attribute", "field", "argument", "key")
+    assert resolve(name) in ("attribute", "field", "argument", "key")
 
 
 def test_every_signal_is_a_key_of_the_law():
@@ -27,7 +28,7 @@ def test_every_signal_is_a_key_of_the_law():
     ("pptc.systems.E2['S']", "key"),
 ])
 def test_resolve_kinds(name, kind):
-    assert N.resolve(name) == kind
+    assert resolve(name) == kind
 
 
 @pytest.mark.parametrize("name", [
@@ -40,12 +41,12 @@ def test_resolve_kinds(name, kind):
 ])
 def test_resolve_refuses_what_does_not_exist(name):
     with pytest.raises(LookupError):
-        N.resolve(name)
+        resolve(name)
 
 
 def test_resolve_needs_a_pptc_name():
     with pytest.raises(ValueError, match=r"`name` must be a string starting with 'pptc.'; got name='numpy.sin'"):
-        N.resolve("numpy.sin")
+        resolve("numpy.sin")
 
 
 def test_entry_validation():
@@ -70,3 +71,14 @@ def test_the_reused_symbols_are_all_in_the_table():
         assert s in symbols, s
     clashes = " ".join(e.clash for e in N.NOTATION)
     assert "friction" in clashes and "inductance" in clashes and "rules of Lemma 2" in clashes
+
+
+def test_the_core_table_imports_nothing_to_check_its_names():
+    # the names are checked from the presentation layer; core/notation.py only holds and renders the table
+    import ast
+    import inspect as _inspect
+
+    tree = ast.parse(_inspect.getsource(N))
+    imported = {a.name for node in ast.walk(tree) if isinstance(node, (ast.Import, ast.ImportFrom))
+                for a in node.names} | {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
+    assert "importlib" not in imported and not hasattr(N, "resolve"), imported

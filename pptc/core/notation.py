@@ -3,8 +3,10 @@ r"""The paper's notation as data: each symbol, its meaning, where it appears, it
 The paper reuses letters (sigma for two constants, S for a function and a friction coefficient,
 n for the order and for two design exponents, m for three things, ...). :data:`NOTATION` lists
 every symbol the book uses, and :func:`markdown_table` renders it for the Problem page. Every
-``pptc`` name in it is checked by the tests through :func:`resolve`, so the table cannot drift
-from the code:
+``pptc`` name in it is checked by the tests and the Problem page through
+:func:`pptc.present.notation_check.resolve` (above every floor: the names are the book's flat names,
+some on floors above core, which this module does not import), so the table cannot drift from the
+code:
 
 * ``"pptc.module.attr"``: an importable attribute (function, class, constant);
 * ``"pptc.module.Class.name"``: a class attribute, method or dataclass field;
@@ -16,15 +18,10 @@ from the code:
 """
 from __future__ import annotations
 
-import dataclasses
 import html
-import importlib
-import inspect
-import re
-from collections.abc import Mapping
 from dataclasses import dataclass
 
-__all__ = ["Entry", "NOTATION", "resolve", "markdown_table"]
+__all__ = ["Entry", "NOTATION", "markdown_table"]
 
 
 @dataclass(frozen=True)
@@ -184,56 +181,6 @@ NOTATION = (
       clash=r"$\mathscr S_i$ (15), $P_i$ (25), $L_i$ (2)"),
 )
 del E
-
-_ARG = re.compile(r"^(?P<base>[\w.]+)\((?P<arg>\w+)\)$")
-_KEY = re.compile(r"^(?P<base>[\w.]+)\['(?P<key>[^']+)'\]$")
-
-
-def _import(dotted: str):
-    """The object named by a dotted path: the longest importable module, then attributes."""
-    parts = dotted.split(".")
-    for k in range(len(parts), 0, -1):
-        try:
-            obj = importlib.import_module(".".join(parts[:k]))
-        except ModuleNotFoundError:
-            continue
-        for j, name in enumerate(parts[k:]):
-            if hasattr(obj, name):
-                obj = getattr(obj, name)
-            elif dataclasses.is_dataclass(obj) and name in {f.name for f in dataclasses.fields(obj)}:
-                if j != len(parts[k:]) - 1:
-                    raise LookupError(f"{dotted!r}: cannot look inside the dataclass field {name!r}.")
-                return ("field", obj, name)
-            else:
-                raise LookupError(f"{dotted!r}: {'.'.join(parts[:k + j])} has no attribute {name!r}.")
-        return ("object", obj, None)
-    raise LookupError(f"{dotted!r}: no importable module.")
-
-
-def resolve(name: str) -> str:
-    """What a pptc name of :data:`NOTATION` is: 'attribute', 'field', 'argument' or 'key'.
-
-    Raises LookupError when it does not exist (see the module docstring for the forms).
-    """
-    if not isinstance(name, str) or not name.startswith("pptc."):
-        raise ValueError(f"`name` must be a string starting with 'pptc.'; got name={name!r}.")
-    m = _ARG.match(name)
-    if m:
-        kind, obj, _ = _import(m["base"])
-        if kind != "object" or not callable(obj):
-            raise LookupError(f"{name!r}: {m['base']} is not callable.")
-        if m["arg"] not in inspect.signature(obj).parameters:
-            raise LookupError(f"{name!r}: {m['base']} has no argument {m['arg']!r}.")
-        return "argument"
-    m = _KEY.match(name)
-    if m:
-        kind, obj, _ = _import(m["base"])
-        if kind != "object" or not isinstance(obj, Mapping) or m["key"] not in obj:
-            raise LookupError(f"{name!r}: {m['base']} is not a mapping with key {m['key']!r}.")
-        return "key"
-    kind, _, _ = _import(name)
-    return "field" if kind == "field" else "attribute"
-
 
 def _short(name: str) -> str:
     """The name relative to pptc as inline HTML code that may wrap after a dot or an opening parenthesis.
