@@ -289,14 +289,14 @@ def nmf_inverse(chi, S, L, H, m: int = 2, tol: float = 1e-14, maxiter: int = 200
         sgn = 1.0 if c > 0 else -1.0
         x = 0.5 * (a + b)
         for _ in range(maxiter):
-            w = (x * s / B) ** (2 * m)
+            w = _k.nmf_ratio(x * s, B, 2 * m)
             Hm = 1.0 - w
-            g = x / Hm - abs(c)
+            dg, chi_x = _k.nmf_mu_chi(x, w, Hm, 2 * m)  # d chi/d xi = mu of (22), chi of (19)
+            g = chi_x - abs(c)
             if g > 0:
                 b = x
             else:
                 a = x
-            dg = (Hm + 2 * m * w) / Hm**2
             xn = x - g / dg
             if not (a < xn < b):
                 xn = 0.5 * (a + b)
