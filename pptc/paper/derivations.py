@@ -41,6 +41,7 @@ import sympy as sp
 from ..core import kernels as _k
 from ..core.checks import check_intervals, check_sigma, integer, positive, unit_open
 from ..core.functions import kappa as _kappa_num
+from ..core.text import fmt
 from ..core.functions import kappa_log_rate_peak  # noqa: F401 (its home is pptc.core.functions; the book calls it here)
 from ..core.functions import nmf as _nmf
 from ..core.functions import nmf_inverse as _nmf_inverse
@@ -736,7 +737,7 @@ def fall_times_table(intervals, sigmas=(0.01, 0.02, 0.03), qs=(2,), level: float
                       for s_, q_ in cols)
     rows = [f"| break point | where | {head} |", "|---|---|" + "---|" * len(cols)]
     for k, f0 in enumerate(per[0]):
-        cells = " | ".join("never" if p[k].duration is None else f"{p[k].duration:.3g}" for p in per)
+        cells = " | ".join("never" if p[k].duration is None else fmt(p[k].duration) for p in per)
         rows.append(f"| $t = {f0.t_break:g}$ | {f0.kind} | {cells} |")
     return "\n".join(rows)
 
@@ -749,7 +750,7 @@ def stretch_smoothness_table(intervals, sigma=0.01, q: int = 2) -> str:
     for kind, sm in stretch_smoothness(intervals, sigma, q):
         j = sm.first_jump
         rows.append(f"| $t = {float(sm.at):g}$ | {kind} | {sm.continuous_up_to} | $\\mathscr S_i^{{({j.order})}}$ | "
-                    f"{float(j.left):.4g} | {float(j.right):.4g} |")
+                    f"{fmt(float(j.left), 4)} | {fmt(float(j.right), 4)} |")
     return "\n".join(rows)
 
 

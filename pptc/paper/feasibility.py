@@ -24,6 +24,7 @@ from scipy.optimize import brentq
 
 from ..core.controller import PPTC
 from ..core.functions import real
+from ..core.text import fmt
 from ..sim.simulate import check_initial_state
 
 __all__ = ["Feasibility", "check_run", "ideal_states", "escape_threshold"]
@@ -107,7 +108,7 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
     for b in breaks:
         near_kink |= np.abs(t - b) <= 3 * dt
     if breaks:
-        fz.notes.append("dy_d/dt jumps at t = " + ", ".join(f"{b:.4g}" for b in breaks) +
+        fz.notes.append("dy_d/dt jumps at t = " + ", ".join(fmt(b, 4) for b in breaks) +
                         " (against Assumption 1): exact tracking would need an impulse in the higher states; "
                         f"samples within {3 * dt:g} s of a jump are left out of the exact-tracking check.")
     per_state = []
@@ -128,15 +129,15 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
             k = int(np.argmax(bad))
             fz.ok = False
             fz.issues.append(f"state {i + 1}: a boundary is not positive while the constraint is active, first at "
-                             f"t = {t[k]:.4g} (L = {L[k]:.4g}, H = {H[k]:.4g}).")
+                             f"t = {fmt(t[k], 4)} (L = {fmt(L[k], 4)}, H = {fmt(H[k], 4)}).")
         L0, H0 = L[0], H[0]
         if (L0 <= 0 or H0 <= 0) and not con.is_active(0.0):
             s0 = con.S(0.0)[0]
             xi0 = run.x0[0] - run.reference(0.0)[0] if i == 0 else run.x0[i]
             fz.notes.append(
-                f"state {i + 1}: {'H' if H0 <= 0 else 'L'}_{i + 1}(0) = {min(L0, H0):.3g}. In exact arithmetic "
+                f"state {i + 1}: {'H' if H0 <= 0 else 'L'}_{i + 1}(0) = {fmt(min(L0, H0))}. In exact arithmetic "
                 f"S_{i + 1}(0) > 0, so the stretched bound at t = 0 is 0 and excludes {('x_%d(0)' % (i + 1)) if i else 'e_1(0)'}"
-                f" = {xi0:.4g}; in double precision S_{i + 1}(0) = {s0:.3g}"
+                f" = {fmt(xi0, 4)}; in double precision S_{i + 1}(0) = {fmt(s0)}"
                 + (", so the constraint is numerically absent at t = 0." if s0 == 0.0 else "."))
         # exact tracking inside the active intervals
         xi_star = np.zeros(t.size) if i == 0 else Xs[i]
@@ -151,9 +152,9 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
                 k = int(np.nonzero(use)[0][np.argmax(marg <= 0)])
                 fz.ok = False
                 fz.issues.append(
-                    f"state {i + 1}: tracking y_d exactly needs x_{i + 1} in [{rec['ideal_range'][0]:.3g}, "
-                    f"{rec['ideal_range'][1]:.3g}] while constrained, outside (-L_{i + 1}, H_{i + 1}) on "
-                    f"{100 * frac:.1f}% of the active time, first at t = {t[k]:.4g} (worst margin {marg.min():.3g}).")
+                    f"state {i + 1}: tracking y_d exactly needs x_{i + 1} in [{fmt(rec['ideal_range'][0])}, "
+                    f"{fmt(rec['ideal_range'][1])}] while constrained, outside (-L_{i + 1}, H_{i + 1}) on "
+                    f"{100 * frac:.1f}% of the active time, first at t = {fmt(t[k], 4)} (worst margin {fmt(marg.min())}).")
         per_state.append(rec)
     # escape threshold of x_1 below the x_2 upper bound
     if run.system.n >= 2 and ctrl.constraints[1].active:
@@ -173,8 +174,8 @@ def check_run(run, dt: float = 0.01) -> Feasibility:
                     k = int(np.argmax(below))
                     fz.ok = False
                     fz.issues.append(
-                        f"for x_1 < {thr:.4g}, dx_1/dt = f_1 + g_1 x_2^{{p_1}} < 0 for every x_2 < H_2 <= {hmax:.3g}, "
-                        f"so x_1 escapes downwards; y_d drops below {thr:.4g} while x_2 is constrained, first at "
-                        f"t = {t[k]:.4g} (min y_d {Xs[0][active].min():.3g}).")
+                        f"for x_1 < {fmt(thr, 4)}, dx_1/dt = f_1 + g_1 x_2^{{p_1}} < 0 for every x_2 < H_2 <= {fmt(hmax)}, "
+                        f"so x_1 escapes downwards; y_d drops below {fmt(thr, 4)} while x_2 is constrained, first at "
+                        f"t = {fmt(t[k], 4)} (min y_d {fmt(Xs[0][active].min())}).")
     fz.numbers["per_state"] = per_state
     return fz
