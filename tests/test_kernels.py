@@ -83,7 +83,11 @@ def test_stretch_public_scalar_and_vectorised_agree_with_the_kernel(rng, interva
     t = np.r_[rng.uniform(0, 10, 500), [b for iv in intervals for b in iv if math.isfinite(b)]]
     sig = np.broadcast_to(np.asarray(sigma, dtype=float), (len(intervals) + 1,))
     breaks, pieces = K.stretch_pieces(con.intervals, sig)
-    g = np.array([K.gamma_scalar(float(s), breaks, pieces, 2 * q) for s in t])
+    def gamma_scalar(s):  # the piece of (15) that holds at s, on a float
+        kind, a, b, sg = pieces[int(np.searchsorted(breaks, s, side="right")) - 1]
+        return (0.0, 0.0) if kind == "one" else K.gamma_piece(kind, s, a, b, sg, 2 * q)
+
+    g = np.array([gamma_scalar(float(s)) for s in t])
     G, dG = K.gamma_many(t, breaks, pieces, 2 * q)
     _close(G, g[:, 0])
     _close(dG, g[:, 1])
@@ -115,9 +119,9 @@ def test_mapping_public_scalar_and_vectorised_agree_with_the_kernel(rng, m):
     L, H = rng.uniform(0.3, 2.0, N), rng.uniform(0.3, 2.0, N)
     eta = xi * S
     B = np.where(eta <= 0.0, L, H)
-    w = K.nmf_ratio(eta, B, 2 * m)
-    hm = 1.0 - w
-    mu, chi = K.nmf_mu_chi(xi, w, hm, 2 * m)
+    with np.errstate(all="ignore"):
+        w, hm, mu, chi = K.nmf_map(xi, eta, B, 2 * m)
+    np.testing.assert_array_equal(hm, 1.0 - w)
     inside = hm > 0
     assert inside.sum() > N // 4 and (~inside).sum() > 10
     _close(F.nmf_product(xi, S, L, H, m), hm)
@@ -126,10 +130,9 @@ def test_mapping_public_scalar_and_vectorised_agree_with_the_kernel(rng, m):
     _close(F.nmf_mu_upsilon(xi, S, 0.0, L, 0.0, H, 0.0, m)[0][inside], mu[inside])
     # scalar kernel path on floats: the same numbers, without NumPy
     for k in range(0, N, 7):
-        wk = K.nmf_ratio(float(eta[k]), float(B[k]), 2 * m)
-        assert type(wk) is float and wk == pytest.approx(w[k], rel=RTOL, abs=0)
+        wk, hk, mk, ck = K.nmf_map(float(xi[k]), float(eta[k]), float(B[k]), 2 * m)
+        assert type(wk) is float and wk == pytest.approx(w[k], rel=RTOL, abs=0) and hk == 1.0 - wk
         if inside[k]:
-            mk, ck = K.nmf_mu_chi(float(xi[k]), wk, 1.0 - wk, 2 * m)
             assert mk == pytest.approx(mu[k], rel=RTOL, abs=0) and ck == pytest.approx(chi[k], rel=RTOL, abs=0)
 
 
@@ -156,11 +159,9 @@ def test_scalar_law_and_law_many_map_through_the_kernel(rng):
                 continue
             L, _, H, _ = con.bounds(float(t[k]))
             e = xi * s
-            w = K.nmf_ratio(e, L if e <= 0.0 else H, twom)
-            hm = 1.0 - w
+            w, hm, mu, chi = K.nmf_map(xi, e, L if e <= 0.0 else H, twom)
             assert full["Hm"][i] == hm and many["Hm"][i, k] == pytest.approx(hm, rel=RTOL, abs=1e-300)
             if hm > 0:
-                mu, chi = K.nmf_mu_chi(xi, w, hm, twom)
                 assert full["mu"][i] == mu and full["chi"][i] == chi
                 assert many["mu"][i, k] == pytest.approx(mu, rel=RTOL) and many["chi"][i, k] == pytest.approx(chi, rel=RTOL)
         assert many["kappa"][k] == full["kappa"] == K.kappa_terms(float(t[k]), ctrl._T, ctrl._eps, ctrl.h)[0]

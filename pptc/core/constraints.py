@@ -11,6 +11,7 @@ The exponent of (15) is printed 2n, n the order of the system. A constraint buil
 """
 from __future__ import annotations
 
+import bisect
 import math
 from dataclasses import dataclass, field, replace
 from typing import Callable
@@ -20,7 +21,7 @@ import numpy as np
 from .checks import (DERIVATIVE_RTOL, check_intervals, check_points, check_sigma, derivative_mismatch, finite, integer,
                      real)
 from .functions import pair_values, stretch
-from .kernels import gamma_many, gamma_scalar, stretch_pieces
+from .kernels import gamma_many, gamma_piece, stretch_pieces
 
 __all__ = [
     "Boundary",
@@ -306,9 +307,10 @@ class StateConstraint:
             if self._pieces is None and self.intervals:
                 self._need_q()
             return 0.0, 0.0
-        g, dg = gamma_scalar(t, self._breaks, self._pieces, self._e)
-        if g == 0.0 and dg == 0.0:  # on an interval: exp(0) without the call
+        kind, a, b, sg = self._pieces[bisect.bisect_right(self._breaks, t) - 1]
+        if kind == "one":  # on an interval
             return 1.0, 0.0
+        g, dg = gamma_piece(kind, t, a, b, sg, self._e)
         if g < -745.0:  # exp underflows to 0 in double precision
             return 0.0, 0.0
         s = math.exp(g)

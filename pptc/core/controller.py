@@ -234,8 +234,8 @@ def check_constraints(constraints, n: int) -> list:
     return [c.resolved(n) for c in constraints]
 
 
-_FREE = (0.0, None)
-_kappa_terms, _nmf_ratio, _nmf_mu_chi = _k.kappa_terms, _k.nmf_ratio, _k.nmf_mu_chi  # module globals: one lookup  # (S_i, bounds_i) of a state without constraint at t
+_FREE = (0.0, None)  # (S_i, bounds_i) of a state without constraint at t
+_kappa_terms, _nmf_map = _k.kappa_terms, _k.nmf_map  # the kernels, as module globals (one lookup each)
 
 
 class PPTC:
@@ -280,6 +280,7 @@ class PPTC:
         self._fz = params.fuzzy
         self._T, self._eps = float(params.T), float(params.eps)
         self._tc = None  # (t, terms of t) of the last call: see _time_terms
+        self._own_kappa = type(self).kappa_terms is PPTC.kappa_terms
         # per step i, the constants of the loop of law(), computed as the loop did (so the values are the same)
         self._steps = tuple(
             (self.a[i], 4.0 * self.a[i], self.P[i] - 1.0, self.p + 1.0, self._phi_exp[i], self._phi_coef[i],
@@ -302,7 +303,8 @@ class PPTC:
         if c is not None and c[0] == t:
             return c[1]
         yd, ydd = self.reference(t)
-        ka, lr = self.kappa_terms(t)
+        # (6) through the kernel directly unless a subclass has its own scaling (Ref20, Ref47: none)
+        ka, lr = _kappa_terms(t, self._T, self._eps, self.h) if self._own_kappa else self.kappa_terms(t)
         cons = []
         for con in self.constraints:
             if not con.intervals:  # never constrained: S_i = 0 at every t
@@ -321,34 +323,36 @@ class PPTC:
         ``cons`` is the list of (S_i, bounds_i) of :meth:`_time_terms` (computed here when None).
         """
         twom = 2 * self.m
-        ratio, mu_chi = _nmf_ratio, _nmf_mu_chi
-        Hm, mu, chi, S, eta = [], [], [], [], []
+        nmap = _nmf_map
         if cons is None:
             cons = self._time_terms(t)[4]
+        n = len(cons)
+        Hm, mu, S, eta = [1.0] * n, [1.0] * n, [0.0] * n, [0.0] * n  # a state with S_i = 0 keeps these
+        chi = list(x[:n])
+        chi[0] = x[0] - yd  # chi_i = xi_i where S_i = 0: e_1 for i = 1, x_i after
         for i, (s, bd) in enumerate(cons):
-            xi = x[0] - yd if i == 0 else x[i]
-            if s == 0.0:
-                Hm.append(1.0), mu.append(1.0), chi.append(xi), S.append(0.0), eta.append(0.0)
-                if bounds is not None:
-                    bounds.append(None)
-                continue
-            e = xi * s
             if bounds is not None:
-                bounds.append(bd)
+                bounds.append(bd)  # None where S_i = 0
+            if s == 0.0:
+                continue
+            xi = chi[i]
+            e = xi * s
             L, H = bd[0], bd[2]
             B = L if e <= 0.0 else H
-            try:
-                # a boundary that is not positive (or NaN) leaves no room: outside, whichever side e is on
-                w = ratio(e, B, twom) if (L > 0.0 and H > 0.0) else math.inf
-            except OverflowError:  # |eta/B| far beyond 1: far outside the bounds
-                w = math.inf
-            hm = 1.0 - w
-            Hm.append(hm), S.append(s), eta.append(e)
+            if L > 0.0 and H > 0.0:
+                try:
+                    _, hm, m_, c_ = nmap(xi, e, B, twom)
+                except OverflowError:  # |eta/B| far beyond 1: far outside the bounds
+                    hm = -math.inf
+                except ZeroDivisionError:  # Hm = 0, or Hm^2 below the smallest double: on the bound
+                    hm = 0.0
+            else:  # a boundary that is not positive (or NaN) leaves no room: outside, whichever side e is on
+                hm = -math.inf
+            Hm[i], S[i], eta[i] = hm, s, e
             if hm <= 0.0:
-                mu.append(math.inf), chi.append(math.copysign(math.inf, xi))
+                mu[i], chi[i] = math.inf, math.copysign(math.inf, xi)
             else:
-                m_, c_ = mu_chi(xi, w, hm, twom)
-                mu.append(m_), chi.append(c_)
+                mu[i], chi[i] = m_, c_
         return eta, Hm, mu, chi, S
 
     def margins(self, t: float, x) -> list[float]:
@@ -447,10 +451,9 @@ class PPTC:
                 on = Si != 0.0
                 e = xi * Si
                 room = (L > 0.0) & (H > 0.0)
-                w = np.where(room, _k.nmf_ratio(e, np.where(e <= 0.0, L, H), twom), np.inf)
-                hm = 1.0 - w
+                w, hm, mu_i, chi_i = _k.nmf_map(xi, e, np.where(e <= 0.0, L, H), twom)
+                hm = np.where(room, hm, -np.inf)  # no room (a boundary not positive): w = inf, outside
                 inside = hm > 0.0
-                mu_i, chi_i = _k.nmf_mu_chi(xi, w, hm, twom)
                 S[i] = np.where(on, Si, 0.0)
                 eta[i] = np.where(on, e, 0.0)
                 Hm[i] = np.where(on, hm, 1.0)

@@ -233,9 +233,8 @@ def nmf(xi, S, L, H, m: int = 2):
     eta = xi * S
     B = _bound(eta, L, H)
     with np.errstate(divide="ignore", invalid="ignore"):
-        w = _k.nmf_ratio(eta, B, 2 * m)
-        Hm = 1.0 - w
-        chi = np.where(Hm > 0.0, _k.nmf_mu_chi(xi, w, Hm, 2 * m)[1], np.sign(xi) * np.inf)
+        _, Hm, _, chi = _k.nmf_map(xi, eta, B, 2 * m)
+        chi = np.where(Hm > 0.0, chi, np.sign(xi) * np.inf)
     return chi
 
 
@@ -250,7 +249,7 @@ def nmf_product(xi, S, L, H, m: int = 2):
     eta = xi * S
     B = _bound(eta, L, H)
     with np.errstate(divide="ignore", invalid="ignore"):
-        return 1.0 - _k.nmf_ratio(eta, B, 2 * m)
+        return _k.nmf_map(xi, eta, B, 2 * m)[1]
 
 
 def nmf_inverse(chi, S, L, H, m: int = 2, tol: float = 1e-14, maxiter: int = 200):
@@ -289,9 +288,7 @@ def nmf_inverse(chi, S, L, H, m: int = 2, tol: float = 1e-14, maxiter: int = 200
         sgn = 1.0 if c > 0 else -1.0
         x = 0.5 * (a + b)
         for _ in range(maxiter):
-            w = _k.nmf_ratio(x * s, B, 2 * m)
-            Hm = 1.0 - w
-            dg, chi_x = _k.nmf_mu_chi(x, w, Hm, 2 * m)  # d chi/d xi = mu of (22), chi of (19)
+            w, Hm, dg, chi_x = _k.nmf_map(x, x * s, B, 2 * m)  # d chi/d xi = mu of (22), chi of (19)
             g = chi_x - abs(c)
             if g > 0:
                 b = x
@@ -323,9 +320,8 @@ def nmf_mu_upsilon(xi, S, Sdot, L, Ldot, H, Hdot, m: int = 2):
     neg = eta <= 0.0
     B = np.where(neg, L, H)
     Bdot = np.where(neg, Ldot, Hdot)
-    w = _k.nmf_ratio(eta, B, 2 * m)
-    Hm = 1.0 - w
-    mu = _k.nmf_mu_chi(xi, w, Hm, 2 * m)[0]
+    with np.errstate(divide="ignore", invalid="ignore"):  # chi, unused here, where Hm = 0
+        w, Hm, mu, _ = _k.nmf_map(xi, eta, B, 2 * m)
     ups = 2 * m * eta ** (2 * m - 1) * xi * (xi * Sdot * B - eta * Bdot) / (B ** (2 * m + 1) * Hm**2)
     return mu, ups
 

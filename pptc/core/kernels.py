@@ -92,14 +92,6 @@ def gamma_piece(kind: str, t, a: float, b: float, sg: float, e: int):
     return -(d**e) / sg, e * d ** (e - 1) / sg
 
 
-def gamma_scalar(t: float, breaks: tuple, pieces: tuple, e: int) -> tuple[float, float]:
-    """(Gamma, dGamma/dt) of (15) at a float t (pieces non-empty): 0 on an interval."""
-    kind, a, b, sg = pieces[bisect.bisect_right(breaks, t) - 1]
-    if kind == "one":
-        return 0.0, 0.0
-    return gamma_piece(kind, t, a, b, sg, e)
-
-
 def gamma_many(t, breaks: tuple, pieces: tuple, e: int):
     """(Gamma, dGamma/dt) of (15) at every time of a float array: -inf and 0 without a piece or for NaN."""
     t = np.asarray(t, dtype=float)
@@ -121,15 +113,16 @@ def gamma_many(t, breaks: tuple, pieces: tuple, e: int):
 
 
 # --------------------------------------------------------------------------- mapping (16)-(22)
-def nmf_ratio(eta, B, twom):
-    """``w = (eta_i/B_i)^{2m}`` of (17)-(18) (exponent 2m restored in (18)); Hm_i = 1 - w, (22).
+def nmf_map(xi, eta, B, twom):
+    """The mapping of state i: ``(w, Hm, mu, chi)`` for a float or arrays.
 
-    B is the branch that N_i selects: L_i for eta <= 0, H_i for eta > 0 (the callers choose it).
-    On a float a ratio far beyond 1 raises OverflowError (the caller reads it as outside).
+    ``w = (eta_i/B_i)^{2m}`` (17)-(18) (the exponent 2m restored in (18)), ``Hm_i = 1 - w`` (22),
+    ``mu_i = (Hm + 2m w)/Hm^2`` (22) and ``chi_i = xi_i/Hm`` (19), with eta_i = xi_i S_i (16) and B_i
+    the branch that N_i selects: L_i for eta <= 0, H_i for eta > 0 (the callers choose it).
+    mu and chi mean something only where Hm > 0 (inside); the callers replace them outside. On
+    floats a ratio far beyond 1 raises OverflowError and Hm = 0 (or Hm^2 below the smallest
+    double) ZeroDivisionError, which the callers read.
     """
-    return (eta / B) ** twom
-
-
-def nmf_mu_chi(xi, w, hm, twom):
-    """``mu_i = (Hm + 2m w)/Hm^2`` of (22) and ``chi_i = xi_i/Hm`` of (19), for Hm = 1 - w > 0."""
-    return (hm + twom * w) / (hm * hm), xi / hm
+    w = (eta / B) ** twom
+    hm = 1.0 - w
+    return w, hm, (hm + twom * w) / (hm * hm), xi / hm
