@@ -14,7 +14,6 @@ branches (before/after T, inside/outside a bound) stay with the callers, as ``if
 """
 from __future__ import annotations
 
-import bisect
 import math
 
 import numpy as np
