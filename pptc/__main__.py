@@ -30,7 +30,6 @@ from __future__ import annotations
 import argparse
 import difflib
 import os
-import re
 import shutil
 import signal
 import sys
@@ -276,12 +275,9 @@ def simulate_run(run, dt: float = 0.01):
 
 
 def _status_with_verdict(status: str, metrics: dict) -> str:
-    """The status with the tracking verdict of pptc.metrics beside it ('ok; tracks: ...')."""
-    verdict = metrics.get("verdict")
-    if not verdict:
-        return status
-    first = re.match(r"[a-z]+", verdict)
-    return verdict if first and first.group() == status else f"{status}; {verdict}"
+    """The tracking verdict of pptc.metrics ('ok; tracks: ...'), which begins with the run's status (see
+    :func:`pptc.sim.metrics.tracking`), else the status alone."""
+    return metrics.get("verdict") or str(status)
 
 
 def _tracking_counts(metrics_list) -> str:

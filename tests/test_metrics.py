@@ -23,7 +23,7 @@ def synthetic(t, e1, u=None, S=None, L=None, H=None, x2=None, T=None):
     z = np.zeros((2, N))
     return SimulationResult(t=t, x=x, theta=z, u=u, yd=np.zeros(N), e1=e1, z=z, alpha=z, chi=x.copy(), S=S,
                             lo=-np.full((2, N), np.inf), hi=np.full((2, N), np.inf), L=L, H=H, Hm=np.ones((2, N)),
-                            kappa=np.ones(N), t_final=float(t[-1]), meta={} if T is None else {"T": T})
+                            kappa=np.ones(N), t_final=float(t[-1]), T=T)
 
 
 # --------------------------------------------------------------------------- settling time
@@ -144,7 +144,6 @@ def test_metrics_of_a_stopped_run_cover_its_finite_prefix():
     res = RUNS["fig3"].simulate()  # stops at x_2's boundary near t = 17.8 s
     assert res.status == "boundary"
     broken = dataclasses.replace(res, u=np.concatenate([res.u[:-1], [np.nan]]))
-    broken.meta = dict(res.meta)
     m = compute_metrics(broken)
     assert m["energy"] is not None and m["max_abs_e1_after_T"] is not None
     assert m["horizon"][1] == res.t[-2] < res.t_final and m["t_final"] == res.t_final
@@ -158,7 +157,7 @@ def test_default_tolerance_is_five_percent_of_the_reference():
     from pptc.paper.scenarios import RUNS
 
     res = RUNS["fig12"].simulate()
-    assert default_tolerance(res) == res.meta["tolerance"]
+    assert default_tolerance(res) == res.tolerance
     bare = dataclasses.replace(res)
-    bare.meta = {k: v for k, v in res.meta.items() if k != "tolerance"}
+    bare.tolerance = None
     assert default_tolerance(bare) == pytest.approx(0.05 * np.max(np.abs(res.yd)))

@@ -94,7 +94,7 @@ def test_plot_result_draws_every_constrained_state_and_u_at_both_scales(res1):
         assert h["spans"][(row, "whole")], row  # the constraint interval [8, 12] is shaded
     np.testing.assert_array_equal(h["lines"][(0, "u", "whole")].get_xdata()[:3], res1.t[:3])
     # T marked by a vertical dotted line in every panel that reaches it
-    T = res1.meta["T"]
+    T = res1.T
     assert h["T"] and all(list(ln.get_xdata()) == [T, T] and ln.get_linestyle() == ":" for ln in h["T"])
 
 

@@ -17,7 +17,7 @@ def _result(status, e1_after=0.01, t_end=10.0, T=4.0, tol=0.1):
     res = SimulationResult(t=t, x=np.vstack([e1, np.zeros_like(t)]), theta=z, u=np.ones_like(t), yd=np.zeros_like(t),
                            e1=e1, z=z, alpha=z, chi=z, S=z, lo=z - np.inf, hi=z + np.inf, L=z + np.nan, H=z + np.nan,
                            Hm=z + 1, kappa=np.ones_like(t), status=status, message=f"{status}. more text", t_final=t_end)
-    res.meta.update({"T": T, "tolerance": tol})
+    res.T, res.tolerance = T, tol
     return res
 
 

@@ -9,8 +9,11 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+import math
+
 import pytest
 
+from pptc.paper.scenarios import RUNS
 from pptc.present import sweepplots
 from pptc.studies import sweepstudy as ss
 from pptc.studies.sweeps import SweepTable, run_sweep
@@ -45,25 +48,58 @@ def test_the_book_specs_are_what_the_pages_say():
     assert len(keys) == len(t) + len(g) + len(r)  # every table its own file
 
 
-@pytest.mark.parametrize("message, want", [
-    ("f_1 returned -inf at t = 0.0017 s, x = [-1405 3956]; the run stops there.", "f_1 overflowed to -inf"),
-    ("x_2 left every bound: |x_2| reached escape_limit = 1e+06 at t = 0.3 s", "x_2 reached the escape limit"),
-    ("state 2 (x_2) reached its stretched boundary at t = 1.2 s (mapping margin Hm_2 = 1e-09).",
-     "x_2 reached its stretched boundary"),
-    ("the worker process died while running this point (TerminatedWorkerError)", "the worker process died"),
-    ("the simulation raised ValueError: bad", "the simulation raised ValueError"),
-    ("something else entirely", "failed: something else"),
+# the culprit columns of a row whose run ended because f_1 returned -inf (pptc.studies.sweeps.METRIC_COLUMNS)
+F1 = {"culprit_kind": "bad_value", "culprit_function": "f_1", "culprit_state": 0, "culprit_value": -math.inf}
+
+
+@pytest.mark.parametrize("cells, want", [
+    (F1, "f_1 overflowed to -inf: x_1 escaped downwards"),
+    (dict(F1, culprit_value=math.inf), "f_1 overflowed to +inf"),
+    ({"culprit_kind": "escape", "culprit_function": "x_2", "culprit_state": 1, "culprit_value": 1e6},
+     "x_2 reached the escape limit"),
+    ({"culprit_kind": "reached_boundary", "culprit_function": "boundary", "culprit_state": 1}, "x_2 reached its "
+     "stretched boundary"),
+    ({"culprit_kind": "boundary_unfollowed", "culprit_function": "boundary", "culprit_state": 0}, "e_1 reached its "
+     "stretched boundary"),
+    ({"culprit_kind": "outside_at_start", "culprit_function": "boundary", "culprit_state": 1},
+     "state 2 outside its constraint at t = 0"),
+    ({"culprit_kind": "solver_failed", "culprit_function": "solver"}, "the solver failed"),
+    ({"culprit_kind": "worker_died", "culprit_function": "worker"}, "the worker process died"),
+    ({"culprit_kind": "raised", "culprit_function": "simulation", "culprit_error": "ValueError"},
+     "the simulation raised ValueError"),
+    ({"culprit_kind": "raised", "culprit_function": "metrics", "culprit_error": "KeyError"}, "failed: something else"),
+    ({}, "failed: something else"),
 ])
-def test_reasons_are_read_from_the_status_message(message, want):
-    assert ss.reason({"status": "failed", "message": message}).startswith(want)
+def test_reasons_are_read_from_the_culprit_columns(cells, want):
+    assert ss.reason({"status": "failed", "message": "something else entirely", **cells}).startswith(want)
     assert ss.reason({"status": "ok", "message": "ok"}) == ""
+
+
+def test_a_reason_is_never_read_from_the_message():
+    # the message says f_1 returned -inf, the columns say nothing: the reason shows the message, it does not parse it
+    r = {"status": "failed", "message": "f_1 returned -inf at t = 0.0017 s"}
+    assert ss.reason(r) == "failed: f_1 returned -inf at t = 0.0017 s"
+
+
+def test_a_real_failed_point_carries_its_culprit_into_its_row():
+    from pptc.studies.sweeps import COLUMNS, _culprit_cells
+    from pptc.sim.simulate import failed_result
+
+    assert {"culprit_kind", "culprit_state", "culprit_function", "culprit_value", "culprit_error"} <= set(COLUMNS)
+    res = RUNS["fig11-outside"].simulate()  # starts outside its constraint: infeasible
+    cells = _culprit_cells(res.culprit)
+    assert cells["culprit_kind"] == "outside_at_start" and cells["culprit_state"] == 0
+    assert ss.reason({"status": str(res.status), "message": res.message, **cells}) == ("state 1 outside its constraint "
+                                                                                     "at t = 0")
+    crash = failed_result([0.0, 0.0], "the simulation raised ZeroDivisionError: x")
+    assert _culprit_cells(crash.culprit)["culprit_kind"] == "raised"
 
 
 def test_by_group_counts_and_quantiles():
     rows = [row(0, 1.0, settling=0.1, tracks=True, e1T=0.01, after=0.02),
             row(1, 1.0, settling=0.3, tracks=True, e1T=0.03, after=0.05),
             row(2, 1.0, settling=1.5, tracks=False, e1T=0.02, after=0.2),
-            row(3, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), t_end=0.001),
+            row(3, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), **F1, t_end=0.001),
             row(4, 4.0, settling=0.2, tracks=True, e1T=0.01, after=0.01)]
     g = {d["T"]: d for d in ss.by_group(rows)}
     d = g[1.0]
@@ -91,14 +127,14 @@ def test_the_verdict_on_T_says_what_the_rows_say():
     v = ss.verdict_settling_T({"Example 1": late})
     assert v.holds is False and v.sentence.startswith("Does not hold") and "1 runs settled after T" in v.sentence
     some_fail = _table([row(0, 1.0, settling=0.05, tracks=True),
-                        row(1, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0))])
+                        row(1, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), **F1)])
     v = ss.verdict_settling_T({"Example 1": some_fail})
     assert v.holds == "partly" and "1 of 2 (50%) runs did not end ok" in v.sentence
 
 
 def test_the_verdict_on_any_initial_state_counts_states_not_runs():
     # sample 0 fails at one T of two, sample 1 never: one state of two fails
-    rows = [row(0, 0.1, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0)),
+    rows = [row(0, 0.1, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), **F1),
             row(1, 0.1, settling=0.05, tracks=True, x0=(3.0, 1.0)),
             row(2, 1.0, settling=0.05, tracks=True, x0=(-10.0, 1.0)),
             row(3, 1.0, settling=0.05, tracks=True, x0=(3.0, 1.0))]
@@ -172,9 +208,9 @@ def test_figures_draw_from_a_real_tiny_sweep():
 
 def test_failures_of_several_tables_together_keep_every_row():
     # two tables of one example: their point numbers repeat, and no failed row may be dropped
-    a = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0)),
+    a = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.001 s", x0=(-10.0, 1.0), **F1),
          row(1, 1.0, settling=0.1, tracks=True)]
-    b = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.002 s", x0=(-6.0, -2.0))]
+    b = [row(0, 1.0, status="failed", message="f_1 returned -inf at t = 0.002 s", x0=(-6.0, -2.0), **F1)]
     md = ss.failures_markdown({"Example 1": a + b})
     line = [ln for ln in md.splitlines() if ln.startswith("| Example 1 |")][0]
     assert "| 2 |" in line and "[-10, -6] x [-2, 1]" in line

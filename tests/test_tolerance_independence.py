@@ -96,6 +96,6 @@ def test_a_fault_at_a_trial_state_near_a_boundary_is_the_boundary(scale):
     assert res.message.startswith("state 2 (x_2) reached its stretched boundary at t = 20.3 s")
     # here LSODA meets the fault at scale 1.2 only ('f_1 returned -inf at t = 20.272 s'); where a machine's
     # solver meets it, the recheck is recorded apart from the Radau fallbacks
-    for text in res.meta["user_fault_rechecks"]:
+    for text in res.user_fault_rechecks:
         assert text.startswith("user fault at a trial state") and "returned" in text
-    assert not any("user fault" in s for s in res.meta["radau_fallback_segments"])
+    assert not any("user fault" in s for s in res.radau_fallback_segments)

@@ -381,7 +381,7 @@ def _resolve(source, result):
     if isinstance(source, PPTC):
         if result is None:
             raise ValueError("`result` is required when `source` is a controller (a Run can simulate itself).")
-        return source, result, result.meta.get("run", "run")
+        return source, result, result.run or "run"
     raise ValueError(f"`source` must be a pptc.scenarios.Run or a pptc.PPTC controller; got {type(source).__name__}.")
 
 

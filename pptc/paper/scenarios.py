@@ -102,7 +102,7 @@ class Run:
     def simulate(self, **kw) -> SimulationResult:
         """Simulate this run with its own controller."""
         res = simulate(self.build(), self.x0, self.t_final, **kw)
-        res.meta.update({"T": self.params.T, "run": self.name, "tolerance": self.tolerance})
+        res.run, res.tolerance = self.name, self.tolerance  # T and the intervals: simulate() wrote them
         return res
 
     def parameters(self) -> dict:

@@ -175,16 +175,10 @@ def simulate_run(run: Run, **simulate_options):
     try:
         return run.simulate(**simulate_options)
     except Exception as exc:  # a crash of one run is a finding about that run
-        from ..sim.simulate import SimulationResult
+        from ..sim.simulate import failed_result
 
-        n = run.system.n
-        z = np.full((n, 1), np.nan)
-        nan = np.array([np.nan])
-        return SimulationResult(
-            t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=nan, yd=nan, e1=nan, z=z,
-            alpha=z, chi=z, S=z, lo=z, hi=z, L=z, H=z, Hm=z, kappa=nan.copy(), status="failed",
-            message=f"the simulation raised {type(exc).__name__}: {exc}", controller=run.controller,
-            meta={"T": run.params.T, "run": run.name})
+        return failed_result(run.x0, f"the simulation raised {type(exc).__name__}: {exc}", T=run.params.T,
+                             run=run.name, controller_name=run.controller)
 
 
 def _figure(name) -> Figure:

@@ -441,7 +441,7 @@ def draw(result, *, dpi: int = LIVE_DPI, width: float = FIG_WIDTH, row_height: f
         return text_image(f"{result.status}: nothing to draw ({short_message(result.message, 300)})", dpi=dpi,
                           width=width, colors=colors, fmt=fmt)
     rows = row_keys(result)
-    zoom = choose_zoom([result], rows, None, result.meta.get("T"))
+    zoom = choose_zoom([result], rows, None, result.T)
     h = row_height * len(rows) + 0.5
     fig = Figure(figsize=(width, h))
     axs = fig.subplots(len(rows), 2 if zoom else 1, sharex="col", squeeze=False,

@@ -42,7 +42,7 @@ import control
 
 from ..core.controller import PPTC
 from ..core.functions import integer, real
-from .simulate import METHODS, _culprit, _inside, default_tolerances, sample_grid, validate_x0
+from .simulate import METHODS, _culprit, _depends_on_state, _inside, default_tolerances, sample_grid, validate_x0
 from ..core.systems import HighOrderSystem
 
 __all__ = ["closed_loop_iosys", "plant_iosys", "controller_iosys", "simulate_iosys"]
@@ -102,8 +102,8 @@ def _rare(controller, t, z, n, exc, guard):
     x = [float(v) for v in z[:n]]
     with np.errstate(all="ignore"):
         found = _culprit(controller, float(t), x)
-    if found is not None and (found[0] == "time" or _inside(controller, float(t), x, math.inf)):
-        raise IOSimulationError(found[1])
+    if found is not None and (not _depends_on_state(found) or _inside(controller, float(t), x, math.inf)):
+        raise IOSimulationError(found.sentence)
     if guard is not None:
         why = guard.near_boundary()
         if why:

@@ -107,9 +107,9 @@ def _hermite_min(t, p, dp, pairs=None):
 
 
 def _intervals(result, i):
-    """The constraint intervals of state i: from meta['intervals'] (set by simulate), else the runs of
+    """The constraint intervals of state i: from ``result.intervals`` (set by simulate), else the runs of
     samples with S_i = 1."""
-    ivs = result.meta.get("intervals")
+    ivs = result.intervals
     if ivs is not None and i < len(ivs):
         return [(float(a), float(b) if b is not None else math.inf) for a, b in ivs[i]]
     inside = result.S[i] >= 1.0 - 1e-12
@@ -221,9 +221,9 @@ REL_TOL = 0.05  # the tracking criterion of the book: 5% of max |y_d|
 
 
 def default_tolerance(result) -> float:
-    """The tolerance a run is judged by: ``meta['tolerance']`` (a scenario's own), else 5% of
+    """The tolerance a run is judged by: ``result.tolerance`` (a scenario's own), else 5% of
     max |y_d| over the run's samples, else (no finite nonzero y_d) 0.05."""
-    tol = result.meta.get("tolerance")
+    tol = result.tolerance
     if tol is not None:
         return float(tol)
     yd = np.asarray(result.yd, float)
@@ -252,7 +252,6 @@ def _finite_prefix(result):
             cut[f.name] = v[..., :k]
     out = dataclasses.replace(result, **cut)
     out.t_final = float(result.t[k - 1])
-    out.meta = dict(result.meta)
     return out
 
 
@@ -269,12 +268,12 @@ def tracking(result, tol: float | None = None, T: float | None = None):
         infeasible: nothing integrated (...the status message...)
 
     An ``ok`` run with warnings (Assumption 2) appends ``"; warning: ..."``. ``tol`` defaults to
-    :func:`default_tolerance`; ``T`` to ``meta['T']``, else 0.
+    :func:`default_tolerance`; ``T`` to ``result.T``, else 0.
     """
     _check_result(result)
     tol, T = _check_tol_T(tol, T)
     if T is None:
-        T = result.meta.get("T")
+        T = result.T
     if tol is None:
         tol = default_tolerance(result)
     status = result.status
@@ -303,7 +302,7 @@ def tracking(result, tol: float | None = None, T: float | None = None):
 
 
 def _check_result(result):
-    for k in ("t", "e1", "u", "x", "S", "L", "H", "status", "t_final", "meta"):
+    for k in ("t", "e1", "u", "x", "S", "L", "H", "status", "t_final", "T", "intervals"):
         if not hasattr(result, k):
             raise ValueError(f"`result` must be a pptc.SimulationResult (from pptc.simulate); got result={result!r}.")
 
@@ -352,7 +351,7 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     _check_result(result)
     tol, T = _check_tol_T(tol, T)
     if T is None:
-        T = result.meta.get("T")
+        T = result.T
     if tol is None:
         tol = default_tolerance(result)
     tracks, verdict = tracking(result, tol, T)
@@ -362,7 +361,7 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     finite = t.size > 1 and np.all(np.isfinite(u)) and np.all(np.isfinite(e1))
     after = t >= (T if T is not None else 0.0) - 1e-12
     t_end = float(full.t_final)  # where the run stopped; metrics cover [0, result.t_final]
-    t_req = result.meta.get("t_requested")
+    t_req = result.t_requested
     if result.status == "infeasible":
         complete = False
     elif t_req is not None:

@@ -236,7 +236,7 @@ def transient_end(t, y, t_late: float) -> float:
 
 def _late_start(result, T=None):
     t_end = float(result.t[-1]) if result.t.size else 0.0
-    T = result.meta.get("T") if T is None else T
+    T = result.T if T is None else T
     return min(2.0 * T, 0.5 * t_end) if T else 0.5 * t_end
 
 
@@ -564,7 +564,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     results : sequence of SimulationResult
         Each is drawn with solid lines in its own colour (a run that stopped early ends in an x).
     labels : sequence of str, optional
-        Legend text per result (default: ``meta['run']`` or ``run k``).
+        Legend text per result (default: ``result.run`` or ``run k``).
     rows : sequence of str, optional
         ``"y"`` (y = x_1 with y_d), ``"e1"`` or ``"x2"``, ``"x3"``, ... (the state with its stretched
         bounds -L_i/S_i, H_i/S_i (21), dashed, where a result constrains it, and the constraint
@@ -607,7 +607,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     axes : 2-D array of Axes (rows x columns), optional
         Drawn into instead (then ``fig`` is theirs and no legend is placed below).
     T : float, optional
-        Prescribed time, a dotted vertical line (default: ``meta['T']`` of the first result).
+        Prescribed time, a dotted vertical line (default: ``T`` of the first result).
     t_final : float, optional
         Right end of the whole-horizon column (default: the longest ``t_final`` of the results).
     legend : bool
@@ -628,7 +628,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     results = list(results)
     if not results:
         raise ValueError("`results` must hold at least one result.")
-    labels = list(labels) if labels is not None else [str(r.meta.get("run", f"run {k + 1}")) for k, r in
+    labels = list(labels) if labels is not None else [str(f"run {k + 1}" if r.run is None else r.run) for k, r in
                                                          enumerate(results)]
     if len(labels) != len(results):
         raise ValueError(f"`labels` must hold one label per result ({len(results)}); got {len(labels)}.")
@@ -641,7 +641,7 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     rows = list(rows)
     _validate_rows(rows, results)
     if T is None:
-        T = results[0].meta.get("T")
+        T = results[0].T
     if t_final is None:
         t_final = max(max(float(r.t_final or 0.0), float(r.t[-1]) if r.t.size else 0.0) for r in results)
     if isinstance(zoom, str):
@@ -937,7 +937,7 @@ def plot_input_log(results, labels=None, *, colors=None, linestyles=None, axes=N
         ax_u, ax_e = axes
         fig = ax_u.figure
     if T is None and results:
-        T = results[0].meta.get("T")
+        T = results[0].T
     out = {"figure": fig, "axes": {"abs_u": ax_u, "energy": ax_e}, "lines": {}, "T": []}
     lows, t_hi = [], t_min
     for k, r in enumerate(results):

@@ -14,10 +14,10 @@ evaluated one by one only after the right-hand side went non-finite or raised.
 """
 from __future__ import annotations
 
+import enum
 import math
 import numbers
 import os
-import re
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -28,11 +28,44 @@ from scipy.integrate import odeint, solve_ivp
 from ..core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid
 from ..core.functions import check_points, derivative_mismatch, integer, real
 
-__all__ = ["SimulationResult", "simulate", "check_initial_state", "validate_x0", "sample_grid", "default_tolerances",
+__all__ = ["SimulationResult", "Status", "Culprit", "CULPRIT_KINDS", "failed_result", "simulate", "check_initial_state", "validate_x0", "sample_grid", "default_tolerances",
            "STATUSES", "METHODS", "MAX_SAMPLES", "MAX_DENSE_LEVELS", "TOL_SCALE_ENV", "DEFAULT_RTOL", "DEFAULT_ATOL",
            "NEAR_BOUNDARY_TIME"]
 
-STATUSES = ("ok", "boundary", "infeasible", "failed")
+
+
+class Status(str, enum.Enum):
+    """How a run ended. A str enum: ``res.status == "ok"`` holds, and f-strings, ``str()``, CSV cells and JSON
+    give the plain value (``"ok"``), as the book has always printed it."""
+
+    OK = "ok"  # the run reached t_final
+    BOUNDARY = "boundary"  # a state reached its stretched boundary (res.culprit: which, when)
+    INFEASIBLE = "infeasible"  # x0 outside an active constraint at t = 0: nothing is integrated
+    FAILED = "failed"  # a user function, the solver or the law failed (res.culprit: which, where)
+
+    def __str__(self) -> str:
+        return self.value
+
+    def __format__(self, spec: str) -> str:
+        return format(self.value, spec)
+
+
+STATUSES = tuple(s.value for s in Status)
+# what a Culprit says happened (its ``kind``)
+CULPRIT_KINDS = (
+    "reached_boundary",  # a state met its stretched boundary (the terminal event), value: its margin Hm_i
+    "boundary_unfollowed",  # the solver gave up with a margin Hm_i falling to 0 within NEAR_BOUNDARY_TIME
+    "escape",  # |x_i| reached escape_limit (a finite escape), value: escape_limit
+    "outside_at_start",  # eta_i(0) outside (-L_i(0), H_i(0)), value: by how much
+    "boundary_not_positive",  # a boundary L_i(0) or H_i(0) <= 0 while its constraint is active, value: it
+    "raised",  # a user function (function: f_i, g_i, y_d, L_i, H_i, ...) or the law raised
+    "bad_value",  # a user function returned NaN, inf or a non-number (value: the float, None if not one)
+    "not_positive",  # g_i(x) <= 0 (Assumption 2), value: g_i
+    "law_not_finite",  # the law (24)-(26) is not finite at t = 0 inside the bounds
+    "not_finite_signal",  # a recomputed signal of an 'ok' run is not finite (function: its name, e.g. "u")
+    "recompute_failed",  # the signals could not be recomputed at a sample after the solve
+    "solver_failed",  # the ODE solver gave up (function: "solver"; also a spent budget or a stall)
+)
 METHODS = ("LSODA", "Radau", "BDF", "RK45", "RK23", "DOP853")  # solve_ivp's methods; LSODA also via odeint
 MAX_SAMPLES = 1_000_000  # output samples of one run (t_final / dt + the refinement at t = 0)
 MAX_DENSE_LEVELS = 8  # sample_grid refinement: the finest spacing is dt / 10^8
@@ -60,6 +93,41 @@ USER_BOUNDARY_DT = 1e-3  # spacing of the check of a user's boundary (Custom, su
 FINITE_SIGNALS = ("t", "x", "theta", "u", "yd", "e1", "z", "alpha", "chi", "S", "Hm", "kappa")
 
 
+@dataclass(frozen=True)
+class Culprit:
+    """Who ended a run that is not ``ok``, and how: the facts its message states first.
+
+    ``kind`` is one of :data:`CULPRIT_KINDS`; ``function`` names what is to blame ("f_1", "g_2", "y_d", "L_1",
+    "H_2" (``rate`` True for a boundary's rate or y_d's derivative), "law", "solver", "boundary" for a state
+    meeting its bound, "x_3" for an escape, a signal name such as "u"); ``state`` is the 0-based index of the
+    state concerned (None when no state is: the reference, the solver); ``time`` in s (None if unknown);
+    ``value`` the number involved (the margin Hm_i, the value returned, g_i(x), escape_limit, the overshoot of
+    eta_i(0); None when there is none); ``error`` the exception's type name for ``raised``. ``sentence`` is the clause the message is rendered from ("f_1 returned
+    -inf at t = 0.01 s, x = [...]"): it holds what has no field of its own (an exception's text, the state).
+    Messages are rendered from culprits and never parsed back.
+    """
+
+    kind: str
+    function: str
+    sentence: str
+    state: int | None = None
+    time: float | None = None
+    value: float | None = None
+    rate: bool = False
+    error: str | None = None  # kind "raised": the exception's type name ("ValueError")
+
+    def __post_init__(self):
+        if self.kind not in CULPRIT_KINDS:
+            raise ValueError(f"`kind` must be one of {', '.join(CULPRIT_KINDS)}; got kind={self.kind!r}.")
+
+    @property
+    def state_name(self) -> str | None:
+        """"e_1" for state 0 (the tracking error is what is constrained), "x_{i+1}" otherwise."""
+        if self.state is None:
+            return None
+        return "e_1" if self.state == 0 else f"x_{self.state + 1}"
+
+
 @dataclass
 class SimulationResult:
     """A closed-loop run: arrays are (samples,) or (n, samples).
@@ -72,6 +140,12 @@ class SimulationResult:
     ``warnings`` lists what did not stop the run but voids a guarantee: g_i(x) below the design
     g_lower of (25) along the run (Assumption 2). An ``ok`` run with warnings has the message
     ``"ok; warning: ..."``.
+
+    ``culprit`` (a :class:`Culprit`) is set on every result that is not ``ok``: the message is rendered
+    from it. The typed fields after it say how the run was asked for: ``T`` (the law's prescribed time),
+    ``t_requested`` (the horizon asked for; ``t_final`` is where the run ended), ``intervals`` (per state,
+    its constraint intervals [t_s, t_e], None for an infinite end), and, set by a scenario, ``run`` (its
+    name) and ``tolerance`` (its tracking tolerance).
     """
 
     t: np.ndarray
@@ -90,19 +164,29 @@ class SimulationResult:
     H: np.ndarray
     Hm: np.ndarray  # script-H_i = 1 - (eta/B)^{2m}: 1 free, 0 on the boundary
     kappa: np.ndarray
-    status: str = "ok"
+    status: Status = Status.OK
     message: str = ""
     nfev: int = 0
     wall_time: float = 0.0
     t_final: float = 0.0
     controller: str = "pptc"
-    meta: dict = field(default_factory=dict)
+    culprit: Culprit | None = None
+    T: float | None = None
+    t_requested: float | None = None
+    intervals: list | None = None
+    run: str | None = None
+    tolerance: float | None = None
+    radau_fallback_segments: list = field(default_factory=list)  # segments LSODA left to Radau, "[a, b]"
+    user_fault_rechecks: list = field(default_factory=list)  # user faults at trial states Radau found a boundary
     warnings: list = field(default_factory=list)  # sentences: Assumption 2 below the design g_lower, ...
     g: np.ndarray | None = None  # g_i(x(t)) at the samples (Assumption 2 is checked on them)
     xdot: np.ndarray | None = None  # dx_i/dt of (1) at the samples
     yd_dot: np.ndarray | None = None  # dy_d/dt at the samples
     Ldot: np.ndarray | None = None  # dL_i/dt (nan where the state has no constraint)
     Hdot: np.ndarray | None = None  # dH_i/dt
+
+    def __setattr__(self, name, value):  # a status is always a Status, however it is set
+        object.__setattr__(self, name, Status(value) if name == "status" else value)
 
     @property
     def success(self) -> bool:
@@ -127,7 +211,7 @@ class SimulationResult:
         """True when the run ended ``ok`` and max |e_1| after T is at most ``tol``; False when it
         ended ok and exceeds it; None when it did not end ok or has no sample after T.
 
-        ``tol`` defaults to ``meta['tolerance']`` (a scenario's 5% of max |y_d|), else 0.05.
+        ``tol`` defaults to ``self.tolerance`` (a scenario's 5% of max |y_d|), else 0.05.
         """
         from .metrics import tracking
 
@@ -201,9 +285,14 @@ def validate_x0(x0, n: int) -> np.ndarray:
     return arr
 
 
-def check_initial_state(controller, x0) -> tuple[str, str]:
+def check_initial_state(controller, x0) -> tuple[Status, str]:
     """('ok', '') or ('infeasible', why) for x0 against every constraint active at t = 0."""
-    x0 = validate_x0(x0, controller.n)
+    found = _initial_culprit(controller, validate_x0(x0, controller.n))
+    return (Status.OK, "") if found is None else (Status.INFEASIBLE, found.sentence)
+
+
+def _initial_culprit(controller, x0) -> Culprit | None:
+    """The first constraint active at t = 0 that x0 (validated) violates, as a Culprit, or None."""
     yd, _ = controller.reference(0.0)
     for i, con in enumerate(controller.constraints):
         s, _ = con.S(0.0)
@@ -215,19 +304,19 @@ def check_initial_state(controller, x0) -> tuple[str, str]:
         if L <= 0 or H <= 0:
             bad = "L" if L <= 0 else "H"
             val = L if L <= 0 else H
-            return "infeasible", (
+            return Culprit("boundary_not_positive", f"{bad}_{i + 1}", (
                 f"state {i + 1}: the boundary {bad}_{i + 1}(0) = {val:.6g} is not positive while its "
                 f"constraint is active (S_{i + 1}(0) = {s:.3g}), so no {label} satisfies "
                 f"-L_{i + 1}(0) < {label} S_{i + 1}(0) < H_{i + 1}(0); {label} = {xi:.6g}."
-            )
+            ), state=i, time=0.0, value=float(val))
         eta = xi * s
         if not (-L < eta < H):
             side, by = ("above H", eta - H) if eta >= H else ("below -L", -L - eta)
-            return "infeasible", (
+            return Culprit("outside_at_start", "boundary", (
                 f"state {i + 1}: eta_{i + 1}(0) = {label} S_{i + 1}(0) = {xi:.6g} * {s:.3g} = {eta:.6g} lies {side} "
                 f"(-L_{i + 1}(0) = {-L:.6g}, H_{i + 1}(0) = {H:.6g}) by {by:.6g}."
-            )
-    return "ok", ""
+            ), state=i, time=0.0, value=float(by))
+    return None
 
 
 # --------------------------------------------------------------------------- naming the culprit
@@ -255,27 +344,48 @@ def _boundary_name(i: int, sym: str) -> str:
     return f"the {side} boundary {sym}_{i + 1} of constraint {i + 1}"
 
 
-def _culprit(controller, t: float, x) -> tuple[str, str] | None:
-    """The first user function that raises or returns a non-finite or non-real value at (t, x).
+def _as_float(v) -> float | None:
+    """v as a float for a Culprit's value (inf, nan included), None when it is not a number."""
+    try:
+        return float(v) if isinstance(v, numbers.Real) else None
+    except Exception:
+        return None
 
-    Returns ``(kind, sentence)`` with kind ``"time"`` (the reference, a boundary: a fault at t
-    whatever the state) or ``"state"`` (f_i, g_i), or None when every user function is fine.
-    Only boundaries the law evaluates at t (S_i(t) > 0) are tried.
+
+def _fault(function, who, t, sentence_tail, *, exc=None, value=None, state=None, rate=False) -> Culprit:
+    """The Culprit of a user function that raised (``exc``) or returned a bad ``value`` at t: its sentence is
+    ``"{who} raised E: text{tail}"`` or ``"{who} {what it returned}{tail}"``."""
+    if exc is not None:
+        return Culprit("raised", function, f"{who} raised {type(exc).__name__}: {exc}{sentence_tail}", state=state,
+                       time=t, rate=rate, error=type(exc).__name__)
+    return Culprit("bad_value", function, f"{who} {_bad_value(value)}{sentence_tail}", state=state, time=t,
+                   value=_as_float(value), rate=rate)
+
+
+def _depends_on_state(c: Culprit) -> bool:
+    """f_i and g_i fail at a state (which may be a wild trial point of the solver); the reference and the
+    boundaries fail at a time, whatever the state."""
+    return c.function[:2] in ("f_", "g_")
+
+
+def _culprit(controller, t: float, x) -> Culprit | None:
+    """The first user function that raises or returns a non-finite or non-real value at (t, x), or None
+    when every user function is fine. Only boundaries the law evaluates at t (S_i(t) > 0) are tried.
     """
     x = [float(v) for v in x]
-    at = f"at t = {t:.6g} s, x = {_fmt(x)}"
+    at = f" at t = {t:.6g} s, x = {_fmt(x)}"
     try:
         r = controller.reference(t)
     except Exception as exc:
-        return "time", f"the reference y_d raised {type(exc).__name__}: {exc} {at}"
+        return _fault("y_d", "the reference y_d", t, at, exc=exc)
     try:
         yd, ydd = r
     except Exception:
-        return "time", f"the reference y_d returned {r!r} {at}; it must return the pair (y_d, dy_d/dt)"
-    for val, who in ((yd, "the reference y_d"), (ydd, "the reference y_d (its derivative dy_d/dt)")):
-        bad = _bad_value(val)
-        if bad:
-            return "time", f"{who} {bad} {at}"
+        return Culprit("bad_value", "y_d", f"the reference y_d returned {r!r}{at}; it must return the pair "
+                       "(y_d, dy_d/dt)", time=t)
+    for val, who, rate in ((yd, "the reference y_d", False), (ydd, "the reference y_d (its derivative dy_d/dt)", True)):
+        if _bad_value(val):
+            return _fault("y_d", who, t, at, value=val, rate=rate)
     for i, con in enumerate(controller.constraints):
         if not con.intervals or con.S(t)[0] == 0.0:
             continue
@@ -285,23 +395,20 @@ def _culprit(controller, t: float, x) -> tuple[str, str] | None:
                 r = bnd(t)
                 v, rate = r
             except Exception as exc:
-                return "time", f"{who} raised {type(exc).__name__}: {exc} {at}"
-            bad = _bad_value(v)
-            if bad:
-                return "time", f"{who} {bad} {at}"
-            bad = _bad_value(rate)
-            if bad:
-                return "time", f"{who} (its rate) {bad} {at}"
+                return _fault(f"{sym}_{i + 1}", who, t, at, exc=exc, state=i)
+            if _bad_value(v):
+                return _fault(f"{sym}_{i + 1}", who, t, at, value=v, state=i)
+            if _bad_value(rate):
+                return _fault(f"{sym}_{i + 1}", f"{who} (its rate)", t, at, value=rate, state=i, rate=True)
     sysm = controller.system
     for name, fns in (("f", sysm.f), ("g", sysm.g)):
         for i, fn in enumerate(fns):
             try:
                 v = fn(list(x))
             except Exception as exc:
-                return "state", f"{name}_{i + 1} raised {type(exc).__name__}: {exc} {at}"
-            bad = _bad_value(v)
-            if bad:
-                return "state", f"{name}_{i + 1} {bad} {at}"
+                return _fault(f"{name}_{i + 1}", f"{name}_{i + 1}", t, at, exc=exc, state=i)
+            if _bad_value(v):
+                return _fault(f"{name}_{i + 1}", f"{name}_{i + 1}", t, at, value=v, state=i)
     return None
 
 
@@ -353,11 +460,16 @@ def _nonpositive_boundary(controller, t: float, where: str) -> str | None:
 class _UserFault(Exception):
     """A user function raised or returned a non-finite value at a real state of the run (``solver_state``:
     a state the solver tried, which Radau from the last sample may show the run never reaches), or g_i <= 0
-    was found by the check during the run (``solver_state=False``: Assumption 2 fails, whatever comes next)."""
+    was found by the check during the run (``solver_state=False``: Assumption 2 fails, whatever comes next).
+    ``culprit`` says which and where."""
 
-    def __init__(self, text, t, y, solver_state=True):
-        super().__init__(text)
-        self.text, self.t, self.y, self.solver_state = text, t, y, solver_state
+    def __init__(self, culprit: Culprit, t, y, solver_state=True):
+        super().__init__(culprit.sentence)
+        self.culprit, self.t, self.y, self.solver_state = culprit, t, y, solver_state
+
+    @property
+    def text(self) -> str:
+        return self.culprit.sentence
 
 
 class _BadBoundary(Exception):
@@ -421,7 +533,7 @@ def _check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, ma
 def _check_boundaries(controller, t_final, dt):
     """Boundaries sampled every dt on (0, t_final] where their constraint is active.
 
-    ValueError for a boundary <= 0 there (bad data); a status message (str) for a boundary that
+    ValueError for a boundary <= 0 there (bad data); a Culprit for a boundary that
     raises or returns NaN/inf there (a fault of the user's function); None when all is well.
     t = 0 is left to :func:`check_initial_state`: there a zero boundary (Example 1's printed
     H_2(0) = 0) makes the run infeasible, which is a finding about the data, not bad input.
@@ -453,12 +565,13 @@ def _check_boundaries(controller, t_final, dt):
                             r = bnd(tk)
                             val, rate = r
                         except Exception as exc:
-                            return (f"{_boundary_name(i, sym)} raised {type(exc).__name__}: {exc} at t = {tk:.6g} s "
-                                    + where.format(step))
+                            return _fault(f"{sym}_{i + 1}", _boundary_name(i, sym), tk,
+                                          f" at t = {tk:.6g} s " + where.format(step), exc=exc, state=i)
                         bad, bad_r = _bad_value(val), _bad_value(rate)
                         if bad or bad_r:
                             who = _boundary_name(i, sym) + ("" if bad else " (its rate)")
-                            return f"{who} {bad or bad_r} at t = {tk:.6g} s " + where.format(step)
+                            return _fault(f"{sym}_{i + 1}", who, tk, f" at t = {tk:.6g} s " + where.format(step),
+                                          value=val if bad else rate, state=i, rate=not bad)
                     continue
                 vals[sym] = (v[:, 0], tt)
             for sym in ("L", "H"):  # L first, as the message has always named it first
@@ -475,7 +588,7 @@ def _check_rates(controller, t_final):
     """Custom boundaries and the reference: is the rate the derivative of the value on (0, t_final]?
 
     ValueError naming the argument for a rate that is not (tolerance: see
-    :func:`pptc.functions.derivative_mismatch`); a status message for one that raises or returns
+    :func:`pptc.functions.derivative_mismatch`); a Culprit for one that raises or returns
     NaN/inf at a check point; None otherwise.
     """
     items = []
@@ -483,17 +596,19 @@ def _check_rates(controller, t_final):
         if con.intervals:
             for sym, bnd in (("L", con.lower), ("H", con.upper)):
                 if isinstance(bnd, Custom):
-                    items.append((f"`constraints[{i}]`", _boundary_name(i, sym) + f" ({bnd.label!r})", "rate", bnd, ()))
+                    items.append((f"`constraints[{i}]`", _boundary_name(i, sym) + f" ({bnd.label!r})", "rate", bnd, (),
+                                  f"{sym}_{i + 1}", i))
     ref = controller.reference
-    items.append(("`reference`", "the reference y_d", "derivative dy_d/dt", ref, tuple(getattr(ref, "breaks", ()))))
-    for arg, who, rate_name, pair, breaks in items:
+    items.append(("`reference`", "the reference y_d", "derivative dy_d/dt", ref, tuple(getattr(ref, "breaks", ())),
+                  "y_d", None))
+    for arg, who, rate_name, pair, breaks, function, state in items:
         bad = None
         for tp in check_points(t_final, breaks):
             try:
                 bad = derivative_mismatch(pair, [tp])
             except Exception as exc:
-                return (f"{who} raised {type(exc).__name__}: {exc} near t = {tp:.6g} s (while its {rate_name} was "
-                        "checked against central differences, before integrating)")
+                return _fault(function, who, tp, f" near t = {tp:.6g} s (while its {rate_name} was checked against "
+                              "central differences, before integrating)", exc=exc, state=state)
             if bad is not None:
                 break
         if bad is None:
@@ -501,8 +616,10 @@ def _check_rates(controller, t_final):
         t, r, fd, h = bad
         if not (math.isfinite(r) and math.isfinite(fd)):
             vals = pair(t)
-            what = "(its rate) " if math.isfinite(float(vals[0])) else ""
-            return (f"{who} {what}returned {vals!r} near t = {t:.6g} s (checked before integrating)")
+            rate = math.isfinite(float(vals[0]))
+            return Culprit("bad_value", function, f"{who} {'(its rate) ' if rate else ''}returned {vals!r} near "
+                           f"t = {t:.6g} s (checked before integrating)", state=state, time=float(t),
+                           value=_as_float(vals[1] if rate else vals[0]), rate=rate)
         raise ValueError(
             f"{arg}: the {rate_name} of {who} is not the derivative of its value: at t = {t:.6g} s it is {r!r}, "
             f"the central difference (value(t+h) - value(t-h))/(2h) with h = {h:.3g} is {fd!r} (relative "
@@ -510,7 +627,7 @@ def _check_rates(controller, t_final):
     return None
 
 
-def _law_at_start(controller, x0):
+def _law_at_start(controller, x0) -> Culprit | None:
     """None, or why the law gives no finite u and dTheta/dt at t = 0 inside the bounds."""
     hint = ("a design value is beyond the range of double precision: check the extreme ones among `T`, `eps`, `c`, "
             "`a`, `r`, `delta`, `nu`, `g_lower`, `theta0` and the fuzzy `width`")
@@ -518,7 +635,7 @@ def _law_at_start(controller, x0):
         with np.errstate(all="ignore"):
             s = controller.law(0.0, list(x0), list(controller.theta0), full=True)
     except Exception as exc:
-        return f"the law (24)-(26) raised {type(exc).__name__}: {exc} at t = 0 s, x = {_fmt(x0)}; {hint}"
+        return _fault("law", "the law (24)-(26)", 0.0, f" at t = 0 s, x = {_fmt(x0)}; {hint}", exc=exc)
     vals = [s["u"]] + list(s.get("dtheta", []))
     if all(math.isfinite(v) for v in vals):
         return None
@@ -527,8 +644,9 @@ def _law_at_start(controller, x0):
         for i, v in enumerate(s.get(key, ()) or ()):
             if not math.isfinite(v):
                 parts.append(f"{key}_{i + 1} = {v!r}")
-    return (f"the law (24)-(26) is not finite at t = 0 s although x0 = {_fmt(x0)} lies inside every bound: "
-            f"u(0) = {s['u']!r} ({', '.join(parts[:6]) or 'no intermediate is non-finite'}); {hint}")
+    inter = ", ".join(parts[:6]) or "no intermediate is non-finite"
+    return Culprit("law_not_finite", "law", f"the law (24)-(26) is not finite at t = 0 s although x0 = {_fmt(x0)} "
+                   f"lies inside every bound: u(0) = {s['u']!r} ({inter}); {hint}", time=0.0, value=_as_float(s["u"]))
 
 
 # --------------------------------------------------------------------------- the solve
@@ -619,9 +737,9 @@ def _heading_to_boundary(controller, rhs, t, y, near_boundary):
     return i if hm[i] / -rate < NEAR_BOUNDARY_TIME else None
 
 
-def _boundary_message(controller, t, y, stop):
-    """The message of a run that stopped at a boundary: which state and when (3 significant digits: the time
-    is known to about 1e-4 relative where the solver gives up on a falling margin)."""
+def _boundary_culprit(controller, t, y, stop) -> Culprit:
+    """The Culprit of a run that stopped at a boundary: which state and when (the message gives the time to 3
+    significant digits: it is known to about 1e-4 relative where the solver gives up on a falling margin)."""
     n = controller.n
     with np.errstate(all="ignore"):
         hm = controller.margins(t, list(y[:n]))
@@ -629,9 +747,11 @@ def _boundary_message(controller, t, y, stop):
     name = "e_1" if i == 0 else f"x_{i + 1}"
     head = f"state {i + 1} ({name}) reached its stretched boundary at t = {t:.3g} s"
     if stop is not None and stop[2] == "falling":
-        return (f"{head}: the solver could not follow it further, with Hm_{i + 1} falling to 0 within "
-                f"{NEAR_BOUNDARY_TIME:g} s at its rate there.")
-    return f"{head} (mapping margin Hm_{i + 1} = {max(hm[i], 0.0):.1g})."
+        return Culprit("boundary_unfollowed", "boundary", f"{head}: the solver could not follow it further, with "
+                       f"Hm_{i + 1} falling to 0 within {NEAR_BOUNDARY_TIME:g} s at its rate there.", state=i,
+                       time=float(t), value=float(hm[i]))
+    return Culprit("reached_boundary", "boundary", f"{head} (mapping margin Hm_{i + 1} = {max(hm[i], 0.0):.1g}).",
+                   state=i, time=float(t), value=float(hm[i]))
 
 
 def _breakpoints(controller, t_final):
@@ -761,39 +881,101 @@ def simulate(
         d_rtol, d_atol = default_tolerances()
         rtol = d_rtol if rtol is None else rtol
         atol = d_atol if atol is None else atol
-    (t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary, escape_limit, max_nfev, stall_nfev,
-     dense_levels) = _check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, max_step,
-                                    near_boundary, escape_limit, max_nfev, stall_nfev, dense_levels)
-    n = controller.n
-    x0 = validate_x0(x0, n)
-    if np.max(np.abs(x0)) >= escape_limit:
-        raise ValueError(f"`x0` must lie within escape_limit = {escape_limit:g} in magnitude (beyond it a state counts "
-                         f"as a finite escape); got x0={x0.tolist()!r}.")
-
+    o = _Options(*_check_options(controller, t_final, dt, method, rtol, atol, boundary_tol, max_step, near_boundary,
+                                 escape_limit, max_nfev, stall_nfev, dense_levels))
+    x0 = validate_x0(x0, controller.n)
+    if np.max(np.abs(x0)) >= o.escape_limit:
+        raise ValueError(f"`x0` must lie within escape_limit = {o.escape_limit:g} in magnitude (beyond it a state "
+                         f"counts as a finite escape); got x0={x0.tolist()!r}.")
     start = time.perf_counter()
+    early = _before_integrating(controller, x0, o)
+    if early is not None:
+        status, culprit, message = early
+        return failed_result(x0, message, controller=controller, status=status, culprit=culprit,
+                             wall_time=time.perf_counter() - start, t_requested=o.t_final)
+    counters = _Counters()
+    loop = _ClosedLoop(controller, counters, o)
+    run = _integrate(controller, loop, o, x0)
+    res = _assemble(controller, run, x0, counters)
+    _assumption2(controller, res)
+    _finite_or_failed(controller, res)
+    res.radau_fallback_segments = run.fallbacks
+    res.user_fault_rechecks = run.rechecks
+    _set_run_fields(res, controller, o.t_final)
+    res.wall_time = time.perf_counter() - start
+    return res
+
+
+@dataclass(frozen=True)
+class _Options:
+    """The options of one simulate() call, validated by :func:`_check_options`."""
+
+    t_final: float
+    dt: float
+    method: str
+    rtol: float
+    atol: float
+    boundary_tol: float
+    max_step: float
+    near_boundary: float
+    escape_limit: float
+    max_nfev: int
+    stall_nfev: int
+    dense_levels: int
+
+
+@dataclass(slots=True)
+class _Counters:
+    """The solver's counters during one run, shared by the right-hand side and the loop over segments.
+
+    ``nfev`` right-hand-side evaluations so far; ``g_check`` the count at which g_i > 0 is checked next (a long
+    run only); ``t_far``, ``nfev_far``, ``y_far``: the furthest t a right-hand-side call reached with a finite
+    state, the count then and that state (where a failed solve really stopped: its samples end earlier);
+    ``last_bad``: (t, y, culprit or None) of the last right-hand side that was not finite, for the message."""
+
+    nfev: int = 0
+    g_check: int = G_CHECK_NFEV
+    t_far: float = -math.inf
+    nfev_far: int = 0
+    y_far: object = None
+    last_bad: tuple | None = None
+
+    def restart_progress(self):
+        """Forget the furthest point: a new solve starts (the stall count starts again)."""
+        self.t_far, self.nfev_far, self.y_far = -math.inf, self.nfev, None
+
+
+def _before_integrating(controller, x0, o):
+    """(status, culprit, message) of a run that ends before it starts, or None: a user function failing at
+    t = 0, a boundary or rate failing on its grid check, x0 outside a constraint, the law not finite at 0."""
     fault = _culprit(controller, 0.0, x0)
     if fault is not None:
-        return _empty_result(controller, x0, "failed", f"{fault[1]} (before integrating).",
-                             time.perf_counter() - start, t_final)
-    why = _check_boundaries(controller, t_final, dt) or _check_rates(controller, t_final)
+        return Status.FAILED, fault, f"{fault.sentence} (before integrating)."
+    why = _check_boundaries(controller, o.t_final, o.dt) or _check_rates(controller, o.t_final)
     if why:
-        return _empty_result(controller, x0, "failed", why + ".", time.perf_counter() - start, t_final)
-    status, message = check_initial_state(controller, x0)
-    if status != "ok":
-        return _empty_result(controller, x0, status, message, time.perf_counter() - start, t_final)
+        return Status.FAILED, why, why.sentence + "."
+    outside = _initial_culprit(controller, x0)
+    if outside is not None:
+        return Status.INFEASIBLE, outside, outside.sentence
     why = _law_at_start(controller, x0)
     if why:
-        return _empty_result(controller, x0, "failed", why + ".", time.perf_counter() - start, t_final)
+        return Status.FAILED, why, why.sentence + "."
+    return None
 
-    system, law = controller.system, controller.law
-    nfev = [0]
 
-    # furthest t reached by a right-hand-side call with a finite state, the evaluation count then,
-    # and that state: where a failed solve really stopped (its t_eval samples end earlier)
-    progress = [-math.inf, 0, None]
-    last_bad = [None]  # (t, y, culprit) of the last right-hand side that was not finite, for the message
+class _ClosedLoop:
+    """The closed loop's right-hand side and the solver's terminal events for one run.
 
-    def rare(t, yl, exc):
+    ``rhs(t, y)`` is the hot path: it counts evaluations in ``counters`` and calls the law and the plant;
+    :meth:`rare` names the culprit only after the right-hand side went non-finite or raised."""
+
+    def __init__(self, controller, counters: _Counters, o: _Options):
+        self.controller, self.counters, self.o = controller, counters, o
+        self.n = controller.n
+        self.rhs = self._make_rhs()
+        self.events = self._make_events()
+
+    def rare(self, t, yl, exc):
         """The right-hand side was not finite or raised: name a user function if one is to blame.
 
         Never on the hot path. Raises _UserFault (a user function failed at a real state, or a
@@ -801,249 +983,329 @@ def simulate(
         _RHSError (the right-hand side raised, no user function to blame); returns otherwise (a
         trial state outside the bounds: the caller returns _OUTSIDE and the solver shortens its step).
         """
+        controller, n = self.controller, self.n
         with np.errstate(all="ignore"):
             found = _culprit(controller, t, yl[:n])
-        if found is not None and (found[0] == "time" or _inside(controller, t, yl[:n], escape_limit)):
-            raise _UserFault(found[1], t, yl)
-        if t <= t_final:
+        if found is not None and (not _depends_on_state(found) or _inside(controller, t, yl[:n], self.o.escape_limit)):
+            raise _UserFault(found, t, yl)
+        if t <= self.o.t_final:
             bad = _nonpositive_boundary(controller, t, " (found where the solver evaluated, between the output samples)")
             if bad:
                 raise _BadBoundary(bad)
-        last_bad[0] = (t, yl, found)
+        self.counters.last_bad = (t, yl, found)
         if exc is not None:
             raise _RHSError(exc) from exc
 
-    g_check = [G_CHECK_NFEV]  # next evaluation count at which g_i is checked (a long run only)
-
-    def check_g(t, y):
+    def check_g(self, t, y):
         """Assumption 2 during a long run: a g_i <= 0 at a real state stops it (chattering where g_i
         changes sign would otherwise run until max_nfev)."""
-        xl = y[:n].tolist()
-        if not _inside(controller, t, xl, escape_limit):
+        xl = y[:self.n].tolist()
+        if not _inside(self.controller, t, xl, self.o.escape_limit):
             return
-        for i, gi in enumerate(system.g):
+        for i, gi in enumerate(self.controller.system.g):
             try:
                 v = float(gi(list(xl)))
             except Exception:
                 return  # a raising g_i is found by the right-hand side itself
             if v <= 0.0:
-                raise _UserFault(f"g_{i + 1}(x) = {v:.6g} is not positive at t = {t:.6g} s, x = {_fmt(xl)} (checked "
-                                 f"every {G_CHECK_NFEV} evaluations): Assumption 2 needs g_i > 0", t, y.tolist(),
-                                 solver_state=False)
+                raise _UserFault(Culprit("not_positive", f"g_{i + 1}", f"g_{i + 1}(x) = {v:.6g} is not positive at "
+                                         f"t = {t:.6g} s, x = {_fmt(xl)} (checked every {G_CHECK_NFEV} evaluations): "
+                                         "Assumption 2 needs g_i > 0", state=i, time=float(t), value=v),
+                                 t, y.tolist(), solver_state=False)
 
-    def rhs(t, y):
-        nfev[0] += 1
-        if nfev[0] > g_check[0]:
-            g_check[0] += G_CHECK_NFEV
-            check_g(t, y)
-        if t > progress[0] + 1e-9:
-            progress[0], progress[1] = t, nfev[0]
-            progress[2] = y
-        elif nfev[0] - progress[1] > stall_nfev:
-            raise _Budget(f"the solver stalled near t = {progress[0]:.6g} s ({stall_nfev} evaluations "
-                          f"without advancing; x = {np.array2string(y[:n], precision=4)}): a finite escape "
-                          "or an extremely stiff transient")
-        if nfev[0] > max_nfev:
-            raise _Budget(f"more than max_nfev = {max_nfev} right-hand-side evaluations")
-        yl = y.tolist()  # Python floats: the scalar law runs ~30% faster than on np.float64
-        x = yl[:n]
-        try:
-            u, dth = law(t, x, yl[n:])
-        except OverflowError:
-            u = math.inf
-        except Exception as exc:
-            rare(t, yl, exc)
-        if not math.isfinite(u):
-            # Outside the stretched bounds the law is undefined. A NaN here poisons the
-            # solvers' step-size control; a huge finite derivative makes them reject the
-            # trial step and shorten it instead.
+    def _make_rhs(self):
+        # the hot path: everything it reads is a local of this closure, its counters one slotted object
+        c, n, law, system = self.counters, self.n, self.controller.law, self.controller.system
+        rare, check_g = self.rare, self.check_g
+        stall_nfev, max_nfev = self.o.stall_nfev, self.o.max_nfev
+
+        def rhs(t, y):
+            c.nfev += 1
+            if c.nfev > c.g_check:
+                c.g_check += G_CHECK_NFEV
+                check_g(t, y)
+            if t > c.t_far + 1e-9:
+                c.t_far, c.nfev_far, c.y_far = t, c.nfev, y
+            elif c.nfev - c.nfev_far > stall_nfev:
+                raise _Budget(f"the solver stalled near t = {c.t_far:.6g} s ({stall_nfev} evaluations "
+                              f"without advancing; x = {np.array2string(y[:n], precision=4)}): a finite escape "
+                              "or an extremely stiff transient")
+            if c.nfev > max_nfev:
+                raise _Budget(f"more than max_nfev = {max_nfev} right-hand-side evaluations")
+            yl = y.tolist()  # Python floats: the scalar law runs ~30% faster than on np.float64
+            x = yl[:n]
+            try:
+                u, dth = law(t, x, yl[n:])
+            except OverflowError:
+                u = math.inf
+            except Exception as exc:
+                rare(t, yl, exc)
+            if not math.isfinite(u):
+                # Outside the stretched bounds the law is undefined. A NaN here poisons the
+                # solvers' step-size control; a huge finite derivative makes them reject the
+                # trial step and shorten it instead.
+                rare(t, yl, None)
+                return np.full(2 * n, _OUTSIDE)
+            try:
+                d = system.rhs(x, u) + dth
+                if all(map(math.isfinite, d)):
+                    return d  # a list: odeint and solve_ivp take it as it is (np.array would cost a copy)
+            except Exception as exc:  # also a user function that returned a non-number (str, complex, array)
+                rare(t, yl, exc)
             rare(t, yl, None)
             return np.full(2 * n, _OUTSIDE)
+
+        return rhs
+
+    def _make_events(self):
+        n, margins, rare = self.n, self.controller.margins, self.rare
+        boundary_tol, escape_limit = self.o.boundary_tol, self.o.escape_limit
+
+        def guarded_margins(t, xl):
+            try:
+                m = min(margins(t, xl))
+            except Exception as exc:
+                rare(t, list(xl) + [0.0] * n, exc)
+            if not m > boundary_tol:  # at or beyond a boundary, or NaN: is a user function or a boundary to blame?
+                rare(t, list(xl) + [0.0] * n, None)
+            return m
+
+        def boundary_event(t, y):
+            return guarded_margins(t, y[:n].tolist()) - boundary_tol
+
+        boundary_event.terminal = True
+        boundary_event.direction = -1
+
+        def escape_event(t, y):
+            return escape_limit - max(abs(v) for v in y[:n].tolist())
+
+        escape_event.terminal = True
+        escape_event.direction = -1
+        return [boundary_event, escape_event]
+
+
+@dataclass
+class _Integration:
+    """What the loop over segments leaves: the samples (chunks ``ts``/``ys``), the rows recomputed so far
+    (``done`` chunks of them), how the run ended and where, and the notes of the result."""
+
+    rows: "_Rows"
+    ts: list = field(default_factory=list)
+    ys: list = field(default_factory=list)
+    done: int = 0
+    status: Status = Status.OK
+    culprit: Culprit | None = None
+    message: str = ""
+    t_end: float = 0.0
+    fallbacks: list = field(default_factory=list)
+    rechecks: list = field(default_factory=list)
+
+    def end(self, status, culprit, message, t_end):
+        self.status, self.culprit, self.message, self.t_end = Status(status), culprit, message, float(t_end)
+
+
+def _segment_times(grid, a, b, first):
+    """The output times of segment [a, b] (always starting at a, ending at b) and the slice of them that are new
+    (the first is the previous segment's last sample unless this is the first segment)."""
+    te = grid[(grid >= a) & (grid <= b)]
+    if first or te.size == 0 or te[0] > a:
+        te = np.unique(np.concatenate([[a], te]))
+    if te[-1] < b:
+        # a breakpoint off the sample grid (Example 2's 2 pi, 6 pi): the segment must end
+        # there, since the next one starts from its last state at t = b
+        te = np.append(te, b)
+    keep = slice(1, None) if not first and te[0] == a else slice(None)
+    return te, keep
+
+
+def _solve_segment(loop, o, run, a, b, y0, te, keep):
+    """One segment by the odeint fast path when it applies, else (or when it met a boundary or trouble)
+    solve_ivp with the events; a failed non-Radau solve is redone by Radau. Raises _UserFault."""
+    rhs, events, counters, rows = loop.rhs, loop.events, loop.counters, run.rows
+    sol = None
+    counters.restart_progress()
+    if o.method == "LSODA" and math.isinf(o.max_step):
+        sol = _odeint(rhs, te, y0, o.rtol, o.atol, loop.n, o.escape_limit)
+        if sol is not None:  # a sample within boundary_tol of a boundary: redo with the event
+            mark = rows.mark()
+            if not rows.add(sol.t[keep], sol.y[:, keep]) or not rows.min_Hm(mark) > o.boundary_tol:
+                rows.drop(mark)
+                sol = None
+    if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
+        sol = _solve(rhs, (a, b), y0, o.method, te, events, o.rtol, o.atol, o.max_step)
+    if o.method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
+        # LSODA steps past a barrier return non-finite values instead of locating the
+        # event; redo this segment with Radau, which stops on the event.
+        run.fallbacks.append(f"[{a:.6g}, {b:.6g}]")
+        counters.restart_progress()
+        sol = _solve(rhs, (a, b), y0, "Radau", te, events, o.rtol, o.atol, o.max_step)
+    return sol
+
+
+def _end_at_user_fault(controller, loop, o, run, uf, a, b, y0, te):
+    """A user function failed in segment [a, b]: keep the samples before the fault; a fault at a solver's
+    trial state may be a boundary met first (Radau from the last sample tells the two apart)."""
+    n, counters = loop.n, loop.counters
+    counters.restart_progress()
+    t_end = _samples_before_fault(uf, loop.rhs, a, y0, te, loop.events, o.method, o.rtol, o.atol, o.max_step,
+                                  run.ts, run.ys)
+    # A step that overshoots near a barrier can put a user function out of range at a trial state
+    # inside the bounds (fig3-variant with its box x6 at PPTC_TOL_SCALE=1.2: f_1 returned -inf at
+    # x_1 = -1405 while x_2 was reaching its boundary, 'boundary' at every other tolerance). Radau
+    # from the last sample tells the two apart: it reaches the boundary first, or meets the fault.
+    counters.restart_progress()
+    t_a, y_a = _anchor(np.empty(0), np.empty((2 * n, 0)), uf.t, a, y0, run.ts, run.ys)
+    stop = (_locate_stop(controller, loop.rhs, loop.events, t_a, y_a, uf.t, b, o.rtol, o.atol, o.near_boundary)
+            if uf.solver_state else None)
+    if stop is not None:
+        t_end, yh = stop[0], stop[1]
+        run.ts.append(np.array([t_end])), run.ys.append(np.asarray(yh, dtype=float)[:, None])
+        culprit = _boundary_culprit(controller, t_end, yh, stop)
+        run.end(Status.BOUNDARY, culprit, culprit.sentence, t_end)
+        run.rechecks.append(f"user fault at a trial state, t = {uf.t:.6g} s: {uf.text}")
+    else:
+        run.end(Status.FAILED, uf.culprit, f"{uf.text}; the run stops there.", t_end)
+
+
+def _end_at_escape(o, run, sol, tt, yy, n):
+    """The escape event fired: |x_i| reached escape_limit."""
+    te_hit, yh = _append_until_event(sol, 1, tt, yy, run.ts, run.ys)
+    i = int(np.argmax(np.abs(yh[:n])))
+    culprit = Culprit("escape", f"x_{i + 1}", f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = "
+                      f"{o.escape_limit:g} at t = {te_hit:.6g} s (a finite escape of the closed loop).", state=i,
+                      time=te_hit, value=float(o.escape_limit))
+    run.end(Status.FAILED, culprit, culprit.sentence, te_hit)
+
+
+def _end_at_boundary_event(controller, loop, o, run, sol, tt, yy, a, b, y0):
+    """The boundary event fired: locate the stop again from the last sample before it (Radau)."""
+    te_hit = float(sol.t_events[0][0])
+    loop.counters.restart_progress()  # the stall count starts again
+    stop = _locate_stop(controller, loop.rhs, loop.events, *_anchor(tt, yy, te_hit, a, y0, run.ts, run.ys), te_hit, b,
+                        o.rtol, o.atol, o.near_boundary)
+    if stop is not None:  # the tight solve from the last sample confirms it: its time and state
+        te_hit, yh = stop[0], stop[1]
+    else:
+        yh = sol.y_events[0][0]
+    _append_until(te_hit, yh, tt, yy, run.ts, run.ys)
+    culprit = _boundary_culprit(controller, te_hit, yh, stop)
+    run.end(Status.BOUNDARY, culprit, culprit.sentence, te_hit)
+
+
+def _end_at_solver_failure(controller, loop, o, run, sol, tt, yy, a, b, y0):
+    """The solver gave up (or left non-finite values): a boundary it could not follow, else 'failed' with
+    where it stopped, the smallest margin and the terms of (1) there."""
+    n, counters = loop.n, loop.counters
+    ok = np.all(np.isfinite(yy), axis=0)
+    tt, yy = tt[ok], yy[:, ok]
+    t_end = float(sol.t[-1])
+    y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
+    yp = counters.y_far
+    if yp is not None and counters.t_far > t_end and np.all(np.isfinite(yp)):
+        # the solver got further than its last sample: report where it stopped
+        t_end, y_last = float(counters.t_far), np.array(yp)
+    # a boundary the solver could not follow? located again from the last sample, as an event is
+    counters.restart_progress()
+    stop = _locate_stop(controller, loop.rhs, loop.events, *_anchor(tt, yy, t_end, a, y0, run.ts, run.ys), t_end, b,
+                        o.rtol, o.atol, o.near_boundary)
+    if stop is None and _heading_to_boundary(controller, loop.rhs, t_end, y_last, o.near_boundary) is not None:
+        stop = (t_end, y_last, "falling")
+    if stop is not None:
+        te_hit, yh = stop[0], stop[1]
+        _append_until(te_hit, yh, tt, yy, run.ts, run.ys)
+        culprit = _boundary_culprit(controller, te_hit, yh, stop)
+        run.end(Status.BOUNDARY, culprit, culprit.sentence, te_hit)
+        return
+    run.ts.append(tt), run.ys.append(yy)
+    with np.errstate(all="ignore"):
         try:
-            d = system.rhs(x, u) + dth
-            if all(map(math.isfinite, d)):
-                return d  # a list: odeint and solve_ivp take it as it is (np.array would cost a copy)
-        except Exception as exc:  # also a user function that returned a non-number (str, complex, array)
-            rare(t, yl, exc)
-        rare(t, yl, None)
-        return np.full(2 * n, _OUTSIDE)
+            hm = controller.margins(t_end, y_last[:n].tolist())
+        except Exception:
+            hm = [math.nan] * n
+    i = int(np.nanargmin(hm)) if not np.all(np.isnan(hm)) else 0
+    where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
+             f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
+    message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
+               f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}; there {_rhs_parts(controller, t_end, y_last)}.")
+    if counters.last_bad is not None and counters.last_bad[2] is not None:
+        message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
+                                  f"or beyond escape_limit) {counters.last_bad[2].sentence}.")
+    run.end(Status.FAILED, Culprit("solver_failed", "solver", message, time=t_end), message, t_end)
 
-    margins = controller.margins
 
-    def guarded_margins(t, xl):
-        try:
-            m = min(margins(t, xl))
-        except Exception as exc:
-            rare(t, list(xl) + [0.0] * n, exc)
-        if not m > boundary_tol:  # at or beyond a boundary, or NaN: is a user function or a boundary to blame?
-            rare(t, list(xl) + [0.0] * n, None)
-        return m
-
-    def boundary_event(t, y):
-        return guarded_margins(t, y[:n].tolist()) - boundary_tol
-
-    boundary_event.terminal = True
-    boundary_event.direction = -1
-
-    def escape_event(t, y):
-        return escape_limit - max(abs(v) for v in y[:n].tolist())
-
-    escape_event.terminal = True
-    escape_event.direction = -1
-    events = [boundary_event, escape_event]
-
+def _integrate(controller, loop, o, x0) -> _Integration:
+    """Segment by segment between the breakpoints (T, the ends of the constraint intervals, the reference's
+    kinks): solve, recompute the signals, and stop at the first event or failure."""
+    n = loop.n
     y0 = np.concatenate([x0, controller.theta0])
-    grid = sample_grid(t_final, dt, dense_levels)
-    bps = _breakpoints(controller, t_final)
-    ts, ys = [], []
-    rows = _Rows(controller)  # the signals, recomputed segment by segment
-    done = 0  # chunks of ts/ys whose rows are in `rows`
-    fallbacks = []
-    rechecks = []  # user faults at a solver's trial state that Radau found to be a boundary reached first
-    t_end = t_final
+    grid = sample_grid(o.t_final, o.dt, o.dense_levels)
+    bps = _breakpoints(controller, o.t_final)
+    run = _Integration(rows=_Rows(controller), t_end=o.t_final)  # the signals, recomputed segment by segment
     try:
         for a, b in zip(bps[:-1], bps[1:]):
-            te = grid[(grid >= a) & (grid <= b)]
-            if not ts or te.size == 0 or te[0] > a:
-                te = np.unique(np.concatenate([[a], te]))
-            if te[-1] < b:
-                # a breakpoint off the sample grid (Example 2's 2 pi, 6 pi): the segment must end
-                # there, since the next one starts from its last state at t = b
-                te = np.append(te, b)
-            keep = slice(1, None) if ts and te[0] == a else slice(None)
-            sol = None
-            progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
+            te, keep = _segment_times(grid, a, b, first=not run.ts)
             try:
-                if method == "LSODA" and math.isinf(max_step):
-                    sol = _odeint(rhs, te, y0, rtol, atol, n, escape_limit)
-                    if sol is not None:  # a sample within boundary_tol of a boundary: redo with the event
-                        mark = rows.mark()
-                        if not rows.add(sol.t[keep], sol.y[:, keep]) or not rows.min_Hm(mark) > boundary_tol:
-                            rows.drop(mark)
-                            sol = None
-                if sol is None:  # no fast path, or it met a boundary or trouble: solve_ivp with the event
-                    sol = _solve(rhs, (a, b), y0, method, te, events, rtol, atol, max_step)
-                if method != "Radau" and (not sol.success or not np.all(np.isfinite(sol.y))):
-                    # LSODA steps past a barrier return non-finite values instead of locating the
-                    # event; redo this segment with Radau, which stops on the event.
-                    fallbacks.append(f"[{a:.6g}, {b:.6g}]")
-                    progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-                    sol = _solve(rhs, (a, b), y0, "Radau", te, events, rtol, atol, max_step)
+                sol = _solve_segment(loop, o, run, a, b, y0, te, keep)
             except _UserFault as uf:
-                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-                t_end = _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys)
-                # A step that overshoots near a barrier can put a user function out of range at a trial state
-                # inside the bounds (fig3-variant with its box x6 at PPTC_TOL_SCALE=1.2: f_1 returned -inf at
-                # x_1 = -1405 while x_2 was reaching its boundary, 'boundary' at every other tolerance). Radau
-                # from the last sample tells the two apart: it reaches the boundary first, or meets the fault.
-                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-                t_a, y_a = _anchor(np.empty(0), np.empty((2 * n, 0)), uf.t, a, y0, ts, ys)
-                stop = (_locate_stop(controller, rhs, events, t_a, y_a, uf.t, b, rtol, atol, near_boundary)
-                        if uf.solver_state else None)
-                if stop is not None:
-                    t_end, yh = stop[0], stop[1]
-                    ts.append(np.array([t_end])), ys.append(np.asarray(yh, dtype=float)[:, None])
-                    status, message = "boundary", _boundary_message(controller, t_end, yh, stop)
-                    rechecks.append(f"user fault at a trial state, t = {uf.t:.6g} s: {uf.text}")
-                else:
-                    status, message = "failed", f"{uf.text}; the run stops there."
+                _end_at_user_fault(controller, loop, o, run, uf, a, b, y0, te)
                 break
             tt, yy = sol.t[keep], sol.y[:, keep]
             if sol.status == 1 and sol.t_events[1].size:  # finite escape
-                te_hit, yh = _append_until_event(sol, 1, tt, yy, ts, ys)
-                i = int(np.argmax(np.abs(yh[:n])))
-                status = "failed"
-                message = (f"x_{i + 1} left every bound: |x_{i + 1}| reached escape_limit = {escape_limit:g} at "
-                           f"t = {te_hit:.6g} s (a finite escape of the closed loop).")
-                t_end = te_hit
+                _end_at_escape(o, run, sol, tt, yy, n)
                 break
             if sol.status == 1 and sol.t_events[0].size:  # boundary reached
-                te_hit = float(sol.t_events[0][0])
-                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None  # the stall count starts again
-                stop = _locate_stop(controller, rhs, events, *_anchor(tt, yy, te_hit, a, y0, ts, ys), te_hit, b, rtol, atol,
-                                    near_boundary)
-                if stop is not None:  # the tight solve from the last sample confirms it: its time and state
-                    te_hit, yh = stop[0], stop[1]
-                else:
-                    yh = sol.y_events[0][0]
-                _append_until(te_hit, yh, tt, yy, ts, ys)
-                status, message = "boundary", _boundary_message(controller, te_hit, yh, stop)
-                t_end = te_hit
+                _end_at_boundary_event(controller, loop, o, run, sol, tt, yy, a, b, y0)
                 break
             if not sol.success or not np.all(np.isfinite(sol.y)):
-                ok = np.all(np.isfinite(yy), axis=0)
-                tt, yy = tt[ok], yy[:, ok]
-                t_end = float(sol.t[-1])
-                y_last = sol.y[:, -1] if np.all(np.isfinite(sol.y[:, -1])) else y0
-                yp = progress[2]
-                if yp is not None and progress[0] > t_end and np.all(np.isfinite(yp)):
-                    # the solver got further than its last sample: report where it stopped
-                    t_end, y_last = float(progress[0]), np.array(yp)
-                # a boundary the solver could not follow? located again from the last sample, as an event is
-                progress[0], progress[1], progress[2] = -math.inf, nfev[0], None
-                stop = _locate_stop(controller, rhs, events, *_anchor(tt, yy, t_end, a, y0, ts, ys), t_end, b, rtol, atol,
-                                    near_boundary)
-                if stop is None and _heading_to_boundary(controller, rhs, t_end, y_last, near_boundary) is not None:
-                    stop = (t_end, y_last, "falling")
-                if stop is not None:
-                    te_hit, yh = stop[0], stop[1]
-                    _append_until(te_hit, yh, tt, yy, ts, ys)
-                    status, message = "boundary", _boundary_message(controller, te_hit, yh, stop)
-                    t_end = te_hit
-                    break
-                ts.append(tt), ys.append(yy)
-                with np.errstate(all="ignore"):
-                    try:
-                        hm = controller.margins(t_end, y_last[:n].tolist())
-                    except Exception:
-                        hm = [math.nan] * n
-                i = int(np.nanargmin(hm)) if not np.all(np.isnan(hm)) else 0
-                where = (f"state at t = {t_end:.6g}: x = {np.array2string(y_last[:n], precision=4)}, "
-                         f"Theta_hat = {np.array2string(y_last[n:], precision=4)}")
-                status = "failed"
-                message = (f"solver failed on [{a:.6g}, {b:.6g}] at t = {t_end:.6g}: {sol.message}; {where}; "
-                           f"smallest mapping margin Hm_{i + 1} = {hm[i]:.3g}; there {_rhs_parts(controller, t_end, y_last)}.")
-                if last_bad[0] is not None and last_bad[0][2] is not None:
-                    tb, yb, found = last_bad[0]
-                    message = message[:-1] + (f"; at the solver's last rejected trial point (outside the bounds "
-                                              f"or beyond escape_limit) {found[1]}.")
+                _end_at_solver_failure(controller, loop, o, run, sol, tt, yy, a, b, y0)
                 break
-            ts.append(tt), ys.append(yy)
+            run.ts.append(tt), run.ys.append(yy)
             y0 = sol.y[:, -1]
-            if not isinstance(sol, _Solved) and not rows.add(tt, yy):
-                done = len(ts)
-                break  # a sample whose signals cannot be recomputed: the run fails there (below)
-            done = len(ts)
+            if not isinstance(sol, _Solved) and not run.rows.add(tt, yy):
+                run.done = len(run.ts)
+                break  # a sample whose signals cannot be recomputed: the run fails there (in _assemble)
+            run.done = len(run.ts)
     except _BadBoundary as exc:
         raise ValueError(str(exc)) from None
+    return run
+
+
+def _assemble(controller, run: _Integration, x0, counters: _Counters) -> SimulationResult:
+    """The result from the samples: the signals of the segment that ended the run are recomputed too; a sample
+    whose signals cannot be recomputed makes the run 'failed' there."""
+    ts, ys, rows, status = run.ts, run.ys, run.rows, run.status
     if not ts:  # a fault in the first segment before any sample: keep x0
         ts, ys = [np.array([0.0])], [np.concatenate([x0, controller.theta0])[:, None]]
-    for tt, yy in zip(ts[done:], ys[done:]):  # the samples of the segment that ended the run
+    for tt, yy in zip(ts[run.done:], ys[run.done:]):  # the samples of the segment that ended the run
         if rows.problem is None or status != "ok":
             rows.add(tt, yy, keep_going=status != "ok")
     t = np.concatenate(ts)
     Y = np.concatenate(ys, axis=1)
     res, problem = rows.build(t, Y)
+    culprit, message, t_end = run.culprit, run.message, run.t_end
     if problem is not None:
         k, why = problem
-        redo = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why}; the samples before "
-                f"t = {t[k]:.6g} s are kept")
+        redo = (f"recomputing the signals after the solve failed at t = {t[k]:.6g} s: {why.sentence}; the samples "
+                f"before t = {t[k]:.6g} s are kept")
         if status == "ok":
             message, t_end = redo + ".", float(t[k])
+            culprit = Culprit("recompute_failed", why.function, redo, state=why.state, time=float(t[k]),
+                              value=why.value, rate=why.rate)
         else:  # the solve's own failure comes first; its samples are kept, NaN where not recomputed
             message = f"{message.rstrip('.')} (then {redo.replace('are kept', 'are complete')})."
-        status = "failed"
-    res.status, res.message, res.nfev = status, message or "ok", nfev[0]
+        status = Status.FAILED
+    res.status, res.message, res.nfev, res.culprit = status, message or "ok", counters.nfev, culprit
     res.t_final = t_end
-    _assumption2(controller, res)
-    _finite_or_failed(controller, res)
-    res.meta["radau_fallback_segments"] = fallbacks
-    res.meta["user_fault_rechecks"] = rechecks
-    res.meta["T"] = float(controller.params.T)
-    res.meta["t_requested"] = t_final
-    res.meta["intervals"] = _interval_record(controller)
-    res.wall_time = time.perf_counter() - start
     return res
+
+
+def _set_run_fields(res, controller, t_requested=None):
+    """The typed fields of how the run was asked for: T, the constraint intervals, the horizon requested (the one
+    writer of them; a scenario adds its name and tolerance)."""
+    res.T = float(controller.params.T)
+    res.intervals = _interval_record(controller)
+    if t_requested is not None:
+        res.t_requested = float(t_requested)
 
 
 def _samples_before_fault(uf, rhs, a, y0, te, events, method, rtol, atol, max_step, ts, ys):
@@ -1091,11 +1353,12 @@ def _assumption2(controller, res):
                "no effect)")
         if res.status == "ok":
             res.message = msg + f"; the run itself reached t = {res.t_final:.6g} s."
-        elif re.match(r"g_\d+\(x\) = \S+ is not positive", res.message):  # stopped by the check during the run
+        elif res.culprit is not None and res.culprit.kind == "not_positive":  # stopped by the check during the run
             res.message = msg + f"; the run stopped at t = {res.t_final:.6g} s."
         else:
             res.message = msg + "; then: " + res.message
-        res.status = "failed"
+        res.culprit = Culprit("not_positive", f"g_{i + 1}", msg, state=i, time=float(t[k]), value=float(g[i, k]))
+        res.status = Status.FAILED
         return
     gl = getattr(controller, "g_lower", None)
     if gl is None:
@@ -1139,9 +1402,11 @@ def _finite_or_failed(controller, res):
             tk = float(res.t[k]) if np.isfinite(res.t[k]) else math.nan
             with np.errstate(all="ignore"):
                 found = _culprit(controller, tk, res.x[:, k])
-            res.status = "failed"
+            res.status = Status.FAILED
             res.message = (f"the signal {name} is {val!r} at t = {tk:.6g} s (x = {_fmt(res.x[:, k])})"
-                           + (f": {found[1]}" if found else ": an overflow of the law at this state") + ".")
+                           + (f": {found.sentence}" if found else ": an overflow of the law at this state") + ".")
+            res.culprit = Culprit("not_finite_signal", name, res.message, state=i if a.ndim == 2 else None, time=tk,
+                                  value=float(val))
             return
 
 
@@ -1232,7 +1497,7 @@ class _Rows:
         self.active = [(i, con) for i, con in enumerate(controller.constraints) if con.active]
         self.U, self.YD, self.YDD, self.KA = [], [], [], []
         self.Zl, self.AL, self.CH, self.SS, self.HM, self.FV, self.GV, self.BV = ([] for _ in range(8))
-        self.problem = None  # (row index, text) of the first sample that could not be recomputed
+        self.problem = None  # (row index, Culprit) of the first sample that could not be recomputed
 
     def mark(self) -> int:
         return len(self.U)
@@ -1316,8 +1581,7 @@ class _Rows:
                 except Exception as exc:
                     if self.problem is None:
                         found = _culprit(self.controller, tk, x)
-                        self.problem = (len(self.U), found[1] if found else
-                                        f"the law (24)-(26) raised {type(exc).__name__}: {exc}")
+                        self.problem = (len(self.U), found or _fault("law", "the law (24)-(26)", tk, "", exc=exc))
                     ok = False
                     if not keep_going:
                         break
@@ -1349,7 +1613,7 @@ class _Rows:
             except Exception:  # rare: a user function returned something that is not a number
                 K = _first_not_number(self, K)
                 found = _culprit(controller, float(t[K]), Y[:n, K].tolist())
-                problem = (K, found[1] if found else "a signal is not a number")
+                problem = (K, found or Culprit("bad_value", "signal", "a signal is not a number", time=float(t[K])))
                 arrays = [np.array(v[:K * w], dtype=float).reshape(K, w) if w > 1 else np.array(v[:K], dtype=float)
                           for v, w in zip(lists, widths)]
                 B = np.array(self.BV[:K * 4 * na], dtype=float).reshape(K, na, 4) if active and K else None
@@ -1395,7 +1659,8 @@ def _signals(controller, t, Y, keep_going: bool = False):
     """
     rows = _Rows(controller)
     rows.add(t, Y, keep_going)
-    return rows.build(t, Y)
+    res, problem = rows.build(t, Y)
+    return res, None if problem is None else (problem[0], problem[1].sentence)
 
 
 def _first_not_number(rows, K):
@@ -1413,13 +1678,34 @@ def _interval_record(controller):
     return [[[a, b if math.isfinite(b) else None] for a, b in con.intervals] for con in controller.constraints]
 
 
-def _empty_result(controller, x0, status, message, wall, t_requested=None):
-    n = controller.n
-    Y = np.concatenate([x0, controller.theta0])[:, None]
-    res, problem = _signals(controller, np.array([0.0]), Y)
-    res.status, res.message, res.wall_time, res.t_final = status, message, wall, 0.0
-    res.meta["T"] = float(controller.params.T)
-    res.meta["intervals"] = _interval_record(controller)
-    if t_requested is not None:
-        res.meta["t_requested"] = float(t_requested)
+def failed_result(x0, message: str, *, controller=None, status=Status.FAILED, culprit: Culprit | None = None,
+                  wall_time: float = 0.0, t_requested: float | None = None, T: float | None = None,
+                  run: str | None = None, tolerance: float | None = None,
+                  controller_name: str | None = None) -> SimulationResult:
+    """The result of a run that ends at t = 0, with ``status`` (default ``failed``), ``message`` and its
+    ``culprit`` (default: ``raised`` by the simulation itself, for a caller that caught an exception).
+
+    With ``controller``, the signals at x0 are recomputed by its law (NaN where they cannot be) and T and the
+    intervals are read from it; without one (the controller itself could not be built), every signal but x is
+    NaN and ``T`` is as given. The one builder of such a result: :func:`simulate` (a fault before integrating,
+    an infeasible x0), pptc.present.figures.simulate_run and the parameter studies (an exception of a run)."""
+    status = Status(status)
+    if culprit is None and status != Status.OK:
+        culprit = Culprit("raised", "simulation", message, time=0.0)
+    x0 = np.asarray(x0, dtype=float)
+    if controller is not None:
+        Y = np.concatenate([x0, np.asarray(controller.theta0, dtype=float)])[:, None]
+        res, _ = _signals(controller, np.array([0.0]), Y)
+        _set_run_fields(res, controller, t_requested)
+    else:
+        z = np.full((x0.size, 1), np.nan)
+        nan = np.array([np.nan])
+        res = SimulationResult(t=np.array([0.0]), x=x0[:, None], theta=z, u=nan, yd=nan, e1=nan, z=z, alpha=z, chi=z,
+                               S=z, lo=z, hi=z, L=z, H=z, Hm=z, kappa=nan.copy())
+        res.T = None if T is None else float(T)
+        res.t_requested = None if t_requested is None else float(t_requested)
+    res.status, res.message, res.wall_time, res.t_final, res.culprit = status, message, wall_time, 0.0, culprit
+    res.run, res.tolerance = run, tolerance
+    if controller_name is not None:
+        res.controller = controller_name
     return res

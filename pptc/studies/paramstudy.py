@@ -212,15 +212,10 @@ def _simulate(run: Run):
     try:
         return run.simulate()
     except Exception as exc:  # a crash of one variant is a finding about that variant
-        from ..sim.simulate import SimulationResult
+        from ..sim.simulate import failed_result
 
-        n = run.system.n
-        z = np.full((n, 1), np.nan)
-        nan = np.array([np.nan])
-        return SimulationResult(t=np.array([0.0]), x=np.asarray(run.x0, float)[:, None], theta=z, u=nan, yd=nan,
-                                e1=nan, z=z, alpha=z, chi=z, S=z, lo=z, hi=z, L=z, H=z, Hm=z, kappa=nan.copy(),
-                                status="failed", message=f"the simulation raised {type(exc).__name__}: {exc}",
-                                meta={"T": run.params.T, "run": run.name})
+        return failed_result(run.x0, f"the simulation raised {type(exc).__name__}: {exc}", T=run.params.T,
+                             run=run.name)
 
 
 def _row(run: Run, var: Run, res, changes: dict) -> dict:
@@ -352,9 +347,10 @@ def truncate(result, t_end: float):
         v = getattr(result, f.name)
         if isinstance(v, np.ndarray):
             kw[f.name] = v[..., :k]
-    out = replace(result, **kw, meta=dict(result.meta))
+    out = replace(result, **kw)
     if result.t_final >= t_end:
         out.status, out.message, out.t_final = "ok", "ok", float(min(t_end, result.t[k - 1]))
+        out.culprit = None
     return out
 
 

@@ -424,7 +424,13 @@ def _show(v):
 
 # --------------------------------------------------------------------------- the columns
 METRIC_COLUMNS = (
-    ("status", "str"), ("message", "str"), ("tracks", "bool"), ("verdict", "str"),
+    ("status", "str"), ("message", "str"),
+    # the culprit of a run that did not end ok (pptc.sim.simulate.Culprit: kind, 0-based state, function, value,
+    # the exception's type), or the sweep's own: kind "worker_died", or "raised" by function "simulation" or
+    # "metrics" (an exception of the run or of its metrics); a summary reads its reason from these, not the message
+    ("culprit_kind", "str"), ("culprit_state", "int"), ("culprit_function", "str"), ("culprit_value", "float"),
+    ("culprit_error", "str"),
+    ("tracks", "bool"), ("verdict", "str"),
     ("settling_time", "float"), ("settled_by_T", "bool"), ("max_abs_e1_after_T", "float"),
     ("abs_e1_0", "float"), ("abs_e1_at_T", "float"), ("residual", "float"), ("settling_residual", "float"),
     ("tolerance", "float"),
@@ -465,8 +471,18 @@ def _fnum(v):
     return v if math.isfinite(v) else None
 
 
+def _culprit_cells(culprit=None, *, kind=None, function=None, error=None) -> dict:
+    """The culprit columns of a row: from a Culprit, or the sweep's own kind/function/error."""
+    if culprit is not None:
+        kind, function, error = culprit.kind, culprit.function, culprit.error
+    state = None if culprit is None else culprit.state
+    value = None if culprit is None else _fnum(culprit.value) if culprit.value is not None else None
+    return {"culprit_kind": kind or "", "culprit_state": state, "culprit_function": function or "",
+            "culprit_value": value, "culprit_error": error or ""}  # "" as a str cell reads back
+
+
 def _point_row(spec: SweepSpec, point: Point, status: str, message: str, metrics: dict | None, extra: dict,
-               wall: float) -> dict:
+               wall: float, culprit: dict | None = None) -> dict:
     n = spec.n
     ch = dict(point.changes)
     T = float(ch.get("T", spec.run.params.T))
@@ -481,7 +497,7 @@ def _point_row(spec: SweepSpec, point: Point, status: str, message: str, metrics
     m = metrics or {}
     st = m.get("settling_time")
     row.update({
-        "status": status, "message": " ".join(str(message).split()),
+        "status": str(status), "message": " ".join(str(message).split()), **(culprit or _culprit_cells()),
         "tracks": m.get("tracks"), "verdict": m.get("verdict") or status,
         "settling_time": _fnum(st), "settled_by_T": None if st is None else bool(st <= T + 1e-12),
         "max_abs_e1_after_T": _fnum(m.get("max_abs_e1_after_T")),
@@ -516,7 +532,8 @@ def run_point(spec: SweepSpec, point: Point) -> dict:
         res = run.simulate()
     except Exception as exc:
         return _point_row(spec, point, "failed", f"the simulation raised {type(exc).__name__}: {exc}", None, extra,
-                          time.perf_counter() - start)
+                          time.perf_counter() - start,
+                          _culprit_cells(kind="raised", function="simulation", error=type(exc).__name__))
     try:
         tol = spec.resolved_tolerance
         T = float(run.params.T)
@@ -530,10 +547,12 @@ def run_point(spec: SweepSpec, point: Point) -> dict:
             if half.any():
                 extra["residual"] = float(np.max(np.abs(e1[half])))
                 extra["settling_residual"] = settling_time(t, e1, RESIDUAL_BAND * extra["residual"])
-        return _point_row(spec, point, res.status, res.message, m, extra, time.perf_counter() - start)
+        return _point_row(spec, point, res.status, res.message, m, extra, time.perf_counter() - start,
+                          _culprit_cells(res.culprit))
     except Exception as exc:
         return _point_row(spec, point, "failed", f"computing the metrics raised {type(exc).__name__}: {exc} (the run "
-                          f"itself ended {res.status}: {res.message})", None, extra, time.perf_counter() - start)
+                          f"itself ended {res.status}: {res.message})", None, extra, time.perf_counter() - start,
+                          _culprit_cells(kind="raised", function="metrics", error=type(exc).__name__))
 
 
 _WATCHED = []
@@ -569,7 +588,7 @@ def _run_chunk(spec: SweepSpec, chunk_id: int, points: tuple, code: str | None =
 
 def _crash_row(spec, point, why: str) -> dict:
     return _point_row(spec, point, "failed", f"the worker process died while running this point ({why}); it was "
-                      "run alone to be sure", None, {}, 0.0)
+                      "run alone to be sure", None, {}, 0.0, _culprit_cells(kind="worker_died", function="worker"))
 
 
 # --------------------------------------------------------------------------- the table file

@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import math
 import os
-import re
 from dataclasses import replace
 from pathlib import Path
 
@@ -178,31 +177,41 @@ def quantile(values, q):
     return float(np.quantile(v, q)) if v.size else None
 
 
-_REASONS = (
-    (re.compile(r"^f_(\d) returned -inf"), lambda m: f"f_{m.group(1)} overflowed to -inf: x_{m.group(1)} escaped "
-                                                     "downwards within milliseconds (a finite escape)"),
-    (re.compile(r"^f_(\d) returned inf"), lambda m: f"f_{m.group(1)} overflowed to +inf (a finite escape)"),
-    (re.compile(r"^x_(\d) left every bound"), lambda m: f"x_{m.group(1)} reached the escape limit (a finite escape)"),
-    (re.compile(r"^state (\d) \((\S+)\) reached its stretched boundary"),
-     lambda m: f"{m.group(2)} reached its stretched boundary"),
-    (re.compile(r"^state (\d) reached its stretched boundary"), lambda m: f"state {m.group(1)} reached its boundary"),
-    (re.compile(r"^state (\d): eta"), lambda m: f"state {m.group(1)} outside its constraint at t = 0"),
-    (re.compile(r"^solver failed"), lambda m: "the solver failed"),
-    (re.compile(r"^the worker process died"), lambda m: "the worker process died"),
-    (re.compile(r"^the simulation raised (\w+)"), lambda m: f"the simulation raised {m.group(1)}"),
-)
+def _reason_from_culprit(row) -> str | None:
+    """The short reason of a row's culprit columns (see pptc.studies.sweeps.METRIC_COLUMNS), None if it has none."""
+    kind, fn, state, value = (row.get(k) for k in ("culprit_kind", "culprit_function", "culprit_state",
+                                                   "culprit_value"))
+    fn = fn or ""
+    if kind == "bad_value" and len(fn) == 3 and fn.startswith("f_") and fn[2].isdigit() and value is not None:
+        i = fn[2]
+        if value == -math.inf:
+            return f"f_{i} overflowed to -inf: x_{i} escaped downwards within milliseconds (a finite escape)"
+        if value == math.inf:
+            return f"f_{i} overflowed to +inf (a finite escape)"
+    if kind == "escape" and state is not None:
+        return f"x_{state + 1} reached the escape limit (a finite escape)"
+    if kind in ("reached_boundary", "boundary_unfollowed") and state is not None:
+        return f"{'e_1' if state == 0 else f'x_{state + 1}'} reached its stretched boundary"
+    if kind == "outside_at_start" and state is not None:
+        return f"state {state + 1} outside its constraint at t = 0"
+    if kind == "solver_failed":
+        return "the solver failed"
+    if kind == "worker_died":
+        return "the worker process died"
+    if kind == "raised" and fn == "simulation":
+        return f"the simulation raised {row.get('culprit_error')}"
+    return None
 
 
 def reason(row) -> str:
-    """A short reason for a run that did not end ok, from its status message ('' for an ok run)."""
+    """A short reason for a run that did not end ok, from its culprit columns ('' for an ok run); a culprit
+    without a short reason shows its status and the start of its message."""
     if row["status"] == "ok":
         return ""
-    msg = row["message"] or ""
-    for rx, say in _REASONS:
-        m = rx.search(msg)
-        if m:
-            return say(m)
-    return f"{row['status']}: {msg[:80]}"
+    why = _reason_from_culprit(row)
+    if why is not None:
+        return why
+    return f"{row['status']}: {(row['message'] or '')[:80]}"
 
 
 def failure_reasons(rows) -> list[dict]:

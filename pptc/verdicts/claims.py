@@ -233,11 +233,10 @@ def _status(ev, name):
 
 
 def _stop_words(res) -> str:
-    """'x_2 reached its stretched boundary' / the solver's reason, short."""
-    m = re.search(r"state (\d+) \(([^)]+)\) reached", res.message) or re.search(r"state (\d+) reached", res.message)
-    if res.status == "boundary" and m:
-        who = m.group(2) if m.lastindex and m.lastindex >= 2 else f"state {m.group(1)}"
-        return f"{who} reached its stretched boundary"
+    """'x_2 reached its stretched boundary' (from the result's culprit) / the solver's reason, short."""
+    c = res.culprit
+    if res.status == "boundary" and c is not None and c.state is not None:
+        return f"{c.state_name} reached its stretched boundary"
     return _short(res.message, 70)
 
 
