@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import math
 import textwrap
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -624,6 +625,79 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
     ``T`` (lines), ``stop`` (markers), ``notes`` ({(row, col): str}), ``scales`` ({(row, col): str}),
     ``legend`` and ``legend_entries`` (labels).
     """
+    plan = _plan_runs(results, labels, rows, zoom, overlays, guides, colors, linestyles, T, t_final, symlog, wide,
+                      row_zoom, pending)
+    handles, names = _legend_entries(plan.results, plan.labels, plan.rows, plan.overlays, plan.guides, plan.colors,
+                                     plan.linestyles, plan.T, plan.t_final, plan.pending)
+    fig, axs, own_axes, legend_state = _runs_axes(plan, fig, axes, handles, names, legend, legend_ncols, width,
+                                                  row_height)
+    out = {"figure": fig, "axes": {}, "rows": plan.rows, "columns": plan.cols, "zoom": plan.zoom, "lines": {},
+           "bounds": {}, "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {},
+           "scales": {}, "tinted": set(), "pending": {},
+           "zooms": {key: plan.row_zoom.get(key, plan.zoom) for key in plan.rows} if plan.zoom else {}}
+    plan.wide = (wide_rows(plan.results, plan.rows, plan.zoom, plan.overlays, plan.guides) if wide is None
+                 else set(wide))
+    for ri, key in enumerate(plan.rows):
+        row = _row_context(plan, key)
+        for ci, col in enumerate(plan.cols):
+            ax = axs[ri, ci]
+            out["axes"][(key, col)] = ax
+            w1 = plan.t_final if col == "whole" else out["zooms"][key]
+            scale, clipped, cap = _panel_scale(plan, row, col, ax, w1, out)
+            _draw_spans(plan, row, col, ax, w1, out)
+            _draw_guides(row, col, ax, w1, cap, out)
+            _draw_pending(plan, row, col, ax, w1, out)
+            _draw_bounds(plan, row, col, ax, w1, cap, out)
+            _draw_runs(plan, row, col, ax, w1, out)
+            _label_panel(plan, key, ci, col, ax, 0.0, w1, scale, clipped, out)
+        _title_row(plan, ri, key, axs, out)
+    for ci in range(len(plan.cols)):
+        axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
+    _place_legend(out, fig, axs, own_axes, legend, legend_state, handles, names, legend_ncols)
+    return out
+
+
+@dataclass
+class _RunsPlan:
+    """What plot_runs draws, its arguments checked and defaulted (the steps below read it)."""
+
+    results: list
+    labels: list
+    rows: list
+    overlays: dict
+    T: float | None
+    t_final: float
+    zoom: float | None
+    cols: list
+    row_zoom: dict
+    pending: tuple
+    colors: list
+    linestyles: list
+    guides: list
+    symlog: tuple
+    wide: set | None = None
+
+    @property
+    def split(self) -> float:
+        return self.zoom or 0.0
+
+
+@dataclass
+class _RowContext:
+    """One row of plot_runs: per result its bounds (None where it does not constrain the row), which results
+    constrain it, whether they share one set of bounds, the row's guides, the bounds before the constraint."""
+
+    key: str
+    bnds: list
+    constrained: list
+    shared: bool
+    guides: list
+    pend: dict
+
+
+def _plan_runs(results, labels, rows, zoom, overlays, guides, colors, linestyles, T, t_final, symlog, wide, row_zoom,
+               pending) -> _RunsPlan:
+    """plot_runs' arguments checked, with their defaults: the rows, T, the horizon, the zoom, colours, guides."""
     plt = _plt()
     results = list(results)
     if not results:
@@ -663,17 +737,22 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
         cyc = plt.rcParams["axes.prop_cycle"].by_key().get("color", ["C0"])
         colors = [cyc[k % len(cyc)] for k in range(len(results))]
     linestyles = list(linestyles) if linestyles is not None else ["-"] * len(results)
-
     guides = [dict(g) for g in guides]
     for g_index, g in enumerate(guides):
         g.setdefault("color", GUIDE_COLORS[g_index % len(GUIDE_COLORS)])
-    handles, names = _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final, pending)
+    return _RunsPlan(results, labels, rows, overlays, T, t_final, zoom, cols, row_zoom, pending, colors, linestyles,
+                     guides, symlog)
 
+
+def _runs_axes(plan, fig, axes, handles, names, legend, legend_ncols, width, row_height):
+    """(figure, rows x columns array of Axes, whether plot_runs made them, the legend's state for the inch
+    layout or None): a new grid, or the caller's axes checked."""
+    rows, cols, row_zoom, zoom = plan.rows, plan.cols, plan.row_zoom, plan.zoom
     own_axes = axes is None
     legend_state = None
     if axes is None:
         if fig is None:
-            fig = plt.figure(figsize=(width, row_height * len(rows) + 1.4))
+            fig = _plt().figure(figsize=(width, row_height * len(rows) + 1.4))
         ratios = [2.3, 1.0] if zoom else None
         engine = _inch_engine(fig)  # None when the caller's figure has its own layout engine
         axs = fig.subplots(len(rows), len(cols), sharex=False if row_zoom else "col", squeeze=False,
@@ -692,177 +771,208 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
             raise ValueError(f"`axes` must be {len(rows)} x {len(cols)} (rows x columns: "
                              f"{', '.join(rows)} x {', '.join(cols)}); got shape {axs.shape}.")
         fig = axs[0, 0].figure
-    out = {"figure": fig, "axes": {}, "rows": rows, "columns": cols, "zoom": zoom, "lines": {}, "bounds": {},
-           "overlays": {}, "guides": {}, "yd": {}, "spans": {}, "T": [], "stop": [], "notes": {}, "scales": {},
-           "tinted": set(), "pending": {}, "zooms": {key: row_zoom.get(key, zoom) for key in rows} if zoom else {}}
-    wide = wide_rows(results, rows, zoom, overlays, guides) if wide is None else set(wide)
-    split = zoom or 0.0
+    return fig, axs, own_axes, legend_state
 
-    for ri, key in enumerate(rows):
-        bnds = [_bounds(r, key) for r in results]
-        constrained = [k for k, b in enumerate(bnds) if b is not None]
-        # one set of bounds for every constraining run, in grey, when they coincide
-        shared = len(constrained) > 1 and all(
-            results[k].t.shape == results[constrained[0]].t.shape
-            and np.allclose(bnds[k][0], bnds[constrained[0]][0], equal_nan=True)
-            and np.allclose(bnds[k][1], bnds[constrained[0]][1], equal_nan=True) for k in constrained)
-        row_guides = [(gi, g) for gi, g in enumerate(guides) if g["row"] == key]
-        pend = {k: p for k in constrained if key in pending and (p := _pending(results[k], bnds[k])) is not None}
-        for ci, col in enumerate(cols):
-            ax = axs[ri, ci]
-            out["axes"][(key, col)] = ax
-            w0, w1 = 0.0, (t_final if col == "whole" else out["zooms"][key])
-            # ---- ranges
-            core, full, settled, core_sig = [], [], [], []
-            for k, r in enumerate(results):
-                t = np.asarray(r.t, float)
-                sigs = [_signal(r, key)] + [_overlay(r, nm) for nm in overlays.get(key, ())]
-                if key == "y":
-                    sigs.append(np.asarray(r.yd, float))
-                inwin = t <= w1 + 1e-12
-                for s in sigs:
-                    full.append(_range(s[inwin]))
-                    if col == "whole":
-                        core.append(_range(s[t >= split - 1e-12]) if split else _range(s))
-                        core_sig.append(core[-1])
-                    else:
-                        settled.append(_range(s[(t >= 0.5 * w1) & inwin]))
-                if bnds[k] is not None:  # the unstretched boundaries, where they hold
-                    on = bnds[k][2] & inwin
-                    rb = _range(-bnds[k][3][on], bnds[k][4][on])
-                    core.append(rb), full.append(rb), settled.append(rb)
-                if k in pend:  # and where they will hold
-                    pt, plo, phi = pend[k]
-                    full.append(_range(plo[pt <= w1 + 1e-12], phi[pt <= w1 + 1e-12]))
-                    if col == "whole":
-                        core.append(_range(plo[pt >= split - 1e-12], phi[pt >= split - 1e-12]))
-            for _, g in row_guides:
-                if g.get("on") is not None:
-                    gt = np.asarray(g["t"], float)
-                    on = np.asarray(g["on"], bool) & (gt <= w1 + 1e-12)
-                    rb = _range(np.asarray(g["lo"], float)[on], np.asarray(g["hi"], float)[on])
-                    core.append(rb), full.append(rb), settled.append(rb)
-                if g.get("start") is not None:
-                    rs = (float(g["start"][1]), float(g["start"][1]))
-                    core.append(rs), full.append(rs), settled.append(rs)
-            core_r, full_r = _union(*core), _union(*full)
-            settled_r = _union(*settled)
-            if col == "whole" and not zoom and key in symlog:  # one column: symlog when it spikes
-                late = _union(*[_range(_signal(r, key)[np.asarray(r.t) >= _late_start(r, T)]) for r in results])
-                ylim, scale, lt, clipped = _limits(None, full_r, True, late, True)
+
+def _row_context(plan, key) -> _RowContext:
+    results = plan.results
+    bnds = [_bounds(r, key) for r in results]
+    constrained = [k for k, b in enumerate(bnds) if b is not None]
+    # one set of bounds for every constraining run, in grey, when they coincide
+    shared = len(constrained) > 1 and all(
+        results[k].t.shape == results[constrained[0]].t.shape
+        and np.allclose(bnds[k][0], bnds[constrained[0]][0], equal_nan=True)
+        and np.allclose(bnds[k][1], bnds[constrained[0]][1], equal_nan=True) for k in constrained)
+    row_guides = [(gi, g) for gi, g in enumerate(plan.guides) if g["row"] == key]
+    pend = {k: p for k in constrained if key in plan.pending and (p := _pending(results[k], bnds[k])) is not None}
+    return _RowContext(key, bnds, constrained, shared, row_guides, pend)
+
+
+def _panel_ranges(plan, row, col, w1):
+    """The y-ranges of one panel: (core, full, settled, signals' core) unions over the runs, their bounds (where
+    they hold and will hold) and the guides."""
+    key, split = row.key, plan.split
+    core, full, settled, core_sig = [], [], [], []
+    for k, r in enumerate(plan.results):
+        t = np.asarray(r.t, float)
+        sigs = [_signal(r, key)] + [_overlay(r, nm) for nm in plan.overlays.get(key, ())]
+        if key == "y":
+            sigs.append(np.asarray(r.yd, float))
+        inwin = t <= w1 + 1e-12
+        for s in sigs:
+            full.append(_range(s[inwin]))
+            if col == "whole":
+                core.append(_range(s[t >= split - 1e-12]) if split else _range(s))
+                core_sig.append(core[-1])
             else:
-                ylim, scale, lt, clipped = _limits(core_r, full_r, col == "zoom", settled_r, key in symlog)
-            sig_r = _union(*core_sig)
-            if col == "whole" and key in wide and sig_r is not None:  # a wide box: symlog keeps both in view
-                lt = 10.0 ** math.ceil(math.log10(max(abs(sig_r[0]), abs(sig_r[1]), 1e-12)))
-                lo, hi = core_r
-                ylim = (lo * 1.5 if lo < -lt else -1.2 * lt, hi * 1.5 if hi > lt else 1.2 * lt)
-                scale = "symlog"
-            if scale == "symlog":
-                _set_symlog(ax, lt, ylim)
-            ax.set_ylim(*ylim)
-            out["scales"][(key, col)] = scale
-            cap = 1e3 * max(1.0, abs(ylim[0]), abs(ylim[1]))  # far off the view, finite for the renderer
+                settled.append(_range(s[(t >= 0.5 * w1) & inwin]))
+        if row.bnds[k] is not None:  # the unstretched boundaries, where they hold
+            on = row.bnds[k][2] & inwin
+            rb = _range(-row.bnds[k][3][on], row.bnds[k][4][on])
+            core.append(rb), full.append(rb), settled.append(rb)
+        if k in row.pend:  # and where they will hold
+            pt, plo, phi = row.pend[k]
+            full.append(_range(plo[pt <= w1 + 1e-12], phi[pt <= w1 + 1e-12]))
+            if col == "whole":
+                core.append(_range(plo[pt >= split - 1e-12], phi[pt >= split - 1e-12]))
+    for _, g in row.guides:
+        if g.get("on") is not None:
+            gt = np.asarray(g["t"], float)
+            on = np.asarray(g["on"], bool) & (gt <= w1 + 1e-12)
+            rb = _range(np.asarray(g["lo"], float)[on], np.asarray(g["hi"], float)[on])
+            core.append(rb), full.append(rb), settled.append(rb)
+        if g.get("start") is not None:
+            rs = (float(g["start"][1]), float(g["start"][1]))
+            core.append(rs), full.append(rs), settled.append(rs)
+    return _union(*core), _union(*full), _union(*settled), _union(*core_sig)
 
-            def _clip(b):
-                b = np.array(b, dtype=float)
-                b[~np.isfinite(b)] = np.nan
-                return np.clip(b, -cap, cap)
 
-            # ---- shading: the constraint intervals (S_i = 1)
-            spans = []
-            if constrained:
-                per = {k: _active_spans(results[k].t, bnds[k][2]) for k in constrained}
-                ref_k = max(constrained, key=lambda k: results[k].t[-1])
-                same = all(_same_spans(per[k], per[ref_k], float(results[k].t[-1])) for k in constrained)
-                if not same:
-                    out["tinted"].add((key, col))
-                for k in ([ref_k] if same else constrained):
-                    for a, b in per[k]:
-                        if a > w1:
-                            continue
-                        spans.append(ax.axvspan(a, max(min(b, w1), a + 1e-9), lw=0, zorder=0,
-                                                color="0.88" if same else colors[k], alpha=1.0 if same else 0.13))
-            out["spans"][(key, col)] = spans
-            # ---- guides (further boundaries), dotted
-            for gi, g in row_guides:
-                gt = np.asarray(g["t"], float)
-                m = gt <= w1 + 1e-12
-                lo_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["lo"], float)[m])), ls=":", lw=1.5, color=g["color"],
-                                zorder=1)
-                hi_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["hi"], float)[m])), ls=":", lw=1.5, color=g["color"],
-                                zorder=1)
-                out["guides"][(gi, col)] = (lo_l, hi_l)
-                if g.get("start") is not None:
-                    ax.plot([g["start"][0]], [g["start"][1]], "o", mfc="none", mec=g["color"], ms=7, mew=1.5, zorder=5)
-            # ---- the boundaries before the constraint starts, dotted and lighter
-            for k, (pt, plo, phi) in pend.items():
-                if shared and k != constrained[0]:
+def _panel_scale(plan, row, col, ax, w1, out):
+    """Set the panel's y-limits and scale (linear or symlog); returns (scale, clipped, cap): ``clipped`` what the
+    first instants reach off the scale, ``cap`` the magnitude beyond which drawn boundaries are clipped."""
+    key, T = row.key, plan.T
+    core_r, full_r, settled_r, sig_r = _panel_ranges(plan, row, col, w1)
+    if col == "whole" and not plan.zoom and key in plan.symlog:  # one column: symlog when it spikes
+        late = _union(*[_range(_signal(r, key)[np.asarray(r.t) >= _late_start(r, T)]) for r in plan.results])
+        ylim, scale, lt, clipped = _limits(None, full_r, True, late, True)
+    else:
+        ylim, scale, lt, clipped = _limits(core_r, full_r, col == "zoom", settled_r, key in plan.symlog)
+    if col == "whole" and key in plan.wide and sig_r is not None:  # a wide box: symlog keeps both in view
+        lt = 10.0 ** math.ceil(math.log10(max(abs(sig_r[0]), abs(sig_r[1]), 1e-12)))
+        lo, hi = core_r
+        ylim = (lo * 1.5 if lo < -lt else -1.2 * lt, hi * 1.5 if hi > lt else 1.2 * lt)
+        scale = "symlog"
+    if scale == "symlog":
+        _set_symlog(ax, lt, ylim)
+    ax.set_ylim(*ylim)
+    out["scales"][(key, col)] = scale
+    cap = 1e3 * max(1.0, abs(ylim[0]), abs(ylim[1]))  # far off the view, finite for the renderer
+    return scale, clipped, cap
+
+
+def _clip(b, cap):
+    b = np.array(b, dtype=float)
+    b[~np.isfinite(b)] = np.nan
+    return np.clip(b, -cap, cap)
+
+
+def _draw_spans(plan, row, col, ax, w1, out):
+    """The constraint intervals (S_i = 1), shaded: grey when every run has the same, else each in its colour."""
+    results, constrained, spans = plan.results, row.constrained, []
+    if constrained:
+        per = {k: _active_spans(results[k].t, row.bnds[k][2]) for k in constrained}
+        ref_k = max(constrained, key=lambda k: results[k].t[-1])
+        same = all(_same_spans(per[k], per[ref_k], float(results[k].t[-1])) for k in constrained)
+        if not same:
+            out["tinted"].add((row.key, col))
+        for k in ([ref_k] if same else constrained):
+            for a, b in per[k]:
+                if a > w1:
                     continue
-                m = pt <= w1 + 1e-12
-                c, alpha = ("0.6", 1.0) if shared else (colors[k], 0.5)
-                lo_l, = ax.plot(*_thin(pt[m], plo[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
-                hi_l, = ax.plot(*_thin(pt[m], phi[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
-                out["pending"][("shared" if shared else k, key, col)] = (lo_l, hi_l)
-            # ---- stretched bounds (21), dashed
-            for k in constrained:
-                if shared and k != constrained[0]:
-                    continue
-                t = np.asarray(results[k].t, float)
-                m = t <= w1 + 1e-12
-                c = "0.3" if shared else colors[k]
-                lo_l, = ax.plot(*_thin(t[m], _clip(bnds[k][0][m])), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
-                hi_l, = ax.plot(*_thin(t[m], _clip(bnds[k][1][m])), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
-                out["bounds"][("shared" if shared else k, key, col)] = (lo_l, hi_l)
-            # ---- y_d, the runs, their overlays
-            if key == "y":
-                r0 = max(results, key=lambda r: r.t.size)
-                t = np.asarray(r0.t, float)
-                m = t <= w1 + 1e-12
-                out["yd"][col], = ax.plot(*_thin(t[m], np.asarray(r0.yd, float)[m]), color="k", ls="--", lw=1.0,
-                                          zorder=3)
-            for k, r in enumerate(results):
-                t = np.asarray(r.t, float)
-                m = t <= w1 + 1e-12
-                lw = max(0.9, 1.9 - 0.3 * k)  # earlier runs wider: identical later runs stay visible on top
-                s = _signal(r, key)
-                out["lines"][(k, key, col)], = ax.plot(*_thin(t[m], s[m]), color=colors[k], lw=lw, ls=linestyles[k],
-                                                       zorder=4 + 0.01 * k)
-                for nm in overlays.get(key, ()):
-                    out["overlays"][(k, key, nm, col)], = ax.plot(*_thin(t[m], _overlay(r, nm)[m]), color=colors[k],
-                                                                 lw=1.1, ls="-.", zorder=4)
-                if r.status != "ok" and t.size > 1 and t[-1] <= w1 and np.isfinite(s[-1]):
-                    mk, = ax.plot([t[-1]], [s[-1]], "x", ms=8, mew=2, color=colors[k], zorder=6)
-                    out["stop"].append(mk)
-            # ---- T, grid, labels
-            if T is not None and T <= w1:
-                out["T"].append(ax.axvline(T, color="0.25", ls=":", lw=1.1, zorder=3))
-            ax.grid(True, alpha=0.3)
-            ax.set_xlim(w0 - 0.01 * w1, w1 * (1.01 if col == "whole" else 1.0))
-            ax.tick_params(labelsize=8)
-            if ci == 0:
-                ax.set_ylabel(_row_label(key) + (" (symlog)" if scale == "symlog" else ""), fontsize=9)
-            elif scale == "symlog":
-                ax.set_ylabel("symlog", fontsize=7, color="0.4")
-            if clipped is not None:
-                parts = [p for p in (f"min {clipped[0]:.3g}" if clipped[0] is not None else None,
-                                     f"max {clipped[1]:.3g}" if clipped[1] is not None else None) if p]
-                note = f"off scale before t = {split:g} s (see zoom): {', '.join(parts)}"
-                out["notes"][(key, col)] = note
-                ax.set_title(note, loc="right", fontsize=7.5, color="0.3", pad=2)
-        if ri == 0:
-            axs[0, 0].set_title(f"whole run, t in [0, {t_final:g}] s", loc="left", fontsize=8.5, pad=2)
-        if zoom and (ri == 0 or key in row_zoom):
-            axs[ri, 1].set_title(f"zoom: first {out['zooms'][key]:g} s", loc="left", fontsize=8.5, pad=2,
-                                 fontweight="bold" if key in row_zoom else None)
-        if key in row_zoom:  # its own time axis: three short ticks (0, 0.005, 0.01), not five crowded ones
-            from matplotlib.ticker import FuncFormatter, MaxNLocator
+                spans.append(ax.axvspan(a, max(min(b, w1), a + 1e-9), lw=0, zorder=0,
+                                        color="0.88" if same else plan.colors[k], alpha=1.0 if same else 0.13))
+    out["spans"][(row.key, col)] = spans
 
-            axs[ri, 1].xaxis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
-            axs[ri, 1].xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
-    for ci in range(len(cols)):
-        axs[-1, ci].set_xlabel(r"$t$ (s)", fontsize=9)
 
+def _draw_guides(row, col, ax, w1, cap, out):
+    """The further boundaries of the row, dotted (and a hollow circle at a guide's start)."""
+    for gi, g in row.guides:
+        gt = np.asarray(g["t"], float)
+        m = gt <= w1 + 1e-12
+        lo_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["lo"], float)[m], cap)), ls=":", lw=1.5, color=g["color"],
+                        zorder=1)
+        hi_l, = ax.plot(*_thin(gt[m], _clip(np.asarray(g["hi"], float)[m], cap)), ls=":", lw=1.5, color=g["color"],
+                        zorder=1)
+        out["guides"][(gi, col)] = (lo_l, hi_l)
+        if g.get("start") is not None:
+            ax.plot([g["start"][0]], [g["start"][1]], "o", mfc="none", mec=g["color"], ms=7, mew=1.5, zorder=5)
+
+
+def _draw_pending(plan, row, col, ax, w1, out):
+    """The boundaries before the constraint starts, dotted and lighter."""
+    for k, (pt, plo, phi) in row.pend.items():
+        if row.shared and k != row.constrained[0]:
+            continue
+        m = pt <= w1 + 1e-12
+        c, alpha = ("0.6", 1.0) if row.shared else (plan.colors[k], 0.5)
+        lo_l, = ax.plot(*_thin(pt[m], plo[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
+        hi_l, = ax.plot(*_thin(pt[m], phi[m]), ls=":", lw=1.3, color=c, alpha=alpha, zorder=1.5)
+        out["pending"][("shared" if row.shared else k, row.key, col)] = (lo_l, hi_l)
+
+
+def _draw_bounds(plan, row, col, ax, w1, cap, out):
+    """The stretched bounds (21), dashed: one grey pair when the runs share them."""
+    for k in row.constrained:
+        if row.shared and k != row.constrained[0]:
+            continue
+        t = np.asarray(plan.results[k].t, float)
+        m = t <= w1 + 1e-12
+        c = "0.3" if row.shared else plan.colors[k]
+        lo_l, = ax.plot(*_thin(t[m], _clip(row.bnds[k][0][m], cap)), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
+        hi_l, = ax.plot(*_thin(t[m], _clip(row.bnds[k][1][m], cap)), ls=(0, (5, 2)), lw=1.0, color=c, zorder=2)
+        out["bounds"][("shared" if row.shared else k, row.key, col)] = (lo_l, hi_l)
+
+
+def _draw_runs(plan, row, col, ax, w1, out):
+    """y_d (row y), each run's signal and its overlays; an x where a run that did not end ok stopped."""
+    key, results, colors = row.key, plan.results, plan.colors
+    if key == "y":
+        r0 = max(results, key=lambda r: r.t.size)
+        t = np.asarray(r0.t, float)
+        m = t <= w1 + 1e-12
+        out["yd"][col], = ax.plot(*_thin(t[m], np.asarray(r0.yd, float)[m]), color="k", ls="--", lw=1.0, zorder=3)
+    for k, r in enumerate(results):
+        t = np.asarray(r.t, float)
+        m = t <= w1 + 1e-12
+        lw = max(0.9, 1.9 - 0.3 * k)  # earlier runs wider: identical later runs stay visible on top
+        s = _signal(r, key)
+        out["lines"][(k, key, col)], = ax.plot(*_thin(t[m], s[m]), color=colors[k], lw=lw, ls=plan.linestyles[k],
+                                               zorder=4 + 0.01 * k)
+        for nm in plan.overlays.get(key, ()):
+            out["overlays"][(k, key, nm, col)], = ax.plot(*_thin(t[m], _overlay(r, nm)[m]), color=colors[k],
+                                                         lw=1.1, ls="-.", zorder=4)
+        if r.status != "ok" and t.size > 1 and t[-1] <= w1 and np.isfinite(s[-1]):
+            mk, = ax.plot([t[-1]], [s[-1]], "x", ms=8, mew=2, color=colors[k], zorder=6)
+            out["stop"].append(mk)
+
+
+def _label_panel(plan, key, ci, col, ax, w0, w1, scale, clipped, out):
+    """T's dotted line, the grid, the x-range, the y-label, and the note of what is off scale."""
+    T = plan.T
+    if T is not None and T <= w1:
+        out["T"].append(ax.axvline(T, color="0.25", ls=":", lw=1.1, zorder=3))
+    ax.grid(True, alpha=0.3)
+    ax.set_xlim(w0 - 0.01 * w1, w1 * (1.01 if col == "whole" else 1.0))
+    ax.tick_params(labelsize=8)
+    if ci == 0:
+        ax.set_ylabel(_row_label(key) + (" (symlog)" if scale == "symlog" else ""), fontsize=9)
+    elif scale == "symlog":
+        ax.set_ylabel("symlog", fontsize=7, color="0.4")
+    if clipped is not None:
+        parts = [p for p in (f"min {clipped[0]:.3g}" if clipped[0] is not None else None,
+                             f"max {clipped[1]:.3g}" if clipped[1] is not None else None) if p]
+        note = f"off scale before t = {plan.split:g} s (see zoom): {', '.join(parts)}"
+        out["notes"][(key, col)] = note
+        ax.set_title(note, loc="right", fontsize=7.5, color="0.3", pad=2)
+
+
+def _title_row(plan, ri, key, axs, out):
+    """The column titles (first row, and a row with its own zoom) and a row zoom's own time ticks."""
+    if ri == 0:
+        axs[0, 0].set_title(f"whole run, t in [0, {plan.t_final:g}] s", loc="left", fontsize=8.5, pad=2)
+    if plan.zoom and (ri == 0 or key in plan.row_zoom):
+        axs[ri, 1].set_title(f"zoom: first {out['zooms'][key]:g} s", loc="left", fontsize=8.5, pad=2,
+                             fontweight="bold" if key in plan.row_zoom else None)
+    if key in plan.row_zoom:  # its own time axis: three short ticks (0, 0.005, 0.01), not five crowded ones
+        from matplotlib.ticker import FuncFormatter, MaxNLocator
+
+        axs[ri, 1].xaxis.set_major_locator(MaxNLocator(nbins=3, steps=[1, 2, 2.5, 5, 10]))
+        axs[ri, 1].xaxis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+
+
+def _place_legend(out, fig, axs, own_axes, legend, legend_state, handles, names, legend_ncols):
+    """One legend below the panels (measured by the inch layout when it placed the grid), or in the last row's
+    first panel when the caller gave the axes."""
     out["legend_entries"] = names
     out["legend"] = legend_state["legend"] if legend_state is not None else None
     if legend and out["legend"] is None:
@@ -871,7 +981,6 @@ def plot_runs(results, labels=None, *, rows=None, zoom="auto", overlays=None, gu
                                        fontsize=8, frameon=False)
         else:
             out["legend"] = axs[-1, 0].legend(handles, names, fontsize=7, loc="best")
-    return out
 
 
 def _legend_entries(results, labels, rows, overlays, guides, colors, linestyles, T, t_final, pending=()):
