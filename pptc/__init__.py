@@ -6,7 +6,7 @@ The package stands in floors, one folder each; a module imports only from its ow
 1. ``core/``      the paper's equations: functions, fuzzy, constraints, systems, controller, baselines/, notation
 2. ``sim/``       running a law: simulate, metrics, interop, plotting (drawing a result)
 3. ``paper/``     the paper's cases and arguments: scenarios, feasibility, derivations, analysis, comparisons, records
-4. ``studies/``   many runs: sensitivity, paramstudy, sweeps, sweepstudy, semiglobal
+4. ``studies/``   many runs: paramstudy (with the sensitivity plan), variants, sweeps, sweepstudy, semiglobal
 5. ``verdicts/``  the claims registry: claims
 6. ``present/``   what the book shows: figures, pages, paramplots, sweepplots, widgets, report
 7. ``__main__.py`` the command line, ``python -m pptc``
@@ -41,7 +41,7 @@ FLAT_NAMES = {
     **{m: "core" for m in ("functions", "fuzzy", "constraints", "systems", "controller", "notation", "baselines")},
     **{m: "sim" for m in ("simulate", "metrics", "interop", "plotting")},
     **{m: "paper" for m in ("scenarios", "feasibility", "derivations", "analysis", "comparisons", "records")},
-    **{m: "studies" for m in ("sensitivity", "paramstudy", "sweeps", "sweepstudy", "semiglobal")},
+    **{m: "studies" for m in ("paramstudy", "sweeps", "sweepstudy", "semiglobal")},
     "claims": "verdicts",
     **{m: "present" for m in ("figures", "pages", "paramplots", "sweepplots", "widgets", "report")},
 }

@@ -204,7 +204,7 @@ def _check_dpi(text) -> int:
 def _check_runs(names) -> list:
     """The runs named by ``sensitivity --runs``, in the order given, without repeats."""
     from .paper.scenarios import RUNS
-    from .studies.sensitivity import PLAN, _with
+    from .studies.paramstudy import PLAN, plan_variant as _with
 
     bad = [n for n in names if n not in RUNS]
     if bad:
@@ -578,7 +578,7 @@ def cmd_sensitivity(args) -> int:
 
     from .paper import records
     from .paper.records import sanitize  # strict JSON (null for non-finite)
-    from .studies.sensitivity import PLAN, choose_g_lower, run_sensitivity
+    from .studies.paramstudy import PLAN, choose_g_lower, run_sensitivity
 
     runs = _check_runs(args.runs)
     out = _prepare_out(_check_out(args.out), args.out)

@@ -126,9 +126,20 @@ def test_verdict_validates_its_fields():
 
 
 @pytest.mark.parametrize("v, text", [(0.09594, "0.0959"), (1154.4, "1150"), (1.95e5, "1.95e+05"), (1e-5, "1e-05"),
-                                     (None, "n/a"), (0.0, "0"), (-0.00037, "-0.00037")])
+                                     (None, "none"), (0.0, "0"), (-0.00037, "-3.7e-04")])
 def test_fmt(v, text):
+    """ps.fmt is the book's one formatter (pptc.core.text.fmt): an exponent below 1e-3, None as 'none'."""
     assert ps.fmt(v) == text
+
+
+def test_fmt_and_fmt_known_are_the_book_formatter_and_n_a_is_asked_for():
+    from pptc.core import text
+
+    assert ps.fmt is text.fmt and ps.fmt_known is text.fmt_known
+    assert ps.fmt(None, none="n/a") == "n/a" == ps.fmt_known(None, none="n/a")
+    # the tables of the parameter studies keep 'n/a' for a quantity not defined for that run
+    md = ps.rows_markdown([{"e": None, "es": [None, 0.5]}], [("e", "e"), ("es", "es")])
+    assert md.splitlines()[-1] == "| n/a | n/a, 0.5 |"
 
 
 # --------------------------------------------------------------------------- verdict logic on hand-made rows
@@ -191,3 +202,43 @@ def test_verdict_horizon_finds_the_horizon_that_changes_a_verdict():
     rows = [{"run": "a", "value": h, "status": "ok" if h < 18 else "boundary", "tracks": h < 18} for h in (10, 15, 20)]
     v = ps.verdict_horizon(rows)
     assert v.holds == "partly" and "with a horizon of 15 s but not with 20 s" in v.sentence
+
+
+# --------------------------------------------------------------------------- the sensitivity plan
+# (moved from tests/test_sensitivity.py with pptc.sensitivity: every assertion kept)
+def test_nu_does_not_matter_when_every_p_i_is_one():
+    """Example 2 has p_i = 1, so sigma_i = 1 whatever nu_i (Lemma 4 with gamma = 1)."""
+    rows = ps.sweep(RUNS["fig8"], "nu", (0.1, 10.0))
+    assert rows[0]["status"] == rows[1]["status"] == "ok"
+    # exact: nu_i enters no expression of the law when p_i = 1, so the two solves are the same arithmetic
+    # (equal at rtol 0.9e-6, 1e-6 and 1.1e-6 alike)
+    assert rows[0]["energy"] == rows[1]["energy"] and rows[0]["abs_u0"] == rows[1]["abs_u0"]
+
+
+def test_nu_matters_when_some_p_i_exceeds_one():
+    """Example 1 has p_2 = 3: sigma_2 = 1/(4 nu_2) enters Lambda_2, so u(0) falls as nu grows."""
+    rows = ps.sweep(RUNS["fig3-variant"], "nu", (0.1, 10.0))
+    assert rows[0]["abs_u0"] > rows[1]["abs_u0"]
+
+
+def test_smaller_g_lower_means_larger_initial_input_and_smaller_error():
+    """Lambda_i is proportional to 1/g_lower^(1/p_i): the trade-off the scenarios choose from."""
+    rows = ps.sweep(RUNS["fig8"], "g_lower", (1.0, 0.5, 0.2))
+    u0 = [r["abs_u0"] for r in rows]
+    err = [r["max_abs_e1_after_T"] for r in rows]
+    assert u0[0] < u0[1] < u0[2]
+    assert err[0] > err[1] > err[2]  # measured 0.1234 > 0.0487 > 0.0190, each to 3e-8 at rtol 0.9e-6 to 1.1e-6
+
+
+def test_halving_every_boundary_of_example_2_breaks_the_run():
+    rows = ps.sweep(RUNS["fig8"], "bound_scale", (0.5, 1.0))
+    assert [r["status"] for r in rows] == ["boundary", "ok"]
+
+
+def test_every_plan_entry_builds_a_valid_run():
+    for parameter, values in ps.PLAN.items():
+        for v in values:
+            run = ps.plan_variant(RUNS["fig8"], parameter, v)
+            run.build()  # validated parameters: no ValueError
+    with pytest.raises(ValueError, match="`parameter` must be one of"):
+        ps.plan_variant(RUNS["fig8"], "colour", 1)

@@ -13,7 +13,7 @@ from scipy.optimize import brentq
 from pptc.paper.feasibility import check_run
 from pptc.sim.metrics import compute_metrics
 from pptc.paper.scenarios import FIGURES, RUNS, G_LOWER_EX1, G_LOWER_EX2
-from pptc.studies.sensitivity import box_ladder, choose_g_lower
+from pptc.studies.paramstudy import box_ladder, choose_g_lower
 from pptc.sim.simulate import STATUSES
 
 PPTC_RUNS = [name for name, r in RUNS.items() if r.controller == "pptc"]

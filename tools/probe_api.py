@@ -459,7 +459,7 @@ def _function_cases():
         refuse(f"sample_grid({kw})", "public functions", (lambda kw=kw: sample_grid(**kw)), names, value)
     from pptc.paper.feasibility import check_run
     refuse("check_run(None)", "public functions", lambda: check_run(None), ("`run`",), "None")
-    from pptc.studies.sensitivity import sweep
+    from pptc.studies.paramstudy import sweep
     from pptc.paper.scenarios import RUNS
     refuse("sensitivity.sweep(parameter='nosuch')", "public functions",
            lambda: sweep(RUNS["fig3-variant"], "nosuch", [1.0]), ("`parameter`",), "'nosuch'")

@@ -21,6 +21,16 @@ returns one row per simulation; each ``verdict_*`` function turns rows into a
 * :func:`remark10_study` -- Remark 10: "increasing r_i and eps, or decreasing nu_i" improves tracking;
 * :func:`settling_study` -- is the settling time set by T or by the gains c_i (abstract)?
 
+The sensitivity plan (formerly ``pptc.sensitivity``; ``python -m pptc sensitivity`` runs it):
+
+* :func:`choose_g_lower` is the rule behind the g_lower of every scenario;
+* :func:`sweep` varies one unprinted design value of a run (a key of :data:`PLAN`) and records the metrics;
+* :func:`run_sensitivity` runs the whole plan on Example 1 and Example 2;
+* :func:`box_ladder` measures the smallest x_2 box with which a variant of Figs. 3-6 works.
+
+Every variant is built by :func:`variant` (:mod:`pptc.studies.variants`, re-exported here); numbers in
+sentences are printed by :func:`fmt` / :func:`fmt_known` (:mod:`pptc.core.text`, re-exported here).
+
 Simulations are memoised per process by (run name, changes), so a value shared by two studies
 (the chosen value of every sweep) is simulated once.
 """
@@ -32,14 +42,17 @@ from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
 
-from ..core.constraints import Constant, ExpApproach, Hyperbolic, Sinusoid, unconstrained
-from ..core.fuzzy import FuzzyBasis
+from ..core.constraints import unconstrained
+from ..core.text import fmt, fmt_known  # the book's one formatter, re-exported (the pages call ps.fmt_known)
 from ..sim.metrics import compute_metrics, settling_time
 from ..paper.scenarios import RUNS, Run
 from .sweeps import WORKERS_ENV, default_workers  # one rule for how many processes any study uses
+from .variants import OTHER_KEYS, PARAM_KEYS, variant  # the one variant builder, re-exported
+from .variants import show as _show  # a changed value as a run name shows it (claims.py and the pages use it)
 
 __all__ = [
-    "Verdict", "variant", "simulate_variant", "study", "grid", "truncate", "clear_cache", "rows_markdown", "fmt", "fmt_known",
+    "Verdict", "variant", "simulate_variant",
+    "G_LADDER", "BOX_LADDER", "PLAN", "plan_variant", "choose_g_lower", "sweep", "run_sensitivity", "box_ladder", "study", "grid", "truncate", "clear_cache", "rows_markdown", "fmt", "fmt_known",
     "prefetch", "workers",
     "G_LOWER_VALUES", "DESIGN_VALUES", "BOUND_SCALES", "BOUND_RUNS", "X0_VALUES", "HORIZONS", "TOLERANCES",
     "TOLERANCE_RUNS", "REF47_C", "REMARK10", "SETTLING_C", "SETTLING_T",
@@ -82,113 +95,7 @@ class Verdict:
         return str(self.holds)
 
 
-def fmt(v, digits: int = 3) -> str:
-    """``v`` to ``digits`` significant digits for a sentence: 0.0961, 1150, 2.2e+04, 'n/a'."""
-    if v is None:
-        return "n/a"
-    if isinstance(v, (bool, np.bool_)):
-        return str(bool(v))
-    v = float(v)
-    if not math.isfinite(v):
-        return str(v)
-    x = float(f"{v:.{digits}g}")
-    if x != 0 and abs(x) >= 1e5:
-        return f"{x:.{digits}g}"
-    return f"{x:.{digits}g}" if abs(x) < 1e-4 else f"{x:g}"
-
-
-def fmt_known(v, digits: int = 3, rel: float = 1e-5) -> str:
-    """``v`` as :func:`fmt` does, with one digit fewer where the last one is not known.
-
-    A simulated value is known to about the solver's tolerance (rtol 1e-6 by default); when moving it by
-    ``rel`` (ten times that) either way changes its ``digits``-digit rounding, it sits on a rounding edge,
-    and another machine prints the other neighbour (fig3-variant with its boundaries times 4: max |e_1|
-    after T = 0.09605010 at the default tolerances, 0.09605003 at 1000x tighter, printed 0.096 on another
-    machine). Such a value is printed to ``digits - 1`` digits (and so on, down to 1).
-    """
-    if v is None or isinstance(v, (bool, np.bool_)) or not math.isfinite(float(v)):
-        return fmt(v, digits)
-    v = float(v)
-    while digits > 1 and fmt(v * (1 - rel), digits) != fmt(v * (1 + rel), digits):
-        digits -= 1
-    return fmt(v, digits)
-
-
 # --------------------------------------------------------------------------- variants
-PARAM_KEYS = ("T", "eps", "c", "a", "r", "delta", "nu", "m", "g_lower", "theta0", "h")
-OTHER_KEYS = ("free", "sigma", "fuzzy_width", "fuzzy_rules", "bound_scale", "x0", "t_final", "controller",
-              "ref47_c")
-
-
-def _scaled(b, k: float):
-    """Boundary ``b`` times ``k`` (every kind the scenarios use)."""
-    if isinstance(b, Constant):
-        return Constant(b.c * k)
-    if isinstance(b, (Sinusoid, ExpApproach, Hyperbolic)):
-        return replace(b, offset=b.offset * k, amp=b.amp * k)
-    raise ValueError(f"cannot scale a boundary of kind {type(b).__name__}; got {b!r}.")
-
-
-def variant(run: Run, **changes) -> Run:
-    """``run`` with the named values changed (the changes are applied in a fixed order).
-
-    Keys: the :class:`pptc.controller.PPTCParams` fields (T, eps, c, a, r, delta, nu, m, g_lower,
-    theta0, h; for a [47] run, g_lower goes to its ``baseline``), ``free=True`` (every constraint
-    removed), ``sigma`` (every stretching sigma of (15)), ``fuzzy_width``, ``fuzzy_rules`` (that
-    many centre levels evenly on [-3, 3]), ``bound_scale`` (every active boundary times k),
-    ``x0``, ``t_final``, ``controller`` ('pptc', 'ref20', 'ref47') and ``ref47_c`` ([47]'s gain c).
-    """
-    bad = sorted(set(changes) - set(PARAM_KEYS) - set(OTHER_KEYS))
-    if bad:
-        raise ValueError(f"unknown change {bad[0]!r}; the keys are {', '.join(PARAM_KEYS + OTHER_KEYS)}.")
-    r = run
-    if changes.get("free"):
-        r = replace(r, constraints=tuple(unconstrained(c.q) for c in r.constraints))
-    if "controller" in changes:
-        r = replace(r, controller=changes["controller"])
-    p = r.params
-    base = dict(r.baseline)
-    for k in PARAM_KEYS:
-        if k not in changes:
-            continue
-        if k == "g_lower" and r.controller == "ref47":
-            base["g_lower"] = float(changes[k])
-        elif k == "m" and p.m is None and changes[k] == p.resolved_m(r.system.n):
-            continue  # the default m already: the same run
-        else:
-            p = replace(p, **{k: changes[k]})
-    if "ref47_c" in changes:
-        base["c"] = float(changes["ref47_c"])
-    if "fuzzy_width" in changes:
-        p = replace(p, fuzzy=replace(p.fuzzy, width=float(changes["fuzzy_width"])))
-    if "fuzzy_rules" in changes:
-        lv = tuple(float(v) for v in np.linspace(-3.0, 3.0, int(changes["fuzzy_rules"])))
-        p = replace(p, fuzzy=FuzzyBasis(levels=lv, width=p.fuzzy.width))
-    r = replace(r, params=p, baseline=tuple(base.items()))
-    if "sigma" in changes:
-        r = replace(r, constraints=tuple(replace(c, sigma=changes["sigma"]) if c.active else c
-                                         for c in r.constraints))
-    if "bound_scale" in changes:
-        k = float(changes["bound_scale"])
-        r = replace(r, constraints=tuple(
-            replace(c, lower=_scaled(c.lower, k), upper=_scaled(c.upper, k)) if c.active else c
-            for c in r.constraints))
-    if "x0" in changes:
-        r = replace(r, x0=tuple(float(v) for v in changes["x0"]))
-    if "t_final" in changes:
-        r = replace(r, t_final=float(changes["t_final"]))
-    label = ", ".join(f"{k} = {_show(v)}" for k, v in changes.items())
-    return replace(r, name=f"{run.name} [{label}]" if label else run.name)
-
-
-def _show(v):
-    if isinstance(v, tuple):
-        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
-    if isinstance(v, bool):
-        return str(v)
-    return f"{v:g}" if isinstance(v, (int, float)) else str(v)
-
-
 def _key(var: Run):
     """What identifies a simulation: the variant itself, whatever it is called (two changes that give
     the same run, such as the chosen value of two different sweeps, share one simulation)."""
@@ -226,8 +133,7 @@ def _simulate(run: Run):
 def _row(run: Run, var: Run, res, changes: dict) -> dict:
     tol = var.tolerance
     m = compute_metrics(res, tol=tol)
-    e1T = m["max_abs_e1_after_T"]
-    tracks = bool(res.status == "ok" and e1T is not None and e1T <= tol)
+    tracks = m["tracks"] is True  # the one tracking verdict, pptc.sim.metrics.tracking
     z0 = res.z[0][0] if res.z.size and np.isfinite(res.z[0][0]) else None
     # the run's residual error: max |e_1| over the second half of [T, end]; and when it is reached
     # (|e_1| stays within RESIDUAL_BAND times it): the settling time to the run's own accuracy
@@ -358,6 +264,88 @@ def truncate(result, t_end: float):
     return out
 
 
+# --------------------------------------------------------------------------- the sensitivity plan
+# (formerly pptc.sensitivity): one unprinted design value at a time, one metrics row per simulation
+G_LADDER = (1.0, 0.5, 0.2, 0.1, 0.05)
+BOX_LADDER = (1.0, 1.5, 2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0, 20.0, 25.0, 30.0, 40.0)
+
+PLAN = {
+    "g_lower": G_LADDER,
+    "delta": (0.1, 0.5, 1.0, 2.0, 10.0),
+    "nu": (0.1, 1.0, 10.0),
+    "m": (2, 3, 4),
+    "sigma": (0.005, 0.01, 0.03),
+    "fuzzy_width": (1.0, 2.0, 4.0),
+    "fuzzy_rules": (3, 7, 11),
+    "bound_scale": (0.5, 1.0, 2.0),  # every constraint boundary times this (Example 2's are all chosen)
+}
+
+
+def plan_variant(run: Run, parameter: str, value) -> Run:
+    """:func:`variant` of ``run`` with one value of the plan (a key of :data:`PLAN`) changed."""
+    if parameter not in PLAN:
+        raise ValueError(f"`parameter` must be one of {sorted(PLAN)}; got parameter={parameter!r}.")
+    return variant(run, **{parameter: value})
+
+
+def _plan_row(run: Run, parameter, value, res) -> dict:
+    m = compute_metrics(res, tol=run.tolerance)
+    return {"run": run.name, "parameter": parameter, "value": value, "status": res.status,
+            "message": res.message, **m}
+
+
+def sweep(run: Run, parameter: str, values) -> list[dict]:
+    """Simulate ``run`` once per value of one unprinted parameter of :data:`PLAN`; one metrics row each
+    (``run``, ``parameter``, ``value``, ``status``, ``message`` and :func:`pptc.metrics.compute_metrics`)."""
+    return [_plan_row(run, parameter, v, plan_variant(run, parameter, v).simulate()) for v in values]
+
+
+def run_sensitivity(runs, plan=None) -> list[dict]:
+    """The whole plan on each run; rows as :func:`sweep` gives them."""
+    plan = PLAN if plan is None else plan
+    rows = []
+    for run in runs:
+        for parameter, values in plan.items():
+            rows.extend(sweep(run, parameter, values))
+    return rows
+
+
+def choose_g_lower(run: Run, ladder=G_LADDER):
+    """The rule for g_lower: the largest value on ``ladder`` with which ``run`` *unconstrained*
+    ends ok and tracks, max |e_1| after T <= 5% of max |y_d|. Returns (value or None, rows)."""
+    free = replace(run, constraints=tuple(unconstrained(c.q) for c in run.constraints))
+    rows = []
+    for v in sorted(ladder, reverse=True):  # largest first: stop at the first that tracks
+        r = sweep(free, "g_lower", [v])[0]
+        rows.append(r)
+        if r["tracks"] is True:  # pptc.sim.metrics.tracking, to the run's tolerance
+            return v, rows
+    return None, rows
+
+
+def box_ladder(run: Run, ladder=BOX_LADDER, stop_at_first: bool = False, side: str = "both") -> list[dict]:
+    """Rebuild the x_2 constraint of a Figs. 3-6 variant with each box scale k on ``ladder``.
+
+    The variant's x_2 boundaries must be those of :func:`pptc.scenarios.x2_box`; its intervals
+    and H_2 amplitude are kept. ``side="both"`` scales L_2 and H_2 by k, ``side="lower"`` only
+    L_2 (H_2 as in the variant). One metrics row per k (``value`` = k).
+    """
+    from ..paper.scenarios import x2_box
+
+    if side not in ("both", "lower"):
+        raise ValueError(f"`side` must be 'both' or 'lower'; got side={side!r}.")
+    c2 = run.constraints[1]
+    amp = c2.upper.amp / c2.upper.offset
+    rows = []
+    for k in ladder:
+        lo, hi = x2_box(k, amp, c2.upper.offset if side == "lower" else None)
+        r = replace(run, constraints=(run.constraints[0], replace(c2, lower=lo, upper=hi)))
+        rows.append(_plan_row(run, "x2_box", k, r.simulate()))
+        if stop_at_first and rows[-1]["status"] == "ok":
+            break
+    return rows
+
+
 # --------------------------------------------------------------------------- tables
 def rows_markdown(rows, columns) -> str:
     """Rows as a Markdown table; ``columns`` is a list of (header, key or function of a row).
@@ -371,11 +359,11 @@ def rows_markdown(rows, columns) -> str:
         for _, k in columns:
             v = k(r) if callable(k) else r.get(k)
             if isinstance(v, list):
-                v = ", ".join(fmt(x, 3) for x in v)
+                v = ", ".join(fmt(x, 3, none="n/a") for x in v)
             elif isinstance(v, bool):
                 v = "yes" if v else "no"
             elif isinstance(v, (int, float)) or v is None:
-                v = fmt(v, 3)  # 3 significant digits, as every table of the book
+                v = fmt(v, 3, none="n/a")  # 3 significant digits, as every table of the book
             cells.append(str(v).replace("|", "\\|").replace("\n", " "))
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)

@@ -33,7 +33,8 @@ import numpy as np
 from . import paramstudy as ps
 from ..core.controller import PPTC
 from ..sim.metrics import compute_metrics
-from .paramstudy import Verdict, fmt
+from ..core.text import fmt
+from .paramstudy import Verdict
 from ..paper.scenarios import RUNS, Run
 from ..sim.simulate import check_initial_state
 

@@ -69,6 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.functions import integer, real
+from .variants import show, variant
 
 __all__ = ["SweepSpec", "Point", "SweepTable", "SweepError", "SweepMismatch", "SweepInterrupted", "run_sweep",
            "read_table", "source_hash", "table_path", "default_workers", "AXES", "COLUMNS", "MAX_POINTS",
@@ -386,10 +387,10 @@ class SweepSpec:
         """The Run of one point (its grid values, x0 and horizon applied to the base run)."""
         run = self._run
         ch = dict(point.changes)
-        params = replace(run.params, **ch) if ch else run.params
-        label = ", ".join(f"{k} = {_show(v)}" for k, v in point.changes)
-        return replace(run, name=f"{run.name} [sweep point {point.index}{': ' + label if label else ''}]",
-                       params=params, x0=tuple(point.x0), t_final=self.horizon(params.T))
+        T = ch.get("T", run.params.T)
+        var = variant(run, **ch, x0=point.x0, t_final=self.horizon(T))  # the one variant builder
+        label = ", ".join(f"{k} = {show(v)}" for k, v in point.changes)
+        return replace(var, name=f"{run.name} [sweep point {point.index}{': ' + label if label else ''}]")
 
     def describe(self) -> dict:
         """The spec as plain JSON values (what its hash is taken over)."""
@@ -414,12 +415,6 @@ class SweepSpec:
         """SHA-256 of :meth:`describe` (canonical JSON): what identifies the sweep."""
         text = json.dumps(self.describe(), sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _show(v):
-    if isinstance(v, tuple):
-        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
-    return f"{v:g}"
 
 
 # --------------------------------------------------------------------------- the columns
