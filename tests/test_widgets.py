@@ -18,6 +18,7 @@ import pptc  # noqa: E402
 from pptc.present import widgets as W  # noqa: E402
 from pptc.core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid  # noqa: E402
 from pptc.paper.scenarios import RUNS, Run, get_run  # noqa: E402
+from pptc.core.text import fmt  # noqa: E402
 
 INF = math.inf
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -179,8 +180,8 @@ def test_summary_names_status_tracking_and_metrics():
     out = W.evaluate(short())
     s = W.summary(out)
     assert s["status"] == "ok" and s["tracks"] in ("tracks", "does not track")
-    assert s["max_e1"] == f"{out.metrics['max_abs_e1_after_T']:.3g}"
-    assert s["u0"] == f"{out.metrics['abs_u0']:.3g}" and "e_1" in s["margins"]
+    assert s["max_e1"] == fmt(out.metrics['max_abs_e1_after_T'])  # the book's one formatter
+    assert s["u0"] == fmt(out.metrics['abs_u0']) and "e_1" in s["margins"]
     assert "<table" in W.metrics_html(out) and "max |e_1| after T" in W.metrics_html(out)
     stopped = W.evaluate(W.build_run(short(), W.vary(W.controls_of(short()), "start", 0.0)))
     s = W.summary(stopped)
@@ -341,7 +342,7 @@ def test_precomputed_positions_as_rows_and_text():
         st.position("start", "3 s")
     text = st.text().splitlines()
     assert len(text) == 5 and text[1] == "constraints from:" and text[2].split()[:4] == ["0", "s", "infeasible", "-"]
-    assert f"{rows[1]['abs_u0']:.3g}" in text[3] and max(len(t) for t in text) <= 78
+    assert fmt(rows[1]['abs_u0']) in text[3] and max(len(t) for t in text) <= 78
     assert len(st.change_seconds()) == 2 and all(s > 0 for s in st.change_seconds())  # the infeasible one is not drawn
 
 

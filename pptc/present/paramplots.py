@@ -13,6 +13,8 @@ import math
 
 import numpy as np
 
+from ..core.text import fmt
+
 __all__ = ["OUTCOME_STYLE", "outcome", "outcome_legend", "plot_g_lower", "plot_design", "plot_bounds",
            "plot_outcomes", "plot_tolerance", "plot_ref47", "plot_remark10", "plot_settling"]
 
@@ -119,7 +121,7 @@ def plot_g_lower(rows, chosen: dict):
             _series(axes[i, 0], sub, "value", "max_abs_e1_after_T", col[j], lab)
             _series(axes[i, 1], sub, "value", "abs_u0", col[j], lab)
         tol = rs[0]["tolerance"]
-        axes[i, 0].axhline(tol, color="0.4", linestyle="--", linewidth=0.8, label=f"tolerance {tol:.3g}")
+        axes[i, 0].axhline(tol, color="0.4", linestyle="--", linewidth=0.8, label=f"tolerance {fmt(tol)}")
         for ax in axes[i]:
             ax.set_xscale("log")
             ax.set_yscale("log")

@@ -43,13 +43,15 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint
-from ..core.functions import odd_exponent, real
+from ..core.constraints import StateConstraint
+from ..core.functions import check_intervals, odd_exponent, real
+from ..core.text import fmt
 from ..sim.metrics import compute_metrics
 from ..paper.scenarios import CONTROLLERS, Run, get_run
+from ..studies.variants import scale_boundary, variant
 
 __all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "render", "draw", "text_image", "summary",
-           "metrics_html", "scale_boundary", "parse_intervals", "check_intervals", "format_intervals", "vary",
+           "metrics_html", "scale_boundary", "parse_intervals", "format_intervals", "vary",
            "value_text", "WhatIf", "whatif", "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES",
            "PARAMETERS"]
 
@@ -83,45 +85,46 @@ def _state(i: int) -> str:
     return "e_1" if i == 0 else f"x_{i + 1}"
 
 
-def _g(v, digits: int = 3) -> str:
-    return f"{v:.{digits}g}"
-
-
 # --------------------------------------------------------------------------- intervals as text
 _NUM = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _END = rf"(?:{_NUM}|inf)"
 _IV = re.compile(rf"^\s*(-?{_NUM})\s*(?:-|to|\.\.)\s*(-?{_END})\s*$")
 
 
-def check_intervals(pairs, state: str = "e_1", text=None) -> tuple:
-    """Constraint intervals of ``state`` as float pairs (t_s, t_e), t_e = inf for no end: each with
-    0 <= t_s <= t_e, ordered and disjoint. ValueError naming the state and the interval otherwise."""
-    got = text if text is not None else pairs
-    out, prev = [], 0.0
-    for j, iv in enumerate(pairs, start=1):
-        try:
-            ts, te = (INF if v is None else real(v, "t") for v in iv)
-        except (TypeError, ValueError):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} must be a pair (start, end); "
-                             f"got {got!r}.") from None
-        if not math.isfinite(ts) or math.isnan(te):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} must start at a finite t >= 0; "
-                             f"got {got!r}.")
-        if ts < 0:
-            raise ValueError(f"the constraint intervals of {state}: interval {j} starts at t = {ts:g} s < 0; "
-                             f"got {got!r}.")
-        if te < ts:
-            raise ValueError(f"the constraint intervals of {state}: interval {j} ends at t = {te:g} s, before it "
-                             f"starts at t = {ts:g} s; got {got!r}.")
-        if j > 1 and not math.isfinite(prev):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} follows an interval that never "
-                             f"ends; got {got!r}.")
-        if j > 1 and ts < prev:
-            raise ValueError(f"the constraint intervals of {state} must be ordered and disjoint: interval {j} starts "
-                             f"at t = {ts:g} s, before interval {j - 1} ends at t = {prev:g} s; got {got!r}.")
-        out.append((float(ts), float(te)))
-        prev = te
-    return tuple(out)
+def _checked(pairs, state: str, got) -> tuple:
+    """``pairs`` as :func:`pptc.core.functions.check_intervals` returns them (the one interval checker); when
+    it refuses them, the first interval it refuses is named in the reader's words (``got``: what was typed)."""
+    try:
+        return check_intervals(pairs, state)
+    except ValueError:
+        pass
+    pairs = list(pairs)
+    j = next(j for j in range(1, len(pairs) + 1) if not _accepted(pairs[:j]))  # the first refused interval
+    where = f"the constraint intervals of {state}: interval {j}"
+    if _accepted(pairs[j - 1:j]):  # fine alone: it breaks the order with the interval before it
+        prev = check_intervals(pairs[:j - 1])[-1][1]
+        if not math.isfinite(prev):
+            raise ValueError(f"{where} follows an interval that never ends; got {got!r}.")
+        raise ValueError(f"the constraint intervals of {state} must be ordered and disjoint: interval {j} starts at "
+                         f"t = {real(pairs[j - 1][0], 't'):g} s, before interval {j - 1} ends at t = {prev:g} s; "
+                         f"got {got!r}.")
+    try:
+        ts, te = (INF if v is None else real(v, "t") for v in pairs[j - 1])
+    except (TypeError, ValueError):
+        raise ValueError(f"{where} must be a pair (start, end); got {got!r}.") from None
+    if not math.isfinite(ts) or math.isnan(te):
+        raise ValueError(f"{where} must start at a finite t >= 0; got {got!r}.")
+    if ts < 0:
+        raise ValueError(f"{where} starts at t = {ts:g} s < 0; got {got!r}.")
+    raise ValueError(f"{where} ends at t = {te:g} s, before it starts at t = {ts:g} s; got {got!r}.")
+
+
+def _accepted(pairs) -> bool:
+    try:
+        check_intervals(pairs)
+    except ValueError:
+        return False
+    return True
 
 
 def parse_intervals(text: str, state: str = "e_1") -> tuple:
@@ -144,7 +147,7 @@ def parse_intervals(text: str, state: str = "e_1") -> tuple:
             raise ValueError(f"the constraint intervals of {state}: interval {j} {part.strip()!r} is not of the form "
                              f"start-end (e.g. '8-18', or '8-inf' for no end); got {text!r}.")
         pairs.append((float(m.group(1)), INF if m.group(2) == "inf" else float(m.group(2))))
-    return check_intervals(pairs, state, text)
+    return _checked(pairs, state, text)
 
 
 def format_intervals(intervals) -> str:
@@ -155,25 +158,7 @@ def format_intervals(intervals) -> str:
 
 
 # --------------------------------------------------------------------------- boundaries
-def scale_boundary(b, k: float):
-    """Boundary ``b`` times ``k > 0``: the same kind with scaled offset and amplitude when it is one of
-    pptc's own kinds (Constant, Sinusoid, ExpApproach, Hyperbolic), a :class:`Custom` otherwise."""
-    k = real(k, "k")
-    if not (math.isfinite(k) and k > 0):
-        raise ValueError(f"a boundary scale must be positive and finite; got k={k!r}.")
-    if b is None or k == 1.0:
-        return b
-    kind = type(b)
-    if kind is Constant:
-        return Constant(k * b.c)
-    if kind is Sinusoid:
-        return Sinusoid(k * b.offset, k * b.amp, b.freq, b.phase)
-    if kind is ExpApproach:
-        return ExpApproach(k * b.offset, k * b.amp, b.base, b.rate)
-    if kind is Hyperbolic:
-        return Hyperbolic(k * b.offset, k * b.amp, b.shift)
-    return Custom(lambda t: k * b(t)[0], lambda t: k * b(t)[1], label=f"{k:g} x ({b.describe()})")
-
+# scale_boundary is pptc.studies.variants.scale_boundary, the one boundary scaler (re-exported here)
 
 # --------------------------------------------------------------------------- the model: values -> Run
 def _per_state(name, v, n, convert):
@@ -235,7 +220,7 @@ class Controls:
             return v
 
         def ivs(x, i):
-            return parse_intervals(x, _state(i)) if isinstance(x, str) else check_intervals(x, _state(i))
+            return parse_intervals(x, _state(i)) if isinstance(x, str) else _checked(x, _state(i), x)
 
         object.__setattr__(self, "x0", _per_state("x0", self.x0, n, lambda x, i: num(x, i, "x")))
         object.__setattr__(self, "p", _per_state("p", self.p, n, lambda x, i: str(x).strip()))
@@ -328,7 +313,11 @@ def build_run(base: Run, controls: Controls) -> Run:
     if controls.c != ref.c:
         kw["c"] = controls.c if len(set(controls.c)) > 1 else controls.c[0]
         changes.append(f"c_i = {_tup(controls.c)} (base {_tup(ref.c)})")
-    params = replace(base.params, **kw) if kw else base.params  # PPTCParams validates T, eps, g_lower, c
+    # the one variant builder: T, eps, c_i (PPTCParams validates them), x0, the horizon and the controller;
+    # g_lower goes to PPTCParams (and to [47]'s own value when the scenario set one), as the widget shows it
+    g_lower = kw.pop("g_lower", None)
+    var = variant(base, **kw, x0=controls.x0, t_final=controls.t_final, controller=controls.controller)
+    params = var.params if g_lower is None else replace(var.params, g_lower=g_lower)
     constraints = list(base.constraints)
     sigma_changed = controls.sigma != ref.sigma
     if sigma_changed:
@@ -353,9 +342,8 @@ def build_run(base: Run, controls: Controls) -> Run:
         changes.append(f"horizon {controls.t_final:g} s (base {ref.t_final:g} s)")
     if controls.controller != ref.controller:
         changes.append(f"controller {CONTROLLER_NAMES[controls.controller]} (base {CONTROLLER_NAMES[ref.controller]})")
-    run = replace(base, name=f"{base.name} what-if", label=f"what-if on {base.name}: " + "; ".join(changes),
-                  system=system, params=params, constraints=tuple(constraints), x0=controls.x0,
-                  t_final=controls.t_final, controller=controls.controller, as_printed=False,
+    run = replace(var, name=f"{base.name} what-if", label=f"what-if on {base.name}: " + "; ".join(changes),
+                  system=system, params=params, constraints=tuple(constraints), as_printed=False,
                   changes=tuple(base.changes) + tuple(changes), baseline=tuple(baseline.items()),
                   printed_twin=base.printed_twin or (base.name if base.as_printed else None))
     run.build()  # the controller validates the rest (g_lower bound, exponents for [47], ...)
@@ -494,7 +482,7 @@ def _margin_text(m: dict, n: int) -> str:
     for i in range(n):
         v = mm[i] if mm[i] is not None else ms[i]
         if v is not None:
-            parts.append(f"{_state(i)} {_g(v)}")
+            parts.append(f"{_state(i)} {fmt(v)}")
     return ", ".join(parts) if parts else "none (no state constrained on the run)"
 
 
@@ -515,12 +503,12 @@ def summary(outcome: Outcome) -> dict:
         "status": m["status"],
         "tracks": "tracks" if tr else ("does not track" if tr is False else "not judged"),
         "verdict": m["verdict"],
-        "settling": f"{_g(st)} s" if st is not None else ("never" if m["status"] == "ok" else "n/a (run stopped)"),
-        "max_e1": _g(m["max_abs_e1_after_T"]) if m["max_abs_e1_after_T"] is not None else "n/a",
+        "settling": f"{fmt(st)} s" if st is not None else ("never" if m["status"] == "ok" else "n/a (run stopped)"),
+        "max_e1": fmt(m["max_abs_e1_after_T"], none="n/a"),
         "margins": _margin_text(m, res.n),
-        "u0": _g(m["abs_u0"]) if m["abs_u0"] is not None else "n/a",
-        "energy": _g(m["energy"]) if m["energy"] is not None else "n/a",
-        "horizon": f"[0, {_g(m['horizon'][1])}] s" + ("" if m["complete"] else " (stopped early)"),
+        "u0": fmt(m["abs_u0"], none="n/a"),
+        "energy": fmt(m["energy"], none="n/a"),
+        "horizon": f"[0, {fmt(m['horizon'][1])}] s" + ("" if m["complete"] else " (stopped early)"),
         "message": res.message,
     }
     return out
@@ -937,7 +925,7 @@ class StaticWhatIf:
         """Every position as a fixed-width table under one heading per slider (78 characters wide),
         numbers at 3 significant digits; "-": not defined for that run (it stopped, or never started)."""
         def g(v):
-            return "-" if v is None else f"{v:.3g}"
+            return fmt(v, none="-")
 
         tr = {True: "yes", False: "no", None: "-"}
         lines = [f"  {'value':18s} {'status':10s} {'tracks':6s} {'settle':>7s} {'max|e1|':>7s} {'|u(0)|':>8s} "
