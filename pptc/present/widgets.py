@@ -550,211 +550,231 @@ class WhatIf:
     """Marker base; the widget class is made on first use so that importing pptc.widgets needs no ipywidgets."""
 
 
+def _control_widgets(w, run: Run, ref: Controls, sl_style, sl_layout) -> dict:
+    """The control widgets by name, set to ``ref`` (per-state controls are lists, one widget per state)."""
+    sw = {"description_width": "70px"}
+    c = {}
+    c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
+                                      value=ref.controller, description="controller", style=sw)
+    c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
+                           continuous_update=False, readout_format=".3g", style=sl_style, layout=sl_layout)
+    c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1", sl_style, sl_layout)
+    c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
+                               "design lower bound of g_i in (25)", sl_style, sl_layout)
+    c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap",
+                             sl_style, sl_layout)
+    c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
+                                      continuous_update=False, style=sw, layout=w.Layout(width="200px"))
+    cell = w.Layout(width="95%")
+    c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
+    opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
+    c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
+    c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
+    c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
+                             placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
+    c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(ref.n)]
+    return c
+
+
+def _state_table(w, c: dict, n: int, plain, html_style):
+    """The per-state controls as a grid: one row per state, one column per control."""
+    head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
+    grid = [w.HTML(f"<b>{h}</b>", layout=plain, style=html_style) for h in head]
+    for i in range(n):
+        grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}", layout=plain,
+                           style=html_style))
+        grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
+    return w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
+                                           grid_gap="2px 6px", width="100%"))
+
+
+def _status_html(state: str, outcome, queued: bool = False) -> str:
+    """The status line: computing (and whether a newer change waits), refused (why), or the run's verdict."""
+    if state == "computing":
+        more = " (a newer change is queued: it is simulated next)" if queued else ""
+        return (f"<div style='padding:2px 6px;background:#fff3cd;border-left:4px solid #e0a800'>"
+                f"computing ...{more}</div>")
+    if outcome is None or outcome.error is not None:
+        msg = outcome.error if outcome is not None else "no run"
+        return ("<div style='padding:2px 6px;background:#f8d7da;border-left:4px solid #c82333'>"
+                f"<b>Not a valid scenario</b>: {html.escape(msg)} The figure below still shows the last "
+                "valid run.</div>")
+    s = summary(outcome)
+    secs = sum(outcome.seconds.values())
+    return ("<div style='padding:2px 6px;background:#e7f3e7;border-left:4px solid #2e7d32'>"
+            f"<b>{html.escape(s['verdict'])}</b> (simulated and drawn in {secs:.2f} s)</div>")
+
+
+class _LiveWhatIf:
+    """The behaviour of the live what-if widget (see :func:`whatif`): its layout, reading and setting the
+    controls, and computing in a background thread. Mixed into an ``ipywidgets.VBox`` by :func:`_whatif_class`
+    on first use, so that importing pptc.widgets needs no ipywidgets."""
+
+    _w = None  # the ipywidgets module, set on the class that :func:`_whatif_class` makes
+    _quiet = False  # True while set_values sets several controls (one recomputation at the end)
+
+    def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
+        w = self._w
+        self.base = run
+        self.dpi = dpi
+        self.background = background
+        self.outcome = None  # the last outcome shown (a refusal included)
+        self.outcomes = collections.deque(maxlen=50)  # the outcomes computed, in order (the last 50)
+        self._lock = threading.Lock()
+        self._busy = False
+        self._pending = False
+        self._idle = threading.Event()
+        self._idle.set()
+        self._thread = None
+        ref = controls_of(run)
+        self.initial = ref
+        # shared Layouts and styles: in a saved page each widget's own would weigh about 1 KB
+        plain, sl_layout = w.Layout(), w.Layout(width="330px")
+        sl_style = w.SliderStyle(description_width="70px")
+        from ipywidgets.widgets.widget_string import HTMLStyle
+
+        html_style = HTMLStyle()  # one style for every HTML of the widget
+        self.controls = c = _control_widgets(w, run, ref, sl_style, sl_layout)
+        table = _state_table(w, c, ref.n, plain, html_style)
+        self.status = w.HTML(layout=plain, style=html_style)
+        self.status.add_class("pptc-live-status")
+        self.notes = w.HTML(layout=plain, style=html_style)
+        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
+        self.fmt = fmt
+        self.table = w.HTML(layout=plain, style=html_style)
+        legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
+                        style=html_style)
+        title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
+                       f"{html.escape(run.system.name)})", layout=plain, style=html_style)
+        row = w.Layout(flex_flow="row wrap")
+        top = w.VBox([c["controller"], w.HBox([c["T"], c["eps"]], layout=row),
+                      w.HBox([c["g_lower"], c["sigma"]], layout=row), c["t_final"]], layout=plain)
+        super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
+        self.add_class("pptc-live-whatif")
+        for ctl in self._all_controls():
+            ctl.observe(self._changed, names="value")
+        self._apply_controller(ref.controller)
+        self._compute_and_show()  # the base run, before the widget is returned
+
+    # ---- reading and setting the controls
+    def _all_controls(self):
+        c = self.controls
+        out = [c[k] for k in ("controller", "T", "eps", "g_lower", "sigma", "t_final")]
+        for k in ("x0", "p", "c", "intervals", "scale"):
+            out += c[k]
+        return out
+
+    def values(self) -> Controls:
+        """The current control values as :class:`Controls` (ValueError: no valid scenario)."""
+        c = self.controls
+        return Controls(controller=c["controller"].value, T=c["T"].value, eps=c["eps"].value,
+                        g_lower=c["g_lower"].value, sigma=c["sigma"].value, t_final=c["t_final"].value,
+                        x0=tuple(x.value for x in c["x0"]), p=tuple(x.value for x in c["p"]),
+                        c=tuple(x.value for x in c["c"]),
+                        # the text of an untouched interval field stands for the base run's exact intervals
+                        intervals=tuple(self.initial.intervals[i] if x.value == format_intervals(
+                            self.initial.intervals[i]) else x.value for i, x in enumerate(c["intervals"])),
+                        scale=tuple(x.value for x in c["scale"]))
+
+    def set_values(self, **values):
+        """Set several controls at once (one recomputation), e.g. ``set_values(T=2.0, x0=(1, 0))``."""
+        c = self.controls
+        items = list(values.items())
+        for k, v in items:
+            if k not in c:
+                raise ValueError(f"`{k}` is not a control; the controls are {sorted(c)}.")
+        self._quiet = True
+        try:
+            for k, v in items:
+                if isinstance(c[k], list):
+                    v = [format_intervals(x) if k == "intervals" and not isinstance(x, str) else x for x in v]
+                    if len(v) != len(c[k]):
+                        raise ValueError(f"`{k}` needs {len(c[k])} values; got {v!r}.")
+                    for ctl, x in zip(c[k], v):
+                        ctl.value = x
+                else:
+                    c[k].value = v
+        finally:
+            self._quiet = False
+        self._changed(None)
+
+    def _apply_controller(self, name):
+        unused = _NOT_USED[name]
+        for k in ("eps", "sigma", "c", "intervals", "scale"):
+            for ctl in (self.controls[k] if isinstance(self.controls[k], list) else [self.controls[k]]):
+                ctl.disabled = k in unused
+        self.notes.value = (f"<span style='font-size:90%;color:#555'>{html.escape(_NOTES[name])}</span>"
+                            if _NOTES[name] else "")
+
+    # ---- computing: one run at a time; a change made meanwhile is computed next (intermediate ones skipped)
+    def _changed(self, change):
+        if self._quiet:
+            return
+        if change is not None and change["owner"] is self.controls["controller"]:
+            self._apply_controller(change["new"])
+        with self._lock:
+            if self._busy:
+                self._pending = True
+                self.status.value = _status_html("computing", self.outcome, queued=True)
+                return
+            self._busy = True
+            self._idle.clear()
+        self.status.value = _status_html("computing", self.outcome)
+        if self.background:
+            self._thread = threading.Thread(target=self._work, daemon=True, name="pptc-whatif")
+            self._thread.start()
+        else:
+            self._work()
+
+    def _work(self):
+        while True:
+            with self._lock:
+                self._pending = False
+            try:
+                self._compute_and_show()
+            except Exception as exc:  # noqa: BLE001 - shown in the widget, never lost in a thread
+                self.outcome = Outcome(None, error=f"internal error: {type(exc).__name__}: {exc}")
+                self.outcomes.append(self.outcome)
+                self.status.value = _status_html("refused", self.outcome)
+            with self._lock:
+                if not self._pending:
+                    self._busy = False
+                    self._idle.set()
+                    return
+            self.status.value = _status_html("computing", self.outcome)
+
+    def _compute_and_show(self):
+        try:
+            controls = self.values()
+            run = build_run(self.base, controls)
+        except ValueError as exc:
+            out = Outcome(None, error=str(exc))
+        else:
+            out = render(evaluate(run, controls), dpi=self.dpi, fmt=self.fmt)
+        self.outcomes.append(out)
+        self.outcome = out
+        if out.error is None:
+            self.image.value = out.image
+            self.table.value = metrics_html(out)
+        self.status.value = _status_html("done", out)
+
+    # ---- for scripts and tests
+    def wait(self, timeout: float = 120.0) -> bool:
+        """Block until no run is computing; True unless ``timeout`` (s) passed first."""
+        return self._idle.wait(timeout)
+
+    @property
+    def computing(self) -> bool:
+        return not self._idle.is_set()
+
+
 def _whatif_class():
+    """The live widget's class: :class:`_LiveWhatIf` on an ``ipywidgets.VBox`` (ipywidgets imported here)."""
     import ipywidgets as w
 
-    class _WhatIf(w.VBox, WhatIf):
-        """The live what-if widget of one base run (see :func:`whatif`)."""
-
-        def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
-            self.base = run
-            self.dpi = dpi
-            self.background = background
-            self.outcome = None  # the last outcome shown (a refusal included)
-            self.outcomes = collections.deque(maxlen=50)  # the outcomes computed, in order (the last 50)
-            self._lock = threading.Lock()
-            self._busy = False
-            self._pending = False
-            self._idle = threading.Event()
-            self._idle.set()
-            self._thread = None
-            ref = controls_of(run)
-            self.initial = ref
-            n = ref.n
-            sw = {"description_width": "70px"}
-            # shared Layouts and styles: in a saved page each widget's own would weigh about 1 KB
-            plain, sl_layout = w.Layout(), w.Layout(width="330px")
-            sl_style = w.SliderStyle(description_width="70px")
-            c = {}
-            c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
-                                              value=ref.controller, description="controller", style=sw)
-            c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
-                                   continuous_update=False, readout_format=".3g", style=sl_style, layout=sl_layout)
-            c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1", sl_style, sl_layout)
-            c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
-                                       "design lower bound of g_i in (25)", sl_style, sl_layout)
-            c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap",
-                                     sl_style, sl_layout)
-            c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
-                                              continuous_update=False, style=sw, layout=w.Layout(width="200px"))
-            cell = w.Layout(width="95%")
-            c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
-            opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
-            c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
-            c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
-            c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
-                                     placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
-            c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(n)]
-            self.controls = c
-            head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
-            from ipywidgets.widgets.widget_string import HTMLStyle
-
-            html_style = HTMLStyle()  # one style for every HTML of the widget
-            grid = [w.HTML(f"<b>{h}</b>", layout=plain, style=html_style) for h in head]
-            for i in range(n):
-                grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}", layout=plain,
-                                   style=html_style))
-                grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
-            table = w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
-                                                    grid_gap="2px 6px", width="100%"))
-            self.status = w.HTML(layout=plain, style=html_style)
-            self.status.add_class("pptc-live-status")
-            self.notes = w.HTML(layout=plain, style=html_style)
-            self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
-            self.fmt = fmt
-            self.table = w.HTML(layout=plain, style=html_style)
-            legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
-                            style=html_style)
-            title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
-                           f"{html.escape(run.system.name)})", layout=plain, style=html_style)
-            row = w.Layout(flex_flow="row wrap")
-            top = w.VBox([c["controller"], w.HBox([c["T"], c["eps"]], layout=row),
-                          w.HBox([c["g_lower"], c["sigma"]], layout=row), c["t_final"]], layout=plain)
-            super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
-            self.add_class("pptc-live-whatif")
-            for ctl in self._all_controls():
-                ctl.observe(self._changed, names="value")
-            self._apply_controller(ref.controller)
-            self._compute_and_show()  # the base run, before the widget is returned
-
-        # ---- reading the controls
-        def _all_controls(self):
-            c = self.controls
-            out = [c[k] for k in ("controller", "T", "eps", "g_lower", "sigma", "t_final")]
-            for k in ("x0", "p", "c", "intervals", "scale"):
-                out += c[k]
-            return out
-
-        def values(self) -> Controls:
-            """The current control values as :class:`Controls` (ValueError: no valid scenario)."""
-            c = self.controls
-            return Controls(controller=c["controller"].value, T=c["T"].value, eps=c["eps"].value,
-                            g_lower=c["g_lower"].value, sigma=c["sigma"].value, t_final=c["t_final"].value,
-                            x0=tuple(x.value for x in c["x0"]), p=tuple(x.value for x in c["p"]),
-                            c=tuple(x.value for x in c["c"]),
-                            # the text of an untouched interval field stands for the base run's exact intervals
-                            intervals=tuple(self.initial.intervals[i] if x.value == format_intervals(
-                                self.initial.intervals[i]) else x.value for i, x in enumerate(c["intervals"])),
-                            scale=tuple(x.value for x in c["scale"]))
-
-        def set_values(self, **values):
-            """Set several controls at once (one recomputation), e.g. ``set_values(T=2.0, x0=(1, 0))``."""
-            c = self.controls
-            items = list(values.items())
-            for k, v in items:
-                if k not in c:
-                    raise ValueError(f"`{k}` is not a control; the controls are {sorted(c)}.")
-            self._quiet = True
-            try:
-                for k, v in items:
-                    if isinstance(c[k], list):
-                        v = [format_intervals(x) if k == "intervals" and not isinstance(x, str) else x for x in v]
-                        if len(v) != len(c[k]):
-                            raise ValueError(f"`{k}` needs {len(c[k])} values; got {v!r}.")
-                        for ctl, x in zip(c[k], v):
-                            ctl.value = x
-                    else:
-                        c[k].value = v
-            finally:
-                self._quiet = False
-            self._changed(None)
-
-        def _apply_controller(self, name):
-            unused = _NOT_USED[name]
-            for k in ("eps", "sigma", "c", "intervals", "scale"):
-                for ctl in (self.controls[k] if isinstance(self.controls[k], list) else [self.controls[k]]):
-                    ctl.disabled = k in unused
-            self.notes.value = (f"<span style='font-size:90%;color:#555'>{html.escape(_NOTES[name])}</span>"
-                                if _NOTES[name] else "")
-
-        # ---- computing
-        _quiet = False
-
-        def _changed(self, change):
-            if self._quiet:
-                return
-            if change is not None and change["owner"] is self.controls["controller"]:
-                self._apply_controller(change["new"])
-            with self._lock:
-                if self._busy:
-                    self._pending = True
-                    self.status.value = self._status_html("computing", queued=True)
-                    return
-                self._busy = True
-                self._idle.clear()
-            self.status.value = self._status_html("computing")
-            if self.background:
-                self._thread = threading.Thread(target=self._work, daemon=True, name="pptc-whatif")
-                self._thread.start()
-            else:
-                self._work()
-
-        def _work(self):
-            while True:
-                with self._lock:
-                    self._pending = False
-                try:
-                    self._compute_and_show()
-                except Exception as exc:  # noqa: BLE001 - shown in the widget, never lost in a thread
-                    self.outcome = Outcome(None, error=f"internal error: {type(exc).__name__}: {exc}")
-                    self.outcomes.append(self.outcome)
-                    self.status.value = self._status_html("refused")
-                with self._lock:
-                    if not self._pending:
-                        self._busy = False
-                        self._idle.set()
-                        return
-                self.status.value = self._status_html("computing")
-
-        def _compute_and_show(self):
-            try:
-                controls = self.values()
-                run = build_run(self.base, controls)
-            except ValueError as exc:
-                out = Outcome(None, error=str(exc))
-            else:
-                out = render(evaluate(run, controls), dpi=self.dpi, fmt=self.fmt)
-            self.outcomes.append(out)
-            self.outcome = out
-            if out.error is None:
-                self.image.value = out.image
-                self.table.value = metrics_html(out)
-            self.status.value = self._status_html("done")
-
-        def _status_html(self, state, queued=False):
-            if state == "computing":
-                more = " (a newer change is queued: it is simulated next)" if queued else ""
-                return (f"<div style='padding:2px 6px;background:#fff3cd;border-left:4px solid #e0a800'>"
-                        f"computing ...{more}</div>")
-            out = self.outcome
-            if out is None or out.error is not None:
-                msg = out.error if out is not None else "no run"
-                return ("<div style='padding:2px 6px;background:#f8d7da;border-left:4px solid #c82333'>"
-                        f"<b>Not a valid scenario</b>: {html.escape(msg)} The figure below still shows the last "
-                        "valid run.</div>")
-            s = summary(out)
-            secs = sum(out.seconds.values())
-            return ("<div style='padding:2px 6px;background:#e7f3e7;border-left:4px solid #2e7d32'>"
-                    f"<b>{html.escape(s['verdict'])}</b> (simulated and drawn in {secs:.2f} s)</div>")
-
-        # ---- for scripts and tests
-        def wait(self, timeout: float = 120.0) -> bool:
-            """Block until no run is computing; True unless ``timeout`` (s) passed first."""
-            return self._idle.wait(timeout)
-
-        @property
-        def computing(self) -> bool:
-            return not self._idle.is_set()
+    class _WhatIf(_LiveWhatIf, w.VBox, WhatIf):
+        __doc__ = _LiveWhatIf.__doc__
+        _w = w
 
     return _WhatIf
 
