@@ -68,7 +68,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.functions import integer, real
+from ..core.functions import integer, positive, real
 from .variants import show, variant
 
 __all__ = ["SweepSpec", "Point", "SweepTable", "SweepError", "SweepMismatch", "SweepInterrupted", "run_sweep",
@@ -303,10 +303,7 @@ class SweepSpec:
                              f"got after_T={self.after_T!r}, t_final={self.t_final!r}.")
         Ts = [float(v) for name, vals in self.grid if name == "T" for v in vals] or [float(run.params.T)]
         if self.after_T is not None:
-            a = real(self.after_T, "after_T")
-            if not (math.isfinite(a) and a > 0):
-                raise ValueError(f"`after_T` must be positive and finite; got after_T={self.after_T!r}.")
-            object.__setattr__(self, "after_T", a)
+            object.__setattr__(self, "after_T", positive(self.after_T, "after_T"))  # the core check
         else:
             tf = real(self.t_final, "t_final")
             if not (math.isfinite(tf) and tf > max(Ts)):
@@ -316,9 +313,7 @@ class SweepSpec:
         if self.tolerance is None:
             tol = float(run.tolerance)
         else:
-            tol = real(self.tolerance, "tolerance")
-            if not (math.isfinite(tol) and tol > 0):
-                raise ValueError(f"`tolerance` must be positive and finite; got tolerance={self.tolerance!r}.")
+            tol = positive(self.tolerance, "tolerance")  # the core check
         object.__setattr__(self, "_tol", float(tol))
         if not isinstance(self.label, str):
             raise ValueError(f"`label` must be a string; got label={self.label!r}.")
