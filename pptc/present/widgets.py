@@ -857,10 +857,10 @@ def vary(controls: Controls, parameter: str, value) -> Controls:
 def value_text(parameter: str, value) -> str:
     """The slider's readout for one value: ``"4 s"``, ``"(5, 4.2)"``, ``"8 s"``, ``"0.1"``."""
     if parameter in ("T", "start"):
-        return f"{float(value):.3g} s"
+        return f"{fmt(float(value))} s"
     if parameter == "x0":
-        return _tup(tuple(float(f"{float(v):.3g}") for v in value))
-    return f"{float(value):.3g}"
+        return "(" + ", ".join(fmt(float(v)) for v in value) + ")"
+    return fmt(float(value))
 
 
 def _values_text(controls: Controls, parameters) -> str:
