@@ -47,7 +47,7 @@ from ..core.text import fmt, fmt_known  # the book's one formatter, re-exported 
 from ..sim.metrics import compute_metrics, settling_time
 from ..paper.scenarios import RUNS, Run
 from .sweeps import WORKERS_ENV, default_workers  # one rule for how many processes any study uses
-from .variants import OTHER_KEYS, PARAM_KEYS, variant  # the one variant builder, re-exported
+from .variants import variant  # the one variant builder, re-exported
 from .variants import show as _show  # a changed value as a run name shows it (claims.py and the pages use it)
 
 __all__ = [
