@@ -43,13 +43,15 @@ from fractions import Fraction
 
 import numpy as np
 
-from ..core.constraints import Constant, Custom, ExpApproach, Hyperbolic, Sinusoid, StateConstraint
-from ..core.functions import odd_exponent, real
+from ..core.constraints import StateConstraint
+from ..core.functions import check_intervals, odd_exponent, real
+from ..core.text import fmt
 from ..sim.metrics import compute_metrics
 from ..paper.scenarios import CONTROLLERS, Run, get_run
+from ..studies.variants import scale_boundary, variant
 
 __all__ = ["Controls", "Outcome", "controls_of", "build_run", "evaluate", "render", "draw", "text_image", "summary",
-           "metrics_html", "scale_boundary", "parse_intervals", "check_intervals", "format_intervals", "vary",
+           "metrics_html", "scale_boundary", "parse_intervals", "format_intervals", "vary",
            "value_text", "WhatIf", "whatif", "StaticWhatIf", "precomputed", "CONTROLLER_NAMES", "P_CHOICES",
            "PARAMETERS"]
 
@@ -83,45 +85,46 @@ def _state(i: int) -> str:
     return "e_1" if i == 0 else f"x_{i + 1}"
 
 
-def _g(v, digits: int = 3) -> str:
-    return f"{v:.{digits}g}"
-
-
 # --------------------------------------------------------------------------- intervals as text
 _NUM = r"(?:\d+(?:\.\d*)?|\.\d+)(?:[eE][+-]?\d+)?"
 _END = rf"(?:{_NUM}|inf)"
 _IV = re.compile(rf"^\s*(-?{_NUM})\s*(?:-|to|\.\.)\s*(-?{_END})\s*$")
 
 
-def check_intervals(pairs, state: str = "e_1", text=None) -> tuple:
-    """Constraint intervals of ``state`` as float pairs (t_s, t_e), t_e = inf for no end: each with
-    0 <= t_s <= t_e, ordered and disjoint. ValueError naming the state and the interval otherwise."""
-    got = text if text is not None else pairs
-    out, prev = [], 0.0
-    for j, iv in enumerate(pairs, start=1):
-        try:
-            ts, te = (INF if v is None else real(v, "t") for v in iv)
-        except (TypeError, ValueError):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} must be a pair (start, end); "
-                             f"got {got!r}.") from None
-        if not math.isfinite(ts) or math.isnan(te):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} must start at a finite t >= 0; "
-                             f"got {got!r}.")
-        if ts < 0:
-            raise ValueError(f"the constraint intervals of {state}: interval {j} starts at t = {ts:g} s < 0; "
-                             f"got {got!r}.")
-        if te < ts:
-            raise ValueError(f"the constraint intervals of {state}: interval {j} ends at t = {te:g} s, before it "
-                             f"starts at t = {ts:g} s; got {got!r}.")
-        if j > 1 and not math.isfinite(prev):
-            raise ValueError(f"the constraint intervals of {state}: interval {j} follows an interval that never "
-                             f"ends; got {got!r}.")
-        if j > 1 and ts < prev:
-            raise ValueError(f"the constraint intervals of {state} must be ordered and disjoint: interval {j} starts "
-                             f"at t = {ts:g} s, before interval {j - 1} ends at t = {prev:g} s; got {got!r}.")
-        out.append((float(ts), float(te)))
-        prev = te
-    return tuple(out)
+def _checked(pairs, state: str, got) -> tuple:
+    """``pairs`` as :func:`pptc.core.functions.check_intervals` returns them (the one interval checker); when
+    it refuses them, the first interval it refuses is named in the reader's words (``got``: what was typed)."""
+    try:
+        return check_intervals(pairs, state)
+    except ValueError:
+        pass
+    pairs = list(pairs)
+    j = next(j for j in range(1, len(pairs) + 1) if not _accepted(pairs[:j]))  # the first refused interval
+    where = f"the constraint intervals of {state}: interval {j}"
+    if _accepted(pairs[j - 1:j]):  # fine alone: it breaks the order with the interval before it
+        prev = check_intervals(pairs[:j - 1])[-1][1]
+        if not math.isfinite(prev):
+            raise ValueError(f"{where} follows an interval that never ends; got {got!r}.")
+        raise ValueError(f"the constraint intervals of {state} must be ordered and disjoint: interval {j} starts at "
+                         f"t = {real(pairs[j - 1][0], 't'):g} s, before interval {j - 1} ends at t = {prev:g} s; "
+                         f"got {got!r}.")
+    try:
+        ts, te = (INF if v is None else real(v, "t") for v in pairs[j - 1])
+    except (TypeError, ValueError):
+        raise ValueError(f"{where} must be a pair (start, end); got {got!r}.") from None
+    if not math.isfinite(ts) or math.isnan(te):
+        raise ValueError(f"{where} must start at a finite t >= 0; got {got!r}.")
+    if ts < 0:
+        raise ValueError(f"{where} starts at t = {ts:g} s < 0; got {got!r}.")
+    raise ValueError(f"{where} ends at t = {te:g} s, before it starts at t = {ts:g} s; got {got!r}.")
+
+
+def _accepted(pairs) -> bool:
+    try:
+        check_intervals(pairs)
+    except ValueError:
+        return False
+    return True
 
 
 def parse_intervals(text: str, state: str = "e_1") -> tuple:
@@ -144,7 +147,7 @@ def parse_intervals(text: str, state: str = "e_1") -> tuple:
             raise ValueError(f"the constraint intervals of {state}: interval {j} {part.strip()!r} is not of the form "
                              f"start-end (e.g. '8-18', or '8-inf' for no end); got {text!r}.")
         pairs.append((float(m.group(1)), INF if m.group(2) == "inf" else float(m.group(2))))
-    return check_intervals(pairs, state, text)
+    return _checked(pairs, state, text)
 
 
 def format_intervals(intervals) -> str:
@@ -155,25 +158,7 @@ def format_intervals(intervals) -> str:
 
 
 # --------------------------------------------------------------------------- boundaries
-def scale_boundary(b, k: float):
-    """Boundary ``b`` times ``k > 0``: the same kind with scaled offset and amplitude when it is one of
-    pptc's own kinds (Constant, Sinusoid, ExpApproach, Hyperbolic), a :class:`Custom` otherwise."""
-    k = real(k, "k")
-    if not (math.isfinite(k) and k > 0):
-        raise ValueError(f"a boundary scale must be positive and finite; got k={k!r}.")
-    if b is None or k == 1.0:
-        return b
-    kind = type(b)
-    if kind is Constant:
-        return Constant(k * b.c)
-    if kind is Sinusoid:
-        return Sinusoid(k * b.offset, k * b.amp, b.freq, b.phase)
-    if kind is ExpApproach:
-        return ExpApproach(k * b.offset, k * b.amp, b.base, b.rate)
-    if kind is Hyperbolic:
-        return Hyperbolic(k * b.offset, k * b.amp, b.shift)
-    return Custom(lambda t: k * b(t)[0], lambda t: k * b(t)[1], label=f"{k:g} x ({b.describe()})")
-
+# scale_boundary is pptc.studies.variants.scale_boundary, the one boundary scaler (re-exported here)
 
 # --------------------------------------------------------------------------- the model: values -> Run
 def _per_state(name, v, n, convert):
@@ -235,7 +220,7 @@ class Controls:
             return v
 
         def ivs(x, i):
-            return parse_intervals(x, _state(i)) if isinstance(x, str) else check_intervals(x, _state(i))
+            return parse_intervals(x, _state(i)) if isinstance(x, str) else _checked(x, _state(i), x)
 
         object.__setattr__(self, "x0", _per_state("x0", self.x0, n, lambda x, i: num(x, i, "x")))
         object.__setattr__(self, "p", _per_state("p", self.p, n, lambda x, i: str(x).strip()))
@@ -328,7 +313,11 @@ def build_run(base: Run, controls: Controls) -> Run:
     if controls.c != ref.c:
         kw["c"] = controls.c if len(set(controls.c)) > 1 else controls.c[0]
         changes.append(f"c_i = {_tup(controls.c)} (base {_tup(ref.c)})")
-    params = replace(base.params, **kw) if kw else base.params  # PPTCParams validates T, eps, g_lower, c
+    # the one variant builder: T, eps, c_i (PPTCParams validates them), x0, the horizon and the controller;
+    # g_lower goes to PPTCParams (and to [47]'s own value when the scenario set one), as the widget shows it
+    g_lower = kw.pop("g_lower", None)
+    var = variant(base, **kw, x0=controls.x0, t_final=controls.t_final, controller=controls.controller)
+    params = var.params if g_lower is None else replace(var.params, g_lower=g_lower)
     constraints = list(base.constraints)
     sigma_changed = controls.sigma != ref.sigma
     if sigma_changed:
@@ -353,9 +342,8 @@ def build_run(base: Run, controls: Controls) -> Run:
         changes.append(f"horizon {controls.t_final:g} s (base {ref.t_final:g} s)")
     if controls.controller != ref.controller:
         changes.append(f"controller {CONTROLLER_NAMES[controls.controller]} (base {CONTROLLER_NAMES[ref.controller]})")
-    run = replace(base, name=f"{base.name} what-if", label=f"what-if on {base.name}: " + "; ".join(changes),
-                  system=system, params=params, constraints=tuple(constraints), x0=controls.x0,
-                  t_final=controls.t_final, controller=controls.controller, as_printed=False,
+    run = replace(var, name=f"{base.name} what-if", label=f"what-if on {base.name}: " + "; ".join(changes),
+                  system=system, params=params, constraints=tuple(constraints), as_printed=False,
                   changes=tuple(base.changes) + tuple(changes), baseline=tuple(baseline.items()),
                   printed_twin=base.printed_twin or (base.name if base.as_printed else None))
     run.build()  # the controller validates the rest (g_lower bound, exponents for [47], ...)
@@ -494,7 +482,7 @@ def _margin_text(m: dict, n: int) -> str:
     for i in range(n):
         v = mm[i] if mm[i] is not None else ms[i]
         if v is not None:
-            parts.append(f"{_state(i)} {_g(v)}")
+            parts.append(f"{_state(i)} {fmt(v)}")
     return ", ".join(parts) if parts else "none (no state constrained on the run)"
 
 
@@ -515,12 +503,12 @@ def summary(outcome: Outcome) -> dict:
         "status": m["status"],
         "tracks": "tracks" if tr else ("does not track" if tr is False else "not judged"),
         "verdict": m["verdict"],
-        "settling": f"{_g(st)} s" if st is not None else ("never" if m["status"] == "ok" else "n/a (run stopped)"),
-        "max_e1": _g(m["max_abs_e1_after_T"]) if m["max_abs_e1_after_T"] is not None else "n/a",
+        "settling": f"{fmt(st)} s" if st is not None else ("never" if m["status"] == "ok" else "n/a (run stopped)"),
+        "max_e1": fmt(m["max_abs_e1_after_T"], none="n/a"),
         "margins": _margin_text(m, res.n),
-        "u0": _g(m["abs_u0"]) if m["abs_u0"] is not None else "n/a",
-        "energy": _g(m["energy"]) if m["energy"] is not None else "n/a",
-        "horizon": f"[0, {_g(m['horizon'][1])}] s" + ("" if m["complete"] else " (stopped early)"),
+        "u0": fmt(m["abs_u0"], none="n/a"),
+        "energy": fmt(m["energy"], none="n/a"),
+        "horizon": f"[0, {fmt(m['horizon'][1])}] s" + ("" if m["complete"] else " (stopped early)"),
         "message": res.message,
     }
     return out
@@ -562,211 +550,231 @@ class WhatIf:
     """Marker base; the widget class is made on first use so that importing pptc.widgets needs no ipywidgets."""
 
 
+def _control_widgets(w, run: Run, ref: Controls, sl_style, sl_layout) -> dict:
+    """The control widgets by name, set to ``ref`` (per-state controls are lists, one widget per state)."""
+    sw = {"description_width": "70px"}
+    c = {}
+    c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
+                                      value=ref.controller, description="controller", style=sw)
+    c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
+                           continuous_update=False, readout_format=".3g", style=sl_style, layout=sl_layout)
+    c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1", sl_style, sl_layout)
+    c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
+                               "design lower bound of g_i in (25)", sl_style, sl_layout)
+    c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap",
+                             sl_style, sl_layout)
+    c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
+                                      continuous_update=False, style=sw, layout=w.Layout(width="200px"))
+    cell = w.Layout(width="95%")
+    c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
+    opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
+    c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
+    c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
+    c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
+                             placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
+    c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(ref.n)]
+    return c
+
+
+def _state_table(w, c: dict, n: int, plain, html_style):
+    """The per-state controls as a grid: one row per state, one column per control."""
+    head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
+    grid = [w.HTML(f"<b>{h}</b>", layout=plain, style=html_style) for h in head]
+    for i in range(n):
+        grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}", layout=plain,
+                           style=html_style))
+        grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
+    return w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
+                                           grid_gap="2px 6px", width="100%"))
+
+
+def _status_html(state: str, outcome, queued: bool = False) -> str:
+    """The status line: computing (and whether a newer change waits), refused (why), or the run's verdict."""
+    if state == "computing":
+        more = " (a newer change is queued: it is simulated next)" if queued else ""
+        return (f"<div style='padding:2px 6px;background:#fff3cd;border-left:4px solid #e0a800'>"
+                f"computing ...{more}</div>")
+    if outcome is None or outcome.error is not None:
+        msg = outcome.error if outcome is not None else "no run"
+        return ("<div style='padding:2px 6px;background:#f8d7da;border-left:4px solid #c82333'>"
+                f"<b>Not a valid scenario</b>: {html.escape(msg)} The figure below still shows the last "
+                "valid run.</div>")
+    s = summary(outcome)
+    secs = sum(outcome.seconds.values())
+    return ("<div style='padding:2px 6px;background:#e7f3e7;border-left:4px solid #2e7d32'>"
+            f"<b>{html.escape(s['verdict'])}</b> (simulated and drawn in {secs:.2f} s)</div>")
+
+
+class _LiveWhatIf:
+    """The behaviour of the live what-if widget (see :func:`whatif`): its layout, reading and setting the
+    controls, and computing in a background thread. Mixed into an ``ipywidgets.VBox`` by :func:`_whatif_class`
+    on first use, so that importing pptc.widgets needs no ipywidgets."""
+
+    _w = None  # the ipywidgets module, set on the class that :func:`_whatif_class` makes
+    _quiet = False  # True while set_values sets several controls (one recomputation at the end)
+
+    def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
+        w = self._w
+        self.base = run
+        self.dpi = dpi
+        self.background = background
+        self.outcome = None  # the last outcome shown (a refusal included)
+        self.outcomes = collections.deque(maxlen=50)  # the outcomes computed, in order (the last 50)
+        self._lock = threading.Lock()
+        self._busy = False
+        self._pending = False
+        self._idle = threading.Event()
+        self._idle.set()
+        self._thread = None
+        ref = controls_of(run)
+        self.initial = ref
+        # shared Layouts and styles: in a saved page each widget's own would weigh about 1 KB
+        plain, sl_layout = w.Layout(), w.Layout(width="330px")
+        sl_style = w.SliderStyle(description_width="70px")
+        from ipywidgets.widgets.widget_string import HTMLStyle
+
+        html_style = HTMLStyle()  # one style for every HTML of the widget
+        self.controls = c = _control_widgets(w, run, ref, sl_style, sl_layout)
+        table = _state_table(w, c, ref.n, plain, html_style)
+        self.status = w.HTML(layout=plain, style=html_style)
+        self.status.add_class("pptc-live-status")
+        self.notes = w.HTML(layout=plain, style=html_style)
+        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
+        self.fmt = fmt
+        self.table = w.HTML(layout=plain, style=html_style)
+        legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
+                        style=html_style)
+        title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
+                       f"{html.escape(run.system.name)})", layout=plain, style=html_style)
+        row = w.Layout(flex_flow="row wrap")
+        top = w.VBox([c["controller"], w.HBox([c["T"], c["eps"]], layout=row),
+                      w.HBox([c["g_lower"], c["sigma"]], layout=row), c["t_final"]], layout=plain)
+        super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
+        self.add_class("pptc-live-whatif")
+        for ctl in self._all_controls():
+            ctl.observe(self._changed, names="value")
+        self._apply_controller(ref.controller)
+        self._compute_and_show()  # the base run, before the widget is returned
+
+    # ---- reading and setting the controls
+    def _all_controls(self):
+        c = self.controls
+        out = [c[k] for k in ("controller", "T", "eps", "g_lower", "sigma", "t_final")]
+        for k in ("x0", "p", "c", "intervals", "scale"):
+            out += c[k]
+        return out
+
+    def values(self) -> Controls:
+        """The current control values as :class:`Controls` (ValueError: no valid scenario)."""
+        c = self.controls
+        return Controls(controller=c["controller"].value, T=c["T"].value, eps=c["eps"].value,
+                        g_lower=c["g_lower"].value, sigma=c["sigma"].value, t_final=c["t_final"].value,
+                        x0=tuple(x.value for x in c["x0"]), p=tuple(x.value for x in c["p"]),
+                        c=tuple(x.value for x in c["c"]),
+                        # the text of an untouched interval field stands for the base run's exact intervals
+                        intervals=tuple(self.initial.intervals[i] if x.value == format_intervals(
+                            self.initial.intervals[i]) else x.value for i, x in enumerate(c["intervals"])),
+                        scale=tuple(x.value for x in c["scale"]))
+
+    def set_values(self, **values):
+        """Set several controls at once (one recomputation), e.g. ``set_values(T=2.0, x0=(1, 0))``."""
+        c = self.controls
+        items = list(values.items())
+        for k, v in items:
+            if k not in c:
+                raise ValueError(f"`{k}` is not a control; the controls are {sorted(c)}.")
+        self._quiet = True
+        try:
+            for k, v in items:
+                if isinstance(c[k], list):
+                    v = [format_intervals(x) if k == "intervals" and not isinstance(x, str) else x for x in v]
+                    if len(v) != len(c[k]):
+                        raise ValueError(f"`{k}` needs {len(c[k])} values; got {v!r}.")
+                    for ctl, x in zip(c[k], v):
+                        ctl.value = x
+                else:
+                    c[k].value = v
+        finally:
+            self._quiet = False
+        self._changed(None)
+
+    def _apply_controller(self, name):
+        unused = _NOT_USED[name]
+        for k in ("eps", "sigma", "c", "intervals", "scale"):
+            for ctl in (self.controls[k] if isinstance(self.controls[k], list) else [self.controls[k]]):
+                ctl.disabled = k in unused
+        self.notes.value = (f"<span style='font-size:90%;color:#555'>{html.escape(_NOTES[name])}</span>"
+                            if _NOTES[name] else "")
+
+    # ---- computing: one run at a time; a change made meanwhile is computed next (intermediate ones skipped)
+    def _changed(self, change):
+        if self._quiet:
+            return
+        if change is not None and change["owner"] is self.controls["controller"]:
+            self._apply_controller(change["new"])
+        with self._lock:
+            if self._busy:
+                self._pending = True
+                self.status.value = _status_html("computing", self.outcome, queued=True)
+                return
+            self._busy = True
+            self._idle.clear()
+        self.status.value = _status_html("computing", self.outcome)
+        if self.background:
+            self._thread = threading.Thread(target=self._work, daemon=True, name="pptc-whatif")
+            self._thread.start()
+        else:
+            self._work()
+
+    def _work(self):
+        while True:
+            with self._lock:
+                self._pending = False
+            try:
+                self._compute_and_show()
+            except Exception as exc:  # noqa: BLE001 - shown in the widget, never lost in a thread
+                self.outcome = Outcome(None, error=f"internal error: {type(exc).__name__}: {exc}")
+                self.outcomes.append(self.outcome)
+                self.status.value = _status_html("refused", self.outcome)
+            with self._lock:
+                if not self._pending:
+                    self._busy = False
+                    self._idle.set()
+                    return
+            self.status.value = _status_html("computing", self.outcome)
+
+    def _compute_and_show(self):
+        try:
+            controls = self.values()
+            run = build_run(self.base, controls)
+        except ValueError as exc:
+            out = Outcome(None, error=str(exc))
+        else:
+            out = render(evaluate(run, controls), dpi=self.dpi, fmt=self.fmt)
+        self.outcomes.append(out)
+        self.outcome = out
+        if out.error is None:
+            self.image.value = out.image
+            self.table.value = metrics_html(out)
+        self.status.value = _status_html("done", out)
+
+    # ---- for scripts and tests
+    def wait(self, timeout: float = 120.0) -> bool:
+        """Block until no run is computing; True unless ``timeout`` (s) passed first."""
+        return self._idle.wait(timeout)
+
+    @property
+    def computing(self) -> bool:
+        return not self._idle.is_set()
+
+
 def _whatif_class():
+    """The live widget's class: :class:`_LiveWhatIf` on an ``ipywidgets.VBox`` (ipywidgets imported here)."""
     import ipywidgets as w
 
-    class _WhatIf(w.VBox, WhatIf):
-        """The live what-if widget of one base run (see :func:`whatif`)."""
-
-        def __init__(self, run: Run, *, dpi: int = LIVE_DPI, background: bool = True, fmt: str = "webp"):
-            self.base = run
-            self.dpi = dpi
-            self.background = background
-            self.outcome = None  # the last outcome shown (a refusal included)
-            self.outcomes = collections.deque(maxlen=50)  # the outcomes computed, in order (the last 50)
-            self._lock = threading.Lock()
-            self._busy = False
-            self._pending = False
-            self._idle = threading.Event()
-            self._idle.set()
-            self._thread = None
-            ref = controls_of(run)
-            self.initial = ref
-            n = ref.n
-            sw = {"description_width": "70px"}
-            # shared Layouts and styles: in a saved page each widget's own would weigh about 1 KB
-            plain, sl_layout = w.Layout(), w.Layout(width="330px")
-            sl_style = w.SliderStyle(description_width="70px")
-            c = {}
-            c["controller"] = w.ToggleButtons(options=[(CONTROLLER_NAMES[k], k) for k in CONTROLLERS],
-                                              value=ref.controller, description="controller", style=sw)
-            c["T"] = w.FloatSlider(value=ref.T, min=0.25, max=max(20.0, ref.T), step=0.25, description="T (s)",
-                                   continuous_update=False, readout_format=".3g", style=sl_style, layout=sl_layout)
-            c["eps"] = _log_slider(w, ref.eps, 1e-6, 0.5, "eps", "epsilon of (6), 0 < eps < 1", sl_style, sl_layout)
-            c["g_lower"] = _log_slider(w, ref.g_lower, 1e-3, run.system.g_lower or 1.0, "g_lower",
-                                       "design lower bound of g_i in (25)", sl_style, sl_layout)
-            c["sigma"] = _log_slider(w, ref.sigma, 1e-3, 1.0, "sigma", "stretching sigma of (15), every gap",
-                                     sl_style, sl_layout)
-            c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
-                                              continuous_update=False, style=sw, layout=w.Layout(width="200px"))
-            cell = w.Layout(width="95%")
-            c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
-            opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
-            c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
-            c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
-            c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
-                                     placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
-            c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(n)]
-            self.controls = c
-            head = ["state", "x_i(0)", "p_i", "c_i", "constraint intervals (s)", "boundary scale"]
-            from ipywidgets.widgets.widget_string import HTMLStyle
-
-            html_style = HTMLStyle()  # one style for every HTML of the widget
-            grid = [w.HTML(f"<b>{h}</b>", layout=plain, style=html_style) for h in head]
-            for i in range(n):
-                grid.append(w.HTML(f"{i + 1}: {_state(i)}" if i == 0 else f"{i + 1}: x_{i + 1}", layout=plain,
-                                   style=html_style))
-                grid += [c["x0"][i], c["p"][i], c["c"][i], c["intervals"][i], c["scale"][i]]
-            table = w.GridBox(grid, layout=w.Layout(grid_template_columns="70px 90px 80px 80px 1fr 110px",
-                                                    grid_gap="2px 6px", width="100%"))
-            self.status = w.HTML(layout=plain, style=html_style)
-            self.status.add_class("pptc-live-status")
-            self.notes = w.HTML(layout=plain, style=html_style)
-            self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
-            self.fmt = fmt
-            self.table = w.HTML(layout=plain, style=html_style)
-            legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
-                            style=html_style)
-            title = w.HTML(f"<b>What if ...</b> (base run: {html.escape(run.name)}, {html.escape(run.label)}; "
-                           f"{html.escape(run.system.name)})", layout=plain, style=html_style)
-            row = w.Layout(flex_flow="row wrap")
-            top = w.VBox([c["controller"], w.HBox([c["T"], c["eps"]], layout=row),
-                          w.HBox([c["g_lower"], c["sigma"]], layout=row), c["t_final"]], layout=plain)
-            super().__init__([title, top, table, self.status, self.notes, self.image, self.table, legend])
-            self.add_class("pptc-live-whatif")
-            for ctl in self._all_controls():
-                ctl.observe(self._changed, names="value")
-            self._apply_controller(ref.controller)
-            self._compute_and_show()  # the base run, before the widget is returned
-
-        # ---- reading the controls
-        def _all_controls(self):
-            c = self.controls
-            out = [c[k] for k in ("controller", "T", "eps", "g_lower", "sigma", "t_final")]
-            for k in ("x0", "p", "c", "intervals", "scale"):
-                out += c[k]
-            return out
-
-        def values(self) -> Controls:
-            """The current control values as :class:`Controls` (ValueError: no valid scenario)."""
-            c = self.controls
-            return Controls(controller=c["controller"].value, T=c["T"].value, eps=c["eps"].value,
-                            g_lower=c["g_lower"].value, sigma=c["sigma"].value, t_final=c["t_final"].value,
-                            x0=tuple(x.value for x in c["x0"]), p=tuple(x.value for x in c["p"]),
-                            c=tuple(x.value for x in c["c"]),
-                            # the text of an untouched interval field stands for the base run's exact intervals
-                            intervals=tuple(self.initial.intervals[i] if x.value == format_intervals(
-                                self.initial.intervals[i]) else x.value for i, x in enumerate(c["intervals"])),
-                            scale=tuple(x.value for x in c["scale"]))
-
-        def set_values(self, **values):
-            """Set several controls at once (one recomputation), e.g. ``set_values(T=2.0, x0=(1, 0))``."""
-            c = self.controls
-            items = list(values.items())
-            for k, v in items:
-                if k not in c:
-                    raise ValueError(f"`{k}` is not a control; the controls are {sorted(c)}.")
-            self._quiet = True
-            try:
-                for k, v in items:
-                    if isinstance(c[k], list):
-                        v = [format_intervals(x) if k == "intervals" and not isinstance(x, str) else x for x in v]
-                        if len(v) != len(c[k]):
-                            raise ValueError(f"`{k}` needs {len(c[k])} values; got {v!r}.")
-                        for ctl, x in zip(c[k], v):
-                            ctl.value = x
-                    else:
-                        c[k].value = v
-            finally:
-                self._quiet = False
-            self._changed(None)
-
-        def _apply_controller(self, name):
-            unused = _NOT_USED[name]
-            for k in ("eps", "sigma", "c", "intervals", "scale"):
-                for ctl in (self.controls[k] if isinstance(self.controls[k], list) else [self.controls[k]]):
-                    ctl.disabled = k in unused
-            self.notes.value = (f"<span style='font-size:90%;color:#555'>{html.escape(_NOTES[name])}</span>"
-                                if _NOTES[name] else "")
-
-        # ---- computing
-        _quiet = False
-
-        def _changed(self, change):
-            if self._quiet:
-                return
-            if change is not None and change["owner"] is self.controls["controller"]:
-                self._apply_controller(change["new"])
-            with self._lock:
-                if self._busy:
-                    self._pending = True
-                    self.status.value = self._status_html("computing", queued=True)
-                    return
-                self._busy = True
-                self._idle.clear()
-            self.status.value = self._status_html("computing")
-            if self.background:
-                self._thread = threading.Thread(target=self._work, daemon=True, name="pptc-whatif")
-                self._thread.start()
-            else:
-                self._work()
-
-        def _work(self):
-            while True:
-                with self._lock:
-                    self._pending = False
-                try:
-                    self._compute_and_show()
-                except Exception as exc:  # noqa: BLE001 - shown in the widget, never lost in a thread
-                    self.outcome = Outcome(None, error=f"internal error: {type(exc).__name__}: {exc}")
-                    self.outcomes.append(self.outcome)
-                    self.status.value = self._status_html("refused")
-                with self._lock:
-                    if not self._pending:
-                        self._busy = False
-                        self._idle.set()
-                        return
-                self.status.value = self._status_html("computing")
-
-        def _compute_and_show(self):
-            try:
-                controls = self.values()
-                run = build_run(self.base, controls)
-            except ValueError as exc:
-                out = Outcome(None, error=str(exc))
-            else:
-                out = render(evaluate(run, controls), dpi=self.dpi, fmt=self.fmt)
-            self.outcomes.append(out)
-            self.outcome = out
-            if out.error is None:
-                self.image.value = out.image
-                self.table.value = metrics_html(out)
-            self.status.value = self._status_html("done")
-
-        def _status_html(self, state, queued=False):
-            if state == "computing":
-                more = " (a newer change is queued: it is simulated next)" if queued else ""
-                return (f"<div style='padding:2px 6px;background:#fff3cd;border-left:4px solid #e0a800'>"
-                        f"computing ...{more}</div>")
-            out = self.outcome
-            if out is None or out.error is not None:
-                msg = out.error if out is not None else "no run"
-                return ("<div style='padding:2px 6px;background:#f8d7da;border-left:4px solid #c82333'>"
-                        f"<b>Not a valid scenario</b>: {html.escape(msg)} The figure below still shows the last "
-                        "valid run.</div>")
-            s = summary(out)
-            secs = sum(out.seconds.values())
-            return ("<div style='padding:2px 6px;background:#e7f3e7;border-left:4px solid #2e7d32'>"
-                    f"<b>{html.escape(s['verdict'])}</b> (simulated and drawn in {secs:.2f} s)</div>")
-
-        # ---- for scripts and tests
-        def wait(self, timeout: float = 120.0) -> bool:
-            """Block until no run is computing; True unless ``timeout`` (s) passed first."""
-            return self._idle.wait(timeout)
-
-        @property
-        def computing(self) -> bool:
-            return not self._idle.is_set()
+    class _WhatIf(_LiveWhatIf, w.VBox, WhatIf):
+        __doc__ = _LiveWhatIf.__doc__
+        _w = w
 
     return _WhatIf
 
@@ -849,10 +857,10 @@ def vary(controls: Controls, parameter: str, value) -> Controls:
 def value_text(parameter: str, value) -> str:
     """The slider's readout for one value: ``"4 s"``, ``"(5, 4.2)"``, ``"8 s"``, ``"0.1"``."""
     if parameter in ("T", "start"):
-        return f"{float(value):.3g} s"
+        return f"{fmt(float(value))} s"
     if parameter == "x0":
-        return _tup(tuple(float(f"{float(v):.3g}") for v in value))
-    return f"{float(value):.3g}"
+        return "(" + ", ".join(fmt(float(v)) for v in value) + ")"
+    return fmt(float(value))
 
 
 def _values_text(controls: Controls, parameters) -> str:
@@ -937,7 +945,7 @@ class StaticWhatIf:
         """Every position as a fixed-width table under one heading per slider (78 characters wide),
         numbers at 3 significant digits; "-": not defined for that run (it stopped, or never started)."""
         def g(v):
-            return "-" if v is None else f"{v:.3g}"
+            return fmt(v, none="-")
 
         tr = {True: "yes", False: "no", None: "-"}
         lines = [f"  {'value':18s} {'status':10s} {'tracks':6s} {'settle':>7s} {'max|e1|':>7s} {'|u(0)|':>8s} "

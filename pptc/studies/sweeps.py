@@ -68,7 +68,8 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.functions import integer, real
+from ..core.functions import integer, positive, real
+from .variants import show, variant
 
 __all__ = ["SweepSpec", "Point", "SweepTable", "SweepError", "SweepMismatch", "SweepInterrupted", "run_sweep",
            "read_table", "source_hash", "table_path", "default_workers", "AXES", "COLUMNS", "MAX_POINTS",
@@ -302,10 +303,7 @@ class SweepSpec:
                              f"got after_T={self.after_T!r}, t_final={self.t_final!r}.")
         Ts = [float(v) for name, vals in self.grid if name == "T" for v in vals] or [float(run.params.T)]
         if self.after_T is not None:
-            a = real(self.after_T, "after_T")
-            if not (math.isfinite(a) and a > 0):
-                raise ValueError(f"`after_T` must be positive and finite; got after_T={self.after_T!r}.")
-            object.__setattr__(self, "after_T", a)
+            object.__setattr__(self, "after_T", positive(self.after_T, "after_T"))  # the core check
         else:
             tf = real(self.t_final, "t_final")
             if not (math.isfinite(tf) and tf > max(Ts)):
@@ -315,9 +313,7 @@ class SweepSpec:
         if self.tolerance is None:
             tol = float(run.tolerance)
         else:
-            tol = real(self.tolerance, "tolerance")
-            if not (math.isfinite(tol) and tol > 0):
-                raise ValueError(f"`tolerance` must be positive and finite; got tolerance={self.tolerance!r}.")
+            tol = positive(self.tolerance, "tolerance")  # the core check
         object.__setattr__(self, "_tol", float(tol))
         if not isinstance(self.label, str):
             raise ValueError(f"`label` must be a string; got label={self.label!r}.")
@@ -386,10 +382,10 @@ class SweepSpec:
         """The Run of one point (its grid values, x0 and horizon applied to the base run)."""
         run = self._run
         ch = dict(point.changes)
-        params = replace(run.params, **ch) if ch else run.params
-        label = ", ".join(f"{k} = {_show(v)}" for k, v in point.changes)
-        return replace(run, name=f"{run.name} [sweep point {point.index}{': ' + label if label else ''}]",
-                       params=params, x0=tuple(point.x0), t_final=self.horizon(params.T))
+        T = ch.get("T", run.params.T)
+        var = variant(run, **ch, x0=point.x0, t_final=self.horizon(T))  # the one variant builder
+        label = ", ".join(f"{k} = {show(v)}" for k, v in point.changes)
+        return replace(var, name=f"{run.name} [sweep point {point.index}{': ' + label if label else ''}]")
 
     def describe(self) -> dict:
         """The spec as plain JSON values (what its hash is taken over)."""
@@ -414,12 +410,6 @@ class SweepSpec:
         """SHA-256 of :meth:`describe` (canonical JSON): what identifies the sweep."""
         text = json.dumps(self.describe(), sort_keys=True, separators=(",", ":"), allow_nan=False)
         return hashlib.sha256(text.encode()).hexdigest()
-
-
-def _show(v):
-    if isinstance(v, tuple):
-        return "[" + ", ".join(f"{x:g}" for x in v) + "]"
-    return f"{v:g}"
 
 
 # --------------------------------------------------------------------------- the columns
