@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-__all__ = ["fmt", "fmt_known", "fmt_array"]
+__all__ = ["fmt", "fmt_known", "fmt_array", "verdict_lead", "NOT_DECIDED"]
 
 
 def fmt(v, digits: int = 3, none: str = "none") -> str:
@@ -61,3 +61,26 @@ def fmt_known(v, digits: int = 3, rel: float = 1e-5, none: str = "none") -> str:
 def fmt_array(x, digits: int = 3, none: str = "none") -> str:
     """A vector as ``[a, b, ...]`` with each entry printed by :func:`fmt` (a state in a message)."""
     return "[" + ", ".join(fmt(e, digits, none) for e in np.asarray(x, dtype=float).ravel()) + "]"
+
+
+# --------------------------------------------------------------------------- the verdict word
+NOT_DECIDED = "Not decided"
+"""The word of a verdict whose check decides nothing (``holds`` None), on every page."""
+
+
+def verdict_lead(holds) -> str:
+    """The word that opens a verdict sentence, from its ``holds``: True 'Holds', False 'Does not hold', None
+    'Not decided'; the qualifiers 'partly' 'Holds in part', 'only ...', 'for ...', 'by construction ...'
+    'Holds only ...' etc.; any other qualifier capitalised ('mixed': 'Mixed', 'holds, but ...': 'Holds, but ...')."""
+    if holds is True:
+        return "Holds"
+    if holds is False:
+        return "Does not hold"
+    if holds is None:
+        return NOT_DECIDED
+    h = str(holds)
+    if h == "partly":
+        return "Holds in part"
+    if h.startswith(("only", "for ", "by construction")):
+        return f"Holds {h}"
+    return h[:1].upper() + h[1:]

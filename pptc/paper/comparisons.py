@@ -208,16 +208,10 @@ def _times(r) -> str:
 
 
 def _lead(holds) -> str:
-    """'Holds', 'Does not hold', 'Holds only with ...', 'Mixed', 'Not decided'."""
-    if holds is True:
-        return "Holds"
-    if holds is False:
-        return "Does not hold"
-    if holds is None:
-        return "Not decided"
-    if holds == "mixed":
-        return "Mixed"
-    return f"Holds {holds}" if str(holds).startswith(("only", "by construction")) else f"Holds: {holds}"
+    """The verdict word (one wording for the book: :func:`pptc.core.text.verdict_lead`)."""
+    from ..core.text import verdict_lead
+
+    return verdict_lead(holds)
 
 
 def verdict_sentence(v: dict) -> str:

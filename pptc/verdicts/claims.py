@@ -23,7 +23,7 @@ verdict that can be computed without it, or none.
 """
 from __future__ import annotations
 
-import importlib
+import functools
 import json
 import math
 import re
@@ -36,17 +36,23 @@ import numpy as np
 from ..studies import paramstudy as ps
 from ..core.functions import MISPRINTS as FUNCTION_MISPRINTS
 from ..core.functions import kappa
-from ..sim.metrics import compute_metrics
-from ..studies.paramstudy import Verdict, fmt
+from ..core.text import fmt_known, verdict_lead
+from ..core.text import fmt as _fmt
+from ..paper import analysis as an
+from ..sim.metrics import compute_metrics, tracking
+from ..studies.paramstudy import Verdict
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
 
 __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence", "CLAIMS", "MISPRINTS", "UNPRINTED",
            "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
            "find_check_targets", "claims_markdown", "misprints_markdown", "unprinted_markdown", "slips_markdown",
-           "conflicts_markdown", "waiting", "waiting_markdown", "optional_module", "misprint_rows",
+           "conflicts_markdown", "misprint_rows",
            "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations", "as_html"]
 
 TEST_FILE = "tests/test_claims.py"
+
+#: the book's one number formatter (pptc.core.text.fmt); a missing value reads "n/a" in a verdict sentence
+fmt = functools.partial(_fmt, none="n/a")
 
 
 # =========================================================================== records
@@ -156,35 +162,6 @@ def as_html(sentence: str) -> str:
 
 
 
-def optional_module(name: str):
-    """``pptc.<name>`` if it imports, else None (a module another part of the library is writing)."""
-    try:
-        return importlib.import_module(f"pptc.{name}")
-    except Exception:  # noqa: BLE001 - absent or mid-edit: the rows that need it say so
-        return None
-
-
-def _guarded(fn):
-    """A check that uses an optional module: an exception from that module becomes 'not decided here'
-    (the module is being written elsewhere; its failure must not take the page down)."""
-    import functools
-
-    @functools.wraps(fn)
-    def check(ev):
-        try:
-            return fn(ev)
-        except Exception as exc:  # noqa: BLE001
-            return Verdict(None, f"Not decided here: the check raised {type(exc).__name__}: {_short(exc, 120)} "
-                                 "(it uses pptc.analysis, which is being written).", {"error": repr(exc)})
-    return check
-
-
-def _has(dotted: str) -> bool:
-    mod, _, fn = dotted.rpartition(".")
-    m = optional_module(mod.replace("pptc.", ""))
-    return m is not None and hasattr(m, fn)
-
-
 # =========================================================================== evidence
 PPTC_NAMES = tuple(n for n, r in RUNS.items() if r.controller == "pptc")
 
@@ -214,15 +191,15 @@ class Evidence:
         return self._memo[key]
 
     def tracks(self, name: str) -> bool:
-        m = self.metrics(name)
-        return bool(self.result(name).status == "ok" and m["max_abs_e1_after_T"] is not None
-                    and m["max_abs_e1_after_T"] <= m["tolerance"])
+        """Whether the run tracks: :func:`pptc.sim.metrics.tracking` with the run's tolerance (True only
+        for a run that ends ok with max |e_1| after T within it)."""
+        key = ("tracks", name)
+        if key not in self._memo:
+            self._memo[key] = tracking(self.result(name), tol=RUNS[name].tolerance)[0] is True
+        return self._memo[key]
 
     def terms(self, name: str):
-        """:func:`pptc.analysis.step_terms` of a run (None when pptc.analysis is not importable)."""
-        an = optional_module("analysis")
-        if an is None or not hasattr(an, "step_terms"):
-            return None
+        """:func:`pptc.analysis.step_terms` of a run."""
         return self.once(("terms", name), lambda: an.step_terms(RUNS[name], self.result(name)))
 
 
@@ -271,19 +248,8 @@ def _below(v, bound) -> str:
 
 
 def _lead(holds) -> str:
-    """The verdict word of ``holds``: 'Holds', 'Does not hold', 'Holds in part', 'Holds only ...', ..."""
-    if holds is True:
-        return "Holds"
-    if holds is False:
-        return "Does not hold"
-    if holds is None:
-        return "Not decided here"
-    h = str(holds)
-    if h == "partly":
-        return "Holds in part"
-    if h.startswith(("only", "for ")):
-        return f"Holds {h}"
-    return h[:1].upper() + h[1:]
+    """The verdict word (one wording for the book: :func:`pptc.core.text.verdict_lead`)."""
+    return verdict_lead(holds)
 
 
 def _margins_ok(ev, name):
@@ -526,7 +492,7 @@ def _v_settling_x0(ev):
     fails = d["failed"] > 0
     holds = "only semi-globally" if within else False
     s = (f"{_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
-        f"{n} from x0 = {ps._show(x0)} at {ps.fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {ps.fmt_known(e)}"
+        f"{n} from x0 = {ps._show(x0)} at {fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {fmt_known(e)}"
         for n, x0, st, T, e in rows) + f"); but {sweep_txt}"
         + ("" if not fails else ": the set of initial states from which the bound holds is bounded")
         + f". And (47) bounds |z_1| for t >= T by [P_1 (eps V_n(0) + rho/c)]^(1/P_1), which depends on the initial "
@@ -535,7 +501,7 @@ def _v_settling_x0(ev):
         f"and {fmt(b47[1]['bound47_floor'])} from {pair[1]}'s {ps._show(RUNS[pair[1]].x0)} (eps V_n(0) >= "
         f"{fmt(b47[0]['eps_V0'])} and {fmt(b47[1]['eps_V0'])} against rho/c >= {fmt(b47[0]['rho_over_c'])}): the "
         "time T is fixed, the accuracy the proof guarantees at T is not (the measured accuracy is: max |e_1| after T "
-        f"is {ps.fmt_known(rows[1][4])} from {rows[1][0]}'s x0 and {ps.fmt_known(rows[0][4])} from {rows[0][0]}'s, so "
+        f"is {fmt_known(rows[1][4])} from {rows[1][0]}'s x0 and {fmt_known(rows[0][4])} from {rows[0][0]}'s, so "
         "the x0 dependence shows in the bound and in which states end ok). Remark 9(4)'s 'even arbitrary bounded "
         "initial values' is measured on the parameters page: Example 1 fails from x_1(0) = -10.")
     return Verdict(holds, s, nums)
@@ -670,7 +636,7 @@ def _v_o1(ev):
          f"their data: -L_i(t) < 0 < H_i(t) of (2) on the horizon, x(0) in B_x, Assumption 1's continuous dy_d/dt, "
          f"Assumption 2's g_lower <= g_i; pptc.semiglobal.hypotheses); {len(ok)} of them end ok with every signal "
          f"bounded (largest |x|, |Theta_hat| or |u|: {fmt(big[worst])}, in {worst})"
-         + ("" if not bad else "; " + "; ".join(f"{n} ends {ev.result(n).status} at t = {ps.fmt_known(ev.result(n).t_final, 2)} s"
+         + ("" if not bad else "; " + "; ".join(f"{n} ends {ev.result(n).status} at t = {fmt_known(ev.result(n).t_final, 2)} s"
                                                  for n in bad)
             + ": the barrier was reached, so chi_i and u grow without bound there, which O1 excludes")
          + ". ")
@@ -706,12 +672,12 @@ def _v_o1_proof(ev):
         if a["t"] >= float(d["t"][-1]):
             # the first sample below the deepest level is the stop itself, where Lambda is not converged (fig6-case2-boxA:
             # 9.6e8, 2.2e9 and 1.7e9 at PPTC_TOL_SCALE 1, 1.2 and 1e-3): the check's own criterion is stated instead
-            parts.append(head + f" to more than 1000 times that at the stop (t = {ps.fmt_known(a['t'], 2)} s, margin of "
+            parts.append(head + f" to more than 1000 times that at the stop (t = {fmt_known(a['t'], 2)} s, margin of "
                          f"eta_{d['state']} below {fmt(a['level'])}), Lambda times the margin staying between "
                          f"{fmt(min(lm))} and {fmt(max(lm))}")
         else:
             parts.append(head + f" to {fmt(a['Lambda'])} when the margin of eta_{d['state']} first falls below "
-                         f"{fmt(a['level'])} (t = {ps.fmt_known(a['t'], 3)} s; |alpha_{d['step']}| = {fmt(a['abs_alpha'])}), "
+                         f"{fmt(a['level'])} (t = {fmt_known(a['t'], 3)} s; |alpha_{d['step']}| = {fmt(a['abs_alpha'])}), "
                          f"Lambda times the margin staying between {fmt(min(lm))} and {fmt(max(lm))}")
     s = (("Holds" if holds else "Does not follow as written (circular)")
          + ": (24)-(25) give alpha_i = -Lambda_i z_i with Lambda_i = Lt_i/Hm_(i+1), which grows like 1/margin of "
@@ -763,8 +729,8 @@ def _v_o3(ev):
     if sgv is not None:
         b = sgv.numbers["best"]
         s += (f" From fig6-case2-boxA's x0 none of the {sgv.numbers['designs']} designs searched tracks (pptc.semiglobal; "
-              + (f"the closest, {b['label']}, leaves max |e_1| after T = {ps.fmt_known(b['max_abs_e1_after_T'])} against "
-                 f"{ps.fmt_known(b['tolerance'])}; " if b else "")
+              + (f"the closest, {b['label']}, leaves max |e_1| after T = {fmt_known(b['max_abs_e1_after_T'])} against "
+                 f"{fmt_known(b['tolerance'])}; " if b else "")
               + "see O1).")
     return Verdict(holds, s, {"ok": ok, "tracks": tr, "settling_range": [min(st), max(st)], "meets": meets,
                               "semiglobal_tracks": None if sgv is None else sgv.numbers["tracks"]})
@@ -782,9 +748,7 @@ def _kbar_range(run):
     return c, c + peak
 
 
-def _rho_along_text(an, ev, nums) -> str:
-    if an is None or not hasattr(an, "rho_along"):
-        return ""
+def _rho_along_text(ev, nums) -> str:
     out = ""
     for n in ("fig3-variant", "fig8"):
         r = an.rho_along(ev.terms(n))
@@ -800,12 +764,7 @@ def _v_rho(ev):
         lo, hi = _kbar_range(RUNS[n])
         nums[n] = {"kbar_min": lo, "kbar_max": hi}
         parts.append(f"for {n}, kbar_i = c_i + kappa_dot/kappa ranges over [{fmt(lo)}, {fmt(hi)}]")
-    an = optional_module("analysis")
-    along = ""
-    try:
-        along = _rho_along_text(an, ev, nums)
-    except Exception as exc:  # noqa: BLE001 - pptc.analysis is being written
-        along = f" (pptc.analysis.rho_along raised {type(exc).__name__}; the range above stands.)"
+    along = _rho_along_text(ev, nums)
     s = ("Does not hold: rho of (43) contains sum_j kbar_j Theta_j^2/(2 r_j) and, with (42) corrected, sum_j kbar_j "
          "nu_j/P_j, and " + "; ".join(parts) + " (the peak of kappa_dot/kappa lies just before T). Lemma 1 needs a "
          "constant; it still applies with rho replaced by its supremum, which is finite, so the gap is repairable."
@@ -813,12 +772,7 @@ def _v_rho(ev):
     return Verdict(False, s, nums)
 
 
-@_guarded
 def _v_chain(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "inequality_table"):
-        return Verdict(None, "Not decided here: the chain needs the 'unknown' F_i and FLS weights along a run "
-                             "(pptc.analysis.inequality_table, not importable in this build).", {})
     parts, nums = [], {}
     for n in ("fig3-variant", "fig8"):
         tab = an.inequality_table(RUNS[n], ev.result(n), terms=ev.terms(n))
@@ -829,7 +783,7 @@ def _v_chain(ev):
         nums[n] = {"corrected": len(cor), "corrected_failing": [r["eq"] for r in bad],
                    "printed_failing": {r["eq"]: (r["holds"], r["samples"]) for r in pbad}}
         # whether each row can fail at all (pptc.analysis.classify_rows), where the build has it
-        cls = {c: sum(r.get("can_fail") == c for r in cor) for c in getattr(an, "CAN_FAIL", ())}
+        cls = {c: sum(r.get("can_fail") == c for r in cor) for c in an.CAN_FAIL}
         if cls:
             nums[n]["can_fail"] = cls
         parts.append(f"{n}: {len(cor) - len(bad)} of {len(cor)} corrected inequalities hold at every sample"
@@ -844,12 +798,7 @@ def _v_chain(ev):
                    + "; ".join(parts) + ".", nums)
 
 
-@_guarded
 def _v_lemma1_run(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lyapunov_chain"):
-        return Verdict(None, "Not decided here: V_n contains Theta_j = ||Upsilon_j||^2 of unprinted ideal weights; "
-                             "the check needs pptc.analysis.lyapunov_chain (not importable in this build).", {})
     parts, nums = [], {}
     for n in ("fig3-variant", "fig8"):
         ch = an.lyapunov_chain(ev.terms(n))
@@ -863,11 +812,7 @@ def _v_lemma1_run(ev):
                    "rho := its supremum, FLS weights fitted on the run): " + "; ".join(parts) + ".", nums)
 
 
-@_guarded
 def _v_lemma3(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma3_xi_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma3_check and lemma3_xi_check.", {})
     y = an.lemma3_check("alpha/beta")
     xs = [an.lemma3_xi_check(p) for p in (3, "5/3")]
     ok = y["fails"] == 0 and all(x["fails"] == 0 for x in xs)
@@ -878,11 +823,7 @@ def _v_lemma3(ev):
     return Verdict(ok, s, {"young": y, "xi": xs})
 
 
-@_guarded
 def _v_lemma4(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma4_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma4_check.", {})
     d = an.lemma4_check()
     ok = d["fails"] == 0
     return Verdict(ok, f"{_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
@@ -918,12 +859,8 @@ def _v_u_at_T(ev):
         parts.append(f"{n} (T = {fmt(T)}): max |u| is {fmt(d['max_before'])} on [0.9T, T] and {fmt(d['max_after'])} on "
                      f"[T, 1.1T], against {fmt(d['max_late'])} later and |u(0)| = {fmt(d['abs_u0'])}; the largest "
                      f"|du/dt| near T is {fmt(d['max_rate_near_T'])} against {fmt(d['max_rate_late'])} later")
-    an = optional_module("analysis")
     extra = ""
-    try:
-        d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant")) if an is not None and hasattr(an, "u_at_T") else None
-    except Exception:  # noqa: BLE001 - pptc.analysis is being written; the measure above stands
-        d = None
+    d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant"))
     if d is not None:
         got = {k: d[k] for k in ("du_dt_left", "du_dt_right", "u_T_left", "u_T_right") if k in d}
         nums["fig3-variant"]["analysis"] = got
@@ -1710,11 +1647,7 @@ def _m_b12(ev):
 
 
 def _m_analysis_row(eq_prefix, form="printed"):
-    @_guarded
     def check(ev):
-        an = optional_module("analysis")
-        if an is None or not hasattr(an, "inequality_table"):
-            return Verdict(None, "Not decided here: needs pptc.analysis.inequality_table.", {})
         parts, all_hold = [], True
         for n in ("fig3-variant", "fig8"):
             tab = an.inequality_table(RUNS[n], ev.result(n), terms=ev.terms(n))
@@ -1728,11 +1661,7 @@ def _m_analysis_row(eq_prefix, form="printed"):
     return check
 
 
-@_guarded
 def _m_lemma3(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma3_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma3_check.", {})
     c, p = an.lemma3_check("alpha/beta"), an.lemma3_check("beta")
     return Verdict(False, f"Printed form fails: read as gamma^(-beta), (12) fails at {p['fails']} of {p['draws']} random "
                           f"draws; with gamma^(-alpha/beta) it fails at {c['fails']} (pptc.analysis.lemma3_check).", {})
@@ -1781,13 +1710,10 @@ def _p1_rows(T_):
     return out
 
 
-@_guarded
 def _m_28_p1(ev):
     parts, worst_c, num = [], 0.0, {}
     for n in ("fig3-variant", "fig8"):
         T_ = ev.terms(n)
-        if T_ is None:
-            return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
         r = _p1_rows(T_)
         c, pr = r["corrected"], r["printed"]
         worst_c = max(worst_c, float(c.max()))
@@ -1804,11 +1730,8 @@ def _m_28_p1(ev):
                    num)
 
 
-@_guarded
 def _m_34(ev):
     T_ = ev.terms("fig8")
-    if T_ is None:
-        return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
     t, th, thd, r = T_["t"], T_["theta_hat"], T_["theta_dot"], T_["r"]
     Th = 2.0 * np.max(np.abs(th), axis=1)  # a constant Theta_i (the identity holds for any; chosen of the estimates' size)
     parts, num, ok = [], {}, True
@@ -2062,10 +1985,7 @@ def misprint_rows(ev: Evidence | None = None) -> list[dict]:
         v = m.check(ev) if m.check is not None else None
         rows.append({"id": m.id, "where": m.where, "printed": m.printed, "corrected": m.corrected, "why": m.why,
                      "in_code": m.in_code, "kind": m.kind, "verdict": v, "needs": m.needs})
-    sources = [("functions", "", FUNCTION_MISPRINTS)]
-    an = optional_module("analysis")
-    if an is not None and isinstance(getattr(an, "MISPRINTS_III", None), dict):
-        sources.append(("analysis", "analysis:", an.MISPRINTS_III))
+    sources = [("functions", "", FUNCTION_MISPRINTS), ("analysis", "analysis:", an.MISPRINTS_III)]
     for mod, prefix, table in sources:
         for k, text in table.items():
             if prefix + k in covered or k in slipped or prefix + k in ANALYSIS_AS_CLAIMS:
@@ -2398,25 +2318,3 @@ def check_lines(verdicts: dict, items=CLAIMS) -> list[str]:
         else:
             out.append(f"{it.id}: {v.word}: " + " ".join(_NUMBER.findall(v.sentence)))
     return out
-
-
-# =========================================================================== what waits on other modules
-def waiting() -> list[dict]:
-    """Rows whose full check needs a module function that is not importable now: (kind, id, needs)."""
-    out = []
-    for c in CLAIMS:
-        if c.needs and not _has(c.needs):
-            out.append({"kind": "claim", "id": c.id, "needs": c.needs})
-    for m in MISPRINTS:
-        if m.needs and not _has(m.needs):
-            out.append({"kind": "misprint", "id": m.id, "needs": m.needs})
-    return out
-
-
-def waiting_markdown() -> str:
-    rows = waiting()
-    if not rows:
-        return "Every row's check runs here: no row waits on a module that is not importable."
-    lines = ["| row | kind | waits on |", "|---|---|---|"]
-    lines += [f"| `{r['id']}` | {r['kind']} | `{r['needs']}` |" for r in rows]
-    return "\n".join(lines)
