@@ -43,7 +43,7 @@ FLAT_NAMES = {
     **{m: "paper" for m in ("scenarios", "feasibility", "derivations", "analysis", "comparisons", "records")},
     **{m: "studies" for m in ("sensitivity", "paramstudy", "sweeps", "sweepstudy", "semiglobal")},
     "claims": "verdicts",
-    **{m: "present" for m in ("figures", "pages", "paramplots", "sweepplots", "widgets", "report")},
+    **{m: "present" for m in ("figures", "pages", "paramplots", "sweepplots", "widgets", "report", "claimspage")},
 }
 """{flat name: floor}: ``pptc.<name>`` (and ``pptc.<name>.<sub>``) is ``pptc.<floor>.<name>``, for the book and
 the README; ``python -m pptc.<name>`` runs the floor's module."""

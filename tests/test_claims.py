@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from pptc.verdicts import claims
+from pptc.present import claimspage as cp
 from pptc.studies import paramstudy as ps
 from pptc.core.functions import MISPRINTS as FUNCTION_MISPRINTS
 from pptc.paper.scenarios import RUNS
@@ -41,10 +42,11 @@ def test_every_claim_has_its_test_and_a_check():
     assert len(ids) == len(set(ids))
     for c in claims.CLAIMS:
         assert c.check is not None, c.id
-        name = c.test.split("::")[1]
-        assert hasattr(mod, name), f"{c.id}: no {name} in {c.test.split('::')[0]}"
+        name = cp.test_node(c).split("::")[1]
+        assert hasattr(mod, name), f"{c.id}: no {name} in {cp.test_node(c).split('::')[0]}"
     for u in claims.UNPRINTED:
-        if u.page == "claims":
+        if cp.where(u).page == "claims":
+            assert cp.test_node(u).split("::")[1] == f"test_unprinted_{u.id.replace('-', '_')}"
             assert hasattr(mod, f"test_unprinted_{u.id.replace('-', '_')}"), u.id
 
 
@@ -56,9 +58,8 @@ def test_every_function_misprint_is_covered_or_listed():
 
 
 def test_every_analysis_misprint_is_covered_or_a_claim():
-    an = claims.optional_module("analysis")
-    if an is None or not hasattr(an, "MISPRINTS_III"):
-        pytest.skip("pptc.analysis is not importable")
+    from pptc.paper import analysis as an
+
     covered = {k for m in claims.MISPRINTS for k in m.covers}
     for k in an.MISPRINTS_III:
         assert "analysis:" + k in covered or "analysis:" + k in claims.ANALYSIS_AS_CLAIMS, k
@@ -66,7 +67,7 @@ def test_every_analysis_misprint_is_covered_or_a_claim():
 
 
 def test_equation_numbers_link_only_to_existing_targets():
-    assert claims.link_equations("(9), (10); Remark 9(4)", {"eq-9": "lemma1", "eq-4": "problem"}) == \
+    assert cp.link_equations("(9), (10); Remark 9(4)", {"eq-9": "lemma1", "eq-4": "problem"}) == \
         "[(9)](eq-9), (10); Remark 9(4)"
 
 
@@ -76,7 +77,7 @@ def test_claim_ids_and_pages_are_validated():
     with pytest.raises(ValueError, match="`section` must be one of"):
         claims.Claim("ok", "nowhere", "s", "says", "about", "how")
     with pytest.raises(ValueError, match="`page` must be"):
-        claims.Claim("ok", claims.SECTIONS[0], "s", "says", "about", "how", page="elsewhere")
+        cp.Where(page="elsewhere")
     with pytest.raises(ValueError, match="`claim_id` must be one of"):
         claims.get_claim("nope")
 
@@ -88,21 +89,60 @@ def test_check_targets_are_found_in_markdown_cells(tmp_path):
                     {"cell_type": "code", "source": ["(check-not-this)=\n"]}], "metadata": {}, "nbformat": 4,
           "nbformat_minor": 5}
     (tmp_path / "page.ipynb").write_text(json.dumps(nb))
-    assert claims.find_check_targets(tmp_path) == {"check-a-b": "page"}
+    assert cp.find_check_targets(tmp_path) == {"check-a-b": "page"}
 
 
 def test_tables_link_targets_only_where_they_exist():
     c = claims.get_claim("fig3")
-    md = claims.claims_markdown({"fig3": ps.Verdict(True, "Holds: 1.")}, c.section, {"check-fig3-x": "example1"})
+    md = cp.claims_markdown({"fig3": ps.Verdict(True, "Holds: 1.")}, c.section, {"check-fig3-x": "example1"})
     assert "{ref}`check-fig3-x <check-fig3-x>`" in md and "tests/test_claims.py::test_fig3" in md
-    md = claims.claims_markdown({}, claims.get_claim("remark10").section, {})
+    md = cp.claims_markdown({}, claims.get_claim("remark10").section, {})
     assert "{glue}`parameters.ipynb::verdict_remark10`" in md
-    assert claims.as_html("a < b & c") == '<span class="pptc-verdict">a &lt; b &amp; c</span>'
+    assert cp.as_html("a < b & c") == '<span class="pptc-verdict">a &lt; b &amp; c</span>'
+
+
+def test_the_page_table_names_every_item_and_only_targets_the_pages_have():
+    from pathlib import Path
+
+    book = Path(__file__).resolve().parents[1] / "book"
+    assert set(cp.CLAIM_PAGES) == {c.id for c in claims.CLAIMS}
+    assert set(cp.UNPRINTED_PAGES) == {u.id for u in claims.UNPRINTED}
+    targets = cp.find_check_targets(book)
+    pages = {p.stem for p in book.glob("*.ipynb")}
+    for i, w in list(cp.CLAIM_PAGES.items()) + list(cp.UNPRINTED_PAGES.items()):
+        assert w.page in pages and (not w.shown_on or w.shown_on in pages), (i, w)
+        assert not w.target or targets.get(w.target) == w.page, (i, w.target, targets.get(w.target))
+        assert not w.at_scale or w.at_scale[0] in pages, (i, w.at_scale)
+    # the registry itself knows no page: its records have no page fields
+    assert not {"page", "target", "shown_on", "keys", "at_scale"} & set(claims.Claim.__dataclass_fields__)
+    with pytest.raises(ValueError, match="`item` must be"):
+        cp.where(claims.Slip("x", "w", "p", "m", "y"))
+
+
+def test_one_verdict_word_for_claims_and_comparisons():
+    from pptc.core.text import verdict_lead
+    from pptc.paper import comparisons
+
+    for h in (True, False, None, "partly", "mixed", "only with the listed changes", "by construction",
+              "for the runs", "holds, but the bound is vacuous"):
+        assert claims._lead(h) == comparisons._lead(h) == verdict_lead(h), h
+    assert verdict_lead(None) == "Not decided" and verdict_lead("by construction") == "Holds by construction"
+
+
+def test_evidence_tracks_is_the_metrics_tracking_verdict(ev):
+    from pptc.sim.metrics import tracking
+
+    for n, run in RUNS.items():
+        m = ev.metrics(n)
+        # the rule Evidence.tracks had before it asked pptc.sim.metrics.tracking
+        own = bool(ev.result(n).status == "ok" and m["max_abs_e1_after_T"] is not None
+                   and m["max_abs_e1_after_T"] <= m["tolerance"])
+        assert ev.tracks(n) is own is (tracking(ev.result(n), tol=run.tolerance)[0] is True), n
 
 
 def test_check_lines_print_numbers_only_for_own_sentences():
     v = {"fig3": ps.Verdict(True, "Holds: 0.0961 and 1150."), "fig4-u0": ps.Verdict(False, "Does not hold: 13 times.")}
-    lines = claims.check_lines(v)
+    lines = cp.check_lines(v)
     assert "fig3: holds: 0.0961 1150" in lines and "fig4-u0: does not hold" in lines
 
 
@@ -279,15 +319,12 @@ def test_o2_initial(ev):
 
 def test_lemma3(ev):
     v = V(ev, "lemma3")
-    if claims.optional_module("analysis") is None:
-        assert v.holds is None
-    else:
-        assert v.holds is True and all(x["Xi_sharp"] < x["Xi_printed"] for x in v.numbers["xi"])
+    assert v.holds is True and all(x["Xi_sharp"] < x["Xi_printed"] for x in v.numbers["xi"])
 
 
 def test_lemma4(ev):
     v = V(ev, "lemma4")
-    assert v.holds is (None if claims.optional_module("analysis") is None else True)
+    assert v.holds is True
 
 
 def test_thm_rho(ev):
@@ -300,25 +337,18 @@ def test_thm_rho(ev):
 
 def test_thm_chain(ev):
     v = V(ev, "thm-chain")
-    if claims.optional_module("analysis") is None:
-        assert v.holds is None
-    else:
-        assert v.holds == "only in the corrected forms"
-        assert all(not d["corrected_failing"] for d in v.numbers.values())
-        # in sample none of Example 1's corrected rows can fail (3 identities, 20 by construction); Example 2's
-        # 6 that can are (30) at step 3 (g_3 varies) and the sums containing it, (39), (41)-(44)
-        cf = {n: d["can_fail"] for n, d in v.numbers.items() if "can_fail" in d}
-        if cf:
-            assert cf["fig3-variant"]["tests something"] == 0 and cf["fig8"]["tests something"] > 0, cf
+    assert v.holds == "only in the corrected forms"
+    assert all(not d["corrected_failing"] for d in v.numbers.values())
+    # in sample none of Example 1's corrected rows can fail (3 identities, 20 by construction); Example 2's
+    # 6 that can are (30) at step 3 (g_3 varies) and the sums containing it, (39), (41)-(44)
+    cf = {n: d["can_fail"] for n, d in v.numbers.items()}
+    assert cf["fig3-variant"]["tests something"] == 0 and cf["fig8"]["tests something"] > 0, cf
 
 
 def test_lemma1_run(ev):
     v = V(ev, "lemma1-run")
-    if claims.optional_module("analysis") is None:
-        assert v.holds is None
-    else:
-        assert v.holds == "holds, but the bound is vacuous"
-        assert all(d["bound47_over_e1"] > 1e3 for d in v.numbers.values())  # measured 2.8e8 and 9.8e9
+    assert v.holds == "holds, but the bound is vacuous"
+    assert all(d["bound47_over_e1"] > 1e3 for d in v.numbers.values())  # measured 2.8e8 and 9.8e9
 
 
 # --------------------------------------------------------------------------- Lemma 1 and Remarks
@@ -618,7 +648,7 @@ def test_unprinted_solver(ev):
     assert v.holds is True and v.numbers["rel_e1T"] < 1e-3
 
 
-@pytest.mark.parametrize("uid", [u.id for u in claims.UNPRINTED if u.page == "parameters"])
+@pytest.mark.parametrize("uid", [u.id for u in claims.UNPRINTED if cp.where(u).page == "parameters"])
 def test_unprinted_value_verdicts_are_computed(ev, uid):
     u = next(u for u in claims.UNPRINTED if u.id == uid)
     v = claims.evaluate(u, ev)

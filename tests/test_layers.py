@@ -43,18 +43,10 @@ DYNAMIC = {
     "pptc/core/notation.py": "resolve() checks the names of the NOTATION table that the problem page prints "
                              "('pptc.functions.kappa', 'pptc.scenarios.SIGMA', ...: flat names, some on floors above "
                              "core, imported only when a name is checked); phase 2 moves the table's check up",
-    "pptc/verdicts/claims.py": "optional_module(name) imports pptc.<name> for a claim's `needs` text "
-                               "('pptc.analysis.lemma3_check', ...; the flat names of pptc.FLAT_NAMES serve them): "
-                               "scaffolding from before pptc.analysis existed; phase 2 of issue 13 removes it",
 }
 
 # Rule 2: modules below present/ that still know the book, {file: why}; phase 2 of issue 13 empties this.
 BOOK_KNOWLEDGE = {
-    "pptc/verdicts/claims.py": "the registry names its test file (TEST_FILE, Claim.test), the page of each claim "
-                               "(Claim.page, shown_on=, at_scale=), scans book/*.ipynb for check targets "
-                               "(check_targets) and renders the claims page's glue and {doc} links (claims_markdown, "
-                               "misprints_markdown): ~160 places in 2400 lines, too big to move into present/ in "
-                               "phase 1 without touching the claims page's published text",
 }
 
 BOOK_TEXT = re.compile(r"\.ipynb|_toc\.yml|(?<![\w/])tests/|\btest_\w+\.py")

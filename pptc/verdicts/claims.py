@@ -24,11 +24,9 @@ verdict that can be computed without it, or none.
 from __future__ import annotations
 
 import functools
-import json
 import math
 import re
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
@@ -44,12 +42,8 @@ from ..studies.paramstudy import Verdict
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
 
 __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence", "CLAIMS", "MISPRINTS", "UNPRINTED",
-           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
-           "find_check_targets", "claims_markdown", "misprints_markdown", "unprinted_markdown", "slips_markdown",
-           "conflicts_markdown", "misprint_rows",
-           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations", "as_html"]
-
-TEST_FILE = "tests/test_claims.py"
+           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "misprint_rows",
+           "verdict_counts", "run_choices", "alpha_outside_box", "u_near_T", "run_horizons"]
 
 #: the book's one number formatter (pptc.core.text.fmt); a missing value reads "n/a" in a verdict sentence
 fmt = functools.partial(_fmt, none="n/a")
@@ -67,26 +61,15 @@ class Claim:
     about: str  # the runs or figures the verdict is about
     how: str  # how it is checked
     check: Callable | None = None  # Evidence -> Verdict
-    page: str = "claims"  # the book page whose code computes the verdict ('claims' or 'parameters')
-    target: str = ""  # the (check-...) label on that page
-    shown_on: str = ""  # the book page that shows the claim in full
-    keys: tuple = ()  # substrings of check labels on ``shown_on`` that are about this claim
     needs: str = ""  # "module.function" the full check needs
     reviewer: bool = False  # a question the paper does not raise
     words_from: str = ""  # the module whose sentence the verdict quotes (its wording is that module's)
-    at_scale: tuple = ()  # (page, glue key): the same claim measured over a sweep there (pptc.sweepstudy)
 
     def __post_init__(self):
         if self.section not in SECTIONS:
             raise ValueError(f"`section` must be one of {SECTIONS}; got section={self.section!r}.")
-        if self.page not in ("claims", "parameters"):
-            raise ValueError(f"`page` must be 'claims' or 'parameters'; got page={self.page!r}.")
         if not re.fullmatch(r"[a-z0-9-]+", self.id):
             raise ValueError(f"`id` must be lowercase letters, digits and hyphens; got id={self.id!r}.")
-
-    @property
-    def test(self) -> str:
-        return f"{TEST_FILE}::test_{self.id.replace('-', '_')}"
 
     @property
     def section_key(self) -> str:
@@ -120,8 +103,6 @@ class Unprinted:
     choice: str
     rule: str
     check: Callable | None = None  # Evidence -> Verdict (a pptc.paramstudy verdict)
-    page: str = "parameters"
-    target: str = ""
 
 
 @dataclass(frozen=True)
@@ -146,19 +127,6 @@ class DataConflict:
 
 
 SECTIONS = ("Abstract and contributions", "Theorem and proof", "Lemma 1 and Remarks 1-11", "Section IV, per figure")
-
-
-def glue_key(item_id: str) -> str:
-    """The glue key under which the page that computes a verdict stores its sentence."""
-    return "verdict_" + item_id.replace("-", "_")
-
-
-def as_html(sentence: str) -> str:
-    """A verdict sentence as an HTML fragment, for gluing: pasted with ``{glue}`` it reads as text
-    (``{glue:text}`` would set a whole sentence in bold)."""
-    import html
-
-    return f'<span class="pptc-verdict">{html.escape(sentence)}</span>'
 
 
 
@@ -1327,91 +1295,81 @@ CLAIMS = (
     Claim("abstract-intermittent", A, "Abstract; Contribution 1; Remark 1",
           "intermittent state constraints (in some time periods and not in others) are dealt with directly",
           "Fig. 3 (as printed and its variant), Fig. 8", "simulate; status, tracking after T, constraint margins",
-          _run_claim("fig3", ("fig3-variant", "fig8")), shown_on="example1", keys=("fig3", "fig8")),
+          _run_claim("fig3", ("fig3-variant", "fig8"))),
     Claim("abstract-fc", A, "Abstract; Remark 6; Section IV after Fig. 5",
           "the virtual control need not satisfy the feasibility condition: alpha_1 is not within the constraint "
           "boundaries while x_2 is (Fig. 5)", "Fig. 5 variant; Figs. 3, 4, 6 variants",
           "alpha_i and the physical request script-H_(i+1) alpha_i against x_(i+1)'s box at every constrained sample of "
-          "every run (pptc.claims.alpha_outside_box)", _v_alpha1,
-          shown_on="example1", keys=("fig5", "alpha")),
+          "every run (pptc.claims.alpha_outside_box)", _v_alpha1),
     Claim("abstract-boundaries", A, "Abstract; Contribution 1; Remarks 6, 8",
           "the tracking error no longer depends on the constraint boundaries",
           "Figs. 3, 7 (upper), 8, 10, 12 runs with every boundary times k", "bound_scale sweep against the "
-          "unconstrained run (pptc.paramstudy.bound_study)", _p("bound", "verdict_bound_independence"),
-          page="parameters", target="check-boundary-independence", reviewer=True),
+          "unconstrained run (pptc.paramstudy.bound_study)", _p("bound", "verdict_bound_independence"), reviewer=True),
     Claim("abstract-unified", A, "Abstract; Remarks 1, 9; Conclusion",
           "a unified scheme for continuous, deferred, funnel or no constraints, without altering the control structure",
           "one run per kind of constraint, both examples", "one controller class; status, tracking, margins",
-          _v_unified, shown_on="example1", keys=("unified",)),
+          _v_unified),
     Claim("abstract-settling-x0", A, "Abstract; Contribution 2; Conclusion",
           "the upper bound of the settling time does not depend on the initial state",
           "Fig. 7 lower (x_1(0) = +-5.5, +-7.5), Fig. 11 inside/outside; Example 1's sweep of 1,000 initial states",
           "settling times against T; the sweep table's failures at the printed T (pptc.sweepstudy.t_specs); the floor "
-          "of (47) from two x0 (pptc.semiglobal.bound47_x0)", _v_settling_x0, shown_on="example1", keys=("fig7",), at_scale=("sweep_T", "verdict_sweep_T")),
+          "of (47) from two x0 (pptc.semiglobal.bound47_x0)", _v_settling_x0),
     Claim("abstract-settling-params", A, "Abstract; Contribution 2",
           "the settling-time bound does not depend on the control parameters (is the settling time set by T or by c_i?)",
           "Examples 1 and 2 unconstrained, c_i in 25, 5, 1, 0.2 and T in 0.1, 1, 4, 8",
-          "grid over c_i and T (pptc.paramstudy.settling_study)", _p("settling", "verdict_settling"),
-          page="parameters", target="check-settling", reviewer=True,
-          at_scale=("sweep_gains", "verdict_sweep_gains")),
+          "grid over c_i and T (pptc.paramstudy.settling_study)", _p("settling", "verdict_settling"), reviewer=True),
     Claim("abstract-singularity", A, "Abstract; Contribution 2; Remarks 3, 11",
           "the singularity problem of scaling functions that go to infinity at T is removed",
           "every run of the proposed scheme that ends ok", "max kappa and max |u| over the runs; T/(T - t) for contrast",
-          _v_singularity, shown_on="lemma1", keys=("peak", "singular")),
+          _v_singularity),
     Claim("abstract-initial-input", A, "Abstract; Contribution 2; Remark 4",
           "the excessive initial control input of [46], [47] is removed", "Figs. 4 and 9: proposed (unconstrained) "
           "against [47], tuning by tuning and law against law over g_lower", "pptc.comparisons.verdicts and "
-          "matched_verdict", _v_initial_input, shown_on="comparisons", keys=("fig4", "fig9", "u0", "initial"),
+          "matched_verdict", _v_initial_input,
           words_from="pptc.comparisons"),
     # ---- Theorem and proof
     Claim("thm-o1", B, "Theorem, O1", "all signals of the closed loop are semi-globally bounded",
           "every run of the proposed scheme that meets the Theorem's hypotheses (pptc.semiglobal.hypotheses); "
           "fig6-case2-boxA's x0 with 42 designs", "status of each run; largest |x|, |Theta_hat|, |u|; a design search "
-          "for fig6-case2-boxA's x0 (pptc.semiglobal.search)", _v_o1, shown_on="backstepping", keys=("o1", "bounded")),
+          "for fig6-case2-boxA's x0 (pptc.semiglobal.search)", _v_o1),
     Claim("o1-proof-step", B, "Theorem, proof of O1", "from (24)-(26), alpha_i, u and Theta_hat_i are bounded, since z_i "
           "and Theta_tilde_i are", "fig6-case2-boxA (meets the hypotheses), fig3 (H_2(0) = 0)",
           "Lambda_i, alpha_i, z_i and the margin of eta_(i+1) along each run (pptc.analysis.o1_circular_step)",
-          _v_o1_proof, shown_on="backstepping", keys=("o1-circular",), reviewer=True),
+          _v_o1_proof, reviewer=True),
     Claim("thm-o2", B, "Theorem, O2", "the intermittent state constraints are not transgressed, without the FC",
           "every run that meets the Theorem's hypotheses", "constraint margins at every constrained sample; runs that "
-          "reach a boundary", _v_o2, shown_on="backstepping", keys=("o2",)),
+          "reach a boundary", _v_o2),
     Claim("thm-o3", B, "Theorem, O3", "y tracks y_d within the prescribed time",
           "every run that meets the Theorem's hypotheses and ends ok; fig6-case2-boxA's designs",
-          "max |e_1| after T against 5% of max |y_d|; settling time against T", _v_o3, shown_on="backstepping", keys=("o3",)),
+          "max |e_1| after T against 5% of max |y_d|; settling time against T", _v_o3),
     Claim("o2-initial", B, "Theorem, proof of O2", "x(0) in B_x means eta_i(0) in (-L_i(0), H_i(0))",
           "every PPTC run's constraints at t = 0; one constraint starting at t_s = 0.5",
           "S_i(0), the boundaries and x(0) of each state (pptc.claims.initial_eta_rows)", _v_o2_initial,
           reviewer=True),
     Claim("lemma3", B, "Lemma 3, (12)-(13)", "(12) and (13) hold, with Xi = p (2^(p-2) + 2)",
-          "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3,
-          shown_on="backstepping", keys=("lemma3",), needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
+          "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3, needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
     Claim("lemma4", B, "Lemma 4, (14)", "phi <= psi + (phi/gamma)^gamma ((gamma - 1)/psi)^(gamma - 1)",
-          "random draws", "pptc.analysis.lemma4_check", _v_lemma4, shown_on="backstepping", keys=("lemma4",),
+          "random draws", "pptc.analysis.lemma4_check", _v_lemma4,
           needs="pptc.analysis.lemma4_check", words_from="pptc.analysis"),
     Claim("thm-rho", B, "(43), Lemma 1", "rho of (43) is a positive constant, as Lemma 1 requires",
           "Examples 1 and 2 (fig3-variant, fig8)", "the range of kbar_j = c_j + kappa_dot/kappa (closed form); "
-          "rho along the run where pptc.analysis is importable", _v_rho, shown_on="backstepping", keys=("rho",),
+          "rho along the run where pptc.analysis is importable", _v_rho,
           needs="pptc.analysis.rho_along", reviewer=True, words_from="pptc.analysis"),
     Claim("thm-chain", B, "(28)-(44)", "the chain of inequalities (28)-(44) holds along the closed loop",
-          "fig3-variant, fig8", "each inequality at every sample (pptc.analysis.inequality_table)", _v_chain,
-          shown_on="backstepping", keys=("chain", "inequal"), needs="pptc.analysis.inequality_table", reviewer=True,
+          "fig3-variant, fig8", "each inequality at every sample (pptc.analysis.inequality_table)", _v_chain, needs="pptc.analysis.inequality_table", reviewer=True,
           words_from="pptc.analysis"),
     Claim("lemma1-run", B, "(45)-(47), Lemma 1", "Lemma 1's bound holds along a run, and (47) bounds the tracking error",
-          "fig3-variant, fig8", "V_n against (45)-(47) (pptc.analysis.lyapunov_chain)", _v_lemma1_run,
-          shown_on="backstepping", keys=("lyapunov", "bound-47"), needs="pptc.analysis.lyapunov_chain",
+          "fig3-variant, fig8", "V_n against (45)-(47) (pptc.analysis.lyapunov_chain)", _v_lemma1_run, needs="pptc.analysis.lyapunov_chain",
           reviewer=True, words_from="pptc.analysis"),
     # ---- Lemma 1 and remarks
     Claim("lemma1-bound", C, "Lemma 1", "V(t) <= eps V(0) + rho/c for t >= T", "V(t) meeting (7) with equality, "
-          "c = 0.1, 1, 25", "sympy steps of the proof; the bound on a grid of t (pptc.derivations)", _v_lemma1_bound,
-          shown_on="lemma1", keys=("lemma1-steps", "printed-fails")),
+          "c = 0.1, 1, 25", "sympy steps of the proof; the bound on a grid of t (pptc.derivations)", _v_lemma1_bound),
     Claim("lemma1-limit", C, "Lemma 1", "V(t) -> rho/c as t -> inf", "V(t) meeting (7)",
-          "a V meeting (7) that tends to 0 (pptc.derivations.lemma1_derivation)", _v_lemma1_limit,
-          shown_on="lemma1", keys=("limsup", "limit")),
+          "a V meeting (7) that tends to 0 (pptc.derivations.lemma1_derivation)", _v_lemma1_limit),
     Claim("kappa-properties", C, "(6), property 1", "kappa is nondecreasing and continuous, kappa(0) = 1/(1+eps), "
-          "kappa(T) = 1/eps", "T = 4, eps = 1e-4", "values on a grid", _v_kappa_props, shown_on="lemma1",
-          keys=("property1", "kappa")),
+          "kappa(T) = 1/eps", "T = 4, eps = 1e-4", "values on a grid", _v_kappa_props),
     Claim("remark3", C, "Remark 3", "with rho = 0, V(t) <= eps V(0) after T and then converges to 0",
-          "Lemma 1 with rho = 0", "sympy steps (pptc.derivations)", _v_remark3, shown_on="lemma1", keys=("remark3",)),
+          "Lemma 1 with rho = 0", "sympy steps (pptc.derivations)", _v_remark3),
     Claim("remark4", C, "Remark 4", "condition (7) is more relaxed than V' <= -kappa_1(t) V of [42], [43]",
           "kappa_1 = c + kappa_dot/kappa; a V meeting (7) with equality (c = 1, rho = 0.1)",
           "the implication by sympy; V' + kappa_1 V of that V, and the bound [42]'s condition would force "
@@ -1422,120 +1380,109 @@ CLAIMS = (
           reviewer=False),
     Claim("remark5", C, "Remark 5; (20)-(21)", "outside the intervals the stretched bounds -L_i/S_i, H_i/S_i go to "
           "-inf, +inf", "Fig. 3's e_1 constraint", "fall times of S_1, underflow time, H_1/S_1 along fig3-variant",
-          _v_remark5, shown_on="stretching", keys=("remark5", "stretch")),
+          _v_remark5),
     Claim("s-properties", C, "(15), properties 1-3", "S_i = 1 on the intervals, continuous, near 0 on most of the "
           "rest", "Fig. 1's data; Fig. 3's e_1 constraint", "S_i on the intervals and at their ends; the share of the "
           "rest with S_i < 0.01; one-sided derivatives at each interval end (sympy), as a note",
-          _v_s_properties, shown_on="stretching", keys=("properties", "smooth", "15"), reviewer=True),
+          _v_s_properties, reviewer=True),
     Claim("fig1-sigma", C, "(15), Fig. 1", "the smaller sigma, the faster S_i converges at the piecewise point",
           "Fig. 1: sigma = 0.01, 0.02, 0.03, intervals [2, 3], [5, 6]", "closed-form fall times to 0.01 "
-          "(pptc.derivations.stretch_fall_times)", _v_fig1_sigma, shown_on="stretching", keys=("fig1", "sigma")),
+          "(pptc.derivations.stretch_fall_times)", _v_fig1_sigma),
     Claim("eq20", C, "(20), Section III.A", "chi_i -> infinity if and only if eta_i tends to H_i or -L_i, so a bounded "
           "chi_i keeps eta_i inside", "pptc.functions.nmf: L = 1, H = 2, m = 2, S = 1, 0.5 and S = 0",
           "sympy one-sided limits; chi toward each bound; max |chi| on compact subsets inside; S = 0 "
           "(pptc.derivations.nmf_blowup)", _v_eq20),
     Claim("remark5-continuous", C, "Remark 5 (last sentence)", "the intermittent constraints are dealt with in a "
           "'continuous' way, unlike a switched system", "fig3-variant at every interval end (8, 18, 32, 42 s)",
-          "the law at one state on both sides of each end (pptc.claims.law_across)", _v_remark5_continuous,
-          shown_on="stretching", keys=("properties",), reviewer=True),
+          "the law at one state on both sides of each end (pptc.claims.law_across)", _v_remark5_continuous, reviewer=True),
     Claim("remark6-nmf", C, "Remark 6", "the designed NMF (19) contains only state variables (not the virtual "
           "controls)", "fig3-variant, fig8: 40 states each", "the law's chi against pptc.functions.nmf of the state; "
-          "chi with Theta_hat changed", _v_remark6_nmf, shown_on="stretching", keys=("inverse",)),
+          "chi with Theta_hat changed", _v_remark6_nmf),
     Claim("remark7", C, "Remark 7", "the mapping (19) has an inverse: x_i can be represented by chi_i",
-          "fig3-variant, x_2 while constrained", "round trip nmf(nmf_inverse(chi)) (pptc.derivations)", _v_remark7,
-          shown_on="stretching", keys=("remark7", "inverse")),
+          "fig3-variant, x_2 while constrained", "round trip nmf(nmf_inverse(chi)) (pptc.derivations)", _v_remark7),
     Claim("remark8", C, "Remark 8; Theorem O3", "|e_1| <= |z_1|", "every run that starts",
-          "|e_1| - |z_1| at every sample", _v_remark8, shown_on="backstepping", keys=("remark8",)),
+          "|e_1| - |z_1| at every sample", _v_remark8),
     Claim("remark9-1", C, "Remark 9(1); Section IV after Fig. 5", "with t_s = 0, t_e = inf (S_i = 1) the scheme is "
           "that of [20]", "fig6-case1-boxA and its [20] twin", "the two laws at the same states after and before T",
-          _v_remark9_1, shown_on="comparisons", keys=("ref20", "remark9")),
+          _v_remark9_1),
     Claim("remark9-2", C, "Remark 9(2)", "with t_e,k = 0 the scheme applies to unconstrained systems",
           "Fig. 7 (x_2 'unconstrained' by t_e^2 = 0)", "S_2(0) from (15) read literally; the initial check",
-          _v_remark9_2, shown_on="stretching", keys=("remark9",)),
+          _v_remark9_2),
     Claim("remark9-3", C, "Remark 9(3)", "with t_s = t_0 > 0, t_e = inf: deferred constraints",
-          "fig6-case2-deferred-boxB, fig11-outside-variant", "status, tracking, margins", _v_remark9_3,
-          shown_on="comparisons", keys=("deferred",)),
+          "fig6-case2-deferred-boxB, fig11-outside-variant", "status, tracking, margins", _v_remark9_3),
     Claim("remark9-4-funnel", C, "Remark 9(4); Section IV, Fig. 7", "funnel constraints: with t_s = t_0 > 0 the error "
           "from large initial values enters the funnel within t_0 and then satisfies it",
           "Fig. 7 lower subgraph, four initial states", "margin to the funnel after t_0 = 2 s; error after T",
-          _v_fig7_lower, shown_on="example1", keys=("fig7",)),
+          _v_fig7_lower),
     Claim("remark9-4-arbitrary", C, "Remark 9(4); Section IV, Fig. 7", "... even arbitrary bounded initial values",
           "Fig. 7 lower with x_1(0) from -15 to 30", "a ladder of x0 (pptc.paramstudy.x0_study)",
-          _p("x0", "verdict_remark9_x0"), page="parameters", target="check-x0", reviewer=False,
-          at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          _p("x0", "verdict_remark9_x0"), reviewer=False),
     Claim("remark10", C, "Remark 10", "tracking improves by increasing r_i and eps, or decreasing nu_i",
           "fig3-variant (r x eps x nu, 27 runs), fig8 (r x eps, 9 runs)", "max |e_1| after T over the grid "
-          "(pptc.paramstudy.remark10_study)", _p("remark10", "verdict_remark10"), page="parameters",
-          target="check-remark10", at_scale=("sweep_remark10", "verdict_sweep_remark10")),
+          "(pptc.paramstudy.remark10_study)", _p("remark10", "verdict_remark10")),
     Claim("remark11-u-at-t", C, "Remarks 3, 11", "the control input has a small fluctuation at the prescribed time T",
           "fig3-variant, fig4-variant (the runs of Figs. 3 and 4 that run)", "max |u| and |du/dt| around T against "
-          "later (pptc.claims.u_near_T); pptc.analysis.u_at_T where importable", _v_u_at_T, shown_on="backstepping",
-          keys=("u-at-t", "fluct", "remark11"), needs="pptc.analysis.u_at_T", reviewer=True,
+          "later (pptc.claims.u_near_T); pptc.analysis.u_at_T where importable", _v_u_at_T, needs="pptc.analysis.u_at_T", reviewer=True,
           words_from="pptc.analysis"),
     Claim("remark11-smooth", C, "Remark 11", "the designed scaling function is continuously differentiable at T",
           "(6) with exponent n = 1, 2, 3", "one-sided derivatives at T (pptc.derivations.kappa_smoothness)",
-          _v_remark11_smooth, shown_on="lemma1", keys=("smoothness",)),
+          _v_remark11_smooth),
     Claim("remark11-stf", C, "Remarks 3, 11", "in the existing PTC algorithms the STF is discontinuous at the "
           "prescribed time", "T/(T - t) of [39], [40] (the one existing STF the paper writes), against (6); T = 4",
-          "values toward T, sympy limits at T (pptc.derivations.stf_at_T)", _v_remark11_stf, shown_on="lemma1",
-          keys=("peak", "smoothness")),
+          "values toward T, sympy limits at T (pptc.derivations.stf_at_T)", _v_remark11_stf),
     Claim("asm2", C, "Assumption 2; Remark 2", "g_i is bounded away from 0 (the examples satisfy it)",
-          "Examples 1 and 2", "g_i over a box (pptc.derivations.g_range)", _v_asm2, shown_on="problem",
-          keys=("g-range", "asm2", "assumption")),
+          "Examples 1 and 2", "g_i over a box (pptc.derivations.g_range)", _v_asm2),
     # ---- Section IV
     Claim("fig3", D, "Section IV, Fig. 3", "y tracks y_d within T and the intermittent constraints are not transgressed",
-          "fig3, fig3-variant", "simulate", _run_claim("fig3", ("fig3-variant",)), shown_on="example1", keys=("fig3",)),
+          "fig3, fig3-variant", "simulate", _run_claim("fig3", ("fig3-variant",))),
     Claim("fig4-tracking", D, "Section IV, Fig. 4", "the same practical prescribed-time tracking as [47]",
           "fig4-unconstrained against fig4-ref47 and fig4-ref47-g1", "max |e_1| after T of each",
-          _from_comparison("fig4", "same practical"), shown_on="comparisons", keys=("fig4",),
+          _from_comparison("fig4", "same practical"),
           words_from="pptc.comparisons"),
     Claim("fig4-u0", D, "Section IV, Fig. 4", "the initial control input is much smaller than in [47]",
           "fig4-unconstrained against [47]; both laws over g_lower", "|u(0)|",
-          _from_comparison("fig4", "initial control input", matched=True), shown_on="comparisons", keys=("fig4",),
+          _from_comparison("fig4", "initial control input", matched=True),
           words_from="pptc.comparisons"),
     Claim("fig5", D, "Section IV, Fig. 5", "y tracks y_d within T and the full-state constraints are not transgressed",
-          "fig5, fig5-variant", "simulate", _run_claim("fig5", ("fig5-variant",)), shown_on="example1", keys=("fig5",)),
+          "fig5, fig5-variant", "simulate", _run_claim("fig5", ("fig5-variant",))),
     Claim("fig5-ref20-settling", D, "Section IV after Fig. 5", "the settling time can be set arbitrarily, while in "
           "[20] it depends on the control parameters", "Examples 1 and 2 unconstrained, against [20] (kappa = 1)",
-          "settling time of both laws over c_i (pptc.paramstudy.settling_study)", _p("settling", "verdict_ref20_settling"),
-          page="parameters", target="check-settling"),
+          "settling time of both laws over c_i (pptc.paramstudy.settling_study)", _p("settling", "verdict_ref20_settling")),
     Claim("fig6-inside", D, "Section IV, Fig. 6", "[20] works from case 1, inside the constraints",
           "fig6-case1-ref20-boxA", "status (by construction: the [20] run is the PPTC law with kappa = 1)",
-          _ref20_claim("fig6", 0), shown_on="comparisons", keys=("fig6",),
+          _ref20_claim("fig6", 0),
           words_from="pptc.comparisons"),
     Claim("fig6-outside", D, "Section IV, Fig. 6", "[20] does not work from case 2, outside",
           "fig6-case2-ref20-boxB", "initial check (by construction: refused for every controller)",
-          _ref20_claim("fig6", 1), shown_on="comparisons", keys=("fig6",),
+          _ref20_claim("fig6", 1),
           words_from="pptc.comparisons"),
     Claim("fig6-any-x0", D, "Section IV, Fig. 6", "the proposed method is applicable to any bounded initial state "
           "(case 2)", "fig6-case2-boxA (constraints from t = 0), fig6-case2-deferred-boxB", "status",
-          _ref20_claim("fig6", 2), shown_on="comparisons", keys=("fig6",),
-          words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          _ref20_claim("fig6", 2),
+          words_from="pptc.comparisons"),
     Claim("fig7-upper", D, "Section IV, Fig. 7 (upper)", "funnel constraints from t = 0 are satisfied and y tracks",
-          "fig7-upper", "simulate", _run_claim("fig7-upper", ()), shown_on="example1", keys=("fig7",)),
+          "fig7-upper", "simulate", _run_claim("fig7-upper", ())),
     Claim("fig8", D, "Section IV, Fig. 8", "y tracks y_d within T and the intermittent constraints are not transgressed",
-          "fig8 (boundaries chosen)", "simulate", _run_claim("fig8", ()), shown_on="example2", keys=("fig8",)),
+          "fig8 (boundaries chosen)", "simulate", _run_claim("fig8", ())),
     Claim("fig9-tracking", D, "Section IV, Fig. 9", "the same control performance as [47]",
           "fig9-unconstrained against fig9-ref47, fig9-ref47-g1", "max |e_1| after T",
-          _from_comparison("fig9", "same practical"), shown_on="comparisons", keys=("fig9",),
+          _from_comparison("fig9", "same practical"),
           words_from="pptc.comparisons"),
     Claim("fig9-energy", D, "Section IV, Fig. 9", "with smaller control energy consumption than [47]",
-          "fig9-unconstrained against [47]", "int u^2 dt", _from_comparison("fig9", "energy"), shown_on="comparisons",
-          keys=("fig9",), words_from="pptc.comparisons"),
+          "fig9-unconstrained against [47]", "int u^2 dt", _from_comparison("fig9", "energy"), words_from="pptc.comparisons"),
     Claim("fig10", D, "Section IV, Fig. 10", "the conventional full-state constraints are handled",
-          "fig10 (boundaries chosen)", "simulate", _run_claim("fig10", ()), shown_on="example2", keys=("fig10",)),
+          "fig10 (boundaries chosen)", "simulate", _run_claim("fig10", ())),
     Claim("fig11-inside", D, "Section IV, Fig. 11", "[20] works from inside the constraints", "fig11-inside-ref20",
-          "status (by construction: the [20] run is the PPTC law with kappa = 1)", _ref20_claim("fig11", 0), shown_on="comparisons", keys=("fig11",),
+          "status (by construction: the [20] run is the PPTC law with kappa = 1)", _ref20_claim("fig11", 0),
           words_from="pptc.comparisons"),
     Claim("fig11-outside", D, "Section IV, Fig. 11", "[20] requires the initial state inside the constraints",
           "fig11-outside-ref20", "initial check (by construction: refused for every controller)",
-          _ref20_claim("fig11", 1), shown_on="comparisons", keys=("fig11",),
+          _ref20_claim("fig11", 1),
           words_from="pptc.comparisons"),
     Claim("fig11-any-x0", D, "Section IV, Fig. 11", "the proposed method is applicable to any bounded initial state",
-          "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), shown_on="comparisons",
-          keys=("fig11",), words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), words_from="pptc.comparisons"),
     Claim("fig12", D, "Section IV, Fig. 12", "funnel constraints are handled in Example 2",
-          "fig12 (funnel of Fig. 7, chosen)", "simulate", _run_claim("fig12", ()), shown_on="example2", keys=("fig12",)),
+          "fig12 (funnel of Fig. 7, chosen)", "simulate", _run_claim("fig12", ())),
 )
 
 
@@ -1556,9 +1503,9 @@ def evaluate(item, ev: Evidence | None = None) -> Verdict:
     return item.check(ev)
 
 
-def evaluate_all(ev: Evidence, items=CLAIMS, skip_pages=()) -> dict:
-    """{id: Verdict} for every item whose verdict this page computes (``page`` not in ``skip_pages``)."""
-    return {it.id: evaluate(it, ev) for it in items if getattr(it, "page", "claims") not in skip_pages}
+def evaluate_all(ev: Evidence, items=CLAIMS, only=None) -> dict:
+    """{id: Verdict} for every item (whose id is in ``only``, when given)."""
+    return {it.id: evaluate(it, ev) for it in items if only is None or it.id in only}
 
 
 def verdict_counts(verdicts: dict) -> dict:
@@ -2036,55 +1983,52 @@ def _u_solver(ev):
     return Verdict(ok, f"{'The choice does not matter' if ok else 'The choice matters'}: fig3-variant with rtol 1e-9, "
                        f"atol 1e-11 ends {tight.status}; max |e_1| after T moves by {_below(d, 1e-6)} (relative) and |u(0)| by "
                        f"{_below(du, 1e-6)} against the default rtol 1e-6, atol 1e-8 (times $PPTC_TOL_SCALE when set; the energy and peak |u| converge to 1% with "
-                       "the sampling: tests/test_metrics_sampling.py).", {"rel_e1T": d, "rel_u0": du})
+                       "the sampling).", {"rel_e1T": d, "rel_u0": du})
 
 
 UNPRINTED = (
     Unprinted("g-lower", "g_lower (Assumption 2's bound on g_i)", "(25), every run", _choice("g_lower"),
               "the largest value on 1, 0.5, 0.2, 0.1, 0.05 whose unconstrained run ends ok and tracks within 5% "
-              "(pptc.sensitivity.choose_g_lower)", _p("g_lower", "verdict_g_lower"), target="check-g-lower"),
+              "(pptc.sensitivity.choose_g_lower)", _p("g_lower", "verdict_g_lower")),
     Unprinted("m", "m of (17)-(18)", "the mapping, every constrained run", _choice("m = "),
-              "the smallest integer with 2m > n", _p("design", "verdict_design", "m"), target="check-design-values"),
+              "the smallest integer with 2m > n", _p("design", "verdict_design", "m")),
     Unprinted("delta", "delta_i of (29), (35), (40)", "phi_i in (25)", _choice("delta_i"), "1 (no scale preferred)",
-              _p("design", "verdict_design", "delta"), target="check-design-values"),
+              _p("design", "verdict_design", "delta")),
     Unprinted("nu", "nu_i of Lemma 4", "sigma_i in (25) (acts only where p_i > 1)", _choice("delta_i"),
-              "1 (no scale preferred)", _p("design", "verdict_design", "nu"), target="check-design-values"),
+              "1 (no scale preferred)", _p("design", "verdict_design", "nu")),
     Unprinted("fuzzy-width", "fuzzy spreads iota_j of Lemma 2", "||Pi_i|| in (26), Psi_i in (25)",
               _choice("fuzzy basis"), "one spread for all rules, about the range of the inputs",
-              _p("design", "verdict_design", "fuzzy_width"), target="check-design-values"),
+              _p("design", "verdict_design", "fuzzy_width")),
     Unprinted("fuzzy-rules", "fuzzy rule count and centres of Lemma 2", "||Pi_i|| in (26), Psi_i in (25)",
               _choice("fuzzy basis"), "centres evenly on the diagonal over [-3, 3]; the count is varied, the span is not",
-              _p("design", "verdict_design", "fuzzy_rules"), target="check-design-values"),
+              _p("design", "verdict_design", "fuzzy_rules")),
     Unprinted("sigma", "sigma of (15) for Figs. 3-12", "S_i of every intermittent or deferred constraint",
-              _choice("stretching"), "the smallest value Fig. 1 shows", _p("design", "verdict_design", "sigma"),
-              target="check-design-values"),
+              _choice("stretching"), "the smallest value Fig. 1 shows", _p("design", "verdict_design", "sigma")),
     Unprinted("ex2-bounds", "Example 2's boundaries L_i, H_i", "Figs. 8-11",
               "; ".join(c for c in (_run_choice("fig8", "boundaries"), _run_choice("fig10", "boundaries"))),
               "constant, wide enough for exact tracking of y_d and for the initial transient (pptc.feasibility)",
-              _p("bound", "verdict_ex2_bounds"), target="check-boundaries"),
+              _p("bound", "verdict_ex2_bounds")),
     Unprinted("x0-fig5", "x(0) of Fig. 5", "fig5, fig5-variant", _run_choice("fig5", "x0"),
-              "Fig. 6's case 1, which the text calls inside the constraints", _p("x0", "verdict_x0", "fig5-variant"),
-              target="check-x0"),
+              "Fig. 6's case 1, which the text calls inside the constraints", _p("x0", "verdict_x0", "fig5-variant")),
     Unprinted("x0-fig7", "x(0) of Fig. 7's upper subgraph", "fig7-upper", _run_choice("fig7-upper", "x0"),
-              "inside the funnel at t = 0", _p("x0", "verdict_x0", "fig7-upper"), target="check-x0"),
+              "inside the funnel at t = 0", _p("x0", "verdict_x0", "fig7-upper")),
     Unprinted("x0-fig11", "the outside x(0) of Fig. 11", "fig11-outside, its variant and [20]",
               _run_choice("fig11-outside", "outside initial state"), "e_1(0) above H_1 = 1.5, x_2(0), x_3(0) as Example 2's",
-              _p("x0", "verdict_x0", "fig11-outside-variant"), target="check-x0"),
+              _p("x0", "verdict_x0", "fig11-outside-variant")),
     Unprinted("fig12-funnel", "Fig. 12's funnel", "fig12", _run_choice("fig12", "funnel"),
-              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds", ("fig12",)),
-              target="check-boundaries"),
+              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds", ("fig12",))),
     Unprinted("fig4-x2-bounds", "L_2, H_2 of Fig. 4", "fig4 and its variant", _run_choice("fig4", "L_2"),
-              "Example 1's, as the text does not restate them", _u_fig4_bounds, page="claims"),
+              "Example 1's, as the text does not restate them", _u_fig4_bounds),
     Unprinted("solver", "solver and sampling", "every run", _choice("solver"),
-              "tolerances at which the reported numbers converge", _u_solver, page="claims"),
+              "tolerances at which the reported numbers converge", _u_solver),
     Unprinted("horizon", "the horizon of each run", "every run", run_horizons(),
               "long enough for every constraint interval of the figure (Example 2's y_d is printed on [0, 25])",
-              _p("horizon", "verdict_horizon"), target="check-horizon"),
+              _p("horizon", "verdict_horizon")),
     Unprinted("tolerance", "the settling tolerance", "'tracks within T' in every verdict", _choice("settling"),
-              "a conventional 5% band", _p("tolerance", "verdict_tolerance"), target="check-tolerance"),
+              "a conventional 5% band", _p("tolerance", "verdict_tolerance")),
     Unprinted("ref47-gains", "[47]'s design values", "Figs. 4 and 9", _run_choice("fig4-ref47", "[47] is unconstrained"),
               "the smallest c on 1, 2, 3, 4, 5, 6, 8 that tracks within 5%; g_lower as the proposed run's, or 1",
-              _p("ref47", "verdict_ref47"), target="check-ref47"),
+              _p("ref47", "verdict_ref47")),
 )
 
 
@@ -2152,121 +2096,6 @@ DATA_CONFLICTS = (
 )
 
 
-# =========================================================================== check targets on the book's pages
-def find_check_targets(book_dir, prefix: str = "check-") -> dict:
-    """{label: page} for every ``(<prefix>...)=`` target in the Markdown cells of the book's notebooks
-    (``prefix="eq-"``: the equation targets)."""
-    target = re.compile(r"^\((" + re.escape(prefix) + r"[A-Za-z0-9_-]+)\)=\s*$", re.M)
-    out = {}
-    for path in sorted(Path(book_dir).glob("*.ipynb")):
-        try:
-            nb = json.loads(path.read_text())
-        except (OSError, ValueError):
-            continue
-        for cell in nb.get("cells", []):
-            if cell.get("cell_type") != "markdown":
-                continue
-            src = "".join(cell.get("source", ""))
-            for lab in target.findall(src):
-                out[lab] = path.stem
-    return out
-
-
-def link_equations(text: str, eq_targets: dict) -> str:
-    """``text`` with each '(N)' that has an equation target ``eq-N`` made a link to it."""
-    return re.sub(r"(?<![\w])\((\d{1,2})\)", lambda m: f"[({m.group(1)})](eq-{m.group(1)})" if f"eq-{m.group(1)}" in eq_targets
-                  else m.group(0), text)
-
-
-def _ref(label: str) -> str:
-    """A link to a check target (labels before paragraphs need an explicit title)."""
-    return f"{{ref}}`{label} <{label}>`"
-
-
-def _where(claim, targets: dict, here: str) -> str:
-    """The 'checked in' cell: the check target that computes the verdict, the page's own targets, the test."""
-    parts = []
-    page = "claims" if claim.page == "claims" else claim.page
-    if claim.target and targets.get(claim.target) == page:
-        parts.append(_ref(claim.target))
-    elif claim.page == "claims" and f"check-claims-{claim.section_key}" in targets:
-        parts.append(_ref(f"check-claims-{claim.section_key}"))
-    if claim.shown_on:
-        found = [lab for lab, pg in targets.items() if pg == claim.shown_on and any(k in lab for k in claim.keys)]
-        parts += [_ref(lab) for lab in found[:3]]
-        if not found:
-            parts.append(f"{{doc}}`{claim.shown_on}` (no check target there yet)")
-    parts.append(f"`{claim.test}`")
-    return "; ".join(parts)
-
-
-# =========================================================================== tables
-def _cell(s: str) -> str:
-    return str(s).replace("|", "\\|").replace("\n", " ")
-
-
-def _bold_lead(sentence: str) -> str:
-    """The sentence with its verdict (the words before the first colon, if short) in bold."""
-    head, sep, rest = sentence.partition(": ")
-    if sep and len(head) <= 90:
-        return f"**{head}:** {rest}"
-    return sentence
-
-
-def _verdict_cell(claim, verdicts: dict, here: str) -> str:
-    if claim.id in verdicts:
-        cell = _cell(_bold_lead(verdicts[claim.id].sentence))
-    else:
-        cell = f"*Computed on the {claim.page} page:* {{glue}}`{claim.page}.ipynb::{glue_key(claim.id)}`"
-    if claim.at_scale:
-        page, key = claim.at_scale
-        cell += f" *At scale ({{doc}}`{page}`):* {{glue}}`{page}.ipynb::{key}`"
-    return cell
-
-
-def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims",
-                    eq_targets: dict | None = None) -> str:
-    """The claims of one section as a Markdown table (verdicts computed elsewhere are glued); equation
-    numbers in the source column link to their targets where ``eq_targets`` has them."""
-    targets, eq_targets = targets or {}, eq_targets or {}
-    rows = [c for c in CLAIMS if c.section == section]
-    lines = ["| claim: where the paper says what | about | verdict | checked in |", "|---|---|---|---|"]
-    for c in rows:
-        tag = " *(reviewer)*" if c.reviewer else ""
-        lines.append(f"| `{c.id}`{tag} ({link_equations(_cell(c.source), eq_targets)}): {_cell(c.says)} | {_cell(c.about)} | "
-                     f"{_verdict_cell(c, verdicts, here)} | {_where(c, targets, here)} |")
-    return "\n".join(lines)
-
-
-def misprints_markdown(rows, eq_targets: dict | None = None) -> str:
-    eq_targets = eq_targets or {}
-    lines = ["| where (kind) | as printed | corrected | why; used in | demonstration |", "|---|---|---|---|---|"]
-    for r in rows:
-        v = r["verdict"]
-        demo = "none (the meaning is clear)" if v is None and not r["needs"] else (
-            f"waits on `{r['needs']}`" if v is None or v.holds is None else _cell(v.sentence))
-        lines.append(f"| {link_equations(_cell(r['where']), eq_targets)} ({r['kind']}) | {_cell(r['printed'])} | {_cell(r['corrected'])} | "
-                     f"{_cell(r['why'])}; `{_cell(r['in_code'])}` | {demo} |")
-    return "\n".join(lines)
-
-
-def unprinted_markdown(verdicts: dict | None = None, targets: dict | None = None, here: str = "claims") -> str:
-    """The unprinted values as a table: effects computed on this page (``verdicts``, keyed by the
-    value's id) are written out, those computed on another page are glued from it."""
-    targets, verdicts = targets or {}, verdicts or {}
-    lines = ["| value (needed in) | our choice; rule | measured effect | checked in |", "|---|---|---|---|"]
-    for u in UNPRINTED:
-        where = _ref(u.target) if u.target and targets.get(u.target) == u.page else f"{{doc}}`{u.page}`"
-        if u.page == here and u.id in verdicts:
-            eff = _cell(_bold_lead(verdicts[u.id].sentence))
-            where = f"`{TEST_FILE}::test_unprinted_{u.id.replace('-', '_')}`"
-        else:
-            eff = f"{{glue}}`{u.page}.ipynb::{glue_key('unprinted-' + u.id)}`"
-        lines.append(f"| {_cell(u.value)} ({_cell(u.needed_in)}) | {_cell(u.choice)}; rule: {_cell(u.rule)} | {eff} | "
-                     f"{where} |")
-    return "\n".join(lines)
-
-
 def run_choices() -> list:
     """Every choice a scenario run makes beyond :data:`pptc.scenarios.COMMON_CHOICES`: (choice, [runs])."""
     out = {}
@@ -2274,47 +2103,3 @@ def run_choices() -> list:
         for c in run.choices:
             out.setdefault(c, []).append(name)
     return list(out.items())
-
-
-def run_choices_markdown() -> str:
-    lines = ["| choice (the paper prints no value) | runs |", "|---|---|"]
-    for c, names in run_choices():
-        lines.append(f"| {_cell(c)} | {', '.join(names)} |")
-    return "\n".join(lines)
-
-
-def slips_markdown() -> str:
-    lines = ["| where | as printed | meant | why |", "|---|---|---|---|"]
-    for s in SLIPS:
-        lines.append(f"| {_cell(s.where)} | {_cell(s.printed)} | {_cell(s.meant)} | {_cell(s.why)} |")
-    return "\n".join(lines)
-
-
-def conflicts_markdown(verdicts: dict) -> str:
-    lines = ["| where | conflict | measured |", "|---|---|---|"]
-    for d in DATA_CONFLICTS:
-        lines.append(f"| {_cell(d.where)} | {_cell(d.conflict)} | {_cell(verdicts[d.id].sentence)} |")
-    return "\n".join(lines)
-
-
-# =========================================================================== the checked numbers
-_NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?")
-
-
-def check_lines(verdicts: dict, items=CLAIMS) -> list[str]:
-    """One line per verdict for a page's nbval-checked output: 'id: word: the numbers of its sentence'.
-
-    Numbers are those the sentence prints (3 significant digits, :func:`pptc.paramstudy.fmt`).
-    A verdict whose sentence another module words (``words_from``) prints its word only; one that
-    needs an optional module (``needs``) is left out, since it depends on that module being importable.
-    """
-    out = []
-    for it in items:
-        if it.id not in verdicts or getattr(it, "needs", ""):
-            continue
-        v = verdicts[it.id]
-        if getattr(it, "words_from", ""):
-            out.append(f"{it.id}: {v.word}")
-        else:
-            out.append(f"{it.id}: {v.word}: " + " ".join(_NUMBER.findall(v.sentence)))
-    return out
