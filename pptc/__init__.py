@@ -21,8 +21,11 @@ import importlib.abc as _abc
 import importlib.util as _util
 import sys as _sys
 
-from .core.functions import (MISPRINTS, Psi, adaptive_rate, gain_Lambda, kappa, kappa_dot, kappa_log_rate, nmf,
+from .core.functions import (Psi, adaptive_rate, gain_Lambda, kappa, kappa_dot, kappa_log_rate, nmf,
                              nmf_inverse, nmf_mu_upsilon, nmf_product, odd_exponent, phi, spow, stretch, xi_lemma3)
+from .paper.errata import law_notes as _law_notes
+from .core import functions as _functions
+MISPRINTS = _functions.MISPRINTS = _law_notes()  # the law's notes of pptc.paper.errata, where the pages cite them
 from .core.fuzzy import FuzzyBasis, basis, basis_norm2
 from .core.systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, FunctionReference, HighOrderSystem,
                            PiecewiseReference, Reference, SumOfSines, example1, example2)

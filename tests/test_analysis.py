@@ -373,8 +373,7 @@ def test_markdown_tables_escape_pipes():
     body = md.splitlines()[-1]
     assert "\\|z_1\\|" in body and body.count(" | ") == 6  # 7 cells, none split by the pipes of |z_1|
     assert body.startswith("| [(47)](eq-47) (1) |")
-    mp = A.misprints_markdown({"(x)": "a |b| c"})
-    assert mp.splitlines()[-1] == "| (x) | a \\|b\\| c |"
+    # the misprint notes' table moved to pptc.present.claimspage.notes_markdown (tests/test_errata.py)
 
 
 # --------------------------------------------------------------------------- can a row fail? (issue 12)

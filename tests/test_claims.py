@@ -62,8 +62,7 @@ def test_every_analysis_misprint_is_covered_or_a_claim():
 
     covered = {k for m in claims.MISPRINTS for k in m.covers}
     for k in an.MISPRINTS_III:
-        assert "analysis:" + k in covered or "analysis:" + k in claims.ANALYSIS_AS_CLAIMS, k
-    assert all(claims.get_claim(c) for c in claims.ANALYSIS_AS_CLAIMS.values())
+        assert "analysis:" + k in covered, k  # '(43) rho' is a note of eq43 (the claim thm-rho decides it)
 
 
 def test_equation_numbers_link_only_to_existing_targets():

@@ -1,6 +1,6 @@
 """The errata are tied to the code: every correction the library makes names its record, and back.
 
-The records are :data:`pptc.claims.MISPRINTS` (``Misprint(id, ..., in_code, ...)``). The code carries
+The records are :data:`pptc.paper.errata.MISPRINTS`, the one misprint table (``Misprint(id, ..., in_code, ...)``). The code carries
 marker comments ``# erratum: <id>[, <id> ...]`` in the function, method or class that implements a
 corrected form (a marker outside every definition stands for the module). :func:`errata_report`
 scans ``pptc/**/*.py`` and lists
@@ -23,11 +23,14 @@ from __future__ import annotations
 import ast
 import re
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
 
 import pptc
+from pptc.paper import errata
+from pptc.present import claimspage
 from pptc.verdicts import claims
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -35,7 +38,8 @@ MARKER = re.compile(r"#\s*erratum:\s*([A-Za-z0-9_\-]+(?:\s*,\s*[A-Za-z0-9_\-]+)*
 WORDS = re.compile(r"[Mm]isprint|[Cc]orrected|[Gg]arbled|\b[Aa]s printed")
 FORM_NAME = re.compile(r"""["']corrected["']""")  # the name of a reading (form="corrected"), not a correction
 IN_CODE = re.compile(r"\bpptc(?:\.[A-Za-z_][A-Za-z0-9_]*)+")
-SKIP_FILES = {"pptc/verdicts/claims.py"}  # the registry itself: its text is the errata
+SKIP_FILES = {"pptc/verdicts/claims.py", "pptc/paper/errata.py",  # the table and its checks: their text is the errata
+              "pptc/present/claimspage.py"}  # the tables of the claims page: they render the errata
 
 #: definitions (and module-level text) whose words "as printed"/"corrected" are not a correction of the paper
 NOT_A_CORRECTION = {
@@ -53,7 +57,6 @@ NOT_A_CORRECTION = {
     "pptc/present/report.py::tolerance_nudge": "'fig3 as printed': a run with the paper's data",
     "pptc/sim/simulate.py::<module>": "'fig3 as printed': a run with the paper's data",
     "pptc/paper/analysis.py::inequality_markdown": "renders rows of both readings; the rows carry the markers",
-    "pptc/paper/analysis.py::misprints_markdown": "renders MISPRINTS_III, whose entries the records cover",
     "pptc/paper/analysis.py::classify_rows": "'weaker than the corrected (45)': compares the two readings of a row",
     "pptc/paper/analysis.py::out_of_sample": "'every corrected row': the reading a row checks",
     "pptc/paper/analysis.py::out_of_sample_markdown": "'a row per corrected inequality': the reading a row checks",
@@ -131,7 +134,7 @@ def _resolve(files, dotted):
 
 def errata_report(root: Path = ROOT, records=None) -> dict:
     """The four lists of the module docstring, each of sentences naming file, definition and record."""
-    records = claims.MISPRINTS if records is None else records
+    records = errata.MISPRINTS if records is None else records
     ids = {m.id for m in records}
     files = scan(root)
     rep = {"unknown": [], "unmarked": [], "unresolved": [], "unlisted": []}
@@ -139,7 +142,7 @@ def errata_report(root: Path = ROOT, records=None) -> dict:
         for ln, mids in info["markers"].items():
             for i in mids:
                 if i not in ids:
-                    rep["unknown"].append(f"{rel}:{ln}: marker names {i!r}, which no record of pptc.claims.MISPRINTS has")
+                    rep["unknown"].append(f"{rel}:{ln}: marker names {i!r}, which no record of pptc.paper.errata.MISPRINTS has")
         if rel in SKIP_FILES:
             continue
         seen = set()
@@ -201,7 +204,7 @@ def test_every_exemption_is_still_needed():
 def test_records_in_code_name_library_objects():
     # every record but those the law does not use names at least one object the scanner can resolve
     files = scan(ROOT)
-    for m in claims.MISPRINTS:
+    for m in errata.MISPRINTS:
         names = IN_CODE.findall(m.in_code)
         if m.in_code.startswith("not used"):
             assert names == [], m.id
@@ -255,15 +258,51 @@ def test_a_removed_marker_is_reported(copy):
 def test_a_record_pointing_at_unmarked_or_missing_code_is_reported(monkeypatch):
     from dataclasses import replace
 
-    rec = replace(claims.MISPRINTS[0], id="planted", in_code="pptc.functions.spow; pptc.functions.no_such_function")
-    monkeypatch.setattr(claims, "MISPRINTS", claims.MISPRINTS + (rec,))
+    rec = replace(errata.MISPRINTS[0], id="planted", in_code="pptc.functions.spow; pptc.functions.no_such_function")
+    monkeypatch.setattr(errata, "MISPRINTS", errata.MISPRINTS + (rec,))
     rep = errata_report()
     assert any(s.startswith("planted: pptc.functions.spow") for s in rep["unmarked"]), rep["unmarked"]
     assert any("no_such_function" in s for s in rep["unresolved"]), rep["unresolved"]
     # and the markers are checked against the patched registry: dropping a record orphans its markers
-    monkeypatch.setattr(claims, "MISPRINTS", tuple(m for m in claims.MISPRINTS if m.id != "eq40"))
+    monkeypatch.setattr(errata, "MISPRINTS", tuple(m for m in errata.MISPRINTS if m.id != "eq40"))
     rep = errata_report()
     assert any("'eq40'" in s for s in rep["unknown"]), rep["unknown"]
+
+
+# --------------------------------------------------------------------------- one table (issue 13)
+def test_one_table_serves_every_list():
+    import pptc.core.functions as functions
+    from pptc.paper import analysis
+
+    # the registry's records are the table's; every list the code and the pages cite is a view of it
+    assert claims.MISPRINTS is errata.MISPRINTS and claims.SLIPS is errata.SLIPS
+    assert pptc.MISPRINTS == functions.MISPRINTS == errata.law_notes() and "(9)" in pptc.MISPRINTS
+    assert analysis.MISPRINTS_III == errata.proof_notes()
+    assert list(analysis.MISPRINTS_III)[:3] == ["(12)", "(28)", "(31), (36)"]  # the proof's own order
+    # every entry once: a key is in each list at most once, a record id is unique
+    law = [n.key for r in errata.MISPRINTS + errata.SLIPS for n in r.notes if n.law]
+    proof = [n.proof for r in errata.MISPRINTS + errata.SLIPS for n in r.notes if n.proof is not None]
+    assert len(law) == len(set(law)) == len(functions.MISPRINTS)
+    assert sorted(proof) == list(range(len(analysis.MISPRINTS_III)))
+    ids = [m.id for m in errata.MISPRINTS]
+    assert len(ids) == len(set(ids)) and set(claims.MISPRINT_CHECKS) <= set(ids)
+    assert errata.get_misprint("eq40").covers == ("(40)", "analysis:(40)")
+    with pytest.raises(ValueError, match="`misprint_id` must be one of"):
+        errata.get_misprint("eq99")
+    with pytest.raises(ValueError, match="`kind` must be"):
+        replace(errata.MISPRINTS[0], kind="other")
+
+
+def test_the_core_does_not_import_the_table():
+    for f in (ROOT / "pptc" / "core").rglob("*.py"):
+        assert "errata" not in "".join(ln for ln in f.read_text(encoding="utf-8").splitlines(True)
+                                       if ln.lstrip().startswith(("import", "from"))), f
+
+
+def test_notes_markdown_escapes_pipes():
+    mp = claimspage.notes_markdown({"(x)": "a |b| c"})
+    assert mp.splitlines()[-1] == "| (x) | a \\|b\\| c |"
+    assert claimspage.notes_markdown().splitlines()[2].startswith("| (12) |")
 
 
 # --------------------------------------------------------------------------- the records of issue 12's gaps
@@ -279,12 +318,12 @@ def test_no_registry_entry_falls_back_to_a_row_of_its_own(rows):
 
 
 def test_eq12_is_a_garble_of_our_copy():
-    m = next(m for m in claims.MISPRINTS if m.id == "eq12")
+    m = next(m for m in errata.MISPRINTS if m.id == "eq12")
     assert m.kind == "typesetting" and "our copy" in m.why
 
 
 def test_eq28_and_eq31_name_each_other():
-    rec = {m.id: m for m in claims.MISPRINTS}
+    rec = {m.id: m for m in errata.MISPRINTS}
     assert "eq31" in rec["eq28-p1"].why and "eq28-p1" in rec["eq31"].why
     assert "P/p" in rec["eq28-p1"].why and "P/p" in rec["eq31"].why
 

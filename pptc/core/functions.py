@@ -38,34 +38,13 @@ __all__ = [
     "xi_lemma3",
     "gain_Lambda",
     "adaptive_rate",
-    "MISPRINTS",
 ]
 
 # Every function of the library that implements a corrected form carries a marker comment "erratum: <id>"
-# naming its record in pptc.claims.MISPRINTS (tests/test_errata.py checks both directions); this dict's:
+# naming its record in pptc.paper.errata.MISPRINTS, the one misprint table (tests/test_errata.py checks both
+# directions); the core does not import it (pptc.functions.MISPRINTS, the law's list of notes the pages cite,
+# is attached by pptc/__init__.py). This module's:
 # erratum: eq6, eq9, lemma1-limit, lemma2, eq18, eq19, eq22-S, eq22-b12, eq22-b11, eq40, eq42, ex1-comma, ex2-P
-MISPRINTS = {
-    "(6) property 2": "kappa is C^(h-1) at t=T, not C^h: the h-th derivative of (1-t/T)^h "
-    "is h!/(-T)^h on the left and 0 on the right.",
-    "(9)": "e^{-t} should be e^{-ct}: the comparison lemma applied to (8) gives "
-    "Vbar(t) <= Vbar(0) e^{-ct} + (rho/(c eps)) (1 - e^{-ct}). (As printed it holds only for c >= 1.)",
-    "Lemma 1": "'V(t) -> rho/c' should read 'limsup V(t) <= rho/c': (10) is an upper bound.",
-    "Lemma 2": "the normalising sum runs over the m rules (sum_{i=1}^m), not to n.",
-    "(18)": "(eta_i/H_i) lacks the exponent 2m; (22) uses H_i^{2m}, so hbar_i2 = 1 - Nbar_i (eta_i/H_i)^{2m}.",
-    "(19)": "chi_i = chi_i/(hbar_i1 hbar_i2) for i >= 2 defines chi_i by itself; the numerator is x_i (nmf).",
-    "(22)": "'S_i(t) = 0 for t in [t_s, t_e]' means dS_i/dt = 0 there.",
-    "(22) b_12": "b_12 is garbled in print; differentiating chi_1 = e_1/script-H_1 gives the printed b_i2 with "
-    "x_i -> e_1 (nmf_mu_upsilon).",
-    "(22) b_i1": "b_i1's second term has Nbar_i (printed Ntilde_i), and 'v_i' is upsilon_i (nmf_mu_upsilon).",
-    "(40)": "Psi_n is printed sqrt(1+Theta_n^2)||Pi_n||^2; (29) and (35) give sqrt(1+Theta^2 ||Pi||^2). "
-    "We use the latter for every step.",
-    "(42)": "the constant from Lemma 4 is kbar_j nu_j / P_j, not nu_j / sigma_j "
-    "(sigma kbar/P z^{p+1} >= kbar/P (z^P - nu)).",
-    "Section IV, Example 1": "'f_1 = x_1 e^{-0.5 x_1} f_2 = ...' lacks a comma; read f_1 = x_1 e^{-0.5x_1}, f_2 = -3x_1 - 0.5x_2.",
-    "Section IV, Fig. 7": "'The subgraph in Fig. 8' (four initial states) is the lower subgraph of Fig. 7; Fig. 8 is Example 2.",
-    "Section IV, Example 2": "'P = 1 = S = 1' reads script-P = 1 and S = 1.",
-    "Fig. 1 caption text": "'t_s,1 = 2, t_s,1 = 3, t_s,2 = 5, t_s,2 = 6' is t_s1=2, t_e1=3, t_s2=5, t_e2=6 (the text repeats it correctly).",
-}
 
 
 # --------------------------------------------------------------------------- validation helpers

@@ -43,8 +43,9 @@ import math
 import numpy as np
 
 from ..core.controller import PPTC
-from ..core.functions import MISPRINTS, Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
+from ..core.functions import Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
 from ..core.fuzzy import basis
+from .errata import proof_notes
 from .scenarios import Run
 
 __all__ = [
@@ -70,7 +71,6 @@ __all__ = [
     "inequality_row",
     "inequality_table",
     "inequality_markdown",
-    "misprints_markdown",
     "rho_along",
     "lyapunov_chain",
     "u_at_T",
@@ -84,30 +84,8 @@ __all__ = [
 ]
 
 # erratum: eq12, eq28, eq28-p1, eq31, eq34-theta-dot, eq40, eq42, eq43, eq9, theta-tilde
-#: misprints of Section III.B beyond those of :data:`pptc.functions.MISPRINTS` (which lists (40), (42))
-MISPRINTS_III = {
-    "(12)": "our copy prints the coefficient of |psi|^{alpha+beta} as beta gamma^{-overline beta}/(alpha+beta), "
-    "a fraction whose numerator is lost; Young's inequality gives beta gamma^{-alpha/beta}/(alpha+beta), which "
-    "holds and is sharp, while the literal reading gamma^{-beta} fails (lemma3_check).",
-    "(28)": "the last term -G_1 psi_1 z_1^{P_1+1} is -G_1 psi_1 z_1^{p+1}: F_1 contains G_1 psi_1 z_1^{p_1} and "
-    "z_1^{P_1-1} z_1^{p_1} = z_1^{p+1} (P_1 - 1 + p_1 = p + 1).",
-    "(31), (36)": "the left-hand side G_i z_i^{p_i-1}(...) is G_i z_i^{P_i-1}(...), the factor of (28), (34); and (31)'s "
-    "psi_1 has the exponent (p+1)/(P_1-1), as (36) prints, not (p+1)/(p_1-1), which is undefined for p_1 = 1.",
-    "(40)": MISPRINTS["(40)"],
-    "(42)": MISPRINTS["(42)"] + " For p_j = 1, sigma_j = 1 and z_j^{P_j} = z_j^{p+1}: no constant is needed.",
-    "(43)": "the second sum is -sum kbar_j Theta_tilde_j^2/(2 r_j) (from Theta_tilde Theta_hat <= -Theta_tilde^2/2 "
-    "+ Theta^2/2); with Theta_j^2, as printed, it cancels the same sum inside rho and (44) does not follow.",
-    "(43) rho": "rho = sum(rho_j + ...) + sum kbar_j Theta_j^2/(2 r_j) contains kbar_j = c_j + kappa_dot/kappa, "
-    "which varies with t: rho is bounded but not the constant Lemma 1 asks for; (45)-(47) hold with its "
-    "supremum (rho_along).",
-    "(45)": "e^{-t} is e^{-ct}, as in (9) (Lemma 1's proof); for c >= 1 the printed form is weaker and still true.",
-    "(28), (39)": "the last term of the first line is -Theta_tilde_i dTheta_hat_i/dt / r_i; the dot is not visible in "
-    "our copy (nor the tilde in 'Let Theta_tilde_i = Theta_i - Theta_hat_i').",
-    "(28) p_1": "chi_2^{P_1} and alpha_1^{P_1} (three places) are chi_2^{p_1} and alpha_1^{p_1}: dz_1/dt of (23) "
-    "contains G_1 chi_2^{p_1}, and (30), (31) use alpha_1^{p_1}; the same P/p confusion as (31)'s z_1^{p_1-1}.",
-    "(34)": "the term -Theta_tilde_i dTheta_tilde_i/dt / r_i is -Theta_tilde_i dTheta_hat_i/dt / r_i, the "
-    "derivative of Theta_tilde_i^2/(2 r_i) into which (26) is substituted.",
-}
+MISPRINTS_III = proof_notes()
+"""{key: note} of the misprints of Section III.B (the proof's list of pptc.paper.errata, in its order)."""
 
 FIT_METHODS = ("lsq", "zero", "minimax", "minnorm")
 HOLD_RTOL = 1e4 * np.finfo(float).eps  # rounding allowance, relative to the magnitude of every term summed
@@ -1327,13 +1305,6 @@ def inequality_markdown(rows, caption: str = "") -> str:
                      + (f"{rw['can_fail']}: {_cell(rw['can_fail_reason'])} |" if "can_fail" in rw else "|"))
     cap = f"{caption}\n\n" if caption else ""
     return cap + head + "\n".join(lines) + "\n"
-
-
-def misprints_markdown(misprints: dict | None = None) -> str:
-    """:data:`MISPRINTS_III` (or another {where: what} dict) as a two-column Markdown table."""
-    items = (MISPRINTS_III if misprints is None else misprints).items()
-    return "| where | as printed, corrected, and why |\n|---|---|\n" + "\n".join(
-        f"| {_cell(k)} | {_cell(v)} |" for k, v in items) + "\n"
 
 
 # --------------------------------------------------------------------------- rho of (43), the chain (44)-(47)

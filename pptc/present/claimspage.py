@@ -8,7 +8,7 @@ The registry (:mod:`pptc.verdicts.claims`) knows the paper's claims and their ch
 * :func:`test_node` -- the test of each claim in tests/test_claims.py;
 * :func:`find_check_targets` -- the ``(check-...)=`` and ``(eq-...)=`` targets of the book's pages;
 * :func:`glue_key`, :func:`as_html` and the Markdown/MyST tables (:func:`claims_markdown`,
-  :func:`misprints_markdown`, :func:`unprinted_markdown`, :func:`slips_markdown`, :func:`conflicts_markdown`,
+  :func:`misprints_markdown` (and :func:`notes_markdown`, the proof's list of notes), :func:`unprinted_markdown`, :func:`slips_markdown`, :func:`conflicts_markdown`,
   :func:`run_choices_markdown`) and the nbval lines (:func:`check_lines`).
 """
 from __future__ import annotations
@@ -22,6 +22,7 @@ from ..verdicts.claims import CLAIMS, DATA_CONFLICTS, SLIPS, UNPRINTED, run_choi
 
 __all__ = ["Where", "CLAIM_PAGES", "UNPRINTED_PAGES", "PAGES", "TEST_FILE", "where", "computed_on", "test_node",
            "glue_key", "as_html", "find_check_targets", "link_equations", "claims_markdown", "misprints_markdown",
+           "notes_markdown",
            "unprinted_markdown", "run_choices_markdown", "slips_markdown", "conflicts_markdown", "check_lines"]
 
 TEST_FILE = "tests/test_claims.py"
@@ -268,6 +269,16 @@ def misprints_markdown(rows, eq_targets: dict | None = None) -> str:
         lines.append(f"| {link_equations(_cell(r['where']), eq_targets)} ({r['kind']}) | {_cell(r['printed'])} | {_cell(r['corrected'])} | "
                      f"{_cell(r['why'])}; `{_cell(r['in_code'])}` | {demo} |")
     return "\n".join(lines)
+
+
+def notes_markdown(notes: dict | None = None) -> str:
+    """A list of misprint notes ({key: note}; by default the proof's list, :func:`pptc.paper.errata.proof_notes`)
+    as a two-column Markdown table (the backstepping page's)."""
+    from ..paper.errata import proof_notes
+
+    items = (proof_notes() if notes is None else notes).items()
+    return "| where | as printed, corrected, and why |\n|---|---|\n" + "\n".join(
+        f"| {_cell(k)} | {_cell(v)} |" for k, v in items) + "\n"
 
 
 def unprinted_markdown(verdicts: dict | None = None, targets: dict | None = None, here: str = "claims") -> str:

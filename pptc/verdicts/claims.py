@@ -7,19 +7,19 @@ how that is checked:
   each Remark, Section IV per figure, the comparisons) and the questions a careful reviewer
   raises (Lemma 1 along a run, the Lyapunov chain, whether rho is a constant, alpha_1 leaving
   the box, u at T, settling set by T or by c_i, independence of the boundaries, Fig. 1's sigma);
-* :data:`MISPRINTS` -- every misprint: the equation, as printed, corrected, why, where the code
-  uses the corrected form, and a computed demonstration where one exists; it covers every entry
-  of :data:`pptc.functions.MISPRINTS` (entries added there later appear as rows of their own);
+* :data:`MISPRINTS` -- every misprint (the one table, :data:`pptc.paper.errata.MISPRINTS`: the equation, as
+  printed, corrected, why, where the code uses the corrected form), with its computed demonstration where one
+  exists (:data:`MISPRINT_CHECKS`, by record id);
 * :data:`UNPRINTED` -- every value the paper leaves out: the choice, the rule, the measured
   effect (a verdict of :mod:`pptc.paramstudy`, computed on the book's parameters page);
-* :data:`SLIPS` and :data:`DATA_CONFLICTS` -- figure-numbering and text slips, and printed data
-  that contradict each other or the paper's own assumptions.
+* :data:`SLIPS` (:data:`pptc.paper.errata.SLIPS`) and :data:`DATA_CONFLICTS` -- figure-numbering and text
+  slips, and printed data that contradict each other or the paper's own assumptions.
 
 A verdict is a :class:`pptc.paramstudy.Verdict` (holds: True, False, a qualifier, or None for
-"not decided here"; a sentence with its numbers). It is computed by library calls from an
-:class:`Evidence`, which simulates each scenario run once and memoises the rest. Where a full
-check needs a module that is not importable (yet), the row says which (``needs``) and gives the
-verdict that can be computed without it, or none.
+"not decided"; a sentence with its numbers). It is computed by library calls from an
+:class:`Evidence`, which simulates each scenario run once and memoises the rest; ``needs`` names the
+function of another module a check relies on. Which page shows a claim, and the page's tables, are
+:mod:`pptc.present.claimspage`'s.
 """
 from __future__ import annotations
 
@@ -32,17 +32,17 @@ from typing import Callable
 import numpy as np
 
 from ..studies import paramstudy as ps
-from ..core.functions import MISPRINTS as FUNCTION_MISPRINTS
 from ..core.functions import kappa
 from ..core.text import fmt_known, verdict_lead
 from ..core.text import fmt as _fmt
 from ..paper import analysis as an
+from ..paper.errata import MISPRINTS, SLIPS, Misprint, Slip
 from ..sim.metrics import compute_metrics, tracking
 from ..studies.paramstudy import Verdict
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
 
 __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence", "CLAIMS", "MISPRINTS", "UNPRINTED",
-           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "misprint_rows",
+           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "MISPRINT_CHECKS", "get_claim", "evaluate", "evaluate_all", "misprint_rows",
            "verdict_counts", "run_choices", "alpha_outside_box", "u_near_T", "run_horizons"]
 
 #: the book's one number formatter (pptc.core.text.fmt); a missing value reads "n/a" in a verdict sentence
@@ -78,22 +78,6 @@ class Claim:
 
 
 @dataclass(frozen=True)
-class Misprint:
-    """A misprint: where, as printed, corrected, why, where the code uses the corrected form."""
-
-    id: str
-    where: str
-    printed: str
-    corrected: str
-    why: str
-    in_code: str = "not used by the law"  # the library function that uses the corrected form
-    kind: str = "misprint"  # 'misprint' (the mathematics is wrong) or 'typesetting' (garbled, the meaning is clear)
-    check: Callable | None = None  # Evidence -> Verdict: a computed demonstration
-    covers: tuple = ()  # keys of pptc.functions.MISPRINTS this entry covers
-    needs: str = ""
-
-
-@dataclass(frozen=True)
 class Unprinted:
     """A value the paper needs but does not print: our choice, its rule, its measured effect."""
 
@@ -103,17 +87,6 @@ class Unprinted:
     choice: str
     rule: str
     check: Callable | None = None  # Evidence -> Verdict (a pptc.paramstudy verdict)
-
-
-@dataclass(frozen=True)
-class Slip:
-    """A figure-numbering or text slip: as printed, and what is meant."""
-
-    id: str
-    where: str
-    printed: str
-    meant: str
-    why: str
 
 
 @dataclass(frozen=True)
@@ -1788,164 +1761,42 @@ def _m_o1(ev):
                     "rounding": rnd, "runs": runs, "max_e1_minus_z1": worst})
 
 
-MISPRINTS = (
-    Misprint("eq2", "(2)", "y_d - L_1(t) < x_1 < y_d + H_1(t) - L_i(t) < x_i < H_i(t) for all t in [t^i_s,j, t^i_e,j]",
-             "y_d - L_1 < x_1 < y_d + H_1 on the intervals of x_1, and -L_i < x_i < H_i on the intervals of x_i, "
-             "i = 2..n", "two chains run together; Remark 1 states one constraint per state and interval",
-             "pptc.constraints.StateConstraint (one per state; the first constrains e_1)", "typesetting"),
-    Misprint("eq6", "(6) property 2; Remark 3", "kappa is C^n on [0, inf)", "kappa is C^(n-1) at T (C^inf elsewhere)",
-             "the n-th derivative of (1 - t/T)^n is n!/(-T)^n on the left of T and 0 on the right",
-             "pptc.functions.kappa (the value is unaffected)", check=_m_kappa, covers=("(6) property 2",)),
-    Misprint("eq8", "(8)", "Vbar(t) <= -c Vbar(t) + kappa(t) rho", "dVbar/dt <= -c Vbar + kappa rho",
-             "differentiating Vbar = kappa V and using (7)", "pptc.derivations.lemma1_derivation", "typesetting",
-             check=_m_step("8", "Corrected form holds")),
-    Misprint("eq9", "(9), (10), (45)", "... V(0) e^(-t) ...", "... V(0) e^(-ct) ...",
-             "the comparison lemma applied to (8) gives e^(-ct); as printed the bound holds only for c >= 1",
-             "pptc.derivations.Lemma1Case; pptc.analysis.lyapunov_chain", check=_m_lemma1_9, covers=("(9)", "analysis:(45)")),
-    Misprint("lemma1-limit", "Lemma 1; (10)", "V(t) -> rho/c as t -> inf", "limsup V(t) <= rho/c",
-             "(10) is an upper bound; a V meeting (7) can tend to 0", "pptc.derivations.lemma1_derivation",
-             check=_m_step("counterexample", "A V meeting (7) tends to 0"), covers=("Lemma 1",)),
-    Misprint("lemma2", "Lemma 2", "Pi(Z) = [Pi_1, ..., Pi_m]^T / sum_{i=1}^n Pi_i, m in R^+",
-             "... / sum_{i=1}^m Pi_i, m a positive integer (the number of rules)",
-             "the basis is normalised over its m rules; n is the system order (and m also names (17)'s exponent)",
-             "pptc.fuzzy.basis", check=_m_fuzzy, covers=("Lemma 2",)),
-    Misprint("eq12", "(12), Lemma 3", "beta gamma^(-overline beta)/(alpha + beta) |psi|^(alpha+beta)",
-             "beta gamma^(-alpha/beta)/(alpha + beta) |psi|^(alpha+beta)",
-             "a garble of our copy of the text, not the authors' misprint: the stacked exponent alpha/beta lost its "
-             "numerator alpha in the extraction, leaving an overlined beta; weighted Young's inequality gives "
-             "gamma^(-alpha/beta), and the literal readings gamma^(-beta), gamma^(-1/beta) are false",
-             "pptc.analysis.lemma3_check (the law does not use (12))", "typesetting", check=_m_lemma3,
-             needs="pptc.analysis.lemma3_check",
-             covers=("analysis:(12)",)),
-    Misprint("eq18", "(18)", "hbar_i2 = -Nbar_i (eta_i/H_i) + 1", "hbar_i2 = -Nbar_i (eta_i/H_i)^(2m) + 1",
-             "(22) uses H_i^(2m); as printed the product is not C^n at eta = 0", "pptc.functions.nmf",
-             check=_m_18, covers=("(18)",)),
-    Misprint("eq19", "(19)", "chi_i = chi_i / (hbar_i1 hbar_i2), i = 2..n", "chi_i = x_i / (hbar_i1 hbar_i2)",
-             "as printed chi_i is defined by itself; (16) builds eta_i from x_i, and O1's proof uses x_i = chi_i hbar hbar",
-             "pptc.functions.nmf (corrected silently until now)", "typesetting", covers=("(19)",),
-             check=_m_nmf("mu", "Corrected form holds: differentiating x_i/script-H_i gives the printed mu_i")),
-    Misprint("eq22-b12", "(22), b_12", "(garbled: 'e_1 S_1 L_1 - eta_1 L_1, ..., e_1 S_1 H_1 - eta_1 H_1' with "
-             "U_12 - U_11 ... placeholders)", "b_12 = ((e_1 Sdot_1 L_1 - eta_1 Ldot_1)/L_1^(2m+1) N_1 + "
-             "(e_1 Sdot_1 H_1 - eta_1 Hdot_1)/H_1^(2m+1) Nbar_1) e_1",
-             "b_i2 of the next line with x_i -> e_1, as the derivative of chi_1 = e_1/script-H_1 requires",
-             "pptc.functions.nmf_mu_upsilon (corrected silently until now)", "typesetting", check=_m_b12,
-             covers=("(22) b_12",)),
-    Misprint("eq22-S", "(22)", "with S_i(t) = 0 for t in [t_s,j, t_e,j]", "with dS_i/dt = 0 there (S_i = 1)",
-             "S_i = 1 on the intervals by (15)", "pptc.functions.stretch", "typesetting", covers=("(22)",)),
-    Misprint("theta-tilde", "below (23); (28), (39)", "Let Theta_hat_i = Theta_i - Theta_hat_i; -Theta_tilde_1 Theta_hat_1/r_1",
-             "Theta_tilde_i = Theta_i - Theta_hat_i; -Theta_tilde_1 (dTheta_hat_1/dt)/r_1",
-             "the estimation error needs its own symbol; the derivative of (27) brings dTheta_hat/dt",
-             "pptc.analysis.refit (dV_i/dt); pptc.analysis.inequality_table", "typesetting",
-             covers=("analysis:(28), (39)",)),
-    Misprint("eq21", "(21)", "-L_i(t)/F_i(t) < x_i < H_i(t)/F_i(t) (and for e_1)", "-L_i(t)/S_i(t) < x_i < "
-             "H_i(t)/S_i(t) (and for e_1), S_i the stretching function (15)",
-             "(21) divides (20) by S_i of (16); F_i is the unknown function of (28) and (34), not a function of t alone",
-             "pptc.derivations.stretched_bounds", "typesetting", check=_m_21),
-    Misprint("eq25-sigma", "(25)", "sigma_i = ((p_i - 1)/P_i v_i)^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i)",
-             "sigma_i = ((p_i - 1)/(P_i nu_i))^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i), and sigma_i = 1 for p_i = 1",
-             "Lemma 4 (14) with phi = z^(P_i), psi = nu_i, gamma = (p+1)/P_i gives z^(P_i) <= nu_i + sigma_i z^(p+1) "
-             "with this sigma_i (equality at the tangent point); the flat '(p_i - 1)/P_i v_i' reads (p_i - 1) nu_i/P_i, "
-             "which fails for nu_i < 1 (it agrees at nu_i = 1, the value of both examples); v_i is the nu_i of (42)",
-             "pptc.controller.lemma4_sigma", check=_m_25),
-    Misprint("eq28-p1", "(28)", "G_1 z_1^(P_1-1) chi_2^(P_1); G_1 z_1^(P_1-1) (chi_2^(P_1) - alpha_1^(P_1)); "
-             "G_1 z_1^(P_1-1) alpha_1^(P_1)", "chi_2^(p_1) and alpha_1^(p_1) in all three places, as (23) "
-             "(G_1 chi_2^(p_1)), (30) and (31) have them", "dz_1/dt of (23) contains G_1 chi_2^(p_1); the printed "
-             "P_1 = p - p_1 + 2 is another number (4 for fig3-variant, 2 for fig8, p_1 = 1). The same P/p "
-             "confusion as (31)'s z_1^(p_1-1) for z_1^(P_1-1) (eq31), in the other direction",
-             "pptc.analysis.inequality_table (the (28) row)", check=_m_28_p1, needs="pptc.analysis.step_terms",
-             covers=("analysis:(28) p_1",)),
-    Misprint("eq34-theta-dot", "(34)", "... - Theta_tilde_i (dTheta_tilde_i/dt)/r_i ...",
-             "... - Theta_tilde_i (dTheta_hat_i/dt)/r_i ...", "d/dt Theta_tilde_i^2/(2 r_i) = Theta_tilde_i "
-             "(dTheta_tilde_i/dt)/r_i = -Theta_tilde_i (dTheta_hat_i/dt)/r_i: with the printed factor the minus sign "
-             "makes the term the negative of the derivative, and (26)'s dTheta_hat_i/dt cannot be substituted",
-             "pptc.analysis.inequality_table (the (34) row)", check=_m_34, needs="pptc.analysis.step_terms",
-             covers=("analysis:(34)",)),
-    Misprint("eq28", "(28)", "... - G_1 psi_1 z_1^(P_1+1)", "... - G_1 psi_1 z_1^(p+1)",
-             "F_1 contains G_1 psi_1 z_1^(p_1), and z_1^(P_1-1) z_1^(p_1) = z_1^(p+1)",
-             "pptc.analysis.inequality_table (the (28) row)",
-             check=_m_analysis_row("(28)", "corrected"), needs="pptc.analysis.inequality_table", covers=("analysis:(28)",)),
-    Misprint("eq31", "(31), (36)", "G_i z_i^(p_i-1) (chi_(i+1)^(p_i) - alpha_i^(p_i)) <= ...; in (31), psi_1 with "
-             "Xi_1^((p+1)/(p_1-1))", "G_i z_i^(P_i-1) (...) <= ...; psi_1 with Xi_1^((p+1)/(P_1-1)), as (36) prints",
-             "the factor of (28) and (34) is z_i^(P_i-1); (p+1)/(p_1-1) is undefined for p_1 = 1. The same P/p "
-             "confusion as (28)'s chi_2^(P_1) for chi_2^(p_1) (eq28-p1), in the other direction",
-             "pptc.analysis.step_terms (psi_i); pptc.analysis.inequality_table", check=_m_analysis_row("(31)"),
-             needs="pptc.analysis.inequality_table", covers=("analysis:(31), (36)",)),
-    Misprint("eq35", "(35)", "||Pi_i(script-Z_i)||^2", "||Pi_i(Z_i)||^2", "script-Z_i names the rule centres of "
-             "Lemma 2; the input is Z_i", "pptc.controller.PPTC.law", "typesetting"),
-    Misprint("eq37", "(37)", "sum_{j=1}^{l}", "sum_{j=1}^{i}", "l is not defined; Step i sums over its i steps",
-             "pptc.analysis.inequality_table (the (32)/(37) rows)", "typesetting"),
-    Misprint("eq40", "(40)", "Psi_n = sqrt(1 + Theta_hat_n^2) ||Pi_n||^2/(4 a_n) + a_n",
-             "Psi_n = sqrt(1 + Theta_hat_n^2 ||Pi_n||^2)/(4 a_n) + a_n", "as in (29) and (35)", "pptc.functions.Psi",
-             covers=("(40)", "analysis:(40)")),
-    Misprint("eq42", "(42), (43)", "constant sum_j (rho_j + nu_i/sigma_j)", "sum_j (rho_j + kbar_j nu_j/P_j)",
-             "from Lemma 4, -sigma kbar/P z^(p+1) <= -kbar/P z^P + kbar nu/P (and the index i is j)",
-             "pptc.analysis.rho_along", check=_m_42, covers=("(42)", "analysis:(42)")),
-    Misprint("eq43", "(43)", "... - sum_j kbar_j Theta_j^2/(2 r_j) + rho", "... - sum_j kbar_j Theta_tilde_j^2/(2 r_j) + rho",
-             "from Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2; with Theta_j it cancels the same sum inside "
-             "rho and (44) does not follow", "pptc.analysis.inequality_table", check=_m_analysis_row("(43)"),
-             needs="pptc.analysis.inequality_table", covers=("analysis:(43)",)),
-    Misprint("o1-bound", "Theorem, proofs of O1 and O3", "0 < hbar_i1 hbar_i2 < 1 ... so |e_1| <= |z_1|",
-             "0 < hbar_i1 hbar_i2 <= 1 (= 1 exactly where eta_i = 0, in particular wherever S_i = 0), so |e_1| <= "
-             "|z_1| with equality there", "hbar_i1 hbar_i2 = 1 - (eta_i/B_i)^(2m) by (17)-(18): 1 at eta_i = 0, which "
-             "holds for every x_i where S_i = 0 (a state without constraint; in the computation also where S_i "
-             "underflows between intervals); the strict bound would make |e_1| < |z_1| for e_1 != 0, false there",
-             "pptc.functions.nmf_product (in (0, 1])", check=_m_o1),
-    Misprint("eq17-m", "(17)", "where 2m > n, m in z^+", "2m > n, m a positive integer (Z^+)",
-             "the exponent 2m of (17)-(18) is an even integer; z is not a set", "pptc.functions.nmf (m validated as "
-             "a positive integer)", "typesetting"),
-    Misprint("o1-theta", "Theorem, proof of O1", "from the expression of V_n, z_i and Theta_i are bounded",
-             "z_i and Theta_tilde_i are bounded", "Theta_i = ||Upsilon_i||^2 is a constant; V_n bounds Theta_tilde_i, "
-             "and with it Theta_hat_i = Theta_i - Theta_tilde_i", kind="typesetting"),
-    Misprint("eq22-b11", "(22)", "b_i1 = N_i/L_i^(2m) + Ntilde_i/H_i^(2m); v_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
-             "b_i1 = N_i/L_i^(2m) + Nbar_i/H_i^(2m); upsilon_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
-             "Nbar_i = 1 - N_i of (18) selects the H_i branch (Ntilde is not defined); v_i is the upsilon_i of the "
-             "line above", "pptc.functions.nmf_mu_upsilon", "typesetting", covers=("(22) b_i1",),
-             check=_m_nmf("mu", "Corrected form holds: on each branch, differentiating x_i/script-H_i gives mu_i with "
-                          "b_i1 = 1/B_i^(2m), that is N_i/L_i^(2m) + Nbar_i/H_i^(2m)")),
-    Misprint("remark4", "Remark 4", "V < V - kappa_1(t) V", "dV/dt <= -kappa_1(t) V", "the condition of [42], [43] "
-             "as the Introduction states it", kind="typesetting"),
-    Misprint("remark4-47", "Introduction; Remark 4", "dV/dt <= (pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho (for [46], [47])",
-             "dV/dt <= -(pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho", "without the minus sign the condition lets V grow "
-             "and proves nothing; [47]'s practical prescribed-time stability needs the decrease",
-             "pptc.baselines.ref47 (its gains are derived from the condition with the minus sign)"),
-    Misprint("ex1-comma", "Section IV, Example 1", "f_1(x_1) = x_1 e^(-0.5 x_1) f_2(x_2) = -3x_1 - 0.5x_2",
-             "f_1 = x_1 e^(-0.5 x_1), f_2 = -3 x_1 - 0.5 x_2", "a missing comma", "pptc.systems.example1",
-             "typesetting", covers=("Section IV, Example 1",)),
-    Misprint("fig5-L2", "Section IV, Fig. 5", "H_1 = 2.5 + 0.1 sin t, L_2 = 0.1 sin t 1 + 0.2 sin(5 + t)",
-             "L_2 = 1 + 0.2 sin(5 + t)", "a fragment of H_1 repeated; Example 1's L_2", "pptc.scenarios (L2)",
-             "typesetting"),
-    Misprint("fig4-x0", "Section IV, Fig. 4", "x_2 = [1, 1.2]^T", "x_2(0) = [1, 1.2]^T", "an initial state",
-             "pptc.scenarios (fig4 x0)", "typesetting"),
-    Misprint("ex2-P", "Section IV, Example 2", "E = 10, P = 1 = S = 1", "script-P = 1, S = 1",
-             "two parameters run together", "pptc.systems.example2", "typesetting", covers=("Section IV, Example 2",)),
-)
+#: the computed demonstration of a misprint of pptc.paper.errata.MISPRINTS: {record id: Evidence -> Verdict}
+MISPRINT_CHECKS = {
+    'eq6': _m_kappa,
+    'eq8': _m_step("8", "Corrected form holds"),
+    'eq9': _m_lemma1_9,
+    'lemma1-limit': _m_step("counterexample", "A V meeting (7) tends to 0"),
+    'lemma2': _m_fuzzy,
+    'eq12': _m_lemma3,
+    'eq18': _m_18,
+    'eq19': _m_nmf("mu", "Corrected form holds: differentiating x_i/script-H_i gives the printed mu_i"),
+    'eq22-b12': _m_b12,
+    'eq21': _m_21,
+    'eq25-sigma': _m_25,
+    'eq28-p1': _m_28_p1,
+    'eq34-theta-dot': _m_34,
+    'eq28': _m_analysis_row("(28)", "corrected"),
+    'eq31': _m_analysis_row("(31)"),
+    'eq42': _m_42,
+    'eq43': _m_analysis_row("(43)"),
+    'o1-bound': _m_o1,
+    'eq22-b11': _m_nmf("mu", "Corrected form holds: on each branch, differentiating x_i/script-H_i gives mu_i with "
+                          "b_i1 = 1/B_i^(2m), that is N_i/L_i^(2m) + Nbar_i/H_i^(2m)"),
+}
 
 
 def misprint_rows(ev: Evidence | None = None) -> list[dict]:
-    """Every misprint as a row (with its computed demonstration), plus every entry of
-    :data:`pptc.functions.MISPRINTS` that no entry here covers, as a row of its own."""
+    """Every misprint of :data:`pptc.paper.errata.MISPRINTS` as a row, with its computed demonstration
+    (:data:`MISPRINT_CHECKS`) where it has one."""
     ev = Evidence() if ev is None else ev
-    covered = {k for m in MISPRINTS for k in m.covers}
-    slipped = {"Section IV, Fig. 7", "Fig. 1 caption text"}  # figure-numbering slips: in SLIPS
     rows = []
     for m in MISPRINTS:
-        v = m.check(ev) if m.check is not None else None
+        check = MISPRINT_CHECKS.get(m.id)
+        v = check(ev) if check is not None else None
         rows.append({"id": m.id, "where": m.where, "printed": m.printed, "corrected": m.corrected, "why": m.why,
                      "in_code": m.in_code, "kind": m.kind, "verdict": v, "needs": m.needs})
-    sources = [("functions", "", FUNCTION_MISPRINTS), ("analysis", "analysis:", an.MISPRINTS_III)]
-    for mod, prefix, table in sources:
-        for k, text in table.items():
-            if prefix + k in covered or k in slipped or prefix + k in ANALYSIS_AS_CLAIMS:
-                continue
-            rows.append({"id": f"{mod}-" + re.sub(r"[^a-z0-9]+", "-", k.lower()).strip("-"), "where": k,
-                         "printed": "see the reason", "corrected": "see the reason", "why": text,
-                         "in_code": f"pptc.{mod} (MISPRINTS{'_III' if mod == 'analysis' else ''})", "kind": "misprint",
-                         "verdict": None, "needs": ""})
     return rows
-
-
-#: entries of pptc.analysis.MISPRINTS_III that are claims of this registry rather than misprints
-ANALYSIS_AS_CLAIMS = {"analysis:(43) rho": "thm-rho"}
 
 
 # =========================================================================== unprinted values
@@ -2033,22 +1884,6 @@ UNPRINTED = (
 
 
 # =========================================================================== slips and conflicts
-SLIPS = (
-    Slip("fig8-for-fig7", "Section IV, before Remark 11", "The subgraph in Fig. 8 shows the simulation result under "
-         "four initial conditions", "the lower subgraph of Fig. 7", "Fig. 8 is Example 2; the four initial states are "
-         "Fig. 7's deferred funnel (also in pptc.functions.MISPRINTS, 'Section IV, Fig. 7')"),
-    Slip("fig1-ts", "Section III.A, after (15)", "t^i_s,1 = 2, t^i_s,1 = 3, t^i_s,2 = 5, t^i_s,2 = 6",
-         "t^i_s,1 = 2, t^i_e,1 = 3, t^i_s,2 = 5, t^i_e,2 = 6", "the second and fourth are interval ends (our copy "
-         "repeats the line correctly)"),
-    Slip("fig1-caption", "Fig. 1 caption", "sigma^i = 0.01, 0.02.0.03", "sigma^i = 0.01, 0.02, 0.03",
-         "a period for a comma"),
-    Slip("figs10-12", "Section IV, Example 2", "Figs. 10 and 12 ... full-state constraints and funnel constraints and "
-         "funnel constraints", "... full-state constraints and funnel constraints", "a repeated phrase"),
-    Slip("fig4-para", "Section IV, Fig. 4", "the Fig. 4 paragraph is interleaved with the sentences after Fig. 5 "
-         "('superiority of the in [20]. Furthermore, ...')", "two paragraphs", "the two-column layout of our copy"),
-)
-
-
 def _c_h2(ev):
     names = ("fig4", "fig5", "fig6-case1", "fig6-case2")
     msgs = {n: ev.result(n).status for n in names}
