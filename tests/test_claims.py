@@ -124,8 +124,10 @@ def test_one_verdict_word_for_claims_and_comparisons():
 
     for h in (True, False, None, "partly", "mixed", "only with the listed changes", "by construction",
               "for the runs", "holds, but the bound is vacuous"):
-        assert claims._lead(h) == comparisons._lead(h) == verdict_lead(h), h
+        assert comparisons._lead(h) == verdict_lead(h), h
     assert verdict_lead(None) == "Not decided" and verdict_lead("by construction") == "Holds by construction"
+    assert verdict_lead("partly") == "Holds in part" and verdict_lead("mixed") == "Mixed"
+    assert not hasattr(claims, "_lead")  # the registry words its verdicts with verdict_lead itself
 
 
 def test_evidence_tracks_is_the_metrics_tracking_verdict(ev):

@@ -54,7 +54,7 @@ fmt = functools.partial(_fmt, none="n/a")
 class Claim:
     """One checkable claim of the paper, or a question a reviewer raises about it."""
 
-    id: str  # short name, also the glue key's stem and the test's name
+    id: str  # short name: lowercase letters, digits and hyphens
     section: str  # one of SECTIONS
     source: str  # where the paper says it
     says: str  # what it says (its words where possible)
@@ -188,11 +188,6 @@ def _below(v, bound) -> str:
     return fmt(v)
 
 
-def _lead(holds) -> str:
-    """The verdict word (one wording for the book: :func:`pptc.core.text.verdict_lead`)."""
-    return verdict_lead(holds)
-
-
 def _margins_ok(ev, name):
     m = ev.metrics(name)
     return all(v is None or v > 0 for v in m["min_margin"])
@@ -215,7 +210,7 @@ def _run_claim(printed, variants):
             holds = False
         chosen = [n for n in names if any("not printed" in c for c in RUNS[n].choices)]
         note = f" Chosen values (unprinted) in {', '.join(chosen)}." if chosen else ""
-        s = f"{_lead(holds)}: " + "; ".join(parts) + "." + note
+        s = f"{verdict_lead(holds)}: " + "; ".join(parts) + "." + note
         return Verdict(holds, s, {n: {"status": ev.result(n).status, "tracks": ev.tracks(n),
                                       "max_abs_e1_after_T": ev.metrics(n)["max_abs_e1_after_T"],
                                       "min_margin": ev.metrics(n)["min_margin"]} for n in names})
@@ -233,7 +228,7 @@ def _v_fig7_lower(ev):
         rows.append((n, res.status, float(res.x[0][0]), float(res.e1[0]), marg, ev.metrics(n)["max_abs_e1_after_T"]))
     ok = all(r[1] == "ok" and r[4] is not None and r[4] > 0 for r in rows)
     e = [r[5] for r in rows if r[5] is not None]
-    s = (f"{_lead(ok)}: from e_1(0) = {', '.join(fmt(r[3]) for r in rows)} (outside the funnel 0.15 + 3.5/(t+1) = 3.65 "
+    s = (f"{verdict_lead(ok)}: from e_1(0) = {', '.join(fmt(r[3]) for r in rows)} (outside the funnel 0.15 + 3.5/(t+1) = 3.65 "
          f"at t = 0 for |e_1(0)| > 3.65), each run is inside the funnel from t_0 = 2 s on (smallest margin "
          f"{', '.join(fmt(r[4]) for r in rows)}) and the errors after T agree to {_below(max(e) - min(e), 1e-5)} "
          f"(max |e_1| after T = {fmt(max(e))}); statuses {', '.join(r[1] for r in rows)}.")
@@ -351,7 +346,7 @@ def _v_alpha1(ev):
             "script-H_(i+1) alpha_i stays inside the box' after a transient, in place of 'alpha_i inside the box'"
             if not r_late else f"The request stays outside after T in {', '.join(who(k) for k in r_late)}, and the "
             "run ends ok: the FC is removed for the physical request as well")
-    s = (f"{_lead(holds)}: {lit}. {phys}{ends}. {cond} (the printed Fig. 5 cannot start: "
+    s = (f"{verdict_lead(holds)}: {lit}. {phys}{ends}. {cond} (the printed Fig. 5 cannot start: "
          f"{_short(ev.result('fig5').message, 80)}).")
     nums = {f"{k[0]}:{k[1]}": d for k, d in rows.items()}
     return Verdict(holds, s, nums)
@@ -374,7 +369,7 @@ def _v_unified(ev):
         words = [n + (" tracks" if v else " does not track") for n, v in st]
         parts.append(f"{kind}: {', '.join(words)}")
     holds = "only with the listed changes" if ok and same else False
-    s = (f"{_lead(holds)}: the same controller class (pptc.PPTC, one law (24)-(26)) runs every kind of constraint, and "
+    s = (f"{verdict_lead(holds)}: the same controller class (pptc.PPTC, one law (24)-(26)) runs every kind of constraint, and "
          + "; ".join(parts) + ". Every run named is a variant or has chosen values (Figs. 5 and 6 cannot start as printed).")
     return Verdict(holds, s, {"kinds": {k: list(v) for k, v in UNIFIED.items()}, "same_class": same})
 
@@ -432,7 +427,7 @@ def _v_settling_x0(ev):
     nums["bound47"] = {n: b for n, b in zip(pair, b47)}
     fails = d["failed"] > 0
     holds = "only semi-globally" if within else False
-    s = (f"{_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
+    s = (f"{verdict_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
         f"{n} from x0 = {ps._show(x0)} at {fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {fmt_known(e)}"
         for n, x0, st, T, e in rows) + f"); but {sweep_txt}"
         + ("" if not fails else ": the set of initial states from which the bound holds is bounded")
@@ -573,7 +568,7 @@ def _v_o1(ev):
         holds = "only with design values chosen for the initial state"
     else:
         holds = False
-    s = (f"{_lead(holds)}: {len(meets)} runs of the proposed scheme meet every hypothesis of the Theorem (checked on "
+    s = (f"{verdict_lead(holds)}: {len(meets)} runs of the proposed scheme meet every hypothesis of the Theorem (checked on "
          f"their data: -L_i(t) < 0 < H_i(t) of (2) on the horizon, x(0) in B_x, Assumption 1's continuous dy_d/dt, "
          f"Assumption 2's g_lower <= g_i; pptc.semiglobal.hypotheses); {len(ok)} of them end ok with every signal "
          f"bounded (largest |x|, |Theta_hat| or |u|: {fmt(big[worst])}, in {worst})"
@@ -641,7 +636,7 @@ def _v_o2(ev):
     holds = "partly" if reached else (not crossed)
     if crossed:
         holds = False
-    s = (f"{_lead(holds)}: no sample of the {len(meets)} runs that meet the Theorem's hypotheses lies outside a constraint"
+    s = (f"{verdict_lead(holds)}: no sample of the {len(meets)} runs that meet the Theorem's hypotheses lies outside a constraint"
          + ("" if not crossed else f" except in {', '.join(crossed)}")
          + (f"; but {len(reached)} run(s) reach a boundary and stop there ({', '.join(reached)}), which O2 "
             "('not transgressed') excludes only if the boundary is never reached" if reached else "")
@@ -661,7 +656,7 @@ def _v_o3(ev):
         holds = "only for the runs that end ok"
     Ts = sorted({RUNS[n].params.T for n in tr})
     brok_ok = [n for n in broken if ev.result(n).status == "ok"]
-    s = (f"{_lead(holds)} for the runs that meet the Theorem's hypotheses and end ok: {len(tr)} of {len(ok)} track within "
+    s = (f"{verdict_lead(holds)} for the runs that meet the Theorem's hypotheses and end ok: {len(tr)} of {len(ok)} track within "
          f"5% of max |y_d| after T, settling at {fmt(min(st))} to {fmt(max(st))} s, all before T "
          f"({' or '.join(fmt(T) + ' s' for T in Ts)})"
          + (f" except {', '.join(late)}" if late else "")
@@ -757,7 +752,7 @@ def _v_lemma3(ev):
     y = an.lemma3_check("alpha/beta")
     xs = [an.lemma3_xi_check(p) for p in (3, "5/3")]
     ok = y["fails"] == 0 and all(x["fails"] == 0 for x in xs)
-    s = (f"{_lead(ok)} (with (12) corrected to gamma^(-alpha/beta)): (12) holds at {y['holds']} of {y['draws']} random "
+    s = (f"{verdict_lead(ok)} (with (12) corrected to gamma^(-alpha/beta)): (12) holds at {y['holds']} of {y['draws']} random "
          "draws; (13) with the printed Xi = p(2^(p-2) + 2) holds at " + "; ".join(
              f"{x['holds']} of {x['draws']} draws for p = {fmt(x['p'])} (printed Xi = {fmt(x['Xi_printed'])}, the "
              f"sharp constant is {fmt(x['Xi_sharp'])})" for x in xs) + " (pptc.analysis).")
@@ -767,7 +762,7 @@ def _v_lemma3(ev):
 def _v_lemma4(ev):
     d = an.lemma4_check()
     ok = d["fails"] == 0
-    return Verdict(ok, f"{_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
+    return Verdict(ok, f"{verdict_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
                        f"phi = gamma psi/(gamma - 1) to {fmt(d['at_equality_point_max_abs_rel_margin'], 2)} "
                        "(pptc.analysis.lemma4_check).", d)
 
@@ -836,7 +831,7 @@ def _v_lemma1_bound(ev):
         V = case.V(t)
         rows.append((c, float(np.max(V - case.claim_after_T())), case.claim_after_T()))
     ok = all(r[1] <= 1e-12 for r in rows) and steps["after T"].holds
-    s = (f"{_lead(ok)} (with (9) corrected to e^(-ct)): the sympy steps of pptc.derivations.lemma1_derivation hold "
+    s = (f"{verdict_lead(ok)} (with (9) corrected to e^(-ct)): the sympy steps of pptc.derivations.lemma1_derivation hold "
          f"({', '.join(k for k, v in steps.items() if v.holds)}); for V meeting (7) with equality (V0 = 1, rho = 1e-3, "
          f"T = 4, eps = 1e-4), max over t in [T, 10T] of V(t) - (eps V(0) + rho/c) is "
          + ", ".join(f"{fmt(d)} for c = {fmt(c)}" for c, d, _ in rows) + " (<= 0).")
@@ -880,7 +875,7 @@ def _v_fig1_sigma(ev):
         f = stretch_fall_times(FIG1_INTERVALS, sg, FIG1_Q, 0.01)
         rows.append((sg, [x.duration for x in f]))
     mono = all(all(a <= b for a, b in zip(r1[1], r2[1])) for r1, r2 in zip(rows, rows[1:]))
-    s = (f"{_lead(mono)}: S_i falls from 1 to 0.01 after leaving an interval of Fig. 1 (q = {FIG1_Q}) in "
+    s = (f"{verdict_lead(mono)}: S_i falls from 1 to 0.01 after leaving an interval of Fig. 1 (q = {FIG1_Q}) in "
          + "; ".join(f"{', '.join(fmt(d) for d in ds)} s for sigma = {fmt(sg)}" for sg, ds in rows)
          + " (before the first interval, into and out of the gap, after the last): smaller sigma, faster. In the gap it "
            "is about 40 times faster than before the first interval, because the gap piece of (15) starts with a slope.")
@@ -902,7 +897,7 @@ def _v_s_properties(ev):
     ends = [float(v) for a, b in FIG1_INTERVALS for v in stretch(np.array([a, b - 1e-12]), FIG1_INTERVALS, 0.01, FIG1_Q)]
     ok = S_on == 0.0 and all(v == 1.0 for v in ends) and min(share.values()) > 0.5 and all(
         s.first_jump is not None for s in gap)
-    s = (f"{_lead(ok)}, as printed: (1) S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}; "
+    s = (f"{verdict_lead(ok)}, as printed: (1) S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}; "
          "S_i = 1 at both ends of each of Fig. 1's intervals); (2) outside them S_i < 0.01 on "
          + ", ".join(f"{fmt(v, 2)}" for v in share.values())
          + f" of the time on [0, 8] for sigma = {', '.join(fmt(sg) for sg in share)} (Fig. 1's data), the share "
@@ -949,7 +944,7 @@ def _v_o2_initial(ev):
     S0, _ = con.S(0.0)
     x_bad = 1.5 / S0  # |x(0)| above 1/S0 = the threshold: x(0) in B_x (no constraint at 0), eta(0) outside
     holds = "only where |x_i(0)| S_i(0) is inside the box" if not bad else False
-    s = (f"{_lead(holds)}: B_x constrains only the states whose interval contains t = 0, but eta_i(0) = x_i(0) S_i(0) "
+    s = (f"{verdict_lead(holds)}: B_x constrains only the states whose interval contains t = 0, but eta_i(0) = x_i(0) S_i(0) "
          f"must be inside for every state with S_i(0) > 0. In the {len({r['run'] for r in rows})} PPTC runs, "
          f"{len(free0)} constrained states are free at t = 0; S_i(0) underflows to 0 in "
          f"{len(free0) - len(finite)} of them"
@@ -1017,7 +1012,7 @@ def _v_remark5_continuous(ev):
     rows = law_across(run, ev.result(run.name), ends)
     ratio = [a / b if b > 0 else (math.inf if a > 0 else 1e3) for _, (a, b) in rows]
     ok = all(r > 100 for r in ratio)  # a jump gives a ratio near 1, a continuous law about 1e-6/1e-9 = 1000
-    s = (f"{_lead(ok)}: at the state of fig3-variant at each interval end t = {', '.join(fmt(t) for t in ends)} s, "
+    s = (f"{verdict_lead(ok)}: at the state of fig3-variant at each interval end t = {', '.join(fmt(t) for t in ends)} s, "
          "|u(t + d) - u(t - d)| is " + "; ".join(f"{fmt(a, 2)} and {fmt(b, 2)}" for _, (a, b) in rows)
          + " for d = 1e-6 and 1e-9: it shrinks with d (ratios " + ", ".join(fmt(r, 2) for r in ratio)
          + "), so u is continuous in t where S_i' jumps (the law (24)-(26) does not contain upsilon_i of (22)); "
@@ -1030,7 +1025,7 @@ def _v_kappa_props(ev):
     t = np.linspace(0, 2 * T, 4001)
     k = kappa(t, T, eps, 2)
     mono = bool(np.all(np.diff(k) >= 0))
-    s = (f"{_lead(mono)}: kappa(0) = {fmt(k[0], 6)} = 1/(1 + eps), kappa(T) = {fmt(kappa(T, T, eps, 2), 6)} = 1/eps "
+    s = (f"{verdict_lead(mono)}: kappa(0) = {fmt(k[0], 6)} = 1/(1 + eps), kappa(T) = {fmt(kappa(T, T, eps, 2), 6)} = 1/eps "
          f"(T = 4, eps = 1e-4), nondecreasing on [0, 2T] ({'every' if mono else 'not every'} difference >= 0), "
          "continuous; property 2 (C^n) is a misprint (see the errata).")
     return Verdict(mono, s, {"kappa0": float(k[0]), "kappaT": float(kappa(T, T, eps, 2))})
@@ -1060,7 +1055,7 @@ def _v_remark7(ev):
     d = nmf_roundtrip_errors(res.chi[1][on][::10], res.S[1][on][::10], res.L[1][on][::10], res.H[1][on][::10],
                              RUNS["fig3-variant"].params.resolved_m(2))
     ok = d["max_rel_error"] < 1e-9 and d["inside"]
-    s = (f"{_lead(ok)}: along fig3-variant, x_2 = nmf_inverse(chi_2) maps back to chi_2 with relative error "
+    s = (f"{verdict_lead(ok)}: along fig3-variant, x_2 = nmf_inverse(chi_2) maps back to chi_2 with relative error "
          f"{_below(d['max_rel_error'], 1e-12)} at {d['samples']} samples, every eta_2 inside (-L_2, H_2) "
          "(pptc.derivations.nmf_roundtrip_errors).")
     return Verdict(ok, s, d)
@@ -1084,7 +1079,7 @@ def _v_remark8(ev):
     ok = bool(r.holds and r.equality_only_at_eta0 and worst <= 1e-12 and p_hi)
     pts = lambda rows: ", ".join(f"{fmt(p)} for (L_1, H_1) = ({fmt(L)}, {fmt(H)})" for L, H, p in rows)
     rng = "(0, 1]" if str(r.ratio_range) == "Interval.Lopen(0, 1)" else str(r.ratio_range)
-    s = (f"{_lead(ok)}, analytically: e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^(2m), "
+    s = (f"{verdict_lead(ok)}, analytically: e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^(2m), "
          f"whose range over eta_1 in (-L_1, H_1) is {rng} (sympy, m = {r.m}), so |e_1| <= |z_1|, with "
          "equality exactly where eta_1 = e_1 S_1 = 0 (e_1 = 0, or S_1 = 0 outside the intervals; the proof's "
          "'0 < hbar_11 hbar_12 < 1' is strict only for eta_1 != 0). Through pptc.functions.nmf on "
@@ -1108,7 +1103,7 @@ def _v_remark4(ev):
     k45 = r.times.index(4.5) if 4.5 in r.times else len(r.times) // 2
     strictly = viol and r.V[k45] > r.forced[k45] and abs(r.V[-1] / r.limit - 1) < 1e-3
     holds = bool(r.implication.holds and strictly)
-    s = (f"{_lead(holds)}: with kappa_1 = c + kappa_dot/kappa, the right-hand side of (7) minus -kappa_1 V is "
+    s = (f"{verdict_lead(holds)}: with kappa_1 = c + kappa_dot/kappa, the right-hand side of (7) minus -kappa_1 V is "
          f"{str(r.implication.expr).replace('varrho', 'rho')} (sympy), so V' <= -kappa_1 V of [42], [43] implies (7) for every rho >= 0: it is the "
          f"case rho = 0 (Remark 3). (7) is strictly weaker for rho > 0: the V meeting (7) with equality (c = "
          f"{fmt(r.c)}, rho = {fmt(r.rho)}, T = 4, eps = 1e-4, V(0) = 1; pptc.derivations.remark4_relaxation) has "
@@ -1142,7 +1137,7 @@ def _v_eq20(ev):
     s0 = all(chi == xi and eta == 0.0 for xi, eta, chi in r.s_zero)
     holds = "for S_i > 0" if lim_ok and grow and bounded and s0 else False
     h1 = next(x for x in r.toward if x[0] == 1.0 and x[1] == "H")
-    s = (f"{_lead(holds)}: toward a boundary chi_i -> +-inf (sympy's one-sided limits of xi/(1 - (xi S/B)^(2m)) at "
+    s = (f"{verdict_lead(holds)}: toward a boundary chi_i -> +-inf (sympy's one-sided limits of xi/(1 - (xi S/B)^(2m)) at "
          f"xi -> +-B/S: {_inf(r.limits[0])}, {_inf(r.limits[1])}); on pptc.functions.nmf with L = 1, H = 2, m = {r.m}, S = 1, chi = "
          f"{', '.join(fmt(c) for c in h1[3][:4])} at distances {', '.join(fmt(d) for d in h1[2][:4])} below H, growing "
          f"like 1/distance (|chi| x distance = {fmt(h1[4][2], 4)} at {fmt(h1[2][2])}, against H^2/(2m S) = "
@@ -1176,7 +1171,7 @@ def _v_remark11_stf(ev):
     pole = str(r.left_limit) == "oo" and all(b > a for a, b in zip(r.singular, r.singular[1:]))
     own = r.kappa_limits[0] == r.kappa_limits[1]
     holds = "only as unbounded at T" if pole and own else False
-    s = (f"{_lead(holds)}: the one existing STF the paper writes out, T/(T - t) of [39], [40] (Remark 3), is "
+    s = (f"{verdict_lead(holds)}: the one existing STF the paper writes out, T/(T - t) of [39], [40] (Remark 3), is "
          f"{', '.join(fmt(k) for k in r.singular)} at T - t = {', '.join(fmt(d) for d in r.distances)} (T = "
          f"{fmt(r.T)}), its left limit at T is {_inf(r.left_limit)} (sympy) and it is not defined at T: no value there makes "
          "it continuous, a pole rather than a finite jump. (6) has the one-sided limits "
@@ -1234,7 +1229,7 @@ def _v_remark9_2(ev):
 def _v_remark9_3(ev):
     names = ("fig6-case2-deferred-boxB", "fig11-outside-variant")
     ok = all(ev.tracks(n) and _margins_ok(ev, n) for n in names)
-    return Verdict(ok, f"{_lead(ok)}: " + "; ".join(_run_sentence(ev, n) for n in names)
+    return Verdict(ok, f"{verdict_lead(ok)}: " + "; ".join(_run_sentence(ev, n) for n in names)
                    + " (both start outside the constraints, which begin at t_0 = 1).", {})
 
 
@@ -1246,7 +1241,7 @@ def _v_asm2(ev):
     r1, r2 = g_range(EX1, -5, 5, 5), g_range(EX2, -5, 5, 5)
     lo1, lo2 = min(a for a, _ in r1), min(a for a, _ in r2)
     ok = lo1 >= G_LOWER_EX1 and lo2 >= G_LOWER_EX2
-    s = (f"{_lead(ok)}: on [-5, 5]^n the g_i of Example 1 range over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r1)} "
+    s = (f"{verdict_lead(ok)}: on [-5, 5]^n the g_i of Example 1 range over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r1)} "
          f"and of Example 2 over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r2)}, so inf g_i = {fmt(lo1)} and "
          f"{fmt(lo2)} (g_3 = (1 + x_1^2)/L >= 20 everywhere); the chosen g_lower = {fmt(G_LOWER_EX1)} and "
          f"{fmt(G_LOWER_EX2)} are below, as Assumption 2 allows.")
