@@ -116,6 +116,11 @@ def test_the_page_table_names_every_item_and_only_targets_the_pages_have():
     assert not {"page", "target", "shown_on", "keys", "at_scale"} & set(claims.Claim.__dataclass_fields__)
     with pytest.raises(ValueError, match="`item` must be"):
         cp.where(claims.Slip("x", "w", "p", "m", "y"))
+    # the page names the test file that the registry's sentence does not; a sentence without the anchor is refused
+    assert cp._page_sentence("solver", "... converge to 1% with the sampling).").endswith(
+        "with the sampling: tests/test_metrics_sampling.py).")
+    with pytest.raises(ValueError, match="must contain"):
+        cp._page_sentence("solver", "reworded")
 
 
 def test_one_verdict_word_for_claims_and_comparisons():

@@ -8,8 +8,9 @@ The registry (:mod:`pptc.verdicts.claims`) knows the paper's claims and their ch
 * :func:`test_node` -- the test of each claim in tests/test_claims.py;
 * :func:`find_check_targets` -- the ``(check-...)=`` and ``(eq-...)=`` targets of the book's pages;
 * :func:`glue_key`, :func:`as_html` and the Markdown/MyST tables (:func:`claims_markdown`,
-  :func:`misprints_markdown` (and :func:`notes_markdown`, the proof's list of notes), :func:`unprinted_markdown`, :func:`slips_markdown`, :func:`conflicts_markdown`,
-  :func:`run_choices_markdown`) and the nbval lines (:func:`check_lines`).
+  :func:`misprints_markdown`, :func:`notes_markdown` (the proof's list of notes), :func:`unprinted_markdown`,
+  :func:`slips_markdown`, :func:`conflicts_markdown`, :func:`run_choices_markdown`) and the nbval lines
+  (:func:`check_lines`).
 """
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..verdicts.claims import CLAIMS, DATA_CONFLICTS, SLIPS, UNPRINTED, run_choices
+from ..verdicts.claims import CLAIMS, DATA_CONFLICTS, SLIPS, UNPRINTED, Unprinted, run_choices
 
 __all__ = ["Where", "CLAIM_PAGES", "UNPRINTED_PAGES", "PAGES", "TEST_FILE", "where", "computed_on", "test_node",
            "glue_key", "as_html", "find_check_targets", "link_equations", "claims_markdown", "misprints_markdown",
@@ -50,8 +51,10 @@ CLAIM_PAGES = {
     'abstract-fc': Where(page='claims', shown_on='example1', keys=('fig5', 'alpha')),
     'abstract-boundaries': Where(page='parameters', target='check-boundary-independence'),
     'abstract-unified': Where(page='claims', shown_on='example1', keys=('unified',)),
-    'abstract-settling-x0': Where(page='claims', shown_on='example1', keys=('fig7',), at_scale=('sweep_T', 'verdict_sweep_T')),
-    'abstract-settling-params': Where(page='parameters', target='check-settling', at_scale=('sweep_gains', 'verdict_sweep_gains')),
+    'abstract-settling-x0': Where(page='claims', shown_on='example1', keys=('fig7',),
+                                  at_scale=('sweep_T', 'verdict_sweep_T')),
+    'abstract-settling-params': Where(page='parameters', target='check-settling',
+                                      at_scale=('sweep_gains', 'verdict_sweep_gains')),
     'abstract-singularity': Where(page='claims', shown_on='lemma1', keys=('peak', 'singular')),
     'abstract-initial-input': Where(page='claims', shown_on='comparisons', keys=('fig4', 'fig9', 'u0', 'initial')),
     'thm-o1': Where(page='claims', shown_on='backstepping', keys=('o1', 'bounded')),
@@ -83,7 +86,8 @@ CLAIM_PAGES = {
     'remark9-3': Where(page='claims', shown_on='comparisons', keys=('deferred',)),
     'remark9-4-funnel': Where(page='claims', shown_on='example1', keys=('fig7',)),
     'remark9-4-arbitrary': Where(page='parameters', target='check-x0', at_scale=('sweep_T', 'verdict_sweep_T_any_x0')),
-    'remark10': Where(page='parameters', target='check-remark10', at_scale=('sweep_remark10', 'verdict_sweep_remark10')),
+    'remark10': Where(page='parameters', target='check-remark10',
+                      at_scale=('sweep_remark10', 'verdict_sweep_remark10')),
     'remark11-u-at-t': Where(page='claims', shown_on='backstepping', keys=('u-at-t', 'fluct', 'remark11')),
     'remark11-smooth': Where(page='claims', shown_on='lemma1', keys=('smoothness',)),
     'remark11-stf': Where(page='claims', shown_on='lemma1', keys=('peak', 'smoothness')),
@@ -95,7 +99,8 @@ CLAIM_PAGES = {
     'fig5-ref20-settling': Where(page='parameters', target='check-settling'),
     'fig6-inside': Where(page='claims', shown_on='comparisons', keys=('fig6',)),
     'fig6-outside': Where(page='claims', shown_on='comparisons', keys=('fig6',)),
-    'fig6-any-x0': Where(page='claims', shown_on='comparisons', keys=('fig6',), at_scale=('sweep_T', 'verdict_sweep_T_any_x0')),
+    'fig6-any-x0': Where(page='claims', shown_on='comparisons', keys=('fig6',),
+                         at_scale=('sweep_T', 'verdict_sweep_T_any_x0')),
     'fig7-upper': Where(page='claims', shown_on='example1', keys=('fig7',)),
     'fig8': Where(page='claims', shown_on='example2', keys=('fig8',)),
     'fig9-tracking': Where(page='claims', shown_on='comparisons', keys=('fig9',)),
@@ -103,7 +108,8 @@ CLAIM_PAGES = {
     'fig10': Where(page='claims', shown_on='example2', keys=('fig10',)),
     'fig11-inside': Where(page='claims', shown_on='comparisons', keys=('fig11',)),
     'fig11-outside': Where(page='claims', shown_on='comparisons', keys=('fig11',)),
-    'fig11-any-x0': Where(page='claims', shown_on='comparisons', keys=('fig11',), at_scale=('sweep_T', 'verdict_sweep_T_any_x0')),
+    'fig11-any-x0': Where(page='claims', shown_on='comparisons', keys=('fig11',),
+                          at_scale=('sweep_T', 'verdict_sweep_T_any_x0')),
     'fig12': Where(page='claims', shown_on='example2', keys=('fig12',)),
 }
 """{claim id: where the book computes and shows it}."""
@@ -137,7 +143,7 @@ TEST_POINTERS = {"solver": ("converge to 1% with the sampling).",
 
 def where(item) -> Where:
     """Where the book computes and shows ``item`` (a claim or an unprinted value of the registry)."""
-    table = UNPRINTED_PAGES if type(item).__name__ == "Unprinted" else CLAIM_PAGES
+    table = UNPRINTED_PAGES if isinstance(item, Unprinted) else CLAIM_PAGES
     if item.id not in table:
         raise ValueError(f"`item` must be a claim or unprinted value of pptc.claims; got item.id={item.id!r}.")
     return table[item.id]
@@ -150,13 +156,16 @@ def computed_on(page: str, items=CLAIMS) -> set:
 
 def test_node(item) -> str:
     """The pytest node of ``item``'s test: 'tests/test_claims.py::test_<id>' (test_unprinted_<id> for a value)."""
-    stem = "unprinted_" if type(item).__name__ == "Unprinted" else ""
+    stem = "unprinted_" if isinstance(item, Unprinted) else ""
     return f"{TEST_FILE}::test_{stem}{item.id.replace('-', '_')}"
 
 
 def _page_sentence(item_id: str, sentence: str) -> str:
+    """The verdict sentence as the page prints it: with the test file of :data:`TEST_POINTERS` named."""
     if item_id in TEST_POINTERS:
         old, new = TEST_POINTERS[item_id]
+        if old not in sentence:
+            raise ValueError(f"`sentence` of {item_id!r} must contain {old!r} (TEST_POINTERS); got {sentence!r}.")
         sentence = sentence.replace(old, new)
     return sentence
 
