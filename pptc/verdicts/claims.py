@@ -7,46 +7,46 @@ how that is checked:
   each Remark, Section IV per figure, the comparisons) and the questions a careful reviewer
   raises (Lemma 1 along a run, the Lyapunov chain, whether rho is a constant, alpha_1 leaving
   the box, u at T, settling set by T or by c_i, independence of the boundaries, Fig. 1's sigma);
-* :data:`MISPRINTS` -- every misprint: the equation, as printed, corrected, why, where the code
-  uses the corrected form, and a computed demonstration where one exists; it covers every entry
-  of :data:`pptc.functions.MISPRINTS` (entries added there later appear as rows of their own);
+* :data:`MISPRINTS` -- every misprint (the one table, :data:`pptc.paper.errata.MISPRINTS`: the equation, as
+  printed, corrected, why, where the code uses the corrected form), with its computed demonstration where one
+  exists (:data:`MISPRINT_CHECKS`, by record id);
 * :data:`UNPRINTED` -- every value the paper leaves out: the choice, the rule, the measured
   effect (a verdict of :mod:`pptc.paramstudy`, computed on the book's parameters page);
-* :data:`SLIPS` and :data:`DATA_CONFLICTS` -- figure-numbering and text slips, and printed data
-  that contradict each other or the paper's own assumptions.
+* :data:`SLIPS` (:data:`pptc.paper.errata.SLIPS`) and :data:`DATA_CONFLICTS` -- figure-numbering and text
+  slips, and printed data that contradict each other or the paper's own assumptions.
 
 A verdict is a :class:`pptc.paramstudy.Verdict` (holds: True, False, a qualifier, or None for
-"not decided here"; a sentence with its numbers). It is computed by library calls from an
-:class:`Evidence`, which simulates each scenario run once and memoises the rest. Where a full
-check needs a module that is not importable (yet), the row says which (``needs``) and gives the
-verdict that can be computed without it, or none.
+"not decided"; a sentence with its numbers). It is computed by library calls from an
+:class:`Evidence`, which simulates each scenario run once and memoises the rest; ``needs`` names the
+function of another module a check relies on. Which page shows a claim, and the page's tables, are
+:mod:`pptc.present.claimspage`'s.
 """
 from __future__ import annotations
 
-import importlib
-import json
+import functools
 import math
 import re
 from dataclasses import dataclass, replace
-from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
 from ..studies import paramstudy as ps
-from ..core.functions import MISPRINTS as FUNCTION_MISPRINTS
 from ..core.functions import kappa
-from ..sim.metrics import compute_metrics
-from ..studies.paramstudy import Verdict, fmt
+from ..core.text import fmt_known, verdict_lead
+from ..core.text import fmt as _fmt
+from ..paper import analysis as an
+from ..paper.errata import MISPRINTS, SLIPS, Misprint, Slip
+from ..sim.metrics import compute_metrics, tracking
+from ..studies.paramstudy import Verdict
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, RUNS
 
 __all__ = ["Claim", "Misprint", "Unprinted", "Slip", "DataConflict", "Evidence", "CLAIMS", "MISPRINTS", "UNPRINTED",
-           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "get_claim", "evaluate", "evaluate_all", "glue_key",
-           "find_check_targets", "claims_markdown", "misprints_markdown", "unprinted_markdown", "slips_markdown",
-           "conflicts_markdown", "waiting", "waiting_markdown", "optional_module", "misprint_rows",
-           "verdict_counts", "run_choices", "run_choices_markdown", "alpha_outside_box", "u_near_T", "check_lines", "run_horizons", "link_equations", "as_html"]
+           "SLIPS", "DATA_CONFLICTS", "SECTIONS", "MISPRINT_CHECKS", "get_claim", "evaluate", "evaluate_all", "misprint_rows",
+           "verdict_counts", "run_choices", "alpha_outside_box", "u_near_T", "run_horizons"]
 
-TEST_FILE = "tests/test_claims.py"
+#: the book's one number formatter (pptc.core.text.fmt); a missing value reads "n/a" in a verdict sentence
+fmt = functools.partial(_fmt, none="n/a")
 
 
 # =========================================================================== records
@@ -54,54 +54,27 @@ TEST_FILE = "tests/test_claims.py"
 class Claim:
     """One checkable claim of the paper, or a question a reviewer raises about it."""
 
-    id: str  # short name, also the glue key's stem and the test's name
+    id: str  # short name: lowercase letters, digits and hyphens
     section: str  # one of SECTIONS
     source: str  # where the paper says it
     says: str  # what it says (its words where possible)
     about: str  # the runs or figures the verdict is about
     how: str  # how it is checked
     check: Callable | None = None  # Evidence -> Verdict
-    page: str = "claims"  # the book page whose code computes the verdict ('claims' or 'parameters')
-    target: str = ""  # the (check-...) label on that page
-    shown_on: str = ""  # the book page that shows the claim in full
-    keys: tuple = ()  # substrings of check labels on ``shown_on`` that are about this claim
     needs: str = ""  # "module.function" the full check needs
     reviewer: bool = False  # a question the paper does not raise
     words_from: str = ""  # the module whose sentence the verdict quotes (its wording is that module's)
-    at_scale: tuple = ()  # (page, glue key): the same claim measured over a sweep there (pptc.sweepstudy)
 
     def __post_init__(self):
         if self.section not in SECTIONS:
             raise ValueError(f"`section` must be one of {SECTIONS}; got section={self.section!r}.")
-        if self.page not in ("claims", "parameters"):
-            raise ValueError(f"`page` must be 'claims' or 'parameters'; got page={self.page!r}.")
         if not re.fullmatch(r"[a-z0-9-]+", self.id):
             raise ValueError(f"`id` must be lowercase letters, digits and hyphens; got id={self.id!r}.")
-
-    @property
-    def test(self) -> str:
-        return f"{TEST_FILE}::test_{self.id.replace('-', '_')}"
 
     @property
     def section_key(self) -> str:
         """'abstract', 'theorem', 'remarks' or 'figures': the stem of the section's check target."""
         return ("abstract", "theorem", "remarks", "figures")[SECTIONS.index(self.section)]
-
-
-@dataclass(frozen=True)
-class Misprint:
-    """A misprint: where, as printed, corrected, why, where the code uses the corrected form."""
-
-    id: str
-    where: str
-    printed: str
-    corrected: str
-    why: str
-    in_code: str = "not used by the law"  # the library function that uses the corrected form
-    kind: str = "misprint"  # 'misprint' (the mathematics is wrong) or 'typesetting' (garbled, the meaning is clear)
-    check: Callable | None = None  # Evidence -> Verdict: a computed demonstration
-    covers: tuple = ()  # keys of pptc.functions.MISPRINTS this entry covers
-    needs: str = ""
 
 
 @dataclass(frozen=True)
@@ -114,19 +87,6 @@ class Unprinted:
     choice: str
     rule: str
     check: Callable | None = None  # Evidence -> Verdict (a pptc.paramstudy verdict)
-    page: str = "parameters"
-    target: str = ""
-
-
-@dataclass(frozen=True)
-class Slip:
-    """A figure-numbering or text slip: as printed, and what is meant."""
-
-    id: str
-    where: str
-    printed: str
-    meant: str
-    why: str
 
 
 @dataclass(frozen=True)
@@ -141,48 +101,6 @@ class DataConflict:
 
 SECTIONS = ("Abstract and contributions", "Theorem and proof", "Lemma 1 and Remarks 1-11", "Section IV, per figure")
 
-
-def glue_key(item_id: str) -> str:
-    """The glue key under which the page that computes a verdict stores its sentence."""
-    return "verdict_" + item_id.replace("-", "_")
-
-
-def as_html(sentence: str) -> str:
-    """A verdict sentence as an HTML fragment, for gluing: pasted with ``{glue}`` it reads as text
-    (``{glue:text}`` would set a whole sentence in bold)."""
-    import html
-
-    return f'<span class="pptc-verdict">{html.escape(sentence)}</span>'
-
-
-
-def optional_module(name: str):
-    """``pptc.<name>`` if it imports, else None (a module another part of the library is writing)."""
-    try:
-        return importlib.import_module(f"pptc.{name}")
-    except Exception:  # noqa: BLE001 - absent or mid-edit: the rows that need it say so
-        return None
-
-
-def _guarded(fn):
-    """A check that uses an optional module: an exception from that module becomes 'not decided here'
-    (the module is being written elsewhere; its failure must not take the page down)."""
-    import functools
-
-    @functools.wraps(fn)
-    def check(ev):
-        try:
-            return fn(ev)
-        except Exception as exc:  # noqa: BLE001
-            return Verdict(None, f"Not decided here: the check raised {type(exc).__name__}: {_short(exc, 120)} "
-                                 "(it uses pptc.analysis, which is being written).", {"error": repr(exc)})
-    return check
-
-
-def _has(dotted: str) -> bool:
-    mod, _, fn = dotted.rpartition(".")
-    m = optional_module(mod.replace("pptc.", ""))
-    return m is not None and hasattr(m, fn)
 
 
 # =========================================================================== evidence
@@ -214,15 +132,15 @@ class Evidence:
         return self._memo[key]
 
     def tracks(self, name: str) -> bool:
-        m = self.metrics(name)
-        return bool(self.result(name).status == "ok" and m["max_abs_e1_after_T"] is not None
-                    and m["max_abs_e1_after_T"] <= m["tolerance"])
+        """Whether the run tracks: :func:`pptc.sim.metrics.tracking` with the run's tolerance (True only
+        for a run that ends ok with max |e_1| after T within it)."""
+        key = ("tracks", name)
+        if key not in self._memo:
+            self._memo[key] = tracking(self.result(name), tol=RUNS[name].tolerance)[0] is True
+        return self._memo[key]
 
     def terms(self, name: str):
-        """:func:`pptc.analysis.step_terms` of a run (None when pptc.analysis is not importable)."""
-        an = optional_module("analysis")
-        if an is None or not hasattr(an, "step_terms"):
-            return None
+        """:func:`pptc.analysis.step_terms` of a run."""
         return self.once(("terms", name), lambda: an.step_terms(RUNS[name], self.result(name)))
 
 
@@ -269,22 +187,6 @@ def _below(v, bound) -> str:
     return fmt(v)
 
 
-def _lead(holds) -> str:
-    """The verdict word of ``holds``: 'Holds', 'Does not hold', 'Holds in part', 'Holds only ...', ..."""
-    if holds is True:
-        return "Holds"
-    if holds is False:
-        return "Does not hold"
-    if holds is None:
-        return "Not decided here"
-    h = str(holds)
-    if h == "partly":
-        return "Holds in part"
-    if h.startswith(("only", "for ")):
-        return f"Holds {h}"
-    return h[:1].upper() + h[1:]
-
-
 def _margins_ok(ev, name):
     m = ev.metrics(name)
     return all(v is None or v > 0 for v in m["min_margin"])
@@ -307,7 +209,7 @@ def _run_claim(printed, variants):
             holds = False
         chosen = [n for n in names if any("not printed" in c for c in RUNS[n].choices)]
         note = f" Chosen values (unprinted) in {', '.join(chosen)}." if chosen else ""
-        s = f"{_lead(holds)}: " + "; ".join(parts) + "." + note
+        s = f"{verdict_lead(holds)}: " + "; ".join(parts) + "." + note
         return Verdict(holds, s, {n: {"status": ev.result(n).status, "tracks": ev.tracks(n),
                                       "max_abs_e1_after_T": ev.metrics(n)["max_abs_e1_after_T"],
                                       "min_margin": ev.metrics(n)["min_margin"]} for n in names})
@@ -325,7 +227,7 @@ def _v_fig7_lower(ev):
         rows.append((n, res.status, float(res.x[0][0]), float(res.e1[0]), marg, ev.metrics(n)["max_abs_e1_after_T"]))
     ok = all(r[1] == "ok" and r[4] is not None and r[4] > 0 for r in rows)
     e = [r[5] for r in rows if r[5] is not None]
-    s = (f"{_lead(ok)}: from e_1(0) = {', '.join(fmt(r[3]) for r in rows)} (outside the funnel 0.15 + 3.5/(t+1) = 3.65 "
+    s = (f"{verdict_lead(ok)}: from e_1(0) = {', '.join(fmt(r[3]) for r in rows)} (outside the funnel 0.15 + 3.5/(t+1) = 3.65 "
          f"at t = 0 for |e_1(0)| > 3.65), each run is inside the funnel from t_0 = 2 s on (smallest margin "
          f"{', '.join(fmt(r[4]) for r in rows)}) and the errors after T agree to {_below(max(e) - min(e), 1e-5)} "
          f"(max |e_1| after T = {fmt(max(e))}); statuses {', '.join(r[1] for r in rows)}.")
@@ -443,7 +345,7 @@ def _v_alpha1(ev):
             "script-H_(i+1) alpha_i stays inside the box' after a transient, in place of 'alpha_i inside the box'"
             if not r_late else f"The request stays outside after T in {', '.join(who(k) for k in r_late)}, and the "
             "run ends ok: the FC is removed for the physical request as well")
-    s = (f"{_lead(holds)}: {lit}. {phys}{ends}. {cond} (the printed Fig. 5 cannot start: "
+    s = (f"{verdict_lead(holds)}: {lit}. {phys}{ends}. {cond} (the printed Fig. 5 cannot start: "
          f"{_short(ev.result('fig5').message, 80)}).")
     nums = {f"{k[0]}:{k[1]}": d for k, d in rows.items()}
     return Verdict(holds, s, nums)
@@ -466,7 +368,7 @@ def _v_unified(ev):
         words = [n + (" tracks" if v else " does not track") for n, v in st]
         parts.append(f"{kind}: {', '.join(words)}")
     holds = "only with the listed changes" if ok and same else False
-    s = (f"{_lead(holds)}: the same controller class (pptc.PPTC, one law (24)-(26)) runs every kind of constraint, and "
+    s = (f"{verdict_lead(holds)}: the same controller class (pptc.PPTC, one law (24)-(26)) runs every kind of constraint, and "
          + "; ".join(parts) + ". Every run named is a variant or has chosen values (Figs. 5 and 6 cannot start as printed).")
     return Verdict(holds, s, {"kinds": {k: list(v) for k, v in UNIFIED.items()}, "same_class": same})
 
@@ -524,8 +426,8 @@ def _v_settling_x0(ev):
     nums["bound47"] = {n: b for n, b in zip(pair, b47)}
     fails = d["failed"] > 0
     holds = "only semi-globally" if within else False
-    s = (f"{_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
-        f"{n} from x0 = {ps._show(x0)} at {ps.fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {ps.fmt_known(e)}"
+    s = (f"{verdict_lead(holds)}: the {len(rows)} chosen runs settle by T (" + "; ".join(
+        f"{n} from x0 = {ps._show(x0)} at {fmt_known(st)} s, T = {fmt(T)} s, max |e_1| after T {fmt_known(e)}"
         for n, x0, st, T, e in rows) + f"); but {sweep_txt}"
         + ("" if not fails else ": the set of initial states from which the bound holds is bounded")
         + f". And (47) bounds |z_1| for t >= T by [P_1 (eps V_n(0) + rho/c)]^(1/P_1), which depends on the initial "
@@ -534,7 +436,7 @@ def _v_settling_x0(ev):
         f"and {fmt(b47[1]['bound47_floor'])} from {pair[1]}'s {ps._show(RUNS[pair[1]].x0)} (eps V_n(0) >= "
         f"{fmt(b47[0]['eps_V0'])} and {fmt(b47[1]['eps_V0'])} against rho/c >= {fmt(b47[0]['rho_over_c'])}): the "
         "time T is fixed, the accuracy the proof guarantees at T is not (the measured accuracy is: max |e_1| after T "
-        f"is {ps.fmt_known(rows[1][4])} from {rows[1][0]}'s x0 and {ps.fmt_known(rows[0][4])} from {rows[0][0]}'s, so "
+        f"is {fmt_known(rows[1][4])} from {rows[1][0]}'s x0 and {fmt_known(rows[0][4])} from {rows[0][0]}'s, so "
         "the x0 dependence shows in the bound and in which states end ok). Remark 9(4)'s 'even arbitrary bounded "
         "initial values' is measured on the parameters page: Example 1 fails from x_1(0) = -10.")
     return Verdict(holds, s, nums)
@@ -665,11 +567,11 @@ def _v_o1(ev):
         holds = "only with design values chosen for the initial state"
     else:
         holds = False
-    s = (f"{_lead(holds)}: {len(meets)} runs of the proposed scheme meet every hypothesis of the Theorem (checked on "
+    s = (f"{verdict_lead(holds)}: {len(meets)} runs of the proposed scheme meet every hypothesis of the Theorem (checked on "
          f"their data: -L_i(t) < 0 < H_i(t) of (2) on the horizon, x(0) in B_x, Assumption 1's continuous dy_d/dt, "
          f"Assumption 2's g_lower <= g_i; pptc.semiglobal.hypotheses); {len(ok)} of them end ok with every signal "
          f"bounded (largest |x|, |Theta_hat| or |u|: {fmt(big[worst])}, in {worst})"
-         + ("" if not bad else "; " + "; ".join(f"{n} ends {ev.result(n).status} at t = {ps.fmt_known(ev.result(n).t_final, 2)} s"
+         + ("" if not bad else "; " + "; ".join(f"{n} ends {ev.result(n).status} at t = {fmt_known(ev.result(n).t_final, 2)} s"
                                                  for n in bad)
             + ": the barrier was reached, so chi_i and u grow without bound there, which O1 excludes")
          + ". ")
@@ -705,12 +607,12 @@ def _v_o1_proof(ev):
         if a["t"] >= float(d["t"][-1]):
             # the first sample below the deepest level is the stop itself, where Lambda is not converged (fig6-case2-boxA:
             # 9.6e8, 2.2e9 and 1.7e9 at PPTC_TOL_SCALE 1, 1.2 and 1e-3): the check's own criterion is stated instead
-            parts.append(head + f" to more than 1000 times that at the stop (t = {ps.fmt_known(a['t'], 2)} s, margin of "
+            parts.append(head + f" to more than 1000 times that at the stop (t = {fmt_known(a['t'], 2)} s, margin of "
                          f"eta_{d['state']} below {fmt(a['level'])}), Lambda times the margin staying between "
                          f"{fmt(min(lm))} and {fmt(max(lm))}")
         else:
             parts.append(head + f" to {fmt(a['Lambda'])} when the margin of eta_{d['state']} first falls below "
-                         f"{fmt(a['level'])} (t = {ps.fmt_known(a['t'], 3)} s; |alpha_{d['step']}| = {fmt(a['abs_alpha'])}), "
+                         f"{fmt(a['level'])} (t = {fmt_known(a['t'], 3)} s; |alpha_{d['step']}| = {fmt(a['abs_alpha'])}), "
                          f"Lambda times the margin staying between {fmt(min(lm))} and {fmt(max(lm))}")
     s = (("Holds" if holds else "Does not follow as written (circular)")
          + ": (24)-(25) give alpha_i = -Lambda_i z_i with Lambda_i = Lt_i/Hm_(i+1), which grows like 1/margin of "
@@ -733,7 +635,7 @@ def _v_o2(ev):
     holds = "partly" if reached else (not crossed)
     if crossed:
         holds = False
-    s = (f"{_lead(holds)}: no sample of the {len(meets)} runs that meet the Theorem's hypotheses lies outside a constraint"
+    s = (f"{verdict_lead(holds)}: no sample of the {len(meets)} runs that meet the Theorem's hypotheses lies outside a constraint"
          + ("" if not crossed else f" except in {', '.join(crossed)}")
          + (f"; but {len(reached)} run(s) reach a boundary and stop there ({', '.join(reached)}), which O2 "
             "('not transgressed') excludes only if the boundary is never reached" if reached else "")
@@ -753,7 +655,7 @@ def _v_o3(ev):
         holds = "only for the runs that end ok"
     Ts = sorted({RUNS[n].params.T for n in tr})
     brok_ok = [n for n in broken if ev.result(n).status == "ok"]
-    s = (f"{_lead(holds)} for the runs that meet the Theorem's hypotheses and end ok: {len(tr)} of {len(ok)} track within "
+    s = (f"{verdict_lead(holds)} for the runs that meet the Theorem's hypotheses and end ok: {len(tr)} of {len(ok)} track within "
          f"5% of max |y_d| after T, settling at {fmt(min(st))} to {fmt(max(st))} s, all before T "
          f"({' or '.join(fmt(T) + ' s' for T in Ts)})"
          + (f" except {', '.join(late)}" if late else "")
@@ -762,8 +664,8 @@ def _v_o3(ev):
     if sgv is not None:
         b = sgv.numbers["best"]
         s += (f" From fig6-case2-boxA's x0 none of the {sgv.numbers['designs']} designs searched tracks (pptc.semiglobal; "
-              + (f"the closest, {b['label']}, leaves max |e_1| after T = {ps.fmt_known(b['max_abs_e1_after_T'])} against "
-                 f"{ps.fmt_known(b['tolerance'])}; " if b else "")
+              + (f"the closest, {b['label']}, leaves max |e_1| after T = {fmt_known(b['max_abs_e1_after_T'])} against "
+                 f"{fmt_known(b['tolerance'])}; " if b else "")
               + "see O1).")
     return Verdict(holds, s, {"ok": ok, "tracks": tr, "settling_range": [min(st), max(st)], "meets": meets,
                               "semiglobal_tracks": None if sgv is None else sgv.numbers["tracks"]})
@@ -781,9 +683,7 @@ def _kbar_range(run):
     return c, c + peak
 
 
-def _rho_along_text(an, ev, nums) -> str:
-    if an is None or not hasattr(an, "rho_along"):
-        return ""
+def _rho_along_text(ev, nums) -> str:
     out = ""
     for n in ("fig3-variant", "fig8"):
         r = an.rho_along(ev.terms(n))
@@ -799,12 +699,7 @@ def _v_rho(ev):
         lo, hi = _kbar_range(RUNS[n])
         nums[n] = {"kbar_min": lo, "kbar_max": hi}
         parts.append(f"for {n}, kbar_i = c_i + kappa_dot/kappa ranges over [{fmt(lo)}, {fmt(hi)}]")
-    an = optional_module("analysis")
-    along = ""
-    try:
-        along = _rho_along_text(an, ev, nums)
-    except Exception as exc:  # noqa: BLE001 - pptc.analysis is being written
-        along = f" (pptc.analysis.rho_along raised {type(exc).__name__}; the range above stands.)"
+    along = _rho_along_text(ev, nums)
     s = ("Does not hold: rho of (43) contains sum_j kbar_j Theta_j^2/(2 r_j) and, with (42) corrected, sum_j kbar_j "
          "nu_j/P_j, and " + "; ".join(parts) + " (the peak of kappa_dot/kappa lies just before T). Lemma 1 needs a "
          "constant; it still applies with rho replaced by its supremum, which is finite, so the gap is repairable."
@@ -812,12 +707,7 @@ def _v_rho(ev):
     return Verdict(False, s, nums)
 
 
-@_guarded
 def _v_chain(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "inequality_table"):
-        return Verdict(None, "Not decided here: the chain needs the 'unknown' F_i and FLS weights along a run "
-                             "(pptc.analysis.inequality_table, not importable in this build).", {})
     parts, nums = [], {}
     for n in ("fig3-variant", "fig8"):
         tab = an.inequality_table(RUNS[n], ev.result(n), terms=ev.terms(n))
@@ -828,7 +718,7 @@ def _v_chain(ev):
         nums[n] = {"corrected": len(cor), "corrected_failing": [r["eq"] for r in bad],
                    "printed_failing": {r["eq"]: (r["holds"], r["samples"]) for r in pbad}}
         # whether each row can fail at all (pptc.analysis.classify_rows), where the build has it
-        cls = {c: sum(r.get("can_fail") == c for r in cor) for c in getattr(an, "CAN_FAIL", ())}
+        cls = {c: sum(r.get("can_fail") == c for r in cor) for c in an.CAN_FAIL}
         if cls:
             nums[n]["can_fail"] = cls
         parts.append(f"{n}: {len(cor) - len(bad)} of {len(cor)} corrected inequalities hold at every sample"
@@ -843,12 +733,7 @@ def _v_chain(ev):
                    + "; ".join(parts) + ".", nums)
 
 
-@_guarded
 def _v_lemma1_run(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lyapunov_chain"):
-        return Verdict(None, "Not decided here: V_n contains Theta_j = ||Upsilon_j||^2 of unprinted ideal weights; "
-                             "the check needs pptc.analysis.lyapunov_chain (not importable in this build).", {})
     parts, nums = [], {}
     for n in ("fig3-variant", "fig8"):
         ch = an.lyapunov_chain(ev.terms(n))
@@ -862,29 +747,21 @@ def _v_lemma1_run(ev):
                    "rho := its supremum, FLS weights fitted on the run): " + "; ".join(parts) + ".", nums)
 
 
-@_guarded
 def _v_lemma3(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma3_xi_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma3_check and lemma3_xi_check.", {})
     y = an.lemma3_check("alpha/beta")
     xs = [an.lemma3_xi_check(p) for p in (3, "5/3")]
     ok = y["fails"] == 0 and all(x["fails"] == 0 for x in xs)
-    s = (f"{_lead(ok)} (with (12) corrected to gamma^(-alpha/beta)): (12) holds at {y['holds']} of {y['draws']} random "
+    s = (f"{verdict_lead(ok)} (with (12) corrected to gamma^(-alpha/beta)): (12) holds at {y['holds']} of {y['draws']} random "
          "draws; (13) with the printed Xi = p(2^(p-2) + 2) holds at " + "; ".join(
              f"{x['holds']} of {x['draws']} draws for p = {fmt(x['p'])} (printed Xi = {fmt(x['Xi_printed'])}, the "
              f"sharp constant is {fmt(x['Xi_sharp'])})" for x in xs) + " (pptc.analysis).")
     return Verdict(ok, s, {"young": y, "xi": xs})
 
 
-@_guarded
 def _v_lemma4(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma4_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma4_check.", {})
     d = an.lemma4_check()
     ok = d["fails"] == 0
-    return Verdict(ok, f"{_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
+    return Verdict(ok, f"{verdict_lead(ok)}: (14) holds at {d['holds']} of {d['draws']} random draws, with equality at "
                        f"phi = gamma psi/(gamma - 1) to {fmt(d['at_equality_point_max_abs_rel_margin'], 2)} "
                        "(pptc.analysis.lemma4_check).", d)
 
@@ -917,12 +794,8 @@ def _v_u_at_T(ev):
         parts.append(f"{n} (T = {fmt(T)}): max |u| is {fmt(d['max_before'])} on [0.9T, T] and {fmt(d['max_after'])} on "
                      f"[T, 1.1T], against {fmt(d['max_late'])} later and |u(0)| = {fmt(d['abs_u0'])}; the largest "
                      f"|du/dt| near T is {fmt(d['max_rate_near_T'])} against {fmt(d['max_rate_late'])} later")
-    an = optional_module("analysis")
     extra = ""
-    try:
-        d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant")) if an is not None and hasattr(an, "u_at_T") else None
-    except Exception:  # noqa: BLE001 - pptc.analysis is being written; the measure above stands
-        d = None
+    d = an.u_at_T(RUNS["fig3-variant"], ev.result("fig3-variant"))
     if d is not None:
         got = {k: d[k] for k in ("du_dt_left", "du_dt_right", "u_T_left", "u_T_right") if k in d}
         nums["fig3-variant"]["analysis"] = got
@@ -957,7 +830,7 @@ def _v_lemma1_bound(ev):
         V = case.V(t)
         rows.append((c, float(np.max(V - case.claim_after_T())), case.claim_after_T()))
     ok = all(r[1] <= 1e-12 for r in rows) and steps["after T"].holds
-    s = (f"{_lead(ok)} (with (9) corrected to e^(-ct)): the sympy steps of pptc.derivations.lemma1_derivation hold "
+    s = (f"{verdict_lead(ok)} (with (9) corrected to e^(-ct)): the sympy steps of pptc.derivations.lemma1_derivation hold "
          f"({', '.join(k for k, v in steps.items() if v.holds)}); for V meeting (7) with equality (V0 = 1, rho = 1e-3, "
          f"T = 4, eps = 1e-4), max over t in [T, 10T] of V(t) - (eps V(0) + rho/c) is "
          + ", ".join(f"{fmt(d)} for c = {fmt(c)}" for c, d, _ in rows) + " (<= 0).")
@@ -1001,7 +874,7 @@ def _v_fig1_sigma(ev):
         f = stretch_fall_times(FIG1_INTERVALS, sg, FIG1_Q, 0.01)
         rows.append((sg, [x.duration for x in f]))
     mono = all(all(a <= b for a, b in zip(r1[1], r2[1])) for r1, r2 in zip(rows, rows[1:]))
-    s = (f"{_lead(mono)}: S_i falls from 1 to 0.01 after leaving an interval of Fig. 1 (q = {FIG1_Q}) in "
+    s = (f"{verdict_lead(mono)}: S_i falls from 1 to 0.01 after leaving an interval of Fig. 1 (q = {FIG1_Q}) in "
          + "; ".join(f"{', '.join(fmt(d) for d in ds)} s for sigma = {fmt(sg)}" for sg, ds in rows)
          + " (before the first interval, into and out of the gap, after the last): smaller sigma, faster. In the gap it "
            "is about 40 times faster than before the first interval, because the gap piece of (15) starts with a slope.")
@@ -1023,7 +896,7 @@ def _v_s_properties(ev):
     ends = [float(v) for a, b in FIG1_INTERVALS for v in stretch(np.array([a, b - 1e-12]), FIG1_INTERVALS, 0.01, FIG1_Q)]
     ok = S_on == 0.0 and all(v == 1.0 for v in ends) and min(share.values()) > 0.5 and all(
         s.first_jump is not None for s in gap)
-    s = (f"{_lead(ok)}, as printed: (1) S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}; "
+    s = (f"{verdict_lead(ok)}, as printed: (1) S_i = 1 on the intervals (largest |S - 1| on Fig. 3's [8, 18): {fmt(S_on, 2)}; "
          "S_i = 1 at both ends of each of Fig. 1's intervals); (2) outside them S_i < 0.01 on "
          + ", ".join(f"{fmt(v, 2)}" for v in share.values())
          + f" of the time on [0, 8] for sigma = {', '.join(fmt(sg) for sg in share)} (Fig. 1's data), the share "
@@ -1070,7 +943,7 @@ def _v_o2_initial(ev):
     S0, _ = con.S(0.0)
     x_bad = 1.5 / S0  # |x(0)| above 1/S0 = the threshold: x(0) in B_x (no constraint at 0), eta(0) outside
     holds = "only where |x_i(0)| S_i(0) is inside the box" if not bad else False
-    s = (f"{_lead(holds)}: B_x constrains only the states whose interval contains t = 0, but eta_i(0) = x_i(0) S_i(0) "
+    s = (f"{verdict_lead(holds)}: B_x constrains only the states whose interval contains t = 0, but eta_i(0) = x_i(0) S_i(0) "
          f"must be inside for every state with S_i(0) > 0. In the {len({r['run'] for r in rows})} PPTC runs, "
          f"{len(free0)} constrained states are free at t = 0; S_i(0) underflows to 0 in "
          f"{len(free0) - len(finite)} of them"
@@ -1138,7 +1011,7 @@ def _v_remark5_continuous(ev):
     rows = law_across(run, ev.result(run.name), ends)
     ratio = [a / b if b > 0 else (math.inf if a > 0 else 1e3) for _, (a, b) in rows]
     ok = all(r > 100 for r in ratio)  # a jump gives a ratio near 1, a continuous law about 1e-6/1e-9 = 1000
-    s = (f"{_lead(ok)}: at the state of fig3-variant at each interval end t = {', '.join(fmt(t) for t in ends)} s, "
+    s = (f"{verdict_lead(ok)}: at the state of fig3-variant at each interval end t = {', '.join(fmt(t) for t in ends)} s, "
          "|u(t + d) - u(t - d)| is " + "; ".join(f"{fmt(a, 2)} and {fmt(b, 2)}" for _, (a, b) in rows)
          + " for d = 1e-6 and 1e-9: it shrinks with d (ratios " + ", ".join(fmt(r, 2) for r in ratio)
          + "), so u is continuous in t where S_i' jumps (the law (24)-(26) does not contain upsilon_i of (22)); "
@@ -1151,7 +1024,7 @@ def _v_kappa_props(ev):
     t = np.linspace(0, 2 * T, 4001)
     k = kappa(t, T, eps, 2)
     mono = bool(np.all(np.diff(k) >= 0))
-    s = (f"{_lead(mono)}: kappa(0) = {fmt(k[0], 6)} = 1/(1 + eps), kappa(T) = {fmt(kappa(T, T, eps, 2), 6)} = 1/eps "
+    s = (f"{verdict_lead(mono)}: kappa(0) = {fmt(k[0], 6)} = 1/(1 + eps), kappa(T) = {fmt(kappa(T, T, eps, 2), 6)} = 1/eps "
          f"(T = 4, eps = 1e-4), nondecreasing on [0, 2T] ({'every' if mono else 'not every'} difference >= 0), "
          "continuous; property 2 (C^n) is a misprint (see the errata).")
     return Verdict(mono, s, {"kappa0": float(k[0]), "kappaT": float(kappa(T, T, eps, 2))})
@@ -1181,7 +1054,7 @@ def _v_remark7(ev):
     d = nmf_roundtrip_errors(res.chi[1][on][::10], res.S[1][on][::10], res.L[1][on][::10], res.H[1][on][::10],
                              RUNS["fig3-variant"].params.resolved_m(2))
     ok = d["max_rel_error"] < 1e-9 and d["inside"]
-    s = (f"{_lead(ok)}: along fig3-variant, x_2 = nmf_inverse(chi_2) maps back to chi_2 with relative error "
+    s = (f"{verdict_lead(ok)}: along fig3-variant, x_2 = nmf_inverse(chi_2) maps back to chi_2 with relative error "
          f"{_below(d['max_rel_error'], 1e-12)} at {d['samples']} samples, every eta_2 inside (-L_2, H_2) "
          "(pptc.derivations.nmf_roundtrip_errors).")
     return Verdict(ok, s, d)
@@ -1205,7 +1078,7 @@ def _v_remark8(ev):
     ok = bool(r.holds and r.equality_only_at_eta0 and worst <= 1e-12 and p_hi)
     pts = lambda rows: ", ".join(f"{fmt(p)} for (L_1, H_1) = ({fmt(L)}, {fmt(H)})" for L, H, p in rows)
     rng = "(0, 1]" if str(r.ratio_range) == "Interval.Lopen(0, 1)" else str(r.ratio_range)
-    s = (f"{_lead(ok)}, analytically: e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^(2m), "
+    s = (f"{verdict_lead(ok)}, analytically: e_1 = z_1 script-H_1 with script-H_1 = hbar_11 hbar_12 = 1 - (eta_1/B)^(2m), "
          f"whose range over eta_1 in (-L_1, H_1) is {rng} (sympy, m = {r.m}), so |e_1| <= |z_1|, with "
          "equality exactly where eta_1 = e_1 S_1 = 0 (e_1 = 0, or S_1 = 0 outside the intervals; the proof's "
          "'0 < hbar_11 hbar_12 < 1' is strict only for eta_1 != 0). Through pptc.functions.nmf on "
@@ -1229,7 +1102,7 @@ def _v_remark4(ev):
     k45 = r.times.index(4.5) if 4.5 in r.times else len(r.times) // 2
     strictly = viol and r.V[k45] > r.forced[k45] and abs(r.V[-1] / r.limit - 1) < 1e-3
     holds = bool(r.implication.holds and strictly)
-    s = (f"{_lead(holds)}: with kappa_1 = c + kappa_dot/kappa, the right-hand side of (7) minus -kappa_1 V is "
+    s = (f"{verdict_lead(holds)}: with kappa_1 = c + kappa_dot/kappa, the right-hand side of (7) minus -kappa_1 V is "
          f"{str(r.implication.expr).replace('varrho', 'rho')} (sympy), so V' <= -kappa_1 V of [42], [43] implies (7) for every rho >= 0: it is the "
          f"case rho = 0 (Remark 3). (7) is strictly weaker for rho > 0: the V meeting (7) with equality (c = "
          f"{fmt(r.c)}, rho = {fmt(r.rho)}, T = 4, eps = 1e-4, V(0) = 1; pptc.derivations.remark4_relaxation) has "
@@ -1263,7 +1136,7 @@ def _v_eq20(ev):
     s0 = all(chi == xi and eta == 0.0 for xi, eta, chi in r.s_zero)
     holds = "for S_i > 0" if lim_ok and grow and bounded and s0 else False
     h1 = next(x for x in r.toward if x[0] == 1.0 and x[1] == "H")
-    s = (f"{_lead(holds)}: toward a boundary chi_i -> +-inf (sympy's one-sided limits of xi/(1 - (xi S/B)^(2m)) at "
+    s = (f"{verdict_lead(holds)}: toward a boundary chi_i -> +-inf (sympy's one-sided limits of xi/(1 - (xi S/B)^(2m)) at "
          f"xi -> +-B/S: {_inf(r.limits[0])}, {_inf(r.limits[1])}); on pptc.functions.nmf with L = 1, H = 2, m = {r.m}, S = 1, chi = "
          f"{', '.join(fmt(c) for c in h1[3][:4])} at distances {', '.join(fmt(d) for d in h1[2][:4])} below H, growing "
          f"like 1/distance (|chi| x distance = {fmt(h1[4][2], 4)} at {fmt(h1[2][2])}, against H^2/(2m S) = "
@@ -1297,7 +1170,7 @@ def _v_remark11_stf(ev):
     pole = str(r.left_limit) == "oo" and all(b > a for a, b in zip(r.singular, r.singular[1:]))
     own = r.kappa_limits[0] == r.kappa_limits[1]
     holds = "only as unbounded at T" if pole and own else False
-    s = (f"{_lead(holds)}: the one existing STF the paper writes out, T/(T - t) of [39], [40] (Remark 3), is "
+    s = (f"{verdict_lead(holds)}: the one existing STF the paper writes out, T/(T - t) of [39], [40] (Remark 3), is "
          f"{', '.join(fmt(k) for k in r.singular)} at T - t = {', '.join(fmt(d) for d in r.distances)} (T = "
          f"{fmt(r.T)}), its left limit at T is {_inf(r.left_limit)} (sympy) and it is not defined at T: no value there makes "
          "it continuous, a pole rather than a finite jump. (6) has the one-sided limits "
@@ -1355,7 +1228,7 @@ def _v_remark9_2(ev):
 def _v_remark9_3(ev):
     names = ("fig6-case2-deferred-boxB", "fig11-outside-variant")
     ok = all(ev.tracks(n) and _margins_ok(ev, n) for n in names)
-    return Verdict(ok, f"{_lead(ok)}: " + "; ".join(_run_sentence(ev, n) for n in names)
+    return Verdict(ok, f"{verdict_lead(ok)}: " + "; ".join(_run_sentence(ev, n) for n in names)
                    + " (both start outside the constraints, which begin at t_0 = 1).", {})
 
 
@@ -1367,7 +1240,7 @@ def _v_asm2(ev):
     r1, r2 = g_range(EX1, -5, 5, 5), g_range(EX2, -5, 5, 5)
     lo1, lo2 = min(a for a, _ in r1), min(a for a, _ in r2)
     ok = lo1 >= G_LOWER_EX1 and lo2 >= G_LOWER_EX2
-    s = (f"{_lead(ok)}: on [-5, 5]^n the g_i of Example 1 range over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r1)} "
+    s = (f"{verdict_lead(ok)}: on [-5, 5]^n the g_i of Example 1 range over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r1)} "
          f"and of Example 2 over {', '.join(f'[{fmt(a)}, {fmt(b)}]' for a, b in r2)}, so inf g_i = {fmt(lo1)} and "
          f"{fmt(lo2)} (g_3 = (1 + x_1^2)/L >= 20 everywhere); the chosen g_lower = {fmt(G_LOWER_EX1)} and "
          f"{fmt(G_LOWER_EX2)} are below, as Assumption 2 allows.")
@@ -1389,91 +1262,81 @@ CLAIMS = (
     Claim("abstract-intermittent", A, "Abstract; Contribution 1; Remark 1",
           "intermittent state constraints (in some time periods and not in others) are dealt with directly",
           "Fig. 3 (as printed and its variant), Fig. 8", "simulate; status, tracking after T, constraint margins",
-          _run_claim("fig3", ("fig3-variant", "fig8")), shown_on="example1", keys=("fig3", "fig8")),
+          _run_claim("fig3", ("fig3-variant", "fig8"))),
     Claim("abstract-fc", A, "Abstract; Remark 6; Section IV after Fig. 5",
           "the virtual control need not satisfy the feasibility condition: alpha_1 is not within the constraint "
           "boundaries while x_2 is (Fig. 5)", "Fig. 5 variant; Figs. 3, 4, 6 variants",
           "alpha_i and the physical request script-H_(i+1) alpha_i against x_(i+1)'s box at every constrained sample of "
-          "every run (pptc.claims.alpha_outside_box)", _v_alpha1,
-          shown_on="example1", keys=("fig5", "alpha")),
+          "every run (pptc.claims.alpha_outside_box)", _v_alpha1),
     Claim("abstract-boundaries", A, "Abstract; Contribution 1; Remarks 6, 8",
           "the tracking error no longer depends on the constraint boundaries",
           "Figs. 3, 7 (upper), 8, 10, 12 runs with every boundary times k", "bound_scale sweep against the "
-          "unconstrained run (pptc.paramstudy.bound_study)", _p("bound", "verdict_bound_independence"),
-          page="parameters", target="check-boundary-independence", reviewer=True),
+          "unconstrained run (pptc.paramstudy.bound_study)", _p("bound", "verdict_bound_independence"), reviewer=True),
     Claim("abstract-unified", A, "Abstract; Remarks 1, 9; Conclusion",
           "a unified scheme for continuous, deferred, funnel or no constraints, without altering the control structure",
           "one run per kind of constraint, both examples", "one controller class; status, tracking, margins",
-          _v_unified, shown_on="example1", keys=("unified",)),
+          _v_unified),
     Claim("abstract-settling-x0", A, "Abstract; Contribution 2; Conclusion",
           "the upper bound of the settling time does not depend on the initial state",
           "Fig. 7 lower (x_1(0) = +-5.5, +-7.5), Fig. 11 inside/outside; Example 1's sweep of 1,000 initial states",
           "settling times against T; the sweep table's failures at the printed T (pptc.sweepstudy.t_specs); the floor "
-          "of (47) from two x0 (pptc.semiglobal.bound47_x0)", _v_settling_x0, shown_on="example1", keys=("fig7",), at_scale=("sweep_T", "verdict_sweep_T")),
+          "of (47) from two x0 (pptc.semiglobal.bound47_x0)", _v_settling_x0),
     Claim("abstract-settling-params", A, "Abstract; Contribution 2",
           "the settling-time bound does not depend on the control parameters (is the settling time set by T or by c_i?)",
           "Examples 1 and 2 unconstrained, c_i in 25, 5, 1, 0.2 and T in 0.1, 1, 4, 8",
-          "grid over c_i and T (pptc.paramstudy.settling_study)", _p("settling", "verdict_settling"),
-          page="parameters", target="check-settling", reviewer=True,
-          at_scale=("sweep_gains", "verdict_sweep_gains")),
+          "grid over c_i and T (pptc.paramstudy.settling_study)", _p("settling", "verdict_settling"), reviewer=True),
     Claim("abstract-singularity", A, "Abstract; Contribution 2; Remarks 3, 11",
           "the singularity problem of scaling functions that go to infinity at T is removed",
           "every run of the proposed scheme that ends ok", "max kappa and max |u| over the runs; T/(T - t) for contrast",
-          _v_singularity, shown_on="lemma1", keys=("peak", "singular")),
+          _v_singularity),
     Claim("abstract-initial-input", A, "Abstract; Contribution 2; Remark 4",
           "the excessive initial control input of [46], [47] is removed", "Figs. 4 and 9: proposed (unconstrained) "
           "against [47], tuning by tuning and law against law over g_lower", "pptc.comparisons.verdicts and "
-          "matched_verdict", _v_initial_input, shown_on="comparisons", keys=("fig4", "fig9", "u0", "initial"),
+          "matched_verdict", _v_initial_input,
           words_from="pptc.comparisons"),
     # ---- Theorem and proof
     Claim("thm-o1", B, "Theorem, O1", "all signals of the closed loop are semi-globally bounded",
           "every run of the proposed scheme that meets the Theorem's hypotheses (pptc.semiglobal.hypotheses); "
           "fig6-case2-boxA's x0 with 42 designs", "status of each run; largest |x|, |Theta_hat|, |u|; a design search "
-          "for fig6-case2-boxA's x0 (pptc.semiglobal.search)", _v_o1, shown_on="backstepping", keys=("o1", "bounded")),
+          "for fig6-case2-boxA's x0 (pptc.semiglobal.search)", _v_o1),
     Claim("o1-proof-step", B, "Theorem, proof of O1", "from (24)-(26), alpha_i, u and Theta_hat_i are bounded, since z_i "
           "and Theta_tilde_i are", "fig6-case2-boxA (meets the hypotheses), fig3 (H_2(0) = 0)",
           "Lambda_i, alpha_i, z_i and the margin of eta_(i+1) along each run (pptc.analysis.o1_circular_step)",
-          _v_o1_proof, shown_on="backstepping", keys=("o1-circular",), reviewer=True),
+          _v_o1_proof, reviewer=True),
     Claim("thm-o2", B, "Theorem, O2", "the intermittent state constraints are not transgressed, without the FC",
           "every run that meets the Theorem's hypotheses", "constraint margins at every constrained sample; runs that "
-          "reach a boundary", _v_o2, shown_on="backstepping", keys=("o2",)),
+          "reach a boundary", _v_o2),
     Claim("thm-o3", B, "Theorem, O3", "y tracks y_d within the prescribed time",
           "every run that meets the Theorem's hypotheses and ends ok; fig6-case2-boxA's designs",
-          "max |e_1| after T against 5% of max |y_d|; settling time against T", _v_o3, shown_on="backstepping", keys=("o3",)),
+          "max |e_1| after T against 5% of max |y_d|; settling time against T", _v_o3),
     Claim("o2-initial", B, "Theorem, proof of O2", "x(0) in B_x means eta_i(0) in (-L_i(0), H_i(0))",
           "every PPTC run's constraints at t = 0; one constraint starting at t_s = 0.5",
           "S_i(0), the boundaries and x(0) of each state (pptc.claims.initial_eta_rows)", _v_o2_initial,
           reviewer=True),
     Claim("lemma3", B, "Lemma 3, (12)-(13)", "(12) and (13) hold, with Xi = p (2^(p-2) + 2)",
-          "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3,
-          shown_on="backstepping", keys=("lemma3",), needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
+          "random draws; p = 3 (Example 1) and 5/3", "pptc.analysis.lemma3_check, lemma3_xi_check", _v_lemma3, needs="pptc.analysis.lemma3_xi_check", words_from="pptc.analysis"),
     Claim("lemma4", B, "Lemma 4, (14)", "phi <= psi + (phi/gamma)^gamma ((gamma - 1)/psi)^(gamma - 1)",
-          "random draws", "pptc.analysis.lemma4_check", _v_lemma4, shown_on="backstepping", keys=("lemma4",),
+          "random draws", "pptc.analysis.lemma4_check", _v_lemma4,
           needs="pptc.analysis.lemma4_check", words_from="pptc.analysis"),
     Claim("thm-rho", B, "(43), Lemma 1", "rho of (43) is a positive constant, as Lemma 1 requires",
           "Examples 1 and 2 (fig3-variant, fig8)", "the range of kbar_j = c_j + kappa_dot/kappa (closed form); "
-          "rho along the run where pptc.analysis is importable", _v_rho, shown_on="backstepping", keys=("rho",),
+          "rho along the run where pptc.analysis is importable", _v_rho,
           needs="pptc.analysis.rho_along", reviewer=True, words_from="pptc.analysis"),
     Claim("thm-chain", B, "(28)-(44)", "the chain of inequalities (28)-(44) holds along the closed loop",
-          "fig3-variant, fig8", "each inequality at every sample (pptc.analysis.inequality_table)", _v_chain,
-          shown_on="backstepping", keys=("chain", "inequal"), needs="pptc.analysis.inequality_table", reviewer=True,
+          "fig3-variant, fig8", "each inequality at every sample (pptc.analysis.inequality_table)", _v_chain, needs="pptc.analysis.inequality_table", reviewer=True,
           words_from="pptc.analysis"),
     Claim("lemma1-run", B, "(45)-(47), Lemma 1", "Lemma 1's bound holds along a run, and (47) bounds the tracking error",
-          "fig3-variant, fig8", "V_n against (45)-(47) (pptc.analysis.lyapunov_chain)", _v_lemma1_run,
-          shown_on="backstepping", keys=("lyapunov", "bound-47"), needs="pptc.analysis.lyapunov_chain",
+          "fig3-variant, fig8", "V_n against (45)-(47) (pptc.analysis.lyapunov_chain)", _v_lemma1_run, needs="pptc.analysis.lyapunov_chain",
           reviewer=True, words_from="pptc.analysis"),
     # ---- Lemma 1 and remarks
     Claim("lemma1-bound", C, "Lemma 1", "V(t) <= eps V(0) + rho/c for t >= T", "V(t) meeting (7) with equality, "
-          "c = 0.1, 1, 25", "sympy steps of the proof; the bound on a grid of t (pptc.derivations)", _v_lemma1_bound,
-          shown_on="lemma1", keys=("lemma1-steps", "printed-fails")),
+          "c = 0.1, 1, 25", "sympy steps of the proof; the bound on a grid of t (pptc.derivations)", _v_lemma1_bound),
     Claim("lemma1-limit", C, "Lemma 1", "V(t) -> rho/c as t -> inf", "V(t) meeting (7)",
-          "a V meeting (7) that tends to 0 (pptc.derivations.lemma1_derivation)", _v_lemma1_limit,
-          shown_on="lemma1", keys=("limsup", "limit")),
+          "a V meeting (7) that tends to 0 (pptc.derivations.lemma1_derivation)", _v_lemma1_limit),
     Claim("kappa-properties", C, "(6), property 1", "kappa is nondecreasing and continuous, kappa(0) = 1/(1+eps), "
-          "kappa(T) = 1/eps", "T = 4, eps = 1e-4", "values on a grid", _v_kappa_props, shown_on="lemma1",
-          keys=("property1", "kappa")),
+          "kappa(T) = 1/eps", "T = 4, eps = 1e-4", "values on a grid", _v_kappa_props),
     Claim("remark3", C, "Remark 3", "with rho = 0, V(t) <= eps V(0) after T and then converges to 0",
-          "Lemma 1 with rho = 0", "sympy steps (pptc.derivations)", _v_remark3, shown_on="lemma1", keys=("remark3",)),
+          "Lemma 1 with rho = 0", "sympy steps (pptc.derivations)", _v_remark3),
     Claim("remark4", C, "Remark 4", "condition (7) is more relaxed than V' <= -kappa_1(t) V of [42], [43]",
           "kappa_1 = c + kappa_dot/kappa; a V meeting (7) with equality (c = 1, rho = 0.1)",
           "the implication by sympy; V' + kappa_1 V of that V, and the bound [42]'s condition would force "
@@ -1484,120 +1347,109 @@ CLAIMS = (
           reviewer=False),
     Claim("remark5", C, "Remark 5; (20)-(21)", "outside the intervals the stretched bounds -L_i/S_i, H_i/S_i go to "
           "-inf, +inf", "Fig. 3's e_1 constraint", "fall times of S_1, underflow time, H_1/S_1 along fig3-variant",
-          _v_remark5, shown_on="stretching", keys=("remark5", "stretch")),
+          _v_remark5),
     Claim("s-properties", C, "(15), properties 1-3", "S_i = 1 on the intervals, continuous, near 0 on most of the "
           "rest", "Fig. 1's data; Fig. 3's e_1 constraint", "S_i on the intervals and at their ends; the share of the "
           "rest with S_i < 0.01; one-sided derivatives at each interval end (sympy), as a note",
-          _v_s_properties, shown_on="stretching", keys=("properties", "smooth", "15"), reviewer=True),
+          _v_s_properties, reviewer=True),
     Claim("fig1-sigma", C, "(15), Fig. 1", "the smaller sigma, the faster S_i converges at the piecewise point",
           "Fig. 1: sigma = 0.01, 0.02, 0.03, intervals [2, 3], [5, 6]", "closed-form fall times to 0.01 "
-          "(pptc.derivations.stretch_fall_times)", _v_fig1_sigma, shown_on="stretching", keys=("fig1", "sigma")),
+          "(pptc.derivations.stretch_fall_times)", _v_fig1_sigma),
     Claim("eq20", C, "(20), Section III.A", "chi_i -> infinity if and only if eta_i tends to H_i or -L_i, so a bounded "
           "chi_i keeps eta_i inside", "pptc.functions.nmf: L = 1, H = 2, m = 2, S = 1, 0.5 and S = 0",
           "sympy one-sided limits; chi toward each bound; max |chi| on compact subsets inside; S = 0 "
           "(pptc.derivations.nmf_blowup)", _v_eq20),
     Claim("remark5-continuous", C, "Remark 5 (last sentence)", "the intermittent constraints are dealt with in a "
           "'continuous' way, unlike a switched system", "fig3-variant at every interval end (8, 18, 32, 42 s)",
-          "the law at one state on both sides of each end (pptc.claims.law_across)", _v_remark5_continuous,
-          shown_on="stretching", keys=("properties",), reviewer=True),
+          "the law at one state on both sides of each end (pptc.claims.law_across)", _v_remark5_continuous, reviewer=True),
     Claim("remark6-nmf", C, "Remark 6", "the designed NMF (19) contains only state variables (not the virtual "
           "controls)", "fig3-variant, fig8: 40 states each", "the law's chi against pptc.functions.nmf of the state; "
-          "chi with Theta_hat changed", _v_remark6_nmf, shown_on="stretching", keys=("inverse",)),
+          "chi with Theta_hat changed", _v_remark6_nmf),
     Claim("remark7", C, "Remark 7", "the mapping (19) has an inverse: x_i can be represented by chi_i",
-          "fig3-variant, x_2 while constrained", "round trip nmf(nmf_inverse(chi)) (pptc.derivations)", _v_remark7,
-          shown_on="stretching", keys=("remark7", "inverse")),
+          "fig3-variant, x_2 while constrained", "round trip nmf(nmf_inverse(chi)) (pptc.derivations)", _v_remark7),
     Claim("remark8", C, "Remark 8; Theorem O3", "|e_1| <= |z_1|", "every run that starts",
-          "|e_1| - |z_1| at every sample", _v_remark8, shown_on="backstepping", keys=("remark8",)),
+          "|e_1| - |z_1| at every sample", _v_remark8),
     Claim("remark9-1", C, "Remark 9(1); Section IV after Fig. 5", "with t_s = 0, t_e = inf (S_i = 1) the scheme is "
           "that of [20]", "fig6-case1-boxA and its [20] twin", "the two laws at the same states after and before T",
-          _v_remark9_1, shown_on="comparisons", keys=("ref20", "remark9")),
+          _v_remark9_1),
     Claim("remark9-2", C, "Remark 9(2)", "with t_e,k = 0 the scheme applies to unconstrained systems",
           "Fig. 7 (x_2 'unconstrained' by t_e^2 = 0)", "S_2(0) from (15) read literally; the initial check",
-          _v_remark9_2, shown_on="stretching", keys=("remark9",)),
+          _v_remark9_2),
     Claim("remark9-3", C, "Remark 9(3)", "with t_s = t_0 > 0, t_e = inf: deferred constraints",
-          "fig6-case2-deferred-boxB, fig11-outside-variant", "status, tracking, margins", _v_remark9_3,
-          shown_on="comparisons", keys=("deferred",)),
+          "fig6-case2-deferred-boxB, fig11-outside-variant", "status, tracking, margins", _v_remark9_3),
     Claim("remark9-4-funnel", C, "Remark 9(4); Section IV, Fig. 7", "funnel constraints: with t_s = t_0 > 0 the error "
           "from large initial values enters the funnel within t_0 and then satisfies it",
           "Fig. 7 lower subgraph, four initial states", "margin to the funnel after t_0 = 2 s; error after T",
-          _v_fig7_lower, shown_on="example1", keys=("fig7",)),
+          _v_fig7_lower),
     Claim("remark9-4-arbitrary", C, "Remark 9(4); Section IV, Fig. 7", "... even arbitrary bounded initial values",
           "Fig. 7 lower with x_1(0) from -15 to 30", "a ladder of x0 (pptc.paramstudy.x0_study)",
-          _p("x0", "verdict_remark9_x0"), page="parameters", target="check-x0", reviewer=False,
-          at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          _p("x0", "verdict_remark9_x0"), reviewer=False),
     Claim("remark10", C, "Remark 10", "tracking improves by increasing r_i and eps, or decreasing nu_i",
           "fig3-variant (r x eps x nu, 27 runs), fig8 (r x eps, 9 runs)", "max |e_1| after T over the grid "
-          "(pptc.paramstudy.remark10_study)", _p("remark10", "verdict_remark10"), page="parameters",
-          target="check-remark10", at_scale=("sweep_remark10", "verdict_sweep_remark10")),
+          "(pptc.paramstudy.remark10_study)", _p("remark10", "verdict_remark10")),
     Claim("remark11-u-at-t", C, "Remarks 3, 11", "the control input has a small fluctuation at the prescribed time T",
           "fig3-variant, fig4-variant (the runs of Figs. 3 and 4 that run)", "max |u| and |du/dt| around T against "
-          "later (pptc.claims.u_near_T); pptc.analysis.u_at_T where importable", _v_u_at_T, shown_on="backstepping",
-          keys=("u-at-t", "fluct", "remark11"), needs="pptc.analysis.u_at_T", reviewer=True,
+          "later (pptc.claims.u_near_T); pptc.analysis.u_at_T where importable", _v_u_at_T, needs="pptc.analysis.u_at_T", reviewer=True,
           words_from="pptc.analysis"),
     Claim("remark11-smooth", C, "Remark 11", "the designed scaling function is continuously differentiable at T",
           "(6) with exponent n = 1, 2, 3", "one-sided derivatives at T (pptc.derivations.kappa_smoothness)",
-          _v_remark11_smooth, shown_on="lemma1", keys=("smoothness",)),
+          _v_remark11_smooth),
     Claim("remark11-stf", C, "Remarks 3, 11", "in the existing PTC algorithms the STF is discontinuous at the "
           "prescribed time", "T/(T - t) of [39], [40] (the one existing STF the paper writes), against (6); T = 4",
-          "values toward T, sympy limits at T (pptc.derivations.stf_at_T)", _v_remark11_stf, shown_on="lemma1",
-          keys=("peak", "smoothness")),
+          "values toward T, sympy limits at T (pptc.derivations.stf_at_T)", _v_remark11_stf),
     Claim("asm2", C, "Assumption 2; Remark 2", "g_i is bounded away from 0 (the examples satisfy it)",
-          "Examples 1 and 2", "g_i over a box (pptc.derivations.g_range)", _v_asm2, shown_on="problem",
-          keys=("g-range", "asm2", "assumption")),
+          "Examples 1 and 2", "g_i over a box (pptc.derivations.g_range)", _v_asm2),
     # ---- Section IV
     Claim("fig3", D, "Section IV, Fig. 3", "y tracks y_d within T and the intermittent constraints are not transgressed",
-          "fig3, fig3-variant", "simulate", _run_claim("fig3", ("fig3-variant",)), shown_on="example1", keys=("fig3",)),
+          "fig3, fig3-variant", "simulate", _run_claim("fig3", ("fig3-variant",))),
     Claim("fig4-tracking", D, "Section IV, Fig. 4", "the same practical prescribed-time tracking as [47]",
           "fig4-unconstrained against fig4-ref47 and fig4-ref47-g1", "max |e_1| after T of each",
-          _from_comparison("fig4", "same practical"), shown_on="comparisons", keys=("fig4",),
+          _from_comparison("fig4", "same practical"),
           words_from="pptc.comparisons"),
     Claim("fig4-u0", D, "Section IV, Fig. 4", "the initial control input is much smaller than in [47]",
           "fig4-unconstrained against [47]; both laws over g_lower", "|u(0)|",
-          _from_comparison("fig4", "initial control input", matched=True), shown_on="comparisons", keys=("fig4",),
+          _from_comparison("fig4", "initial control input", matched=True),
           words_from="pptc.comparisons"),
     Claim("fig5", D, "Section IV, Fig. 5", "y tracks y_d within T and the full-state constraints are not transgressed",
-          "fig5, fig5-variant", "simulate", _run_claim("fig5", ("fig5-variant",)), shown_on="example1", keys=("fig5",)),
+          "fig5, fig5-variant", "simulate", _run_claim("fig5", ("fig5-variant",))),
     Claim("fig5-ref20-settling", D, "Section IV after Fig. 5", "the settling time can be set arbitrarily, while in "
           "[20] it depends on the control parameters", "Examples 1 and 2 unconstrained, against [20] (kappa = 1)",
-          "settling time of both laws over c_i (pptc.paramstudy.settling_study)", _p("settling", "verdict_ref20_settling"),
-          page="parameters", target="check-settling"),
+          "settling time of both laws over c_i (pptc.paramstudy.settling_study)", _p("settling", "verdict_ref20_settling")),
     Claim("fig6-inside", D, "Section IV, Fig. 6", "[20] works from case 1, inside the constraints",
           "fig6-case1-ref20-boxA", "status (by construction: the [20] run is the PPTC law with kappa = 1)",
-          _ref20_claim("fig6", 0), shown_on="comparisons", keys=("fig6",),
+          _ref20_claim("fig6", 0),
           words_from="pptc.comparisons"),
     Claim("fig6-outside", D, "Section IV, Fig. 6", "[20] does not work from case 2, outside",
           "fig6-case2-ref20-boxB", "initial check (by construction: refused for every controller)",
-          _ref20_claim("fig6", 1), shown_on="comparisons", keys=("fig6",),
+          _ref20_claim("fig6", 1),
           words_from="pptc.comparisons"),
     Claim("fig6-any-x0", D, "Section IV, Fig. 6", "the proposed method is applicable to any bounded initial state "
           "(case 2)", "fig6-case2-boxA (constraints from t = 0), fig6-case2-deferred-boxB", "status",
-          _ref20_claim("fig6", 2), shown_on="comparisons", keys=("fig6",),
-          words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          _ref20_claim("fig6", 2),
+          words_from="pptc.comparisons"),
     Claim("fig7-upper", D, "Section IV, Fig. 7 (upper)", "funnel constraints from t = 0 are satisfied and y tracks",
-          "fig7-upper", "simulate", _run_claim("fig7-upper", ()), shown_on="example1", keys=("fig7",)),
+          "fig7-upper", "simulate", _run_claim("fig7-upper", ())),
     Claim("fig8", D, "Section IV, Fig. 8", "y tracks y_d within T and the intermittent constraints are not transgressed",
-          "fig8 (boundaries chosen)", "simulate", _run_claim("fig8", ()), shown_on="example2", keys=("fig8",)),
+          "fig8 (boundaries chosen)", "simulate", _run_claim("fig8", ())),
     Claim("fig9-tracking", D, "Section IV, Fig. 9", "the same control performance as [47]",
           "fig9-unconstrained against fig9-ref47, fig9-ref47-g1", "max |e_1| after T",
-          _from_comparison("fig9", "same practical"), shown_on="comparisons", keys=("fig9",),
+          _from_comparison("fig9", "same practical"),
           words_from="pptc.comparisons"),
     Claim("fig9-energy", D, "Section IV, Fig. 9", "with smaller control energy consumption than [47]",
-          "fig9-unconstrained against [47]", "int u^2 dt", _from_comparison("fig9", "energy"), shown_on="comparisons",
-          keys=("fig9",), words_from="pptc.comparisons"),
+          "fig9-unconstrained against [47]", "int u^2 dt", _from_comparison("fig9", "energy"), words_from="pptc.comparisons"),
     Claim("fig10", D, "Section IV, Fig. 10", "the conventional full-state constraints are handled",
-          "fig10 (boundaries chosen)", "simulate", _run_claim("fig10", ()), shown_on="example2", keys=("fig10",)),
+          "fig10 (boundaries chosen)", "simulate", _run_claim("fig10", ())),
     Claim("fig11-inside", D, "Section IV, Fig. 11", "[20] works from inside the constraints", "fig11-inside-ref20",
-          "status (by construction: the [20] run is the PPTC law with kappa = 1)", _ref20_claim("fig11", 0), shown_on="comparisons", keys=("fig11",),
+          "status (by construction: the [20] run is the PPTC law with kappa = 1)", _ref20_claim("fig11", 0),
           words_from="pptc.comparisons"),
     Claim("fig11-outside", D, "Section IV, Fig. 11", "[20] requires the initial state inside the constraints",
           "fig11-outside-ref20", "initial check (by construction: refused for every controller)",
-          _ref20_claim("fig11", 1), shown_on="comparisons", keys=("fig11",),
+          _ref20_claim("fig11", 1),
           words_from="pptc.comparisons"),
     Claim("fig11-any-x0", D, "Section IV, Fig. 11", "the proposed method is applicable to any bounded initial state",
-          "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), shown_on="comparisons",
-          keys=("fig11",), words_from="pptc.comparisons", at_scale=("sweep_T", "verdict_sweep_T_any_x0")),
+          "fig11-outside, fig11-outside-variant", "status", _ref20_claim("fig11", 2), words_from="pptc.comparisons"),
     Claim("fig12", D, "Section IV, Fig. 12", "funnel constraints are handled in Example 2",
-          "fig12 (funnel of Fig. 7, chosen)", "simulate", _run_claim("fig12", ()), shown_on="example2", keys=("fig12",)),
+          "fig12 (funnel of Fig. 7, chosen)", "simulate", _run_claim("fig12", ())),
 )
 
 
@@ -1618,9 +1470,9 @@ def evaluate(item, ev: Evidence | None = None) -> Verdict:
     return item.check(ev)
 
 
-def evaluate_all(ev: Evidence, items=CLAIMS, skip_pages=()) -> dict:
-    """{id: Verdict} for every item whose verdict this page computes (``page`` not in ``skip_pages``)."""
-    return {it.id: evaluate(it, ev) for it in items if getattr(it, "page", "claims") not in skip_pages}
+def evaluate_all(ev: Evidence, items=CLAIMS, only=None) -> dict:
+    """{id: Verdict} for every item (whose id is in ``only``, when given)."""
+    return {it.id: evaluate(it, ev) for it in items if only is None or it.id in only}
 
 
 def verdict_counts(verdicts: dict) -> dict:
@@ -1709,11 +1561,7 @@ def _m_b12(ev):
 
 
 def _m_analysis_row(eq_prefix, form="printed"):
-    @_guarded
     def check(ev):
-        an = optional_module("analysis")
-        if an is None or not hasattr(an, "inequality_table"):
-            return Verdict(None, "Not decided here: needs pptc.analysis.inequality_table.", {})
         parts, all_hold = [], True
         for n in ("fig3-variant", "fig8"):
             tab = an.inequality_table(RUNS[n], ev.result(n), terms=ev.terms(n))
@@ -1727,11 +1575,7 @@ def _m_analysis_row(eq_prefix, form="printed"):
     return check
 
 
-@_guarded
 def _m_lemma3(ev):
-    an = optional_module("analysis")
-    if an is None or not hasattr(an, "lemma3_check"):
-        return Verdict(None, "Not decided here: needs pptc.analysis.lemma3_check.", {})
     c, p = an.lemma3_check("alpha/beta"), an.lemma3_check("beta")
     return Verdict(False, f"Printed form fails: read as gamma^(-beta), (12) fails at {p['fails']} of {p['draws']} random "
                           f"draws; with gamma^(-alpha/beta) it fails at {c['fails']} (pptc.analysis.lemma3_check).", {})
@@ -1780,13 +1624,10 @@ def _p1_rows(T_):
     return out
 
 
-@_guarded
 def _m_28_p1(ev):
     parts, worst_c, num = [], 0.0, {}
     for n in ("fig3-variant", "fig8"):
         T_ = ev.terms(n)
-        if T_ is None:
-            return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
         r = _p1_rows(T_)
         c, pr = r["corrected"], r["printed"]
         worst_c = max(worst_c, float(c.max()))
@@ -1803,11 +1644,8 @@ def _m_28_p1(ev):
                    num)
 
 
-@_guarded
 def _m_34(ev):
     T_ = ev.terms("fig8")
-    if T_ is None:
-        return Verdict(None, "Not decided here: needs pptc.analysis.step_terms.", {})
     t, th, thd, r = T_["t"], T_["theta_hat"], T_["theta_dot"], T_["r"]
     Th = 2.0 * np.max(np.abs(th), axis=1)  # a constant Theta_i (the identity holds for any; chosen of the estimates' size)
     parts, num, ok = [], {}, True
@@ -1917,167 +1755,42 @@ def _m_o1(ev):
                     "rounding": rnd, "runs": runs, "max_e1_minus_z1": worst})
 
 
-MISPRINTS = (
-    Misprint("eq2", "(2)", "y_d - L_1(t) < x_1 < y_d + H_1(t) - L_i(t) < x_i < H_i(t) for all t in [t^i_s,j, t^i_e,j]",
-             "y_d - L_1 < x_1 < y_d + H_1 on the intervals of x_1, and -L_i < x_i < H_i on the intervals of x_i, "
-             "i = 2..n", "two chains run together; Remark 1 states one constraint per state and interval",
-             "pptc.constraints.StateConstraint (one per state; the first constrains e_1)", "typesetting"),
-    Misprint("eq6", "(6) property 2; Remark 3", "kappa is C^n on [0, inf)", "kappa is C^(n-1) at T (C^inf elsewhere)",
-             "the n-th derivative of (1 - t/T)^n is n!/(-T)^n on the left of T and 0 on the right",
-             "pptc.functions.kappa (the value is unaffected)", check=_m_kappa, covers=("(6) property 2",)),
-    Misprint("eq8", "(8)", "Vbar(t) <= -c Vbar(t) + kappa(t) rho", "dVbar/dt <= -c Vbar + kappa rho",
-             "differentiating Vbar = kappa V and using (7)", "pptc.derivations.lemma1_derivation", "typesetting",
-             check=_m_step("8", "Corrected form holds")),
-    Misprint("eq9", "(9), (10), (45)", "... V(0) e^(-t) ...", "... V(0) e^(-ct) ...",
-             "the comparison lemma applied to (8) gives e^(-ct); as printed the bound holds only for c >= 1",
-             "pptc.derivations.Lemma1Case; pptc.analysis.lyapunov_chain", check=_m_lemma1_9, covers=("(9)", "analysis:(45)")),
-    Misprint("lemma1-limit", "Lemma 1; (10)", "V(t) -> rho/c as t -> inf", "limsup V(t) <= rho/c",
-             "(10) is an upper bound; a V meeting (7) can tend to 0", "pptc.derivations.lemma1_derivation",
-             check=_m_step("counterexample", "A V meeting (7) tends to 0"), covers=("Lemma 1",)),
-    Misprint("lemma2", "Lemma 2", "Pi(Z) = [Pi_1, ..., Pi_m]^T / sum_{i=1}^n Pi_i, m in R^+",
-             "... / sum_{i=1}^m Pi_i, m a positive integer (the number of rules)",
-             "the basis is normalised over its m rules; n is the system order (and m also names (17)'s exponent)",
-             "pptc.fuzzy.basis", check=_m_fuzzy, covers=("Lemma 2",)),
-    Misprint("eq12", "(12), Lemma 3", "beta gamma^(-overline beta)/(alpha + beta) |psi|^(alpha+beta)",
-             "beta gamma^(-alpha/beta)/(alpha + beta) |psi|^(alpha+beta)",
-             "a garble of our copy of the text, not the authors' misprint: the stacked exponent alpha/beta lost its "
-             "numerator alpha in the extraction, leaving an overlined beta; weighted Young's inequality gives "
-             "gamma^(-alpha/beta), and the literal readings gamma^(-beta), gamma^(-1/beta) are false",
-             "pptc.analysis.lemma3_check (the law does not use (12))", "typesetting", check=_m_lemma3,
-             needs="pptc.analysis.lemma3_check",
-             covers=("analysis:(12)",)),
-    Misprint("eq18", "(18)", "hbar_i2 = -Nbar_i (eta_i/H_i) + 1", "hbar_i2 = -Nbar_i (eta_i/H_i)^(2m) + 1",
-             "(22) uses H_i^(2m); as printed the product is not C^n at eta = 0", "pptc.functions.nmf",
-             check=_m_18, covers=("(18)",)),
-    Misprint("eq19", "(19)", "chi_i = chi_i / (hbar_i1 hbar_i2), i = 2..n", "chi_i = x_i / (hbar_i1 hbar_i2)",
-             "as printed chi_i is defined by itself; (16) builds eta_i from x_i, and O1's proof uses x_i = chi_i hbar hbar",
-             "pptc.functions.nmf (corrected silently until now)", "typesetting", covers=("(19)",),
-             check=_m_nmf("mu", "Corrected form holds: differentiating x_i/script-H_i gives the printed mu_i")),
-    Misprint("eq22-b12", "(22), b_12", "(garbled: 'e_1 S_1 L_1 - eta_1 L_1, ..., e_1 S_1 H_1 - eta_1 H_1' with "
-             "U_12 - U_11 ... placeholders)", "b_12 = ((e_1 Sdot_1 L_1 - eta_1 Ldot_1)/L_1^(2m+1) N_1 + "
-             "(e_1 Sdot_1 H_1 - eta_1 Hdot_1)/H_1^(2m+1) Nbar_1) e_1",
-             "b_i2 of the next line with x_i -> e_1, as the derivative of chi_1 = e_1/script-H_1 requires",
-             "pptc.functions.nmf_mu_upsilon (corrected silently until now)", "typesetting", check=_m_b12,
-             covers=("(22) b_12",)),
-    Misprint("eq22-S", "(22)", "with S_i(t) = 0 for t in [t_s,j, t_e,j]", "with dS_i/dt = 0 there (S_i = 1)",
-             "S_i = 1 on the intervals by (15)", "pptc.functions.stretch", "typesetting", covers=("(22)",)),
-    Misprint("theta-tilde", "below (23); (28), (39)", "Let Theta_hat_i = Theta_i - Theta_hat_i; -Theta_tilde_1 Theta_hat_1/r_1",
-             "Theta_tilde_i = Theta_i - Theta_hat_i; -Theta_tilde_1 (dTheta_hat_1/dt)/r_1",
-             "the estimation error needs its own symbol; the derivative of (27) brings dTheta_hat/dt",
-             "pptc.analysis.refit (dV_i/dt); pptc.analysis.inequality_table", "typesetting",
-             covers=("analysis:(28), (39)",)),
-    Misprint("eq21", "(21)", "-L_i(t)/F_i(t) < x_i < H_i(t)/F_i(t) (and for e_1)", "-L_i(t)/S_i(t) < x_i < "
-             "H_i(t)/S_i(t) (and for e_1), S_i the stretching function (15)",
-             "(21) divides (20) by S_i of (16); F_i is the unknown function of (28) and (34), not a function of t alone",
-             "pptc.derivations.stretched_bounds", "typesetting", check=_m_21),
-    Misprint("eq25-sigma", "(25)", "sigma_i = ((p_i - 1)/P_i v_i)^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i)",
-             "sigma_i = ((p_i - 1)/(P_i nu_i))^((p_i-1)/P_i) (P_i/(p+1))^((p+1)/P_i), and sigma_i = 1 for p_i = 1",
-             "Lemma 4 (14) with phi = z^(P_i), psi = nu_i, gamma = (p+1)/P_i gives z^(P_i) <= nu_i + sigma_i z^(p+1) "
-             "with this sigma_i (equality at the tangent point); the flat '(p_i - 1)/P_i v_i' reads (p_i - 1) nu_i/P_i, "
-             "which fails for nu_i < 1 (it agrees at nu_i = 1, the value of both examples); v_i is the nu_i of (42)",
-             "pptc.controller.lemma4_sigma", check=_m_25),
-    Misprint("eq28-p1", "(28)", "G_1 z_1^(P_1-1) chi_2^(P_1); G_1 z_1^(P_1-1) (chi_2^(P_1) - alpha_1^(P_1)); "
-             "G_1 z_1^(P_1-1) alpha_1^(P_1)", "chi_2^(p_1) and alpha_1^(p_1) in all three places, as (23) "
-             "(G_1 chi_2^(p_1)), (30) and (31) have them", "dz_1/dt of (23) contains G_1 chi_2^(p_1); the printed "
-             "P_1 = p - p_1 + 2 is another number (4 for fig3-variant, 2 for fig8, p_1 = 1). The same P/p "
-             "confusion as (31)'s z_1^(p_1-1) for z_1^(P_1-1) (eq31), in the other direction",
-             "pptc.analysis.inequality_table (the (28) row)", check=_m_28_p1, needs="pptc.analysis.step_terms",
-             covers=("analysis:(28) p_1",)),
-    Misprint("eq34-theta-dot", "(34)", "... - Theta_tilde_i (dTheta_tilde_i/dt)/r_i ...",
-             "... - Theta_tilde_i (dTheta_hat_i/dt)/r_i ...", "d/dt Theta_tilde_i^2/(2 r_i) = Theta_tilde_i "
-             "(dTheta_tilde_i/dt)/r_i = -Theta_tilde_i (dTheta_hat_i/dt)/r_i: with the printed factor the minus sign "
-             "makes the term the negative of the derivative, and (26)'s dTheta_hat_i/dt cannot be substituted",
-             "pptc.analysis.inequality_table (the (34) row)", check=_m_34, needs="pptc.analysis.step_terms",
-             covers=("analysis:(34)",)),
-    Misprint("eq28", "(28)", "... - G_1 psi_1 z_1^(P_1+1)", "... - G_1 psi_1 z_1^(p+1)",
-             "F_1 contains G_1 psi_1 z_1^(p_1), and z_1^(P_1-1) z_1^(p_1) = z_1^(p+1)",
-             "pptc.analysis.inequality_table (the (28) row)",
-             check=_m_analysis_row("(28)", "corrected"), needs="pptc.analysis.inequality_table", covers=("analysis:(28)",)),
-    Misprint("eq31", "(31), (36)", "G_i z_i^(p_i-1) (chi_(i+1)^(p_i) - alpha_i^(p_i)) <= ...; in (31), psi_1 with "
-             "Xi_1^((p+1)/(p_1-1))", "G_i z_i^(P_i-1) (...) <= ...; psi_1 with Xi_1^((p+1)/(P_1-1)), as (36) prints",
-             "the factor of (28) and (34) is z_i^(P_i-1); (p+1)/(p_1-1) is undefined for p_1 = 1. The same P/p "
-             "confusion as (28)'s chi_2^(P_1) for chi_2^(p_1) (eq28-p1), in the other direction",
-             "pptc.analysis.step_terms (psi_i); pptc.analysis.inequality_table", check=_m_analysis_row("(31)"),
-             needs="pptc.analysis.inequality_table", covers=("analysis:(31), (36)",)),
-    Misprint("eq35", "(35)", "||Pi_i(script-Z_i)||^2", "||Pi_i(Z_i)||^2", "script-Z_i names the rule centres of "
-             "Lemma 2; the input is Z_i", "pptc.controller.PPTC.law", "typesetting"),
-    Misprint("eq37", "(37)", "sum_{j=1}^{l}", "sum_{j=1}^{i}", "l is not defined; Step i sums over its i steps",
-             "pptc.analysis.inequality_table (the (32)/(37) rows)", "typesetting"),
-    Misprint("eq40", "(40)", "Psi_n = sqrt(1 + Theta_hat_n^2) ||Pi_n||^2/(4 a_n) + a_n",
-             "Psi_n = sqrt(1 + Theta_hat_n^2 ||Pi_n||^2)/(4 a_n) + a_n", "as in (29) and (35)", "pptc.functions.Psi",
-             covers=("(40)", "analysis:(40)")),
-    Misprint("eq42", "(42), (43)", "constant sum_j (rho_j + nu_i/sigma_j)", "sum_j (rho_j + kbar_j nu_j/P_j)",
-             "from Lemma 4, -sigma kbar/P z^(p+1) <= -kbar/P z^P + kbar nu/P (and the index i is j)",
-             "pptc.analysis.rho_along", check=_m_42, covers=("(42)", "analysis:(42)")),
-    Misprint("eq43", "(43)", "... - sum_j kbar_j Theta_j^2/(2 r_j) + rho", "... - sum_j kbar_j Theta_tilde_j^2/(2 r_j) + rho",
-             "from Theta_tilde Theta_hat <= -Theta_tilde^2/2 + Theta^2/2; with Theta_j it cancels the same sum inside "
-             "rho and (44) does not follow", "pptc.analysis.inequality_table", check=_m_analysis_row("(43)"),
-             needs="pptc.analysis.inequality_table", covers=("analysis:(43)",)),
-    Misprint("o1-bound", "Theorem, proofs of O1 and O3", "0 < hbar_i1 hbar_i2 < 1 ... so |e_1| <= |z_1|",
-             "0 < hbar_i1 hbar_i2 <= 1 (= 1 exactly where eta_i = 0, in particular wherever S_i = 0), so |e_1| <= "
-             "|z_1| with equality there", "hbar_i1 hbar_i2 = 1 - (eta_i/B_i)^(2m) by (17)-(18): 1 at eta_i = 0, which "
-             "holds for every x_i where S_i = 0 (a state without constraint; in the computation also where S_i "
-             "underflows between intervals); the strict bound would make |e_1| < |z_1| for e_1 != 0, false there",
-             "pptc.functions.nmf_product (in (0, 1])", check=_m_o1),
-    Misprint("eq17-m", "(17)", "where 2m > n, m in z^+", "2m > n, m a positive integer (Z^+)",
-             "the exponent 2m of (17)-(18) is an even integer; z is not a set", "pptc.functions.nmf (m validated as "
-             "a positive integer)", "typesetting"),
-    Misprint("o1-theta", "Theorem, proof of O1", "from the expression of V_n, z_i and Theta_i are bounded",
-             "z_i and Theta_tilde_i are bounded", "Theta_i = ||Upsilon_i||^2 is a constant; V_n bounds Theta_tilde_i, "
-             "and with it Theta_hat_i = Theta_i - Theta_tilde_i", kind="typesetting"),
-    Misprint("eq22-b11", "(22)", "b_i1 = N_i/L_i^(2m) + Ntilde_i/H_i^(2m); v_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
-             "b_i1 = N_i/L_i^(2m) + Nbar_i/H_i^(2m); upsilon_i = 2m eta_i^(2m-1) b_i2/script-H_i^2",
-             "Nbar_i = 1 - N_i of (18) selects the H_i branch (Ntilde is not defined); v_i is the upsilon_i of the "
-             "line above", "pptc.functions.nmf_mu_upsilon", "typesetting", covers=("(22) b_i1",),
-             check=_m_nmf("mu", "Corrected form holds: on each branch, differentiating x_i/script-H_i gives mu_i with "
-                          "b_i1 = 1/B_i^(2m), that is N_i/L_i^(2m) + Nbar_i/H_i^(2m)")),
-    Misprint("remark4", "Remark 4", "V < V - kappa_1(t) V", "dV/dt <= -kappa_1(t) V", "the condition of [42], [43] "
-             "as the Introduction states it", kind="typesetting"),
-    Misprint("remark4-47", "Introduction; Remark 4", "dV/dt <= (pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho (for [46], [47])",
-             "dV/dt <= -(pi/(rT)) (V^(1+r/2) + V^(1-r/2)) + rho", "without the minus sign the condition lets V grow "
-             "and proves nothing; [47]'s practical prescribed-time stability needs the decrease",
-             "pptc.baselines.ref47 (its gains are derived from the condition with the minus sign)"),
-    Misprint("ex1-comma", "Section IV, Example 1", "f_1(x_1) = x_1 e^(-0.5 x_1) f_2(x_2) = -3x_1 - 0.5x_2",
-             "f_1 = x_1 e^(-0.5 x_1), f_2 = -3 x_1 - 0.5 x_2", "a missing comma", "pptc.systems.example1",
-             "typesetting", covers=("Section IV, Example 1",)),
-    Misprint("fig5-L2", "Section IV, Fig. 5", "H_1 = 2.5 + 0.1 sin t, L_2 = 0.1 sin t 1 + 0.2 sin(5 + t)",
-             "L_2 = 1 + 0.2 sin(5 + t)", "a fragment of H_1 repeated; Example 1's L_2", "pptc.scenarios (L2)",
-             "typesetting"),
-    Misprint("fig4-x0", "Section IV, Fig. 4", "x_2 = [1, 1.2]^T", "x_2(0) = [1, 1.2]^T", "an initial state",
-             "pptc.scenarios (fig4 x0)", "typesetting"),
-    Misprint("ex2-P", "Section IV, Example 2", "E = 10, P = 1 = S = 1", "script-P = 1, S = 1",
-             "two parameters run together", "pptc.systems.example2", "typesetting", covers=("Section IV, Example 2",)),
-)
+#: the computed demonstration of a misprint of pptc.paper.errata.MISPRINTS: {record id: Evidence -> Verdict}
+MISPRINT_CHECKS = {
+    'eq6': _m_kappa,
+    'eq8': _m_step("8", "Corrected form holds"),
+    'eq9': _m_lemma1_9,
+    'lemma1-limit': _m_step("counterexample", "A V meeting (7) tends to 0"),
+    'lemma2': _m_fuzzy,
+    'eq12': _m_lemma3,
+    'eq18': _m_18,
+    'eq19': _m_nmf("mu", "Corrected form holds: differentiating x_i/script-H_i gives the printed mu_i"),
+    'eq22-b12': _m_b12,
+    'eq21': _m_21,
+    'eq25-sigma': _m_25,
+    'eq28-p1': _m_28_p1,
+    'eq34-theta-dot': _m_34,
+    'eq28': _m_analysis_row("(28)", "corrected"),
+    'eq31': _m_analysis_row("(31)"),
+    'eq42': _m_42,
+    'eq43': _m_analysis_row("(43)"),
+    'o1-bound': _m_o1,
+    'eq22-b11': _m_nmf("mu", "Corrected form holds: on each branch, differentiating x_i/script-H_i gives mu_i with "
+                          "b_i1 = 1/B_i^(2m), that is N_i/L_i^(2m) + Nbar_i/H_i^(2m)"),
+}
 
 
 def misprint_rows(ev: Evidence | None = None) -> list[dict]:
-    """Every misprint as a row (with its computed demonstration), plus every entry of
-    :data:`pptc.functions.MISPRINTS` that no entry here covers, as a row of its own."""
+    """Every misprint of :data:`pptc.paper.errata.MISPRINTS` as a row, with its computed demonstration
+    (:data:`MISPRINT_CHECKS`) where it has one."""
     ev = Evidence() if ev is None else ev
-    covered = {k for m in MISPRINTS for k in m.covers}
-    slipped = {"Section IV, Fig. 7", "Fig. 1 caption text"}  # figure-numbering slips: in SLIPS
     rows = []
     for m in MISPRINTS:
-        v = m.check(ev) if m.check is not None else None
+        check = MISPRINT_CHECKS.get(m.id)
+        v = check(ev) if check is not None else None
         rows.append({"id": m.id, "where": m.where, "printed": m.printed, "corrected": m.corrected, "why": m.why,
                      "in_code": m.in_code, "kind": m.kind, "verdict": v, "needs": m.needs})
-    sources = [("functions", "", FUNCTION_MISPRINTS)]
-    an = optional_module("analysis")
-    if an is not None and isinstance(getattr(an, "MISPRINTS_III", None), dict):
-        sources.append(("analysis", "analysis:", an.MISPRINTS_III))
-    for mod, prefix, table in sources:
-        for k, text in table.items():
-            if prefix + k in covered or k in slipped or prefix + k in ANALYSIS_AS_CLAIMS:
-                continue
-            rows.append({"id": f"{mod}-" + re.sub(r"[^a-z0-9]+", "-", k.lower()).strip("-"), "where": k,
-                         "printed": "see the reason", "corrected": "see the reason", "why": text,
-                         "in_code": f"pptc.{mod} (MISPRINTS{'_III' if mod == 'analysis' else ''})", "kind": "misprint",
-                         "verdict": None, "needs": ""})
     return rows
-
-
-#: entries of pptc.analysis.MISPRINTS_III that are claims of this registry rather than misprints
-ANALYSIS_AS_CLAIMS = {"analysis:(43) rho": "thm-rho"}
 
 
 # =========================================================================== unprinted values
@@ -2115,75 +1828,56 @@ def _u_solver(ev):
     return Verdict(ok, f"{'The choice does not matter' if ok else 'The choice matters'}: fig3-variant with rtol 1e-9, "
                        f"atol 1e-11 ends {tight.status}; max |e_1| after T moves by {_below(d, 1e-6)} (relative) and |u(0)| by "
                        f"{_below(du, 1e-6)} against the default rtol 1e-6, atol 1e-8 (times $PPTC_TOL_SCALE when set; the energy and peak |u| converge to 1% with "
-                       "the sampling: tests/test_metrics_sampling.py).", {"rel_e1T": d, "rel_u0": du})
+                       "the sampling).", {"rel_e1T": d, "rel_u0": du})
 
 
 UNPRINTED = (
     Unprinted("g-lower", "g_lower (Assumption 2's bound on g_i)", "(25), every run", _choice("g_lower"),
               "the largest value on 1, 0.5, 0.2, 0.1, 0.05 whose unconstrained run ends ok and tracks within 5% "
-              "(pptc.sensitivity.choose_g_lower)", _p("g_lower", "verdict_g_lower"), target="check-g-lower"),
+              "(pptc.sensitivity.choose_g_lower)", _p("g_lower", "verdict_g_lower")),
     Unprinted("m", "m of (17)-(18)", "the mapping, every constrained run", _choice("m = "),
-              "the smallest integer with 2m > n", _p("design", "verdict_design", "m"), target="check-design-values"),
+              "the smallest integer with 2m > n", _p("design", "verdict_design", "m")),
     Unprinted("delta", "delta_i of (29), (35), (40)", "phi_i in (25)", _choice("delta_i"), "1 (no scale preferred)",
-              _p("design", "verdict_design", "delta"), target="check-design-values"),
+              _p("design", "verdict_design", "delta")),
     Unprinted("nu", "nu_i of Lemma 4", "sigma_i in (25) (acts only where p_i > 1)", _choice("delta_i"),
-              "1 (no scale preferred)", _p("design", "verdict_design", "nu"), target="check-design-values"),
+              "1 (no scale preferred)", _p("design", "verdict_design", "nu")),
     Unprinted("fuzzy-width", "fuzzy spreads iota_j of Lemma 2", "||Pi_i|| in (26), Psi_i in (25)",
               _choice("fuzzy basis"), "one spread for all rules, about the range of the inputs",
-              _p("design", "verdict_design", "fuzzy_width"), target="check-design-values"),
+              _p("design", "verdict_design", "fuzzy_width")),
     Unprinted("fuzzy-rules", "fuzzy rule count and centres of Lemma 2", "||Pi_i|| in (26), Psi_i in (25)",
               _choice("fuzzy basis"), "centres evenly on the diagonal over [-3, 3]; the count is varied, the span is not",
-              _p("design", "verdict_design", "fuzzy_rules"), target="check-design-values"),
+              _p("design", "verdict_design", "fuzzy_rules")),
     Unprinted("sigma", "sigma of (15) for Figs. 3-12", "S_i of every intermittent or deferred constraint",
-              _choice("stretching"), "the smallest value Fig. 1 shows", _p("design", "verdict_design", "sigma"),
-              target="check-design-values"),
+              _choice("stretching"), "the smallest value Fig. 1 shows", _p("design", "verdict_design", "sigma")),
     Unprinted("ex2-bounds", "Example 2's boundaries L_i, H_i", "Figs. 8-11",
               "; ".join(c for c in (_run_choice("fig8", "boundaries"), _run_choice("fig10", "boundaries"))),
               "constant, wide enough for exact tracking of y_d and for the initial transient (pptc.feasibility)",
-              _p("bound", "verdict_ex2_bounds"), target="check-boundaries"),
+              _p("bound", "verdict_ex2_bounds")),
     Unprinted("x0-fig5", "x(0) of Fig. 5", "fig5, fig5-variant", _run_choice("fig5", "x0"),
-              "Fig. 6's case 1, which the text calls inside the constraints", _p("x0", "verdict_x0", "fig5-variant"),
-              target="check-x0"),
+              "Fig. 6's case 1, which the text calls inside the constraints", _p("x0", "verdict_x0", "fig5-variant")),
     Unprinted("x0-fig7", "x(0) of Fig. 7's upper subgraph", "fig7-upper", _run_choice("fig7-upper", "x0"),
-              "inside the funnel at t = 0", _p("x0", "verdict_x0", "fig7-upper"), target="check-x0"),
+              "inside the funnel at t = 0", _p("x0", "verdict_x0", "fig7-upper")),
     Unprinted("x0-fig11", "the outside x(0) of Fig. 11", "fig11-outside, its variant and [20]",
               _run_choice("fig11-outside", "outside initial state"), "e_1(0) above H_1 = 1.5, x_2(0), x_3(0) as Example 2's",
-              _p("x0", "verdict_x0", "fig11-outside-variant"), target="check-x0"),
+              _p("x0", "verdict_x0", "fig11-outside-variant")),
     Unprinted("fig12-funnel", "Fig. 12's funnel", "fig12", _run_choice("fig12", "funnel"),
-              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds", ("fig12",)),
-              target="check-boundaries"),
+              "the funnel of Fig. 7 (Example 1), the only one printed", _p("bound", "verdict_ex2_bounds", ("fig12",))),
     Unprinted("fig4-x2-bounds", "L_2, H_2 of Fig. 4", "fig4 and its variant", _run_choice("fig4", "L_2"),
-              "Example 1's, as the text does not restate them", _u_fig4_bounds, page="claims"),
+              "Example 1's, as the text does not restate them", _u_fig4_bounds),
     Unprinted("solver", "solver and sampling", "every run", _choice("solver"),
-              "tolerances at which the reported numbers converge", _u_solver, page="claims"),
+              "tolerances at which the reported numbers converge", _u_solver),
     Unprinted("horizon", "the horizon of each run", "every run", run_horizons(),
               "long enough for every constraint interval of the figure (Example 2's y_d is printed on [0, 25])",
-              _p("horizon", "verdict_horizon"), target="check-horizon"),
+              _p("horizon", "verdict_horizon")),
     Unprinted("tolerance", "the settling tolerance", "'tracks within T' in every verdict", _choice("settling"),
-              "a conventional 5% band", _p("tolerance", "verdict_tolerance"), target="check-tolerance"),
+              "a conventional 5% band", _p("tolerance", "verdict_tolerance")),
     Unprinted("ref47-gains", "[47]'s design values", "Figs. 4 and 9", _run_choice("fig4-ref47", "[47] is unconstrained"),
               "the smallest c on 1, 2, 3, 4, 5, 6, 8 that tracks within 5%; g_lower as the proposed run's, or 1",
-              _p("ref47", "verdict_ref47"), target="check-ref47"),
+              _p("ref47", "verdict_ref47")),
 )
 
 
 # =========================================================================== slips and conflicts
-SLIPS = (
-    Slip("fig8-for-fig7", "Section IV, before Remark 11", "The subgraph in Fig. 8 shows the simulation result under "
-         "four initial conditions", "the lower subgraph of Fig. 7", "Fig. 8 is Example 2; the four initial states are "
-         "Fig. 7's deferred funnel (also in pptc.functions.MISPRINTS, 'Section IV, Fig. 7')"),
-    Slip("fig1-ts", "Section III.A, after (15)", "t^i_s,1 = 2, t^i_s,1 = 3, t^i_s,2 = 5, t^i_s,2 = 6",
-         "t^i_s,1 = 2, t^i_e,1 = 3, t^i_s,2 = 5, t^i_e,2 = 6", "the second and fourth are interval ends (our copy "
-         "repeats the line correctly)"),
-    Slip("fig1-caption", "Fig. 1 caption", "sigma^i = 0.01, 0.02.0.03", "sigma^i = 0.01, 0.02, 0.03",
-         "a period for a comma"),
-    Slip("figs10-12", "Section IV, Example 2", "Figs. 10 and 12 ... full-state constraints and funnel constraints and "
-         "funnel constraints", "... full-state constraints and funnel constraints", "a repeated phrase"),
-    Slip("fig4-para", "Section IV, Fig. 4", "the Fig. 4 paragraph is interleaved with the sentences after Fig. 5 "
-         "('superiority of the in [20]. Furthermore, ...')", "two paragraphs", "the two-column layout of our copy"),
-)
-
-
 def _c_h2(ev):
     names = ("fig4", "fig5", "fig6-case1", "fig6-case2")
     msgs = {n: ev.result(n).status for n in names}
@@ -2231,121 +1925,6 @@ DATA_CONFLICTS = (
 )
 
 
-# =========================================================================== check targets on the book's pages
-def find_check_targets(book_dir, prefix: str = "check-") -> dict:
-    """{label: page} for every ``(<prefix>...)=`` target in the Markdown cells of the book's notebooks
-    (``prefix="eq-"``: the equation targets)."""
-    target = re.compile(r"^\((" + re.escape(prefix) + r"[A-Za-z0-9_-]+)\)=\s*$", re.M)
-    out = {}
-    for path in sorted(Path(book_dir).glob("*.ipynb")):
-        try:
-            nb = json.loads(path.read_text())
-        except (OSError, ValueError):
-            continue
-        for cell in nb.get("cells", []):
-            if cell.get("cell_type") != "markdown":
-                continue
-            src = "".join(cell.get("source", ""))
-            for lab in target.findall(src):
-                out[lab] = path.stem
-    return out
-
-
-def link_equations(text: str, eq_targets: dict) -> str:
-    """``text`` with each '(N)' that has an equation target ``eq-N`` made a link to it."""
-    return re.sub(r"(?<![\w])\((\d{1,2})\)", lambda m: f"[({m.group(1)})](eq-{m.group(1)})" if f"eq-{m.group(1)}" in eq_targets
-                  else m.group(0), text)
-
-
-def _ref(label: str) -> str:
-    """A link to a check target (labels before paragraphs need an explicit title)."""
-    return f"{{ref}}`{label} <{label}>`"
-
-
-def _where(claim, targets: dict, here: str) -> str:
-    """The 'checked in' cell: the check target that computes the verdict, the page's own targets, the test."""
-    parts = []
-    page = "claims" if claim.page == "claims" else claim.page
-    if claim.target and targets.get(claim.target) == page:
-        parts.append(_ref(claim.target))
-    elif claim.page == "claims" and f"check-claims-{claim.section_key}" in targets:
-        parts.append(_ref(f"check-claims-{claim.section_key}"))
-    if claim.shown_on:
-        found = [lab for lab, pg in targets.items() if pg == claim.shown_on and any(k in lab for k in claim.keys)]
-        parts += [_ref(lab) for lab in found[:3]]
-        if not found:
-            parts.append(f"{{doc}}`{claim.shown_on}` (no check target there yet)")
-    parts.append(f"`{claim.test}`")
-    return "; ".join(parts)
-
-
-# =========================================================================== tables
-def _cell(s: str) -> str:
-    return str(s).replace("|", "\\|").replace("\n", " ")
-
-
-def _bold_lead(sentence: str) -> str:
-    """The sentence with its verdict (the words before the first colon, if short) in bold."""
-    head, sep, rest = sentence.partition(": ")
-    if sep and len(head) <= 90:
-        return f"**{head}:** {rest}"
-    return sentence
-
-
-def _verdict_cell(claim, verdicts: dict, here: str) -> str:
-    if claim.id in verdicts:
-        cell = _cell(_bold_lead(verdicts[claim.id].sentence))
-    else:
-        cell = f"*Computed on the {claim.page} page:* {{glue}}`{claim.page}.ipynb::{glue_key(claim.id)}`"
-    if claim.at_scale:
-        page, key = claim.at_scale
-        cell += f" *At scale ({{doc}}`{page}`):* {{glue}}`{page}.ipynb::{key}`"
-    return cell
-
-
-def claims_markdown(verdicts: dict, section: str, targets: dict | None = None, here: str = "claims",
-                    eq_targets: dict | None = None) -> str:
-    """The claims of one section as a Markdown table (verdicts computed elsewhere are glued); equation
-    numbers in the source column link to their targets where ``eq_targets`` has them."""
-    targets, eq_targets = targets or {}, eq_targets or {}
-    rows = [c for c in CLAIMS if c.section == section]
-    lines = ["| claim: where the paper says what | about | verdict | checked in |", "|---|---|---|---|"]
-    for c in rows:
-        tag = " *(reviewer)*" if c.reviewer else ""
-        lines.append(f"| `{c.id}`{tag} ({link_equations(_cell(c.source), eq_targets)}): {_cell(c.says)} | {_cell(c.about)} | "
-                     f"{_verdict_cell(c, verdicts, here)} | {_where(c, targets, here)} |")
-    return "\n".join(lines)
-
-
-def misprints_markdown(rows, eq_targets: dict | None = None) -> str:
-    eq_targets = eq_targets or {}
-    lines = ["| where (kind) | as printed | corrected | why; used in | demonstration |", "|---|---|---|---|---|"]
-    for r in rows:
-        v = r["verdict"]
-        demo = "none (the meaning is clear)" if v is None and not r["needs"] else (
-            f"waits on `{r['needs']}`" if v is None or v.holds is None else _cell(v.sentence))
-        lines.append(f"| {link_equations(_cell(r['where']), eq_targets)} ({r['kind']}) | {_cell(r['printed'])} | {_cell(r['corrected'])} | "
-                     f"{_cell(r['why'])}; `{_cell(r['in_code'])}` | {demo} |")
-    return "\n".join(lines)
-
-
-def unprinted_markdown(verdicts: dict | None = None, targets: dict | None = None, here: str = "claims") -> str:
-    """The unprinted values as a table: effects computed on this page (``verdicts``, keyed by the
-    value's id) are written out, those computed on another page are glued from it."""
-    targets, verdicts = targets or {}, verdicts or {}
-    lines = ["| value (needed in) | our choice; rule | measured effect | checked in |", "|---|---|---|---|"]
-    for u in UNPRINTED:
-        where = _ref(u.target) if u.target and targets.get(u.target) == u.page else f"{{doc}}`{u.page}`"
-        if u.page == here and u.id in verdicts:
-            eff = _cell(_bold_lead(verdicts[u.id].sentence))
-            where = f"`{TEST_FILE}::test_unprinted_{u.id.replace('-', '_')}`"
-        else:
-            eff = f"{{glue}}`{u.page}.ipynb::{glue_key('unprinted-' + u.id)}`"
-        lines.append(f"| {_cell(u.value)} ({_cell(u.needed_in)}) | {_cell(u.choice)}; rule: {_cell(u.rule)} | {eff} | "
-                     f"{where} |")
-    return "\n".join(lines)
-
-
 def run_choices() -> list:
     """Every choice a scenario run makes beyond :data:`pptc.scenarios.COMMON_CHOICES`: (choice, [runs])."""
     out = {}
@@ -2353,69 +1932,3 @@ def run_choices() -> list:
         for c in run.choices:
             out.setdefault(c, []).append(name)
     return list(out.items())
-
-
-def run_choices_markdown() -> str:
-    lines = ["| choice (the paper prints no value) | runs |", "|---|---|"]
-    for c, names in run_choices():
-        lines.append(f"| {_cell(c)} | {', '.join(names)} |")
-    return "\n".join(lines)
-
-
-def slips_markdown() -> str:
-    lines = ["| where | as printed | meant | why |", "|---|---|---|---|"]
-    for s in SLIPS:
-        lines.append(f"| {_cell(s.where)} | {_cell(s.printed)} | {_cell(s.meant)} | {_cell(s.why)} |")
-    return "\n".join(lines)
-
-
-def conflicts_markdown(verdicts: dict) -> str:
-    lines = ["| where | conflict | measured |", "|---|---|---|"]
-    for d in DATA_CONFLICTS:
-        lines.append(f"| {_cell(d.where)} | {_cell(d.conflict)} | {_cell(verdicts[d.id].sentence)} |")
-    return "\n".join(lines)
-
-
-# =========================================================================== the checked numbers
-_NUMBER = re.compile(r"(?<![\w.])-?\d+(?:\.\d+)?(?:e[+-]?\d+)?")
-
-
-def check_lines(verdicts: dict, items=CLAIMS) -> list[str]:
-    """One line per verdict for a page's nbval-checked output: 'id: word: the numbers of its sentence'.
-
-    Numbers are those the sentence prints (3 significant digits, :func:`pptc.paramstudy.fmt`).
-    A verdict whose sentence another module words (``words_from``) prints its word only; one that
-    needs an optional module (``needs``) is left out, since it depends on that module being importable.
-    """
-    out = []
-    for it in items:
-        if it.id not in verdicts or getattr(it, "needs", ""):
-            continue
-        v = verdicts[it.id]
-        if getattr(it, "words_from", ""):
-            out.append(f"{it.id}: {v.word}")
-        else:
-            out.append(f"{it.id}: {v.word}: " + " ".join(_NUMBER.findall(v.sentence)))
-    return out
-
-
-# =========================================================================== what waits on other modules
-def waiting() -> list[dict]:
-    """Rows whose full check needs a module function that is not importable now: (kind, id, needs)."""
-    out = []
-    for c in CLAIMS:
-        if c.needs and not _has(c.needs):
-            out.append({"kind": "claim", "id": c.id, "needs": c.needs})
-    for m in MISPRINTS:
-        if m.needs and not _has(m.needs):
-            out.append({"kind": "misprint", "id": m.id, "needs": m.needs})
-    return out
-
-
-def waiting_markdown() -> str:
-    rows = waiting()
-    if not rows:
-        return "Every row's check runs here: no row waits on a module that is not importable."
-    lines = ["| row | kind | waits on |", "|---|---|---|"]
-    lines += [f"| `{r['id']}` | {r['kind']} | `{r['needs']}` |" for r in rows]
-    return "\n".join(lines)
