@@ -135,7 +135,9 @@ def test_alpha_outside_box_counts_and_excursion():
               L=np.vstack([L, L]), H=np.vstack([H, H]))
     a = pages.alpha_outside_box(r, state=2)
     assert a["samples"] == 3 and a["samples_constrained"] == 11
-    assert a["spans"] == [(0.0, 0.1), (0.5, 0.5)] and a["t_last"] == 0.5
+    assert a["sample_spans"] == [(0.0, 0.1), (0.5, 0.5)] and a["t_last"] == 0.5
+    assert a["spans"] == [(0.0, t[2]), (0.5, t[6])] and a["time_out"] == pytest.approx(0.3)  # to the sample back in
+    assert a["side_at_extreme"] == "lower" and a["extreme"] == {"t": 0.0, "alpha": -5.0, "bound": -2.0}
     assert a["largest_excursion"] == pytest.approx(3.0) and a["alpha_extreme"] == -5.0
     assert a["bound_at_extreme"] == -2.0 and a["x_inside"] and a["x_min_margin"] == 2.0
     # x_2 on its boundary at one sample: not inside

@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..sim import plotting
-from ..paper.comparisons import fmt
+from ..core.text import fmt
+from ..sim import measures, plotting
 from ..sim.metrics import compute_metrics
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
@@ -256,11 +256,6 @@ def _state_word(i: int) -> str:
     return "e_1" if i == 0 else f"x_{i + 1}"
 
 
-def _fmt(v):
-    """A number as the tables print it (:func:`pptc.comparisons.fmt`: 3 significant digits); ``n/a`` for None."""
-    return "n/a" if v is None else fmt(v)
-
-
 def _num(k: int) -> str:
     return f"({k})"
 
@@ -280,11 +275,11 @@ def _violations(result) -> list:
             continue
         w = _state_word(i)
         if L <= 0 or H <= 0:
-            out.append((i, f"H_{i + 1}(0) = {_fmt(H)}" if H <= 0 else f"L_{i + 1}(0) = {_fmt(L)}"))
+            out.append((i, f"H_{i + 1}(0) = {fmt(H)}" if H <= 0 else f"L_{i + 1}(0) = {fmt(L)}"))
         elif xi * S >= H:
-            out.append((i, f"{w}(0) = {_fmt(xi)} above H_{i + 1}(0) = {_fmt(H)}"))
+            out.append((i, f"{w}(0) = {fmt(xi)} above H_{i + 1}(0) = {fmt(H)}"))
         elif xi * S <= -L:
-            out.append((i, f"{w}(0) = {_fmt(xi)} below -L_{i + 1}(0) = {_fmt(-L)}"))
+            out.append((i, f"{w}(0) = {fmt(xi)} below -L_{i + 1}(0) = {fmt(-L)}"))
     return out
 
 
@@ -312,40 +307,29 @@ def _measured(run, res) -> str:
         tracks = m.get("tracks")
         if tracks is None:
             tracks = e <= tol
-        parts.append(f"max |e_1| after T = {_fmt(e)} ({'within' if tracks else 'above'} the tolerance "
-                     f"{_fmt(tol)}, 5% of max |y_d|)")
+        parts.append(f"max |e_1| after T = {fmt(e)} ({'within' if tracks else 'above'} the tolerance "
+                     f"{fmt(tol)}, 5% of max |y_d|)")
     margins = [(i, v) for i, v in enumerate(m.get("min_margin") or []) if v is not None]
     if margins:
         kept = all(v > 0 for _, v in margins)
         what = ("constraints kept" if res.status == "ok" else "no constraint crossed before the stop") if kept \
             else "a constraint violated"
         parts.append(what + ", smallest margin "
-                     + ", ".join(f"{_fmt(v)} ({_state_word(i)})" for i, v in margins))
+                     + ", ".join(f"{fmt(v)} ({_state_word(i)})" for i, v in margins))
     if not parts:
         return ""
     complete = m.get("complete")
     if complete is None:
         complete = res.status == "ok"
-    where = "" if complete else f" (over [0, {_fmt(float(res.t[-1]))}] s only: the run stopped)"
+    where = "" if complete else f" (over [0, {fmt(float(res.t[-1]))}] s only: the run stopped)"
     return "Measured" + where + ": " + "; ".join(parts) + "."
 
 
 def _alpha_outside(res, row="x2"):
-    """Where the virtual control alpha_{i-1} lies outside the box (-L_i, H_i) of the state of ``row`` while
-    that state is constrained: ``spans`` ([(t0, t1)] s), ``k`` (the sample of its largest excursion),
-    ``x_inside`` (the state strictly inside its box at every constrained sample); None when never outside."""
-    i = plotting._state_index(row)
-    t = np.asarray(res.t, float)
-    a, x = np.asarray(res.alpha[i - 1], float), np.asarray(res.x[i], float)
-    on = np.asarray(res.S[i], float) >= 1.0 - 1e-12
-    L, H = np.asarray(res.L[i], float), np.asarray(res.H[i], float)
-    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
-    if not out.any():
-        return None
-    k = int(np.argmax(np.where(out, np.maximum(-L - a, a - H), -np.inf)))
-    return {"spans": plotting._active_spans(t, out), "k": k, "alpha": float(a[k]), "t": float(t[k]),
-            "bound": float(-L[k]) if a[k] <= -L[k] else float(H[k]), "below": bool(a[k] <= -L[k]),
-            "x_inside": bool(np.all((x[on] > -L[on]) & (x[on] < H[on])))}
+    """:func:`pptc.sim.measures.alpha_outside_box` for the state of ``row`` ("x2": x_2), None when alpha never
+    leaves that state's box."""
+    al = measures.alpha_outside_box(res, plotting._state_index(row) + 1)
+    return al if al["samples"] else None
 
 
 def _alpha_zoom(res, row, zoom):
@@ -355,7 +339,7 @@ def _alpha_zoom(res, row, zoom):
     al = _alpha_outside(res, row)
     if al is None or not zoom:
         return None
-    w = plotting.nice_width(al["spans"][-1][1])
+    w = plotting.nice_width(al["sample_spans"][-1][1])
     return w if w < 0.5 * zoom else None
 
 
@@ -366,14 +350,15 @@ def _alpha_claim(res, row="x2", row_zoom=None) -> str:
     if al is None:
         return (f"Measured: alpha_{i} stays inside the box of x_{i + 1} throughout, so the run does not show the "
                 "paper's claim that it leaves it.")
-    spans = al["spans"]
-    span_txt = _list([f"[{_fmt(s0)}, {_fmt(s1)}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
-    side = f"-L_{i + 1} = {_fmt(al['bound'])}" if al["below"] else f"H_{i + 1} = {_fmt(al['bound'])}"
-    text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches {_fmt(al['alpha'])} at "
-            f"t = {_fmt(al['t'])} s, against {side}), while x_{i + 1} {'stays inside' if al['x_inside'] else 'leaves'} "
-            f"the box throughout; so the claim shows only during the first {_fmt(spans[-1][1] * 1e3)} ms of the run")
+    spans = al["sample_spans"]
+    span_txt = _list([f"[{fmt(s0)}, {fmt(s1)}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
+    bound = fmt(al["bound_at_extreme"])
+    side = f"-L_{i + 1} = {bound}" if al["side_at_extreme"] == "lower" else f"H_{i + 1} = {bound}"
+    text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches "
+            f"{fmt(al['alpha_extreme'])} at t = {fmt(al['t_extreme'])} s, against {side}), while x_{i + 1} {'stays inside' if al['x_inside'] else 'leaves'} "
+            f"the box throughout; so the claim shows only during the first {fmt(spans[-1][1] * 1e3)} ms of the run")
     if row_zoom:
-        text += f", which the right panel of the x_{i + 1} row shows (its first {_fmt(row_zoom * 1e3)} ms)"
+        text += f", which the right panel of the x_{i + 1} row shows (its first {fmt(row_zoom * 1e3)} ms)"
     return text + "."
 
 
@@ -650,9 +635,9 @@ def _energy_sentence(results, drawn, number):
     for run in drawn:
         m = compute_metrics(results[run.name])
         complete = m.get("complete", results[run.name].status == "ok")
-        bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, "
-                    f"peak |u| = {_fmt(m.get('peak_abs_u'))}, energy {_fmt(m.get('energy'))}"
-                    + ("" if complete else f" (over [0, {_fmt(float(results[run.name].t[-1]))}] s only: the run "
+        bits.append(f"{_num(number[run.name])} |u(0)| = {fmt(m.get('abs_u0'), none='n/a')}, "
+                    f"peak |u| = {fmt(m.get('peak_abs_u'), none='n/a')}, energy {fmt(m.get('energy'), none='n/a')}"
+                    + ("" if complete else f" (over [0, {fmt(float(results[run.name].t[-1]))}] s only: the run "
                                            "stopped)"))
     return ("Bottom row: |u| and the control energy int_0^t u^2 ds against t on logarithmic axes (from 1 microsecond "
             "on), so that the initial peaks, which the linear axes merge at t = 0, can be told apart; same colours. "
@@ -711,7 +696,7 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
             p = run.build().params
             text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
                     "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
-                    f"c = {_scalar(p.c)}, g_lower = {_fmt(p.g_lower)}")
+                    f"c = {_scalar(p.c)}, g_lower = {fmt(p.g_lower, none='n/a')}")
         elif run.as_printed and run.controller == "ref20":
             text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
                     "value the paper prints for this figure, unchanged")
@@ -731,10 +716,10 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         text = what(run) + "."
         if run.name in on_top:
             a, dev = on_top[run.name]
-            text += (f" It lies on {_num(number[a])} (within {_fmt(100 * dev)}% of the range of every state and of u "
+            text += (f" It lies on {_num(number[a])} (within {fmt(100 * dev)}% of the range of every state and of u "
                      f"at every sample), so it is drawn dashed.")
         if res.status != "ok":
-            text += (f" Stopped at t = {_fmt(float(res.t[-1]))} s, status {res.status}: {_short(res.message)}; "
+            text += (f" Stopped at t = {fmt(float(res.t[-1]))} s, status {res.status}: {_short(res.message)}; "
                      f"drawn up to there, where the x marks the stop.")
         meas = _measured(run, res)
         if meas:
@@ -801,11 +786,11 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
 def _row_zoom_clause(row, w, results, drawn) -> str:
     """'; in the x_2 row only the first 0.012 s (...)': why that row's right panel is narrower."""
     i = plotting._state_index(row)
-    ends = [al["spans"][-1][1] for r in drawn if results[r.name].n > i
+    ends = [al["sample_spans"][-1][1] for r in drawn if results[r.name].n > i
             and (al := _alpha_outside(results[r.name], row)) is not None]
-    why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {_fmt(max(ends))} s"
+    why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {fmt(max(ends))} s"
            if ends else "")
-    return f"; in the {_state_word(i)} row only the first {_fmt(w)} s ({_fmt(w * 1e3)} ms; its own time axis{why})"
+    return f"; in the {_state_word(i)} row only the first {fmt(w)} s ({fmt(w * 1e3)} ms; its own time axis{why})"
 
 
 def _group_sentence(g, drawn, rows, results, number, h) -> str:
@@ -817,18 +802,18 @@ def _group_sentence(g, drawn, rows, results, number, h) -> str:
         starts = sorted({float(np.asarray(results[r.name].t)[np.argmax(np.asarray(results[r.name].S[i]) >= 1 - 1e-12)])
                          for r in drawn})
         entries = _funnel_entries(results, drawn, row)
-        when = [f"{'never' if entries[r.name] is None else _fmt(entries[r.name]) + ' s'} {_num(number[r.name])}"
+        when = [f"{'never' if entries[r.name] is None else fmt(entries[r.name]) + ' s'} {_num(number[r.name])}"
                 for r in drawn]
         parts.append(f"{_state_word(i)} lies inside its boundaries -L_{i + 1}, H_{i + 1} (dotted before they are "
-                     f"imposed at t = {_list([_fmt(v) for v in starts])} s) for good from t = {_list(when)} on")
+                     f"imposed at t = {_list([fmt(v) for v in starts])} s) for good from t = {_list(when)} on")
     if g.coincide:
         t_c = _coincide_time(results, drawn, rows)
         names = _list([{"y": "y", "u": "u"}.get(k) or _state_word(plotting._state_index(k)) for k in rows])
         if t_c is None:
             parts.append(f"the {_count(len(drawn))} runs do not coincide before the end")
         else:
-            parts.append(f"the {_count(len(drawn))} runs coincide from t = {_fmt(t_c)} s on (their {names} differ by "
-                         f"less than {_fmt(100 * COINCIDE)}% of the range of each)")
+            parts.append(f"the {_count(len(drawn))} runs coincide from t = {fmt(t_c)} s on (their {names} differ by "
+                         f"less than {fmt(100 * COINCIDE)}% of the range of each)")
     return f"{where}: " + "; ".join(parts) + "." if parts else ""
 
 
@@ -874,7 +859,7 @@ def _draw_stretching(figure, fig, heading=None, width=WIDTH):
         f"Fig. 1). The paper's text lists the interval ends as 't_s,1 = 2, t_s,1 = 3, t_s,2 = 5, t_s,2 = 6', read as "
         f"t_s,1 = 2, t_e,1 = 3, t_s,2 = 5, t_e,2 = 6 (it repeats them so).",
         "The paper: the smaller sigma, the faster S_i converges at the piecewise point. Measured: S_i reaches 1/2 at "
-        + ", ".join(f"{_fmt(d)} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
+        + ", ".join(f"{fmt(d)} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
         + ", ".join(f"{s:g}" for s in FIG1_SIGMAS) + " (in closed form (sigma ln 2)^(1/(2q))).",
     ])
     return FigureDrawing(figure.name, fig, cap, axes={"stretching": ax}, handles={"stretching": h})

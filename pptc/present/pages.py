@@ -36,7 +36,9 @@ import numpy as np
 
 from ..paper.comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
                           status_cell, tracks_cell, u0_cell)
+from ..paper.escape import escape_window
 from ..paper.feasibility import check_run
+from ..sim.measures import alpha_outside_box, error_spread, funnel_entry, peak_input_after, stop_summary
 from ..sim.metrics import compute_metrics
 from .report import markdown_table
 
@@ -54,10 +56,6 @@ BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few f
 def md_escape(text: str) -> str:
     """``text`` with the characters Markdown reads as emphasis, code or escapes (``\\ ` * _``) escaped."""
     return re.sub(r"([\\`*_])", r"\\\1", str(text))
-
-
-def _state(i: int) -> str:
-    return "e_1" if i == 0 else f"x_{i + 1}"
 
 
 def run_row(run, result, number: int | None = None) -> dict:
@@ -212,152 +210,6 @@ def feasibility_numbers(run) -> dict:
             out[f"exact_margin_{i}"] = rec["exact_tracking_min_margin"]
             out[f"incompatible_fraction_{i}"] = rec["exact_tracking_incompatible_fraction"]
     return out
-
-
-def escape_window(run, dt: float = 0.01) -> dict | None:
-    """When y_d goes below the escape threshold of x_1 while x_2 is constrained (Example 1's failure).
-
-    The threshold is :func:`pptc.feasibility.escape_threshold` for the largest H_2 while x_2 is
-    constrained: below it dx_1/dt < 0 for every admissible x_2, so x_1 cannot follow y_d down.
-    Returns None when x_2 is never constrained or there is no threshold; else ``threshold``,
-    ``h2_max``, ``t_first`` (the first sample, on a ``dt`` grid over the run's horizon, with x_2
-    constrained and y_d below the threshold; None if never), ``yd_min`` (the least y_d while x_2
-    is constrained) and ``fraction`` (the share of the constrained samples below the threshold).
-    """
-    from ..paper.feasibility import escape_threshold
-
-    if run.system.n < 2 or not run.constraints[1].active:
-        return None
-    con = run.constraints[1]
-    t = np.linspace(0.0, run.t_final, int(round(run.t_final / dt)) + 1)
-    active = np.zeros(t.size, bool)
-    for ts, te in con.intervals:
-        active |= (t >= ts) & (t <= te)
-    if not active.any():
-        return None
-    H = np.asarray(con.upper.values(t)[0], float)
-    h2 = float(H[active].max())
-    thr = escape_threshold(run.system, h2)
-    if thr is None:
-        return None
-    yd = np.asarray(run.reference.values(t)[0], float)
-    below = active & (yd < thr)
-    return {"threshold": thr, "h2_max": h2, "t_first": float(t[np.argmax(below)]) if below.any() else None,
-            "yd_min": float(yd[active].min()), "fraction": float(below.sum() / active.sum())}
-
-
-def _spans(t, mask):
-    """[(t_first, t_last)] of the runs of consecutive True samples of ``mask``."""
-    out, k = [], 0
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return out
-    start = prev = idx[0]
-    for k in idx[1:]:
-        if k != prev + 1:
-            out.append((float(t[start]), float(t[prev])))
-            start = k
-        prev = k
-    out.append((float(t[start]), float(t[prev])))
-    return out
-
-
-def alpha_outside_box(result, state: int = 2) -> dict:
-    """Where the virtual control alpha_{state-1} of (24) lies outside the box of x_state, and whether x_state stays in.
-
-    Only samples where x_state is constrained (S_state = 1) count. The box is (-L, H) of x_state
-    at each sample. Returns ``samples`` (how many constrained samples have alpha outside the box),
-    ``samples_constrained``, ``spans`` ([(t_first, t_last)] of those samples), ``t_last``,
-    ``largest_excursion`` (how far beyond its boundary alpha gets, >= 0), ``alpha_extreme``,
-    ``t_extreme`` and ``bound_at_extreme`` (the boundary it passes there, -L or H), ``x_inside``
-    (x_state strictly inside the box at every constrained sample) and ``x_min_margin``.
-    """
-    i = state - 1
-    t = np.asarray(result.t, float)
-    a = np.asarray(result.alpha[i - 1], float)
-    x = np.asarray(result.x[i], float)
-    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
-    on = (np.asarray(result.S[i], float) >= 1.0 - 1e-12) & np.isfinite(L) & np.isfinite(H)
-    below = on & np.isfinite(a) & (a <= -L)
-    above = on & np.isfinite(a) & (a >= H)
-    out = below | above
-    exc = np.where(below, -L - a, np.where(above, a - H, -np.inf))
-    k = int(np.argmax(exc)) if out.any() else None
-    xm = np.minimum(H - x, x + L)[on]
-    return {"samples": int(out.sum()), "samples_constrained": int(on.sum()), "spans": _spans(t, out),
-            "t_last": float(t[out][-1]) if out.any() else None,
-            "largest_excursion": float(exc[k]) if k is not None else 0.0,
-            "alpha_extreme": float(a[k]) if k is not None else None, "t_extreme": float(t[k]) if k is not None else None,
-            "bound_at_extreme": (float(-L[k]) if below[k] else float(H[k])) if k is not None else None,
-            "x_inside": bool(on.any() and np.all(xm > 0)), "x_min_margin": float(xm.min()) if on.any() else None}
-
-
-def funnel_entry(result, state: int = 1) -> dict:
-    """When e_1 (``state`` = 1) or x_state enters the band (-L, H) of its boundaries for good, and how far inside it stays.
-
-    The band is the raw boundary pair (-L_i(t), H_i(t)) at every sample, also before the constraint
-    starts (for a deferred funnel: does the state enter the funnel before it is imposed?).
-    Returns ``entry_time`` (the first sample time from which the state is strictly inside at every
-    later sample; None if it ends outside), ``t_constraint`` (the first sample with S_i = 1),
-    ``margin_constrained`` (the smallest margin over the samples with S_i = 1, negative: violated)
-    and ``initial`` (the state at t = 0) with ``initial_inside``.
-    """
-    i = state - 1
-    t = np.asarray(result.t, float)
-    xi = np.asarray(result.e1 if i == 0 else result.x[i], float)
-    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
-    m = np.minimum(H - xi, xi + L)
-    inside = np.isfinite(m) & (m > 0)
-    bad = np.flatnonzero(~inside)
-    if bad.size == 0:
-        entry = float(t[0])
-    elif bad[-1] + 1 < t.size:
-        entry = float(t[bad[-1] + 1])
-    else:
-        entry = None
-    on = np.asarray(result.S[i], float) >= 1.0 - 1e-12
-    return {"entry_time": entry, "t_constraint": float(t[on][0]) if on.any() else None,
-            "margin_constrained": float(np.min(m[on])) if on.any() else None,
-            "initial": float(xi[0]), "initial_inside": bool(inside[0])}
-
-
-def error_spread(results, names, T: float) -> float:
-    """max over t >= T of (max_k e_1^k(t) - min_k e_1^k(t)) across the runs ``names`` of ``results``.
-
-    The other runs are interpolated linearly onto the sample times of the first one.
-    """
-    first = results[names[0]]
-    t = np.asarray(first.t, float)
-    keep = t >= T - 1e-12
-    tt = t[keep]
-    E = np.vstack([np.interp(tt, np.asarray(results[n].t, float), np.asarray(results[n].e1, float)) for n in names])
-    return float(np.max(E.max(axis=0) - E.min(axis=0)))
-
-
-def peak_input_after(result, t0: float) -> dict:
-    """The largest |u| on [t0, end]: ``t``, ``abs_u`` and ``u`` there (None when no sample after t0)."""
-    t = np.asarray(result.t, float)
-    u = np.asarray(result.u, float)
-    sel = (t >= t0 - 1e-12) & np.isfinite(u)
-    if not sel.any():
-        return {"t": None, "abs_u": None, "u": None}
-    k = np.flatnonzero(sel)[int(np.argmax(np.abs(u[sel])))]
-    return {"t": float(t[k]), "abs_u": float(abs(u[k])), "u": float(u[k])}
-
-
-def stop_summary(result) -> dict:
-    """Which state ended a run, where: ``status``, ``t_stop``, ``state`` (1-based: the smallest script-H_i at
-    the last sample, 0 on a boundary), ``signal`` ("e_1" or "x_i"), ``side`` ("upper"/"lower"), ``value``
-    (the state there) and ``bound`` (its stretched boundary there)."""
-    k = -1
-    Hm = np.asarray(result.Hm, float)[:, k]
-    Hm = np.where(np.isfinite(Hm), Hm, np.inf)
-    i = int(np.argmin(Hm))
-    xi = float((result.e1 if i == 0 else result.x[i])[k])
-    side = "upper" if xi > 0 else "lower"
-    bound = float((result.hi if side == "upper" else result.lo)[i][k])
-    return {"status": result.status, "t_stop": float(result.t_final), "state": i + 1, "signal": _state(i),
-            "side": side, "value": xi, "bound": bound, "script_H": float(Hm[i])}
 
 
 def _split_row(line: str) -> list:

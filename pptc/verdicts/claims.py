@@ -334,56 +334,7 @@ def _v_fig7_lower(ev):
 
 
 # ---- Fig. 5 / Remark 6: alpha_1 leaves the box of x_2 while x_2 stays inside
-def _spans(t, out):
-    """The [start, end] time spans of the samples where ``out`` is True."""
-    spans, k0 = [], None
-    for k in range(t.size):
-        if out[k] and k0 is None:
-            k0 = k
-        if k0 is not None and (not out[k] or k == t.size - 1):
-            spans.append((float(t[k0]), float(t[k if not out[k] else k])))
-            k0 = None
-    return spans
-
-
-def alpha_outside_box(result, state: int = 1) -> dict:
-    """Where the virtual control alpha_state, and the physical request it makes, lie outside the box of
-    x_{state+1} (while constrained).
-
-    alpha_i is a request on chi_{i+1}, which is unconstrained; on x_{i+1} it requests
-    x*_{i+1} = script-H_{i+1} alpha_i (z_{i+1} = (x_{i+1} - x*_{i+1})/script-H_{i+1}, see the
-    backstepping page and :func:`pptc.analysis.barrier_growth`). Returns the time spans, the extreme
-    alpha and the box there, whether x_{state+1} stays inside its box at every constrained sample, and
-    (where ``result`` has ``Hm``) the same for the request: its spans outside the box, the time it
-    spends there, the end of its last span, and its smallest margin to the box (negative: outside).
-    A span runs from its first sample outside to the first sample back inside (or the last sample).
-    """
-    t = np.asarray(result.t, float)
-    a, x = np.asarray(result.alpha[state - 1], float), np.asarray(result.x[state], float)
-    on = np.asarray(result.S[state], float) >= 1.0 - 1e-12
-    L, H = np.asarray(result.L[state], float), np.asarray(result.H[state], float)
-    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
-    x_in = bool(np.all((x[on] > -L[on]) & (x[on] < H[on]))) if on.any() else None
-    spans = _spans(t, out)
-    if out.any():
-        k = int(np.argmax(np.where(out, np.abs(a) / np.where(a < 0, L, H), -np.inf)))
-        extreme = {"t": float(t[k]), "alpha": float(a[k]), "bound": float(-L[k] if a[k] < 0 else H[k])}
-    else:
-        extreme = None
-    d = {"spans": spans, "extreme": extreme, "x_inside": x_in, "samples_out": int(out.sum()),
-         "samples_constrained": int(on.sum()), "time_out": float(sum(b - a_ for a_, b in spans))}
-    Hm = getattr(result, "Hm", None)
-    if Hm is not None:
-        req = np.asarray(Hm[state], float) * a
-        marg = np.minimum(H - req, req + L)
-        rout = on & np.isfinite(req) & (marg <= 0)
-        rsp = _spans(t, rout)
-        k = int(np.argmin(np.where(on, marg, np.inf))) if on.any() else None
-        d.update({"request_spans": rsp, "request_time_out": float(sum(b - a_ for a_, b in rsp)),
-                  "request_samples_out": int(rout.sum()), "request_last_out": rsp[-1][1] if rsp else None,
-                  "request_min_margin": float(marg[k]) if k is not None else None,
-                  "request_min_margin_t": float(t[k]) if k is not None else None})
-    return d
+from ..sim.measures import alpha_outside_box  # noqa: E402  (its home: pptc.sim.measures; state = x's number)
 
 
 def _fc_rows(ev):
@@ -397,7 +348,7 @@ def _fc_rows(ev):
         for i in range(1, res.x.shape[0]):
             if not np.any(np.asarray(res.S[i]) >= 1.0 - 1e-12):
                 continue
-            rows[(n, i)] = dict(alpha_outside_box(res, i), status=res.status, t_final=float(res.t_final),
+            rows[(n, i)] = dict(alpha_outside_box(res, i + 1), status=res.status, t_final=float(res.t_final),
                                 T=float(RUNS[n].params.T))
     return rows
 
