@@ -46,6 +46,7 @@ from ..core.controller import PPTC
 from ..core.functions import MISPRINTS, Psi, gain_Lambda, kappa, kappa_log_rate, nmf_mu_upsilon, phi, spow, xi_lemma3
 from ..core.fuzzy import basis
 from .scenarios import Run
+from ..core.text import fmt
 
 __all__ = [
     "MISPRINTS_III",
@@ -1286,14 +1287,6 @@ def out_of_sample_markdown(oos: dict, fit: str, caption: str = "") -> str:
     return cap + head + "\n".join(lines) + "\n"
 
 
-def _fmt(v, spec=".3g"):
-    if v is None:
-        return "none"
-    if isinstance(v, float) and not math.isfinite(v):
-        return str(v)
-    return format(v, spec)
-
-
 def _cell(text) -> str:
     """Text for a Markdown table cell: pipes escaped (|z_1| would end the cell)."""
     return str(text).replace("|", "\\|")
@@ -1323,7 +1316,7 @@ def inequality_markdown(rows, caption: str = "") -> str:
             held += f" (equality, relative {rw['rtol']:.0e})"
         what = rw["what"] if rw["form"] == "corrected" or rw["what"].startswith("as printed") else f"as printed: {rw['what']}"
         lines.append(f"| {link} ({rw['step']}) | {_cell(what)} | {held} | "
-                     f"{_fmt(rw['worst_margin'])} | {_fmt(rw['worst_rel_margin'], '.2g')} | {_fmt(rw['t_worst'], '.4g')} | "
+                     f"{fmt(rw['worst_margin'])} | {fmt(rw['worst_rel_margin'], 2)} | {fmt(rw['t_worst'], 4)} | "
                      + (f"{rw['can_fail']}: {_cell(rw['can_fail_reason'])} |" if "can_fail" in rw else "|"))
     cap = f"{caption}\n\n" if caption else ""
     return cap + head + "\n".join(lines) + "\n"

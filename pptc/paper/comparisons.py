@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import math
 
+from ..core.text import fmt  # the book's one number formatter; pptc.comparisons.fmt and pptc.pages.fmt re-export it
 from ..sim.metrics import compute_metrics
 
 __all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
@@ -57,20 +58,6 @@ def comparison_table(figure, results) -> list[dict]:
 
 
 # --------------------------------------------------------------------------- how every table prints
-def fmt(v, digits: int = 3) -> str:
-    """``v`` to ``digits`` significant digits, as every table and caption of the book prints a number:
-    0.0959, 17.8, 1150, 1.19e+06 (an exponent from 1e5 on and below 1e-3); ``none`` for None."""
-    if v is None:
-        return "none"
-    v = float(v)
-    if not math.isfinite(v):
-        return str(v)
-    x = float(f"{v:.{digits}g}")
-    if x != 0 and (abs(x) >= 1e5 or abs(x) < 1e-3):
-        return f"{x:.{digits - 1}e}"
-    return f"{x:g}"
-
-
 NOT_RUN = "—"  # the mark of a run refused at t = 0 (nothing integrated)
 # the marks of every table: a metric of a truncated run, not run, not defined, not measurable, not constrained
 MARK_LEGEND = (
@@ -194,14 +181,6 @@ def _ratio(a, b):
     return None if a is None or b in (None, 0) else a / b
 
 
-def _g(v, digits=3):
-    """``v`` to ``digits`` significant digits, without an exponent below 1e5 (17400, not 1.74e+04)."""
-    if v is None:
-        return "n/a"
-    x = float(f"{v:.{digits}g}")
-    return f"{x:.{digits}g}" if abs(x) >= 1e5 or (x != 0 and abs(x) < 1e-3) else f"{x:g}"
-
-
 def _times(r) -> str:
     """A ratio in words' precision: 0.13, 6.6, 41, 610."""
     return "n/a" if r is None else (f"{r:.0f}" if r >= 10 else f"{r:.2g}")
@@ -235,11 +214,11 @@ def _ends(results, name) -> str:
     m = compute_metrics(res)
     tracks, e, tol = m.get("tracks"), m.get("max_abs_e1_after_T"), m.get("tolerance")
     if res.status == "ok" and tracks is True:
-        return f"ok and tracks within {_g(tol)} after T, max |e_1| = {_g(e)}"
+        return f"ok and tracks within {fmt(tol, none='n/a')} after T, max |e_1| = {fmt(e, none='n/a')}"
     if res.status == "ok" and tracks is False:
-        return f"ok but does not track within {_g(tol)} after T, max |e_1| = {_g(e)}"
+        return f"ok but does not track within {fmt(tol, none='n/a')} after T, max |e_1| = {fmt(e, none='n/a')}"
     if res.status in ("boundary", "failed") and res.t_final > 0:
-        return f"{res.status} at t = {_g(res.t_final)} s"
+        return f"{res.status} at t = {fmt(res.t_final, none='n/a')} s"
     return res.status
 
 
@@ -317,10 +296,10 @@ def matched_verdict(name: str, trade: dict, proposed: str | None = None, ref: st
     runs = f"runs {proposed} and {ref}, g_lower varied"
     if m:
         pts = "; ".join(
-            f"at the max |e_1| after T that [47] reaches with g_lower = {_g(r['ref47_g_lower'])} "
-            f"({_g(r['max_abs_e1_after_T'])}), the proposed scheme's |u(0)| is {_g(r['pptc_abs_u0_interpolated'])} "
+            f"at the max |e_1| after T that [47] reaches with g_lower = {fmt(r['ref47_g_lower'], none='n/a')} "
+            f"({fmt(r['max_abs_e1_after_T'], none='n/a')}), the proposed scheme's |u(0)| is {fmt(r['pptc_abs_u0_interpolated'], none='n/a')} "
             f"(interpolated over g_lower), {_times(r['ratio_proposed_over_ref47'])} times [47]'s "
-            f"{_g(r['ref47_abs_u0'])}" for r in m)
+            f"{fmt(r['ref47_abs_u0'], none='n/a')}" for r in m)
         sentence = f"{_lead(holds)}: {pts} ({runs})."
     else:
         sentence = (f"{_lead(holds)}: {claim}: no [47] point that ends ok has a max |e_1| after T inside the range "
@@ -336,12 +315,12 @@ def _tracking_sentence(results, ours, ref, e_ours, e_ref, tol, holds):
         if st != "ok":
             parts.append(f"{who} (run {run}) ends {st}")
         elif e is None or e > tol:
-            parts.append(f"{who} (run {run}) does not track within {_g(tol)} after T (max |e_1| = {_g(e)})")
+            parts.append(f"{who} (run {run}) does not track within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e, none='n/a')})")
         else:
-            parts.append(f"{who} (run {run}) tracks within {_g(tol)} after T (max |e_1| = {_g(e)})")
+            parts.append(f"{who} (run {run}) tracks within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e, none='n/a')})")
     if holds:
-        return (f"Holds: the proposed scheme (run {ours}) tracks within {_g(tol)} after T (max |e_1| = {_g(e_ours)}), "
-                f"as does [47] (run {ref}, {_g(e_ref)}).")
+        return (f"Holds: the proposed scheme (run {ours}) tracks within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e_ours, none='n/a')}), "
+                f"as does [47] (run {ref}, {fmt(e_ref, none='n/a')}).")
     return f"Does not hold: {parts[0]}, and {parts[1]}."
 
 
@@ -351,8 +330,8 @@ def _compare_sentence(results, ours, ref, what, v_ours, v_ref, ratio, holds):
     if bad:
         return (f"Not shown: {' and '.join(f'run {r} ends {results[r].status}' for r in bad)}, so the {what} of the "
                 f"proposed scheme (run {ours}) and of [47] (run {ref}) are not compared.")
-    return (f"{_lead(holds)}: the proposed scheme's {what} = {_g(v_ours)} (run {ours}) is {_times(ratio)} times "
-            f"[47]'s {_g(v_ref)} (run {ref}).")
+    return (f"{_lead(holds)}: the proposed scheme's {what} = {fmt(v_ours, none='n/a')} (run {ours}) is {_times(ratio)} times "
+            f"[47]'s {fmt(v_ref, none='n/a')} (run {ref}).")
 
 
 def verdicts(name: str, results) -> list[dict]:
