@@ -21,8 +21,40 @@ def _result(status, e1_after=0.01, t_end=10.0, T=4.0, tol=0.1):
     return res
 
 
-def test_every_simulated_figure_has_a_page():
-    assert set(report.FIGURE_PAGES) == set(FIGURES)
+def test_every_figure_has_one_page_read_from_the_book():
+    """report.figure_pages() reads which page shows each figure from the pages: every figure of the paper is shown
+    on one page of the table of contents, and that page glues the figure it shows."""
+    import json
+    from pathlib import Path
+
+    root = Path(report.__file__).resolve().parents[2]
+    pages = report.figure_pages()
+    assert set(pages) == set(FIGURES)
+    assert pages["fig1"] == "stretching" and pages["fig3"] == pages["fig7"] == "example1"
+    toc = (root / "_toc.yml").read_text()
+    for fig, page in pages.items():
+        assert f"file: book/{page}\n" in toc, (fig, page)
+        cells = json.loads((root / "book" / f"{page}.ipynb").read_text())["cells"]
+        code = "".join("".join(c["source"]) for c in cells if c["cell_type"] == "code")
+        assert f'"{fig}"' in code, (fig, page)  # the page computes what it shows (glue_figure("fig3", ...))
+
+
+def _page(folder, name, *markdown):
+    cells = [{"cell_type": "markdown", "metadata": {}, "source": [m]} for m in markdown]
+    (folder / f"{name}.ipynb").write_text(__import__("json").dumps({"cells": cells, "metadata": {}, "nbformat": 4,
+                                                                      "nbformat_minor": 5}))
+
+
+def test_figure_pages_follow_the_pages_and_refuse_a_figure_on_two(tmp_path):
+    _page(tmp_path, "a", "```{glue:figure} fig3\n:name: fig3\n```", "see {numref}`fig5`")
+    _page(tmp_path, "b", "```{glue:figure} fig5\n```\n```{glue:figure} fig_tradeoff\n```")
+    assert report.figure_pages(tmp_path) == {"fig3": "a", "fig5": "b"}
+    other = tmp_path.parent / "book2"
+    other.mkdir()
+    _page(other, "a", "```{glue:figure} fig3\n```")
+    _page(other, "c", "```{glue:figure} fig3\n```")
+    with pytest.raises(ValueError, match="'fig3' is shown on two pages"):
+        report.figure_pages(other)
 
 
 def test_outcome_words_follow_the_run_kind():

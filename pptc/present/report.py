@@ -7,20 +7,48 @@ that recomputes each figure.
 """
 from __future__ import annotations
 
+import functools
 import importlib.metadata
+import json
 import platform
+import re
 import sys
+from pathlib import Path
 
-__all__ = ["environment", "environment_markdown", "FIGURE_PAGES", "run_outcome", "reproduction_summary",
+__all__ = ["environment", "environment_markdown", "figure_pages", "run_outcome", "reproduction_summary",
            "summary_markdown", "simulate_all", "markdown_table", "checked_cells", "tolerance_nudge"]
 
-# where the book recomputes each figure of the paper (page file, without extension)
-FIGURE_PAGES = {
-    "fig1": "stretching", "fig2": "backstepping",
-    "fig3": "example1", "fig5": "example1", "fig7": "example1",
-    "fig8": "example2", "fig10": "example2", "fig12": "example2",
-    "fig4": "comparisons", "fig6": "comparisons", "fig9": "comparisons", "fig11": "comparisons",
-}
+_BOOK = Path(__file__).resolve().parents[2] / "book"  # the book's pages, beside the package in a checkout
+_SHOWS_FIGURE = re.compile(r"\{glue:figure\}\s+(fig\d+)\b")  # a page showing the recomputed Fig. N ("fig3")
+
+
+@functools.lru_cache(maxsize=None)
+def _figure_pages(folder: Path) -> dict:
+    pages = {}
+    for nb in sorted(folder.glob("*.ipynb")):
+        cells = json.loads(nb.read_text(encoding="utf-8")).get("cells", [])
+        text = "\n".join("".join(c.get("source", "")) for c in cells if c.get("cell_type") == "markdown")
+        for fig in sorted(set(_SHOWS_FIGURE.findall(text))):
+            if fig in pages:
+                raise ValueError(f"figure {fig!r} is shown on two pages of {folder}: {pages[fig]!r} and {nb.stem!r}.")
+            pages[fig] = nb.stem
+    return pages
+
+
+def figure_pages(book_dir=None) -> dict:
+    """Where the book recomputes each figure of the paper: ``{figure name: page file stem}`` ("fig3": "example1"),
+    read from the pages themselves: the page whose Markdown shows ``{glue:figure} fig3``.
+
+    ``book_dir`` is the folder of the pages (default: ``book/`` beside the package); a figure that no page
+    shows is missing from the dict (so an installed pptc without its book links to no page).
+
+    Raises
+    ------
+    ValueError
+        When two pages show the same figure (a summary row could link to only one).
+    """
+    return dict(_figure_pages(Path(book_dir).resolve() if book_dir is not None else _BOOK))
+
 
 _PACKAGES = ("numpy", "scipy", "matplotlib", "control", "ipywidgets", "jupyter-book", "sphinx", "myst-nb",
              "sphinx-proof", "nbval", "sympy")
@@ -139,7 +167,7 @@ def run_outcome(run, result) -> dict:
             "as_printed": run.as_printed, "controller": run.controller, "status": result.status,
             "outcome": outcome, "tracks": tracks, "tracks_text": track_text, "max_abs_e1_after_T": e,
             "tolerance": tol, "changes": list(run.changes), "choices": list(run.choices),
-            "page": FIGURE_PAGES.get(run.figure)}
+            "page": figure_pages().get(run.figure)}
 
 
 def reproduction_summary(results, figures=None) -> list:
@@ -195,10 +223,7 @@ def checked_cells(book_dir=None) -> dict:
     ``book_dir``: the book's notebooks (default: ``book/`` beside the pptc package). Returns ``pages``
     (notebooks), ``checked`` (checked cells over all of them) and ``per_page`` (file stem -> count).
     """
-    import json
-    from pathlib import Path
-
-    folder = Path(book_dir) if book_dir is not None else Path(__file__).resolve().parents[2] / "book"
+    folder = Path(book_dir) if book_dir is not None else _BOOK
     per_page = {}
     for p in sorted(folder.glob("*.ipynb")):
         cells = json.loads(p.read_text(encoding="utf-8")).get("cells", [])
