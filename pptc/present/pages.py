@@ -12,16 +12,19 @@ figure once (:func:`pptc.figures.simulate_figure`) and pass the results here.
 * :func:`feasibility_story`: why a run cannot work as printed, with the numbers of
   :func:`pptc.feasibility.check_run` and how the simulated run ended;
   :func:`feasibility_numbers` flattens the check's numbers for glue.
-* Claim numbers measured on a result: :func:`alpha_outside_box` (Fig. 5: the virtual control
-  alpha_1 outside x_2's box while x_2 stays inside), :func:`funnel_entry` (Fig. 7: when e_1
-  enters its funnel and how far inside it stays), :func:`error_spread` (how much the errors of
-  several runs differ after T), :func:`stop_summary` (which state ended a run at its boundary).
 * The comparisons: :func:`ref47_gain_table` (the constants of the [47]-class law per run),
-  :func:`tradeoff_table` and :func:`plot_tradeoff` (|u(0)| against max |e_1| after T for both
-  laws over g_lower), :func:`verdict_list` (verdict sentences as a Markdown list).
+  :func:`tradeoff_table` (|u(0)| against max |e_1| after T for both laws over g_lower),
+  :func:`verdict_list` (verdict sentences as a Markdown list).
+* The book's glue: :func:`figure_parts`, :func:`render_figure`, :func:`glue_plot`, :func:`glue_figure`.
+
+Re-exported here for the pages (``pages.<name>``), their homes elsewhere: the measures of a run
+(:func:`alpha_outside_box`, :func:`funnel_entry`, :func:`error_spread`, :func:`peak_input_after`,
+:func:`stop_summary`) in :mod:`pptc.sim.measures`; :func:`escape_window` (a run's data against x_1's
+escape threshold) in :mod:`pptc.paper.escape`; the plot :func:`plot_tradeoff` in
+:mod:`pptc.present.comparisonplots`; :func:`fmt` in :mod:`pptc.core.text`.
 
 Every table of the book prints its numbers and marks the same way, through
-:mod:`pptc.comparisons` (:func:`fmt`: three significant digits; the header words of
+:mod:`pptc.comparisons` (:func:`fmt` of :mod:`pptc.core.text`: three significant digits; the header words of
 :data:`pptc.comparisons.HEADERS`; the marks of :data:`METRICS_LEGEND`): ``[v]`` a number taken over
 the part of a run that was integrated (the run stopped before its horizon); ``—`` not run
 (refused at t = 0, nothing integrated); ``none`` a quantity that does not exist for a complete
@@ -40,6 +43,7 @@ from ..paper.escape import escape_window
 from ..paper.feasibility import check_run
 from ..sim.measures import alpha_outside_box, error_spread, funnel_entry, peak_input_after, stop_summary
 from ..sim.metrics import compute_metrics
+from .comparisonplots import plot_tradeoff
 from .report import markdown_table
 
 __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
@@ -313,71 +317,6 @@ def tradeoff_table(trades: dict, *, caption: str, name: str | None = None, toler
             HEADERS["abs_u0"], HEADERS["energy"]]
     opts = f":name: {name}\n" if name else ""
     return f":::{{table}} {caption}\n{opts}\n{markdown_table(head, rows)}\n:::"
-
-
-def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict | None = None, titles=None,
-                  fig=None) -> dict:
-    """|u(0)| against max |e_1| after T, both on log axes, one panel per figure of ``trades``.
-
-    Parameters
-    ----------
-    trades : dict
-        ``{figure name: pptc.comparisons.tradeoff(...)}``.
-    matched : dict, optional
-        ``{figure name: pptc.comparisons.matched_accuracy(trade)}``: each matched point is drawn as a
-        star on the proposed curve at [47]'s error, joined to [47]'s point by a vertical line.
-    tolerances : dict, optional
-        ``{figure name: tolerance}``, drawn as a dotted vertical line.
-    titles : dict, optional
-        ``{figure name: panel title}``.
-
-    Returns
-    -------
-    dict
-        ``figure`` and ``axes`` ({figure name: Axes}).
-    """
-    import matplotlib.pyplot as plt
-
-    names = list(trades)
-    if fig is None:
-        fig = plt.figure(figsize=(BOOK_FIGURE_WIDTH, 4.0), layout="constrained")
-    axs = np.atleast_1d(fig.subplots(1, len(names)))
-    axes = {}
-    styles = {"pptc": dict(color="C0", marker="o", label="proposed (unconstrained), over $\\underline{g}$"),
-              "ref47": dict(color="C3", marker="s", label="[47]-class law, over $\\underline{g}$")}
-    for ax, name in zip(axs, names):
-        for key in ("pptc", "ref47"):
-            pts = [r for r in trades[name][key] if r["status"] == "ok" and r["max_abs_e1_after_T"] and r["abs_u0"]]
-            if not pts:
-                continue
-            e = [r["max_abs_e1_after_T"] for r in pts]
-            u = [r["abs_u0"] for r in pts]
-            ax.plot(e, u, ls="-", lw=1.3, ms=6, **styles[key])
-            for r, ee, uu in zip(pts, e, u):
-                ax.annotate(f"{r['g_lower']:g}", (ee, uu), textcoords="offset points", xytext=(5, 4), fontsize=8,
-                            color=styles[key]["color"])
-        for m in (matched or {}).get(name, []):
-            ax.plot([m["max_abs_e1_after_T"]] * 2, [m["ref47_abs_u0"], m["pptc_abs_u0_interpolated"]], color="0.3",
-                    ls=":", lw=1.2)
-            ax.plot(m["max_abs_e1_after_T"], m["pptc_abs_u0_interpolated"], marker="*", ms=12, color="C0", mec="k",
-                    ls="none", label="proposed at [47]'s error (interpolated)")
-        if tolerances and name in tolerances:
-            ax.axvline(tolerances[name], color="0.5", ls="--", lw=1.0, label="tolerance (5% of max $|y_d|$)")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        from matplotlib.ticker import NullFormatter
-
-        ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks overlap on a short decade
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_xlabel(r"$\max|e_1|$ after $T$ (log)")
-        ax.set_ylabel(r"$|u(0)|$ (log)")
-        ax.set_title((titles or {}).get(name, name), fontsize=10, loc="left")
-        axes[name] = ax
-    h, lab = axs[0].get_legend_handles_labels()
-    uniq = dict(zip(lab, h))
-    fig.legend(list(uniq.values()), list(uniq.keys()), loc="outside lower center", ncols=2, fontsize=9, frameon=False)
-    return {"figure": fig, "axes": axes}
 
 
 def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
