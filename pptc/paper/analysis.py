@@ -888,164 +888,202 @@ def inequality_table(source=None, result=None, *, terms: dict | None = None, fit
     used in (42). See :func:`inequality_row`.
     """
     # erratum: eq28, eq28-p1, eq31, eq34-theta-dot, eq37, eq43, theta-tilde, eq42
-    T_ = terms if terms is not None else step_terms(source, result, fit=fit)
-    n, N, t, p, P, pf = T_["n"], T_["N"], T_["t"], T_["p"], T_["P"], T_["p_i"]
-    z, G, chi, alpha, kbar = T_["z"], T_["G"], T_["chi"], T_["alpha"], T_["kbar"]
-    r, a, Th = T_["r"], T_["a"], T_["Theta"]
-    sig, ph, Delta, delta, rho_j = T_["sigma"], T_["phi"], T_["Delta"], T_["delta"], T_["rho_j"]
-    L_ = lyapunov_polys(T_)
-    tt, tt_th, tt_thd, tt2, th2, dV, K = (L_[k] for k in ("tt", "tt_th", "tt_thd", "tt2", "th2", "dV", "term"))
-    A = np.vstack([spow(z[i], P[i] - 1) for i in range(n)])  # z_i^{P_i - 1}
-    zq = _zabs(z, p + 1)  # z_i^{p+1}
-    zP = np.vstack([_zabs(z[i], P[i]) for i in range(n)])
-    zero = ThetaPoly({}, n, N)
-    nextv = np.vstack([chi[1:], T_["u"][None, :]]) if n > 1 else T_["u"][None, :]
-    alph = np.vstack([alpha[:-1], T_["u"][None, :]])  # alpha_i, alpha_n = u
+    c = _ProofTerms(terms if terms is not None else step_terms(source, result, fit=fit))
+    rows = []
+    for i in range(c.n):
+        rows += _step_rows(c, i)
+    rows += _closing_rows(c)
+    rows += _bound_rows(c)
+    return classify_rows(rows, c.T_)
 
-    def row(*args, **kw):
-        return inequality_row(*args, Theta=Th, **kw)
 
-    # keyed pieces shared by several sides (equal keys with equal coefficients cancel exactly)
-    def AF(i):  # z_i^{P_i-1} F_i, with the magnitude of the terms summed into F_i
-        return K(A[i] * T_["F"][i], ("AF", i), mag=np.abs(A[i]) * T_["F_mag"][i])
+class _ProofTerms:
+    """The arrays of :func:`step_terms` that the rows of :func:`inequality_table` compare, and the keyed terms of
+    the Lyapunov polynomials (:func:`lyapunov_polys`) its sides are built from: equal keys with equal
+    coefficients cancel exactly."""
 
-    def Ga(i):  # G_i z_i^{P_i-1} alpha_i^{p_i}
-        return K(G[i] * A[i] * spow(alph[i], pf[i]), ("Ga", i))
+    def __init__(self, T_):
+        self.T_ = T_
+        self.n, self.N, self.t, self.p, self.P, self.pf = T_["n"], T_["N"], T_["t"], T_["p"], T_["P"], T_["p_i"]
+        self.z, self.G, self.chi, self.alpha, self.kbar = T_["z"], T_["G"], T_["chi"], T_["alpha"], T_["kbar"]
+        self.r, self.a, self.Th = T_["r"], T_["a"], T_["Theta"]
+        self.sig, self.ph, self.Delta, self.delta = T_["sigma"], T_["phi"], T_["Delta"], T_["delta"]
+        self.rho_j = T_["rho_j"]
+        L_ = lyapunov_polys(T_)
+        self.tt, self.tt_th, self.tt_thd, self.tt2, self.th2, self.dV, self.K = (
+            L_[k] for k in ("tt", "tt_th", "tt_thd", "tt2", "th2", "dV", "term"))
+        n, z, P, p = self.n, self.z, self.P, self.p
+        self.A = np.vstack([spow(z[i], P[i] - 1) for i in range(n)])  # z_i^{P_i - 1}
+        self.zq = _zabs(z, p + 1)  # z_i^{p+1}
+        self.zP = np.vstack([_zabs(z[i], P[i]) for i in range(n)])
+        self.zero = ThetaPoly({}, n, self.N)
+        self.nextv = np.vstack([self.chi[1:], T_["u"][None, :]]) if n > 1 else T_["u"][None, :]
+        self.alph = np.vstack([self.alpha[:-1], T_["u"][None, :]])  # alpha_i, alpha_n = u
+        # the finite-difference error of dalpha_{j-1}/dt enters dV_i/dt where the other side has no F_j
+        fd_err = np.zeros((n, self.N))
+        for j in range(1, n):
+            ad = np.abs(T_["alpha_dot"][j - 1])
+            fd_err[j] = np.abs(self.A[j]) * (FD_RTOL * ad + 1e-9 * float(np.max(ad)))
+        self.fd_atol = np.cumsum(fd_err, axis=0)
 
-    def Gx(i):  # G_i z_i^{P_i-1} chi_{i+1}^{p_i}
-        return K(G[i] * A[i] * spow(nextv[i], pf[i]), ("Gx", i))
+    def row(self, *args, **kw):
+        return inequality_row(*args, Theta=self.Th, **kw)
 
-    def Gpsi(i):  # G_i psi_i z_i^{p+1}
-        return K(G[i] * T_["psi"][i] * zq[i], ("Gpsi", i))
+    def AF(self, i):  # z_i^{P_i-1} F_i, with the magnitude of the terms summed into F_i
+        return self.K(self.A[i] * self.T_["F"][i], ("AF", i), mag=np.abs(self.A[i]) * self.T_["F_mag"][i])
 
-    def Pz(i):  # (P_i - 1)/P_i z_i^{P_i}
-        return K((P[i] - 1) / P[i] * zP[i], ("Pz", i))
+    def Ga(self, i):  # G_i z_i^{P_i-1} alpha_i^{p_i}
+        return self.K(self.G[i] * self.A[i] * spow(self.alph[i], self.pf[i]), ("Ga", i))
 
-    def rho(j):
-        return K(rho_j[j], ("rho", j))
+    def Gx(self, i):  # G_i z_i^{P_i-1} chi_{i+1}^{p_i}
+        return self.K(self.G[i] * self.A[i] * spow(self.nextv[i], self.pf[i]), ("Gx", i))
 
-    def skz(j):  # sigma_j kbar_j/P_j z_j^{p+1}
-        return K(sig[j] * kbar[j] / P[j] * zq[j], ("skz", j))
+    def Gpsi(self, i):  # G_i psi_i z_i^{p+1}
+        return self.K(self.G[i] * self.T_["psi"][i] * self.zq[i], ("Gpsi", i))
 
-    def kz(j, kb=None):  # kbar_j/P_j z_j^{P_j}
-        return K((kbar[j] if kb is None else kb) / P[j] * zP[j], ("kz", j))
+    def Pz(self, i):  # (P_i - 1)/P_i z_i^{P_i}
+        return self.K((self.P[i] - 1) / self.P[i] * self.zP[i], ("Pz", i))
 
-    def cross(i):  # (p_i + 1)/(p + 1) G_i z_{i+1}^{p+1}
-        return K((pf[i] + 1) / (p + 1) * G[i] * zq[i + 1], ("cross", i))
+    def rho(self, j):
+        return self.K(self.rho_j[j], ("rho", j))
 
-    def closed(i):  # -sum_{j<=i} (sigma kbar/P z^{p+1} - kbar/r Theta_tilde Theta_hat - rho_j)
-        acc = zero
+    def skz(self, j):  # sigma_j kbar_j/P_j z_j^{p+1}
+        return self.K(self.sig[j] * self.kbar[j] / self.P[j] * self.zq[j], ("skz", j))
+
+    def kz(self, j, kb=None):  # kbar_j/P_j z_j^{P_j}
+        return self.K((self.kbar[j] if kb is None else kb) / self.P[j] * self.zP[j], ("kz", j))
+
+    def cross(self, i):  # (p_i + 1)/(p + 1) G_i z_{i+1}^{p+1}
+        return self.K((self.pf[i] + 1) / (self.p + 1) * self.G[i] * self.zq[i + 1], ("cross", i))
+
+    def closed(self, i):  # -sum_{j<=i} (sigma kbar/P z^{p+1} - kbar/r Theta_tilde Theta_hat - rho_j)
+        acc = self.zero
         for j in range(i + 1):
-            acc = acc - skz(j) + tt_th[j] * (kbar[j] / r[j]) + rho(j)
+            acc = acc - self.skz(j) + self.tt_th[j] * (self.kbar[j] / self.r[j]) + self.rho(j)
         return acc
 
-    # the finite-difference error of dalpha_{j-1}/dt enters dV_i/dt where the other side has no F_j
-    fd_err = np.zeros((n, N))
-    for j in range(1, n):
-        ad = np.abs(T_["alpha_dot"][j - 1])
-        fd_err[j] = np.abs(A[j]) * (FD_RTOL * ad + 1e-9 * float(np.max(ad)))
-    fd_atol = np.cumsum(fd_err, axis=0)
 
-    rows = []
-    names = {0: "1"}
-    names.update({i: ("n" if i == n - 1 else "i") for i in range(1, n)})
-    young_eq = {"1": "(29)", "i": "(35)", "n": "(40)"}
-    lemma3_eq = {"1": "(31)", "i": "(36)"}
-    for i in range(n):
-        sn, st = names[i], i + 1
-        rows.append(inequality_row("(23)", st, r"$\dot z_i$ of (23) equals the law's $z_i$ "
-                                   "differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
-                                   kind="==", rtol=FD_RTOL, atol=1e-9 * float(np.max(np.abs(T_["zdot"][i])))))
-        if i == 0:  # (28): dV_1/dt = z^{P-1} F_1 + G(chi^p - alpha^p) z^{P-1} - tt dThat/r - (P-1)/P z^P - G psi z^{p+1} + G z^{P-1} alpha^p
-            # erratum: eq28-p1, eq28, theta-tilde
-            rhs28 = AF(0) + Gx(0) - Ga(0) - tt_thd[0] * (1.0 / r[0]) - Pz(0) + Ga(0)
-            if n > 1:
-                rhs28 = rhs28 - Gpsi(0)
-            rows.append(row("(28)", 1, r"$\dot V_1$ equals its expansion (last term $z_1^{p+1}$)", dV[0], rhs28, t,
-                            kind="=="))
-        rhs = (tt[i] * (_zabs(z[i], P[i] - 1) * T_["pi2"][i] / (4 * a[i])) + Delta[i] ** P[i] / P[i] + Pz(i)
-               + ph[i] * zq[i] + delta[i])
-        rows.append(row(young_eq[sn], st, r"$z_i^{P_i-1}\mathscr F_i$ by the FLS and Young's inequality", AF(i), rhs, t))
-        rows.append(inequality_row("(30)", st, r"$G_i z_i^{P_i-1}\alpha_i^{p_i}$ by the gain (25) (uses $g_i \ge \underline g$)", G[i] * A[i] * spow(alph[i], pf[i]),
-                                   -(sig[i] * kbar[i] / P[i] + ph[i]) * zq[i], t))
+_STEP_NAME_EQ = {"young": {"1": "(29)", "i": "(35)", "n": "(40)"}, "lemma3": {"1": "(31)", "i": "(36)"}}
+
+
+def _step_rows(c: _ProofTerms, i: int) -> list:
+    """The rows of step i + 1 of the proof: (23), (28) for step 1, the Young bound, (30), Lemma 3 and (31)/(36)
+    (corrected and printed) before the last step, (34)/(39) after step 1, and the closed step (32)/(37)."""
+    T_, t, z, G, P, pf, p, A = c.T_, c.t, c.z, c.G, c.P, c.pf, c.p, c.A
+    n, st = c.n, i + 1
+    sn = "1" if i == 0 else ("n" if i == n - 1 else "i")
+    rows = [inequality_row("(23)", st, r"$\dot z_i$ of (23) equals the law's $z_i$ "
+                           "differentiated along the run", T_["zdot"][i], T_["zdot_law"][i], t,
+                           kind="==", rtol=FD_RTOL, atol=1e-9 * float(np.max(np.abs(T_["zdot"][i]))))]
+    if i == 0:  # (28): dV_1/dt = z^{P-1} F_1 + G(chi^p - alpha^p) z^{P-1} - tt dThat/r - (P-1)/P z^P - G psi z^{p+1} + G z^{P-1} alpha^p
+        # erratum: eq28-p1, eq28, theta-tilde
+        rhs28 = c.AF(0) + c.Gx(0) - c.Ga(0) - c.tt_thd[0] * (1.0 / c.r[0]) - c.Pz(0) + c.Ga(0)
+        if n > 1:
+            rhs28 = rhs28 - c.Gpsi(0)
+        rows.append(c.row("(28)", 1, r"$\dot V_1$ equals its expansion (last term $z_1^{p+1}$)", c.dV[0], rhs28, t,
+                          kind="=="))
+    rhs = (c.tt[i] * (_zabs(z[i], P[i] - 1) * T_["pi2"][i] / (4 * c.a[i])) + c.Delta[i] ** P[i] / P[i] + c.Pz(i)
+           + c.ph[i] * c.zq[i] + c.delta[i])
+    rows.append(c.row(_STEP_NAME_EQ["young"][sn], st, r"$z_i^{P_i-1}\mathscr F_i$ by the FLS and Young's inequality",
+                      c.AF(i), rhs, t))
+    rows.append(inequality_row("(30)", st, r"$G_i z_i^{P_i-1}\alpha_i^{p_i}$ by the gain (25) (uses $g_i \ge \underline g$)", G[i] * A[i] * spow(c.alph[i], pf[i]),
+                               -(c.sig[i] * c.kbar[i] / P[i] + c.ph[i]) * c.zq[i], t))
+    if i < n - 1:
+        rows += _lemma3_rows(c, i, sn)
+    if i >= 1:  # (34) for a middle step, (39) for step n
+        # erratum: eq34-theta-dot, theta-tilde
+        rhs = c.closed(i - 1) - c.tt_thd[i] * (1.0 / c.r[i]) + c.AF(i) - c.Pz(i) + c.Ga(i)
         if i < n - 1:
-            zn = z[i + 1]
-            dpow = spow(nextv[i], pf[i]) - spow(alph[i], pf[i])
-            rows.append(inequality_row("(13)", st, r"Lemma 3 at $(\chi_{i+1}, \alpha_i)$", np.abs(dpow),
-                                       T_["Xi"][i] * np.abs(zn) * (np.abs(zn) ** (pf[i] - 1)
-                                                                   + np.abs(alph[i]) ** (pf[i] - 1)), t))
-            rhs = (pf[i] + 1) / (p + 1) * G[i] * zq[i + 1] + G[i] * T_["psi"][i] * zq[i]
-            rows.append(inequality_row(lemma3_eq[sn], st, r"$G_i z_i^{P_i-1}(\chi_{i+1}^{p_i} - \alpha_i^{p_i})$",
-                                       G[i] * A[i] * dpow, rhs, t))
-            rows.append(inequality_row(lemma3_eq[sn], st, r"as printed: $z_i^{p_i-1}$ in place of $z_i^{P_i-1}$ "
-                                       r"($\psi_i$ corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t,
-                                       form="printed"))
-        if i >= 1:  # (34) for a middle step, (39) for step n
-            # erratum: eq34-theta-dot, theta-tilde
-            rhs = closed(i - 1) - tt_thd[i] * (1.0 / r[i]) + AF(i) - Pz(i) + Ga(i)
-            if i < n - 1:
-                rhs = rhs + Gx(i) - Ga(i) - Gpsi(i)
-            closed_steps = "Step 1" if st == 2 else f"Steps 1 to {st - 1}"
-            rows.append(row("(34)" if i < n - 1 else "(39)", st, f"$\\dot V_{st}$ with {closed_steps} closed",
-                            dV[i], rhs, t))
-        if i < n - 1:  # (32) / (37)
-            rows.append(row("(32)" if i == 0 else "(37)", st, f"$\\dot V_{st}$, Step {st} closed", dV[i],
-                            closed(i) + cross(i), t, atol=fd_atol[i]))
-    rc = rho_along(T_)
-    dVn = dV[-1]
-    fa = fd_atol[-1]
-    r41 = closed(n - 1)
-    base42 = zero
+            rhs = rhs + c.Gx(i) - c.Ga(i) - c.Gpsi(i)
+        closed_steps = "Step 1" if st == 2 else f"Steps 1 to {st - 1}"
+        rows.append(c.row("(34)" if i < n - 1 else "(39)", st, f"$\\dot V_{st}$ with {closed_steps} closed",
+                          c.dV[i], rhs, t))
+    if i < n - 1:  # (32) / (37)
+        rows.append(c.row("(32)" if i == 0 else "(37)", st, f"$\\dot V_{st}$, Step {st} closed", c.dV[i],
+                          c.closed(i) + c.cross(i), t, atol=c.fd_atol[i]))
+    return rows
+
+
+def _lemma3_rows(c: _ProofTerms, i: int, sn: str) -> list:
+    """Lemma 3 (13) at (chi_{i+1}, alpha_i) and (31)/(36), corrected and as printed, for a step before the last."""
+    T_, t, z, G, pf, p, A, alph = c.T_, c.t, c.z, c.G, c.pf, c.p, c.A, c.alph
+    st, zn = i + 1, z[i + 1]
+    dpow = spow(c.nextv[i], pf[i]) - spow(alph[i], pf[i])
+    rhs = (pf[i] + 1) / (p + 1) * G[i] * c.zq[i + 1] + G[i] * T_["psi"][i] * c.zq[i]
+    return [inequality_row("(13)", st, r"Lemma 3 at $(\chi_{i+1}, \alpha_i)$", np.abs(dpow),
+                           T_["Xi"][i] * np.abs(zn) * (np.abs(zn) ** (pf[i] - 1) + np.abs(alph[i]) ** (pf[i] - 1)), t),
+            inequality_row(_STEP_NAME_EQ["lemma3"][sn], st, r"$G_i z_i^{P_i-1}(\chi_{i+1}^{p_i} - \alpha_i^{p_i})$",
+                           G[i] * A[i] * dpow, rhs, t),
+            inequality_row(_STEP_NAME_EQ["lemma3"][sn], st, r"as printed: $z_i^{p_i-1}$ in place of $z_i^{P_i-1}$ "
+                           r"($\psi_i$ corrected)", G[i] * spow(z[i], pf[i] - 1) * dpow, rhs, t, form="printed")]
+
+
+def _closing_rows(c: _ProofTerms) -> list:
+    """The rows after the n steps: (41), (42) (Lemma 4 corrected and printed, and the step (41) => (42)), (43)
+    (corrected and printed) and (44); ``c.rho_poly`` and ``c.rho_c`` are kept for :func:`_bound_rows`."""
+    n, t, r, kbar, tt_th, th2, tt2, K = c.n, c.t, c.r, c.kbar, c.tt_th, c.th2, c.tt2, c.K
+    rc = c.rho_c = rho_along(c.T_)
+    dVn, fa = c.dV[-1], c.fd_atol[-1]
+    r41 = c.closed(n - 1)
+    base42 = c.zero
     for j in range(n):
-        base42 = base42 - kz(j) + tt_th[j] * (kbar[j] / r[j]) + rho(j)
+        base42 = base42 - c.kz(j) + tt_th[j] * (kbar[j] / r[j]) + c.rho(j)
     C4 = K(rc["lemma4_corrected"], "lemma4")
     C4p = K(rc["lemma4_printed"], "lemma4 printed")
     r42, r42p = base42 + C4, base42 + C4p
-    rows.append(row("(41)", "n", r"$\dot V_n$ after the $n$ steps", dVn, r41, t, atol=fa))
-    rows.append(row("(42)", "n", r"$\dot V_n$, Lemma 4 with the constant $\bar\kappa_j\nu_j/P_j$", dVn, r42, t, atol=fa))
-    rows.append(row("(42)", "n", r"the step RHS(41) $\le$ RHS(42)", r41, r42, t))
-    rows.append(row("(42)", "n", r"as printed (constant $\nu_j/\sigma_j$): $\dot V_n$", dVn, r42p, t, form="printed",
-                    atol=fa))
-    rows.append(row("(42)", "n", r"as printed: the step RHS(41) $\le$ RHS(42)", r41, r42p, t, form="printed"))
+    rows = [c.row("(41)", "n", r"$\dot V_n$ after the $n$ steps", dVn, r41, t, atol=fa),
+            c.row("(42)", "n", r"$\dot V_n$, Lemma 4 with the constant $\bar\kappa_j\nu_j/P_j$", dVn, r42, t, atol=fa),
+            c.row("(42)", "n", r"the step RHS(41) $\le$ RHS(42)", r41, r42, t),
+            c.row("(42)", "n", r"as printed (constant $\nu_j/\sigma_j$): $\dot V_n$", dVn, r42p, t, form="printed",
+                  atol=fa),
+            c.row("(42)", "n", r"as printed: the step RHS(41) $\le$ RHS(42)", r41, r42p, t, form="printed")]
     # (43): rho(t) = sum(rho_j + C_j) + sum kbar_j Theta_j^2/(2 r_j)
     rho_poly = C4
     for j in range(n):
-        rho_poly = rho_poly + rho(j) + th2[j] * (kbar[j] / (2 * r[j]))
+        rho_poly = rho_poly + c.rho(j) + th2[j] * (kbar[j] / (2 * r[j]))
+    c.rho_poly = rho_poly
     r43, r43p = rho_poly, C4p
     for j in range(n):
-        r43 = r43 - kz(j) - tt2[j] * (kbar[j] / (2 * r[j]))
-        r43p = r43p + rho(j) + th2[j] * (kbar[j] / (2 * r[j])) - kz(j) - th2[j] * (kbar[j] / (2 * r[j]))
-    rows.append(row("(43)", "n", r"$\dot V_n$ with $\tilde\Theta_j\hat\Theta_j \le -\tilde\Theta_j^2/2 + \Theta_j^2/2$", dVn, r43, t,
-                    atol=fa))
-    rows.append(row("(43)", "n", r"the step RHS(42) $\le$ RHS(43)", r42, r43, t))
-    rows.append(row("(43)", "n", r"as printed ($\Theta_j^2$ for $\tilde\Theta_j^2$, printed $\varrho$): $\dot V_n$", dVn, r43p, t,
-                    form="printed", atol=fa))
+        r43 = r43 - c.kz(j) - tt2[j] * (kbar[j] / (2 * r[j]))
+        r43p = r43p + c.rho(j) + th2[j] * (kbar[j] / (2 * r[j])) - c.kz(j) - th2[j] * (kbar[j] / (2 * r[j]))
+    rows += [c.row("(43)", "n", r"$\dot V_n$ with $\tilde\Theta_j\hat\Theta_j \le -\tilde\Theta_j^2/2 + \Theta_j^2/2$", dVn, r43, t,
+                   atol=fa),
+             c.row("(43)", "n", r"the step RHS(42) $\le$ RHS(43)", r42, r43, t),
+             c.row("(43)", "n", r"as printed ($\Theta_j^2$ for $\tilde\Theta_j^2$, printed $\varrho$): $\dot V_n$", dVn, r43p, t,
+                   form="printed", atol=fa)]
     # (44): -(c + kappa_dot/kappa) V_n + rho(t); (c + lr) in the same floating-point form as kbar_j, so
     # that where c_j = c the terms equal those of (43) bit for bit
-    cmin = float(np.min(T_["c"]))
-    cl = cmin + T_["lr"]
+    cmin = float(np.min(c.T_["c"]))
+    cl = cmin + c.T_["lr"]
     r44 = rho_poly
     for j in range(n):
-        r44 = r44 - kz(j, cl) - tt2[j] * (cl / (2 * r[j]))
-    rows.append(row("(44)", "n", r"$\dot V_n \le -(c + \dot\kappa/\kappa) V_n + \varrho(t)$", dVn, r44, t, atol=fa))
-    rows.append(row("(44)", "n", r"the step RHS(43) $\le$ RHS(44)", r43, r44, t))
-    ch = lyapunov_chain(T_, rho=rc)
+        r44 = r44 - c.kz(j, cl) - tt2[j] * (cl / (2 * r[j]))
+    rows += [c.row("(44)", "n", r"$\dot V_n \le -(c + \dot\kappa/\kappa) V_n + \varrho(t)$", dVn, r44, t, atol=fa),
+             c.row("(44)", "n", r"the step RHS(43) $\le$ RHS(44)", r43, r44, t)]
+    return rows
+
+
+def _bound_rows(c: _ProofTerms) -> list:
+    """The bounds on V_n and z_1 that close the proof: (45) (corrected e^{-ct}, printed e^{-t}), (46), (47),
+    Remark 8's |e_1| <= |z_1| and Lemma 4 (14) as used in (42). Needs :func:`_closing_rows` first (its rho)."""
+    T_, t, z, pf = c.T_, c.t, c.z, c.pf
+    ch = lyapunov_chain(T_, rho=c.rho_c)
     Vn = T_["V"][-1]
-    rows.append(inequality_row("(45)", "n", r"$V_n \le$ Lemma 1's bound, $e^{-ct}$, $\varrho := \sup_t\varrho(t)$", Vn,
-                               ch["bound45"], t))
-    rows.append(inequality_row("(45)", "n", r"as printed ($e^{-t}$), $\varrho := \sup_t\varrho(t)$", Vn, ch["bound45_printed"], t,
-                               form="printed"))
     after = t >= T_["T"] - 1e-12
-    rows.append(inequality_row("(46)", "n", r"$V_n \le \varepsilon V_n(0) + \bar\varrho/c$ for $t \ge T$", Vn,
-                               np.full(t.shape, ch["bound46"]), t, mask=after))
-    rows.append(inequality_row("(47)", 1, r"$\lvert z_1\rvert \le [P_1(\varepsilon V_n(0) + \bar\varrho/c)]^{1/P_1}$ for $t \ge T$",
-                               np.abs(z[0]), np.full(t.shape, ch["bound47"]), t, mask=after))
-    rows.append(inequality_row("Remark 8", 1, r"$\lvert e_1\rvert \le \lvert z_1\rvert$", np.abs(T_["e1"]), np.abs(z[0]), t))
-    for i in range(n):
+    rows = [inequality_row("(45)", "n", r"$V_n \le$ Lemma 1's bound, $e^{-ct}$, $\varrho := \sup_t\varrho(t)$", Vn,
+                           ch["bound45"], t),
+            inequality_row("(45)", "n", r"as printed ($e^{-t}$), $\varrho := \sup_t\varrho(t)$", Vn, ch["bound45_printed"], t,
+                           form="printed"),
+            inequality_row("(46)", "n", r"$V_n \le \varepsilon V_n(0) + \bar\varrho/c$ for $t \ge T$", Vn,
+                           np.full(t.shape, ch["bound46"]), t, mask=after),
+            inequality_row("(47)", 1, r"$\lvert z_1\rvert \le [P_1(\varepsilon V_n(0) + \bar\varrho/c)]^{1/P_1}$ for $t \ge T$",
+                           np.abs(z[0]), np.full(t.shape, ch["bound47"]), t, mask=after),
+            inequality_row("Remark 8", 1, r"$\lvert e_1\rvert \le \lvert z_1\rvert$", np.abs(T_["e1"]), np.abs(z[0]), t)]
+    for i in range(c.n):
         if pf[i] > 1:
             rows.append(inequality_row("(14)", i + 1, r"Lemma 4 as used in (42): $z_i^{P_i} \le \nu_i + \sigma_i z_i^{p+1}$",
-                                       zP[i], T_["nu"][i] + sig[i] * zq[i], t))
-    return classify_rows(rows, T_)
+                                       c.zP[i], T_["nu"][i] + c.sig[i] * c.zq[i], t))
+    return rows
 
 
 #: the classes of :func:`classify_rows`, from "cannot fail at all" to "can fail"

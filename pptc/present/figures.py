@@ -645,21 +645,52 @@ def _energy_sentence(results, drawn, number):
 
 
 def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, zoom, handles, on_top):
+    """The caption of a drawn figure, paragraph by paragraph: title, the paper's layout, the panels, the runs drawn
+    and not drawn, the changes and choices, the measured claims, how to read the panels, what every run shares."""
     runs = list(figure.runs)
-    t_end = max(r.t_final for r in runs)
-    paras = [_title_sentence(figure), layout.paper]
+    own_zoom = {row: w for h in handles.values() for row, w in h.get("zooms", {}).items() if w != zoom}
+    shared, key_of = _shared_choices(runs), _change_keys(runs)
 
-    # the panels
+    def what(run):
+        return _run_text(run, labels, number, shared, key_of)
+
+    paras = [_title_sentence(figure), layout.paper,
+             _panels_paragraph(runs, results, plans, drawn, zoom, handles, own_zoom),
+             _drawn_paragraph(drawn, results, number, on_top, what), _not_drawn_paragraph(not_drawn, what)]
+    if key_of:
+        paras.append("\n".join(["Changes used by several variants, each against its as-printed twin:"]
+                               + [f"- ({k}) {c}" for c, k in key_of.items()]))
+    if shared:
+        paras.append("Not printed, chosen for every run of this figure: " + "; ".join(_strip_np(c) for c in shared)
+                     + ".")
+    controllers = sorted({r.controller for r in runs} - {"pptc"})
+    if controllers:
+        paras.append(" ".join(_CONTROLLER_TEXT.get(c, c) + "." for c in controllers))
+    if layout.input_panels and drawn:
+        paras.append(_energy_sentence(results, drawn, number))
+    if any(dict(g.overlays).get("x2") for g, *_ in plans):
+        v = next((r for r in drawn if results[r.name].n >= 2), None)
+        if v is not None:
+            paras.append(_alpha_claim(results[v.name], "x2", own_zoom.get("x2")))
+    for g, g_runs, g_drawn, rows, _ in plans:
+        paras.append(_group_sentence(g, g_drawn, rows, results, number, handles.get(g.key, {})))
+    paras.append(_reading_paragraph(runs, drawn, plans, handles, on_top))
+    paras.append(_common_sentence(runs))
+    return "\n\n".join(p for p in paras if p)
+
+
+def _panels_paragraph(runs, results, plans, drawn, zoom, handles, own_zoom) -> str:
+    """The caption's paragraph on the panels: the time columns, symlog scales, subgraphs and rows."""
+    t_end = max(r.t_final for r in runs)
     sym_zoom = any(s == "symlog" for h in handles.values() for (row, col), s in h.get("scales", {}).items()
                    if col == "zoom")
     sym_whole = sorted({row for h in handles.values() for (row, col), s in h.get("scales", {}).items()
                         if col == "whole" and s == "symlog"}, key=lambda k: (k == "u", k))
-    own = {row: w for h in handles.values() for row, w in h.get("zooms", {}).items() if w != zoom}
     if zoom:
         lay = (f"Left column: the whole run, t in [0, {t_end:g}] s; right column: the first {zoom:g} s, where the "
                f"initial transient lies, at its full range"
                + (" (u on a symmetric-log scale there: linear near 0, logarithmic beyond)" if sym_zoom else "")
-               + "".join(_row_zoom_clause(row, w, results, drawn) for row, w in own.items())
+               + "".join(_row_zoom_clause(row, w, results, drawn) for row, w in own_zoom.items())
                + ". A left panel keeps the scale of the rest of the run and names in its title what the first "
                  "instants reach off that scale.")
     else:
@@ -677,39 +708,52 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
     else:
         lay += " Rows: " + "; ".join(f"{g.title.split(':')[0]}: {_rows_sentence(rows, g.overlays)}"
                                      for g, _, _, rows, _ in plans) + "."
-    paras.append(lay)
+    return lay
 
-    # choices shared by every run; changes used by several variants get a key
-    shared = [c for c in (runs[0].choices if runs else ()) if all(c in r.choices for r in runs)]
+
+def _shared_choices(runs) -> list:
+    """The choices (not printed by the paper) that every run of the figure shares, in the first run's order."""
+    return [c for c in (runs[0].choices if runs else ()) if all(c in r.choices for r in runs)]
+
+
+def _change_keys(runs) -> dict:
+    """{change: key letter} for the changes that several variants use, "A", "B", ... in order of first use."""
     use = {}
     for r in runs:
         for c in r.changes:
             use[c] = use.get(c, 0) + 1
-    keyed = [c for c in use if use[c] > 1]
-    key_of = {c: chr(ord("A") + k) for k, c in enumerate(keyed)}
+    return {c: chr(ord("A") + k) for k, c in enumerate(c for c in use if use[c] > 1)}
 
-    def what(run):
-        twin = RUNS.get(run.printed_twin) if run.printed_twin else None
-        inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
-        own = [_strip_np(c) for c in run.choices if c not in inherited]
-        if run.as_printed and run.controller == "ref47":
-            p = run.build().params
-            text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
-                    "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
-                    f"c = {_scalar(p.c)}, g_lower = {fmt(p.g_lower, none='n/a')}")
-        elif run.as_printed and run.controller == "ref20":
-            text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
-                    "value the paper prints for this figure, unchanged")
-        elif run.as_printed:
-            text = "every value the paper prints for this figure, unchanged"
-        else:
-            ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
-            text = (f"variant of {ref}; changes: " if ref else "variant; changes: ") + "; ".join(
-                f"see ({key_of[c]})" if c in key_of else c for c in run.changes)
-        if own:
-            text += "; not printed, chosen here: " + "; ".join(own)
-        return f"{labels[run.name]} (run {run.name}): {text}"
 
+def _run_text(run, labels, number, shared, key_of) -> str:
+    """What a run of the caption is: as printed, or a variant and its changes; and what it chose that the paper
+    does not print (beyond the ``shared`` choices and those of its printed twin)."""
+    twin = RUNS.get(run.printed_twin) if run.printed_twin else None
+    inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
+    own = [_strip_np(c) for c in run.choices if c not in inherited]
+    if run.as_printed and run.controller == "ref47":
+        p = run.build().params
+        text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
+                "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
+                f"c = {_scalar(p.c)}, g_lower = {fmt(p.g_lower, none='n/a')}")
+    elif run.as_printed and run.controller == "ref20":
+        text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
+                "value the paper prints for this figure, unchanged")
+    elif run.as_printed:
+        text = "every value the paper prints for this figure, unchanged"
+    else:
+        ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
+        text = (f"variant of {ref}; changes: " if ref else "variant; changes: ") + "; ".join(
+            f"see ({key_of[c]})" if c in key_of else c for c in run.changes)
+    if own:
+        text += "; not printed, chosen here: " + "; ".join(own)
+    return f"{labels[run.name]} (run {run.name}): {text}"
+
+
+def _drawn_paragraph(drawn, results, number, on_top, what) -> str:
+    """'Drawn:' and one item per drawn run: what it is, whether it lies on another, where it stopped, measured."""
+    if not drawn:
+        return "Drawn: none."
     lines = ["Drawn:"]
     for run in drawn:
         res = results[run.name]
@@ -725,35 +769,24 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         if meas:
             text += " " + meas
         lines.append("- " + text)
-    paras.append("\n".join(lines) if drawn else "Drawn: none.")
+    return "\n".join(lines)
 
-    if not_drawn:
-        groups = {}
-        for run, status, msg in not_drawn:
-            groups.setdefault((status, _short(msg)), []).append(run)
-        lines = [f"Not drawn (could not start, or stopped within the first {STOPPED_EARLY * 1e3:g} ms):"]
-        for (status, msg), members in groups.items():
-            lines.append("- " + "; ".join(what(r) for r in members) + f". Status {status}: {msg}.")
-        paras.append("\n".join(lines))
-    if keyed:
-        paras.append("\n".join(["Changes used by several variants, each against its as-printed twin:"]
-                               + [f"- ({key_of[c]}) {c}" for c in keyed]))
-    if shared:
-        paras.append("Not printed, chosen for every run of this figure: " + "; ".join(_strip_np(c) for c in shared)
-                     + ".")
-    controllers = sorted({r.controller for r in runs} - {"pptc"})
-    if controllers:
-        paras.append(" ".join(_CONTROLLER_TEXT.get(c, c) + "." for c in controllers))
-    if layout.input_panels and drawn:
-        paras.append(_energy_sentence(results, drawn, number))
-    if any(dict(g.overlays).get("x2") for g, *_ in plans):
-        v = next((r for r in drawn if results[r.name].n >= 2), None)
-        if v is not None:
-            paras.append(_alpha_claim(results[v.name], "x2", own.get("x2")))
-    for g, g_runs, g_drawn, rows, _ in plans:
-        paras.append(_group_sentence(g, g_drawn, rows, results, number, handles.get(g.key, {})))
 
-    # how to read the panels
+def _not_drawn_paragraph(not_drawn, what) -> str:
+    """'Not drawn (...):' and one item per (status, message) shared by the runs that could not be drawn ('' if none)."""
+    if not not_drawn:
+        return ""
+    groups = {}
+    for run, status, msg in not_drawn:
+        groups.setdefault((status, _short(msg)), []).append(run)
+    lines = [f"Not drawn (could not start, or stopped within the first {STOPPED_EARLY * 1e3:g} ms):"]
+    for (status, msg), members in groups.items():
+        lines.append("- " + "; ".join(what(r) for r in members) + f". Status {status}: {msg}.")
+    return "\n".join(lines)
+
+
+def _reading_paragraph(runs, drawn, plans, handles, on_top) -> str:
+    """'How to read the panels: ...': the line styles, shadings and marks the figure uses."""
     T = runs[0].params.T if runs else None
     shared = any(k[0] == "shared" for h in handles.values() for k in h.get("bounds", {}))
     tinted = any(h.get("tinted") for h in handles.values())
@@ -778,9 +811,7 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         read.append(f"dotted vertical line: the prescribed time T = {T:g} s")
     if any(h.get("stop") for h in handles.values()):
         read.append("x: where a run stopped")
-    paras.append("How to read the panels: " + "; ".join(read) + ".")
-    paras.append(_common_sentence(runs))
-    return "\n\n".join(p for p in paras if p)
+    return "How to read the panels: " + "; ".join(read) + "."
 
 
 def _row_zoom_clause(row, w, results, drawn) -> str:
