@@ -297,7 +297,8 @@ def matched_verdict(name: str, trade: dict, proposed: str | None = None, ref: st
     if m:
         pts = "; ".join(
             f"at the max |e_1| after T that [47] reaches with g_lower = {fmt(r['ref47_g_lower'], none='n/a')} "
-            f"({fmt(r['max_abs_e1_after_T'], none='n/a')}), the proposed scheme's |u(0)| is {fmt(r['pptc_abs_u0_interpolated'], none='n/a')} "
+            f"({fmt(r['max_abs_e1_after_T'], none='n/a')}), the proposed scheme's |u(0)| is "
+            f"{fmt(r['pptc_abs_u0_interpolated'], none='n/a')} "
             f"(interpolated over g_lower), {_times(r['ratio_proposed_over_ref47'])} times [47]'s "
             f"{fmt(r['ref47_abs_u0'], none='n/a')}" for r in m)
         sentence = f"{_lead(holds)}: {pts} ({runs})."
@@ -315,11 +316,14 @@ def _tracking_sentence(results, ours, ref, e_ours, e_ref, tol, holds):
         if st != "ok":
             parts.append(f"{who} (run {run}) ends {st}")
         elif e is None or e > tol:
-            parts.append(f"{who} (run {run}) does not track within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e, none='n/a')})")
+            parts.append(f"{who} (run {run}) does not track within {fmt(tol, none='n/a')} after T "
+                         f"(max |e_1| = {fmt(e, none='n/a')})")
         else:
-            parts.append(f"{who} (run {run}) tracks within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e, none='n/a')})")
+            parts.append(f"{who} (run {run}) tracks within {fmt(tol, none='n/a')} after T "
+                         f"(max |e_1| = {fmt(e, none='n/a')})")
     if holds:
-        return (f"Holds: the proposed scheme (run {ours}) tracks within {fmt(tol, none='n/a')} after T (max |e_1| = {fmt(e_ours, none='n/a')}), "
+        return (f"Holds: the proposed scheme (run {ours}) tracks within {fmt(tol, none='n/a')} after T "
+                f"(max |e_1| = {fmt(e_ours, none='n/a')}), "
                 f"as does [47] (run {ref}, {fmt(e_ref, none='n/a')}).")
     return f"Does not hold: {parts[0]}, and {parts[1]}."
 
@@ -330,7 +334,8 @@ def _compare_sentence(results, ours, ref, what, v_ours, v_ref, ratio, holds):
     if bad:
         return (f"Not shown: {' and '.join(f'run {r} ends {results[r].status}' for r in bad)}, so the {what} of the "
                 f"proposed scheme (run {ours}) and of [47] (run {ref}) are not compared.")
-    return (f"{_lead(holds)}: the proposed scheme's {what} = {fmt(v_ours, none='n/a')} (run {ours}) is {_times(ratio)} times "
+    return (f"{_lead(holds)}: the proposed scheme's {what} = {fmt(v_ours, none='n/a')} (run {ours}) is "
+            f"{_times(ratio)} times "
             f"[47]'s {fmt(v_ref, none='n/a')} (run {ref}).")
 
 

@@ -355,7 +355,8 @@ def _alpha_claim(res, row="x2", row_zoom=None) -> str:
     bound = fmt(al["bound_at_extreme"])
     side = f"-L_{i + 1} = {bound}" if al["side_at_extreme"] == "lower" else f"H_{i + 1} = {bound}"
     text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches "
-            f"{fmt(al['alpha_extreme'])} at t = {fmt(al['t_extreme'])} s, against {side}), while x_{i + 1} {'stays inside' if al['x_inside'] else 'leaves'} "
+            f"{fmt(al['alpha_extreme'])} at t = {fmt(al['t_extreme'])} s, against {side}), while x_{i + 1} "
+            f"{'stays inside' if al['x_inside'] else 'leaves'} "
             f"the box throughout; so the claim shows only during the first {fmt(spans[-1][1] * 1e3)} ms of the run")
     if row_zoom:
         text += f", which the right panel of the x_{i + 1} row shows (its first {fmt(row_zoom * 1e3)} ms)"

@@ -134,7 +134,8 @@ def _request_outside(t, req, L, H, on) -> dict:
 
 
 def funnel_entry(result, state: int = 1) -> dict:
-    """When e_1 (``state`` = 1) or x_state enters the band (-L, H) of its boundaries for good, and how far inside it stays.
+    """When e_1 (``state`` = 1) or x_state enters the band (-L, H) of its boundaries for good, and how far inside it
+    stays.
 
     The band is the raw boundary pair (-L_i(t), H_i(t)) at every sample, also before the constraint
     starts (for a deferred funnel: does the state enter the funnel before it is imposed?).
