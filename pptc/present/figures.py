@@ -325,7 +325,7 @@ def _measured(run, res) -> str:
     return "Measured" + where + ": " + "; ".join(parts) + "."
 
 
-def _alpha_outside(res, row="x2"):
+def _alpha_of_row(res, row="x2"):
     """:func:`pptc.sim.measures.alpha_outside_box` for the state of ``row`` ("x2": x_2), None when alpha never
     leaves that state's box."""
     al = measures.alpha_outside_box(res, plotting._state_index(row) + 1)
@@ -336,7 +336,7 @@ def _alpha_zoom(res, row, zoom):
     """The width of ``row``'s own right panel: a round width that shows alpha leaving and re-entering the
     box (:func:`pptc.plotting.nice_width` of the end of the last excursion); None when alpha never leaves
     the box or when the zoom column is as narrow already."""
-    al = _alpha_outside(res, row)
+    al = _alpha_of_row(res, row)
     if al is None or not zoom:
         return None
     w = plotting.nice_width(al["sample_spans"][-1][1])
@@ -345,7 +345,7 @@ def _alpha_zoom(res, row, zoom):
 
 def _alpha_claim(res, row="x2", row_zoom=None) -> str:
     """Fig. 5's claim, measured: where alpha_1 lies outside x_2's box while x_2 stays inside."""
-    al = _alpha_outside(res, row)
+    al = _alpha_of_row(res, row)
     i = plotting._state_index(row)
     if al is None:
         return (f"Measured: alpha_{i} stays inside the box of x_{i + 1} throughout, so the run does not show the "
@@ -819,7 +819,7 @@ def _row_zoom_clause(row, w, results, drawn) -> str:
     """'; in the x_2 row only the first 0.012 s (...)': why that row's right panel is narrower."""
     i = plotting._state_index(row)
     ends = [al["sample_spans"][-1][1] for r in drawn if results[r.name].n > i
-            and (al := _alpha_outside(results[r.name], row)) is not None]
+            and (al := _alpha_of_row(results[r.name], row)) is not None]
     why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {fmt(max(ends))} s"
            if ends else "")
     return f"; in the {_state_word(i)} row only the first {fmt(w)} s ({fmt(w * 1e3)} ms; its own time axis{why})"
