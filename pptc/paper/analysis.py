@@ -969,6 +969,7 @@ _STEP_NAME_EQ = {"young": {"1": "(29)", "i": "(35)", "n": "(40)"}, "lemma3": {"1
 def _step_rows(c: _ProofTerms, i: int) -> list:
     """The rows of step i + 1 of the proof: (23), (28) for step 1, the Young bound, (30), Lemma 3 and (31)/(36)
     (corrected and printed) before the last step, (34)/(39) after step 1, and the closed step (32)/(37)."""
+    # erratum: eq28, eq28-p1, eq31, eq34-theta-dot, eq37, theta-tilde
     T_, t, z, G, P, pf, p, A = c.T_, c.t, c.z, c.G, c.P, c.pf, c.p, c.A
     n, st = c.n, i + 1
     sn = "1" if i == 0 else ("n" if i == n - 1 else "i")
@@ -1006,6 +1007,7 @@ def _step_rows(c: _ProofTerms, i: int) -> list:
 
 def _lemma3_rows(c: _ProofTerms, i: int, sn: str) -> list:
     """Lemma 3 (13) at (chi_{i+1}, alpha_i) and (31)/(36), corrected and as printed, for a step before the last."""
+    # erratum: eq31
     T_, t, z, G, pf, p, A, alph = c.T_, c.t, c.z, c.G, c.pf, c.p, c.A, c.alph
     st, zn = i + 1, z[i + 1]
     dpow = spow(c.nextv[i], pf[i]) - spow(alph[i], pf[i])
@@ -1021,6 +1023,7 @@ def _lemma3_rows(c: _ProofTerms, i: int, sn: str) -> list:
 def _closing_rows(c: _ProofTerms) -> list:
     """The rows after the n steps: (41), (42) (Lemma 4 corrected and printed, and the step (41) => (42)), (43)
     (corrected and printed) and (44); ``c.rho_poly`` and ``c.rho_c`` are kept for :func:`_bound_rows`."""
+    # erratum: eq42, eq43, theta-tilde
     n, t, r, kbar, tt_th, th2, tt2, K = c.n, c.t, c.r, c.kbar, c.tt_th, c.th2, c.tt2, c.K
     rc = c.rho_c = rho_along(c.T_)
     dVn, fa = c.dV[-1], c.fd_atol[-1]
@@ -1066,6 +1069,7 @@ def _closing_rows(c: _ProofTerms) -> list:
 def _bound_rows(c: _ProofTerms) -> list:
     """The bounds on V_n and z_1 that close the proof: (45) (corrected e^{-ct}, printed e^{-t}), (46), (47),
     Remark 8's |e_1| <= |z_1| and Lemma 4 (14) as used in (42). Needs :func:`_closing_rows` first (its rho)."""
+    # erratum: eq9
     T_, t, z, pf = c.T_, c.t, c.z, c.pf
     ch = lyapunov_chain(T_, rho=c.rho_c)
     Vn = T_["V"][-1]

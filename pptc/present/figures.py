@@ -727,8 +727,8 @@ def _change_keys(runs) -> dict:
 
 
 def _run_text(run, labels, number, shared, key_of) -> str:
-    """What a run of the caption is: as printed, or a variant and its changes; and what it chose that the paper
-    does not print (beyond the ``shared`` choices and those of its printed twin)."""
+    """What a run of the caption is: the paper's data unchanged, or a variant and its changes; and what it chose
+    that the paper does not print (beyond the ``shared`` choices and those of its printed twin)."""
     twin = RUNS.get(run.printed_twin) if run.printed_twin else None
     inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
     own = [_strip_np(c) for c in run.choices if c not in inherited]
