@@ -62,7 +62,7 @@ def test_marks_truncated_no_data_and_undefined():
     assert full[STATUS:E1T + 1] == ["ok", "yes", "0.5", "0.01"] and full[ENERGY] == "79.6"
     assert full[M1:M2 + 1] == ["0.5", "free"] and full[HORIZON] == "[0, 50]" and full[LAW] == "proposed"
     assert cut[STATUS] == "boundary at t = 8.49e-06 s" and cut[HORIZON] == "[0, 8.49e-06] only"
-    assert cut[ENERGY] == "[71]" and cut[M1:M2 + 1] == ["[1.1]", "[6.50e-07]"]  # truncated: bracketed, never bare
+    assert cut[ENERGY] == "[71]" and cut[M1:M2 + 1] == ["[1.1]", "[6.5e-07]"]  # truncated: bracketed, never bare (pptc.core.text.fmt)
     assert cut[SETTLE] == "n/a" and cut[TRACKS] == "n/a"  # not measurable: the run stopped first
     assert cut[U0] == "12"  # a value at t = 0: never bracketed
     assert never[STATUS] == "infeasible (not run)" and set(never[TRACKS:]) == {NOT_RUN}  # not run
