@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..sim import plotting
-from ..paper.comparisons import fmt
+from ..core.text import fmt
+from ..sim import measures, plotting
 from ..sim.metrics import compute_metrics
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
@@ -250,11 +250,6 @@ def _state_word(i: int) -> str:
     return "e_1" if i == 0 else f"x_{i + 1}"
 
 
-def _fmt(v):
-    """A number as the tables print it (:func:`pptc.comparisons.fmt`: 3 significant digits); ``n/a`` for None."""
-    return "n/a" if v is None else fmt(v)
-
-
 def _num(k: int) -> str:
     return f"({k})"
 
@@ -274,11 +269,11 @@ def _violations(result) -> list:
             continue
         w = _state_word(i)
         if L <= 0 or H <= 0:
-            out.append((i, f"H_{i + 1}(0) = {_fmt(H)}" if H <= 0 else f"L_{i + 1}(0) = {_fmt(L)}"))
+            out.append((i, f"H_{i + 1}(0) = {fmt(H)}" if H <= 0 else f"L_{i + 1}(0) = {fmt(L)}"))
         elif xi * S >= H:
-            out.append((i, f"{w}(0) = {_fmt(xi)} above H_{i + 1}(0) = {_fmt(H)}"))
+            out.append((i, f"{w}(0) = {fmt(xi)} above H_{i + 1}(0) = {fmt(H)}"))
         elif xi * S <= -L:
-            out.append((i, f"{w}(0) = {_fmt(xi)} below -L_{i + 1}(0) = {_fmt(-L)}"))
+            out.append((i, f"{w}(0) = {fmt(xi)} below -L_{i + 1}(0) = {fmt(-L)}"))
     return out
 
 
@@ -306,68 +301,59 @@ def _measured(run, res) -> str:
         tracks = m.get("tracks")
         if tracks is None:
             tracks = e <= tol
-        parts.append(f"max |e_1| after T = {_fmt(e)} ({'within' if tracks else 'above'} the tolerance "
-                     f"{_fmt(tol)}, 5% of max |y_d|)")
+        parts.append(f"max |e_1| after T = {fmt(e)} ({'within' if tracks else 'above'} the tolerance "
+                     f"{fmt(tol)}, 5% of max |y_d|)")
     margins = [(i, v) for i, v in enumerate(m.get("min_margin") or []) if v is not None]
     if margins:
         kept = all(v > 0 for _, v in margins)
         what = ("constraints kept" if res.status == "ok" else "no constraint crossed before the stop") if kept \
             else "a constraint violated"
         parts.append(what + ", smallest margin "
-                     + ", ".join(f"{_fmt(v)} ({_state_word(i)})" for i, v in margins))
+                     + ", ".join(f"{fmt(v)} ({_state_word(i)})" for i, v in margins))
     if not parts:
         return ""
     complete = m.get("complete")
     if complete is None:
         complete = res.status == "ok"
-    where = "" if complete else f" (over [0, {_fmt(float(res.t[-1]))}] s only: the run stopped)"
+    where = "" if complete else f" (over [0, {fmt(float(res.t[-1]))}] s only: the run stopped)"
     return "Measured" + where + ": " + "; ".join(parts) + "."
 
 
-def _alpha_outside(res, row="x2"):
-    """Where the virtual control alpha_{i-1} lies outside the box (-L_i, H_i) of the state of ``row`` while
-    that state is constrained: ``spans`` ([(t0, t1)] s), ``k`` (the sample of its largest excursion),
-    ``x_inside`` (the state strictly inside its box at every constrained sample); None when never outside."""
-    i = plotting._state_index(row)
-    t = np.asarray(res.t, float)
-    a, x = np.asarray(res.alpha[i - 1], float), np.asarray(res.x[i], float)
-    on = np.asarray(res.S[i], float) >= 1.0 - 1e-12
-    L, H = np.asarray(res.L[i], float), np.asarray(res.H[i], float)
-    out = on & np.isfinite(a) & ((a <= -L) | (a >= H))
-    if not out.any():
-        return None
-    k = int(np.argmax(np.where(out, np.maximum(-L - a, a - H), -np.inf)))
-    return {"spans": plotting._active_spans(t, out), "k": k, "alpha": float(a[k]), "t": float(t[k]),
-            "bound": float(-L[k]) if a[k] <= -L[k] else float(H[k]), "below": bool(a[k] <= -L[k]),
-            "x_inside": bool(np.all((x[on] > -L[on]) & (x[on] < H[on])))}
+def _alpha_of_row(res, row="x2"):
+    """:func:`pptc.sim.measures.alpha_outside_box` for the state of ``row`` ("x2": x_2), None when alpha never
+    leaves that state's box."""
+    al = measures.alpha_outside_box(res, plotting._state_index(row) + 1)
+    return al if al["samples"] else None
 
 
 def _alpha_zoom(res, row, zoom):
     """The width of ``row``'s own right panel: a round width that shows alpha leaving and re-entering the
     box (:func:`pptc.plotting.nice_width` of the end of the last excursion); None when alpha never leaves
     the box or when the zoom column is as narrow already."""
-    al = _alpha_outside(res, row)
+    al = _alpha_of_row(res, row)
     if al is None or not zoom:
         return None
-    w = plotting.nice_width(al["spans"][-1][1])
+    w = plotting.nice_width(al["sample_spans"][-1][1])
     return w if w < 0.5 * zoom else None
 
 
 def _alpha_claim(res, row="x2", row_zoom=None) -> str:
     """Fig. 5's claim, measured: where alpha_1 lies outside x_2's box while x_2 stays inside."""
-    al = _alpha_outside(res, row)
+    al = _alpha_of_row(res, row)
     i = plotting._state_index(row)
     if al is None:
         return (f"Measured: alpha_{i} stays inside the box of x_{i + 1} throughout, so the run does not show the "
                 "paper's claim that it leaves it.")
-    spans = al["spans"]
-    span_txt = _list([f"[{_fmt(s0)}, {_fmt(s1)}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
-    side = f"-L_{i + 1} = {_fmt(al['bound'])}" if al["below"] else f"H_{i + 1} = {_fmt(al['bound'])}"
-    text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches {_fmt(al['alpha'])} at "
-            f"t = {_fmt(al['t'])} s, against {side}), while x_{i + 1} {'stays inside' if al['x_inside'] else 'leaves'} "
-            f"the box throughout; so the claim shows only during the first {_fmt(spans[-1][1] * 1e3)} ms of the run")
+    spans = al["sample_spans"]
+    span_txt = _list([f"[{fmt(s0)}, {fmt(s1)}] s" for s0, s1 in spans[:3]]) + (" and later" if len(spans) > 3 else "")
+    bound = fmt(al["bound_at_extreme"])
+    side = f"-L_{i + 1} = {bound}" if al["side_at_extreme"] == "lower" else f"H_{i + 1} = {bound}"
+    text = (f"Measured: alpha_{i} lies outside the box of x_{i + 1} on {span_txt} (it reaches "
+            f"{fmt(al['alpha_extreme'])} at t = {fmt(al['t_extreme'])} s, against {side}), while x_{i + 1} "
+            f"{'stays inside' if al['x_inside'] else 'leaves'} "
+            f"the box throughout; so the claim shows only during the first {fmt(spans[-1][1] * 1e3)} ms of the run")
     if row_zoom:
-        text += f", which the right panel of the x_{i + 1} row shows (its first {_fmt(row_zoom * 1e3)} ms)"
+        text += f", which the right panel of the x_{i + 1} row shows (its first {fmt(row_zoom * 1e3)} ms)"
     return text + "."
 
 
@@ -644,9 +630,9 @@ def _energy_sentence(results, drawn, number):
     for run in drawn:
         m = compute_metrics(results[run.name])
         complete = m.get("complete", results[run.name].status == "ok")
-        bits.append(f"{_num(number[run.name])} |u(0)| = {_fmt(m.get('abs_u0'))}, "
-                    f"peak |u| = {_fmt(m.get('peak_abs_u'))}, energy {_fmt(m.get('energy'))}"
-                    + ("" if complete else f" (over [0, {_fmt(float(results[run.name].t[-1]))}] s only: the run "
+        bits.append(f"{_num(number[run.name])} |u(0)| = {fmt(m.get('abs_u0'), none='n/a')}, "
+                    f"peak |u| = {fmt(m.get('peak_abs_u'), none='n/a')}, energy {fmt(m.get('energy'), none='n/a')}"
+                    + ("" if complete else f" (over [0, {fmt(float(results[run.name].t[-1]))}] s only: the run "
                                            "stopped)"))
     return ("Bottom row: |u| and the control energy int_0^t u^2 ds against t on logarithmic axes (from 1 microsecond "
             "on), so that the initial peaks, which the linear axes merge at t = 0, can be told apart; same colours. "
@@ -654,21 +640,52 @@ def _energy_sentence(results, drawn, number):
 
 
 def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, zoom, handles, on_top):
+    """The caption of a drawn figure, paragraph by paragraph: title, the paper's layout, the panels, the runs drawn
+    and not drawn, the changes and choices, the measured claims, how to read the panels, what every run shares."""
     runs = list(figure.runs)
-    t_end = max(r.t_final for r in runs)
-    paras = [_title_sentence(figure), layout.paper]
+    own_zoom = {row: w for h in handles.values() for row, w in h.get("zooms", {}).items() if w != zoom}
+    shared, key_of = _shared_choices(runs), _change_keys(runs)
 
-    # the panels
+    def what(run):
+        return _run_text(run, labels, number, shared, key_of)
+
+    paras = [_title_sentence(figure), layout.paper,
+             _panels_paragraph(runs, results, plans, drawn, zoom, handles, own_zoom),
+             _drawn_paragraph(drawn, results, number, on_top, what), _not_drawn_paragraph(not_drawn, what)]
+    if key_of:
+        paras.append("\n".join(["Changes used by several variants, each against its as-printed twin:"]
+                               + [f"- ({k}) {c}" for c, k in key_of.items()]))
+    if shared:
+        paras.append("Not printed, chosen for every run of this figure: " + "; ".join(_strip_np(c) for c in shared)
+                     + ".")
+    controllers = sorted({r.controller for r in runs} - {"pptc"})
+    if controllers:
+        paras.append(" ".join(_CONTROLLER_TEXT.get(c, c) + "." for c in controllers))
+    if layout.input_panels and drawn:
+        paras.append(_energy_sentence(results, drawn, number))
+    if any(dict(g.overlays).get("x2") for g, *_ in plans):
+        v = next((r for r in drawn if results[r.name].n >= 2), None)
+        if v is not None:
+            paras.append(_alpha_claim(results[v.name], "x2", own_zoom.get("x2")))
+    for g, g_runs, g_drawn, rows, _ in plans:
+        paras.append(_group_sentence(g, g_drawn, rows, results, number, handles.get(g.key, {})))
+    paras.append(_reading_paragraph(runs, drawn, plans, handles, on_top))
+    paras.append(_common_sentence(runs))
+    return "\n\n".join(p for p in paras if p)
+
+
+def _panels_paragraph(runs, results, plans, drawn, zoom, handles, own_zoom) -> str:
+    """The caption's paragraph on the panels: the time columns, symlog scales, subgraphs and rows."""
+    t_end = max(r.t_final for r in runs)
     sym_zoom = any(s == "symlog" for h in handles.values() for (row, col), s in h.get("scales", {}).items()
                    if col == "zoom")
     sym_whole = sorted({row for h in handles.values() for (row, col), s in h.get("scales", {}).items()
                         if col == "whole" and s == "symlog"}, key=lambda k: (k == "u", k))
-    own = {row: w for h in handles.values() for row, w in h.get("zooms", {}).items() if w != zoom}
     if zoom:
         lay = (f"Left column: the whole run, t in [0, {t_end:g}] s; right column: the first {zoom:g} s, where the "
                f"initial transient lies, at its full range"
                + (" (u on a symmetric-log scale there: linear near 0, logarithmic beyond)" if sym_zoom else "")
-               + "".join(_row_zoom_clause(row, w, results, drawn) for row, w in own.items())
+               + "".join(_row_zoom_clause(row, w, results, drawn) for row, w in own_zoom.items())
                + ". A left panel keeps the scale of the rest of the run and names in its title what the first "
                  "instants reach off that scale.")
     else:
@@ -686,83 +703,85 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
     else:
         lay += " Rows: " + "; ".join(f"{g.title.split(':')[0]}: {_rows_sentence(rows, g.overlays)}"
                                      for g, _, _, rows, _ in plans) + "."
-    paras.append(lay)
+    return lay
 
-    # choices shared by every run; changes used by several variants get a key
-    shared = [c for c in (runs[0].choices if runs else ()) if all(c in r.choices for r in runs)]
+
+def _shared_choices(runs) -> list:
+    """The choices (not printed by the paper) that every run of the figure shares, in the first run's order."""
+    return [c for c in (runs[0].choices if runs else ()) if all(c in r.choices for r in runs)]
+
+
+def _change_keys(runs) -> dict:
+    """{change: key letter} for the changes that several variants use, "A", "B", ... in order of first use."""
     use = {}
     for r in runs:
         for c in r.changes:
             use[c] = use.get(c, 0) + 1
-    keyed = [c for c in use if use[c] > 1]
-    key_of = {c: chr(ord("A") + k) for k, c in enumerate(keyed)}
+    return {c: chr(ord("A") + k) for k, c in enumerate(c for c in use if use[c] > 1)}
 
-    def what(run):
-        twin = RUNS.get(run.printed_twin) if run.printed_twin else None
-        inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
-        own = [_strip_np(c) for c in run.choices if c not in inherited]
-        if run.as_printed and run.controller == "ref47":
-            p = run.build().params
-            text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
-                    "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
-                    f"c = {_scalar(p.c)}, g_lower = {_fmt(p.g_lower)}")
-        elif run.as_printed and run.controller == "ref20":
-            text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
-                    "value the paper prints for this figure, unchanged")
-        elif run.as_printed:
-            text = "every value the paper prints for this figure, unchanged"
-        else:
-            ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
-            text = (f"variant of {ref}; changes: " if ref else "variant; changes: ") + "; ".join(
-                f"see ({key_of[c]})" if c in key_of else c for c in run.changes)
-        if own:
-            text += "; not printed, chosen here: " + "; ".join(own)
-        return f"{labels[run.name]} (run {run.name}): {text}"
 
+def _run_text(run, labels, number, shared, key_of) -> str:
+    """What a run of the caption is: the paper's data unchanged, or a variant and its changes; and what it chose
+    that the paper does not print (beyond the ``shared`` choices and those of its printed twin)."""
+    twin = RUNS.get(run.printed_twin) if run.printed_twin else None
+    inherited = set(shared) | (set(twin.choices) if twin is not None and not run.as_printed else set())
+    own = [_strip_np(c) for c in run.choices if c not in inherited]
+    if run.as_printed and run.controller == "ref47":
+        p = run.build().params
+        text = ("the paper prints this figure's plant, y_d, x0 and T, used unchanged; the law and its gains are "
+                "this library's design of the [47] class (pptc.baselines.ref47), with gains chosen here: "
+                f"c = {_scalar(p.c)}, g_lower = {fmt(p.g_lower, none='n/a')}")
+    elif run.as_printed and run.controller == "ref20":
+        text = ("the paper's degenerate case of the proposed law, built here (pptc.baselines.ref20), with every "
+                "value the paper prints for this figure, unchanged")
+    elif run.as_printed:
+        text = "every value the paper prints for this figure, unchanged"
+    else:
+        ref = _num(number[run.printed_twin]) if run.printed_twin in number else (run.printed_twin or "")
+        text = (f"variant of {ref}; changes: " if ref else "variant; changes: ") + "; ".join(
+            f"see ({key_of[c]})" if c in key_of else c for c in run.changes)
+    if own:
+        text += "; not printed, chosen here: " + "; ".join(own)
+    return f"{labels[run.name]} (run {run.name}): {text}"
+
+
+def _drawn_paragraph(drawn, results, number, on_top, what) -> str:
+    """'Drawn:' and one item per drawn run: what it is, whether it lies on another, where it stopped, measured."""
+    if not drawn:
+        return "Drawn: none."
     lines = ["Drawn:"]
     for run in drawn:
         res = results[run.name]
         text = what(run) + "."
         if run.name in on_top:
             a, dev = on_top[run.name]
-            text += (f" It lies on {_num(number[a])} (within {_fmt(100 * dev)}% of the range of every state and of u "
+            text += (f" It lies on {_num(number[a])} (within {fmt(100 * dev)}% of the range of every state and of u "
                      f"at every sample), so it is drawn dashed.")
         if res.status != "ok":
-            text += (f" Stopped at t = {_fmt(float(res.t[-1]))} s, status {res.status}: {_short(res.message)}; "
+            text += (f" Stopped at t = {fmt(float(res.t[-1]))} s, status {res.status}: {_short(res.message)}; "
                      f"drawn up to there, where the x marks the stop.")
         meas = _measured(run, res)
         if meas:
             text += " " + meas
         lines.append("- " + text)
-    paras.append("\n".join(lines) if drawn else "Drawn: none.")
+    return "\n".join(lines)
 
-    if not_drawn:
-        groups = {}
-        for run, status, msg in not_drawn:
-            groups.setdefault((status, _short(msg)), []).append(run)
-        lines = [f"Not drawn (could not start, or stopped within the first {STOPPED_EARLY * 1e3:g} ms):"]
-        for (status, msg), members in groups.items():
-            lines.append("- " + "; ".join(what(r) for r in members) + f". Status {status}: {msg}.")
-        paras.append("\n".join(lines))
-    if keyed:
-        paras.append("\n".join(["Changes used by several variants, each against its as-printed twin:"]
-                               + [f"- ({key_of[c]}) {c}" for c in keyed]))
-    if shared:
-        paras.append("Not printed, chosen for every run of this figure: " + "; ".join(_strip_np(c) for c in shared)
-                     + ".")
-    controllers = sorted({r.controller for r in runs} - {"pptc"})
-    if controllers:
-        paras.append(" ".join(_CONTROLLER_TEXT.get(c, c) + "." for c in controllers))
-    if layout.input_panels and drawn:
-        paras.append(_energy_sentence(results, drawn, number))
-    if any(dict(g.overlays).get("x2") for g, *_ in plans):
-        v = next((r for r in drawn if results[r.name].n >= 2), None)
-        if v is not None:
-            paras.append(_alpha_claim(results[v.name], "x2", own.get("x2")))
-    for g, g_runs, g_drawn, rows, _ in plans:
-        paras.append(_group_sentence(g, g_drawn, rows, results, number, handles.get(g.key, {})))
 
-    # how to read the panels
+def _not_drawn_paragraph(not_drawn, what) -> str:
+    """'Not drawn (...):' and one item per (status, message) shared by the runs that could not be drawn ('' if none)."""
+    if not not_drawn:
+        return ""
+    groups = {}
+    for run, status, msg in not_drawn:
+        groups.setdefault((status, _short(msg)), []).append(run)
+    lines = [f"Not drawn (could not start, or stopped within the first {STOPPED_EARLY * 1e3:g} ms):"]
+    for (status, msg), members in groups.items():
+        lines.append("- " + "; ".join(what(r) for r in members) + f". Status {status}: {msg}.")
+    return "\n".join(lines)
+
+
+def _reading_paragraph(runs, drawn, plans, handles, on_top) -> str:
+    """'How to read the panels: ...': the line styles, shadings and marks the figure uses."""
     T = runs[0].params.T if runs else None
     shared = any(k[0] == "shared" for h in handles.values() for k in h.get("bounds", {}))
     tinted = any(h.get("tinted") for h in handles.values())
@@ -787,19 +806,17 @@ def _caption(figure, layout, results, plans, number, labels, drawn, not_drawn, z
         read.append(f"dotted vertical line: the prescribed time T = {T:g} s")
     if any(h.get("stop") for h in handles.values()):
         read.append("x: where a run stopped")
-    paras.append("How to read the panels: " + "; ".join(read) + ".")
-    paras.append(_common_sentence(runs))
-    return "\n\n".join(p for p in paras if p)
+    return "How to read the panels: " + "; ".join(read) + "."
 
 
 def _row_zoom_clause(row, w, results, drawn) -> str:
     """'; in the x_2 row only the first 0.012 s (...)': why that row's right panel is narrower."""
     i = plotting._state_index(row)
-    ends = [al["spans"][-1][1] for r in drawn if results[r.name].n > i
-            and (al := _alpha_outside(results[r.name], row)) is not None]
-    why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {_fmt(max(ends))} s"
+    ends = [al["sample_spans"][-1][1] for r in drawn if results[r.name].n > i
+            and (al := _alpha_of_row(results[r.name], row)) is not None]
+    why = (f", chosen from the data: alpha_{i} lies outside the box of {_state_word(i)} until t = {fmt(max(ends))} s"
            if ends else "")
-    return f"; in the {_state_word(i)} row only the first {_fmt(w)} s ({_fmt(w * 1e3)} ms; its own time axis{why})"
+    return f"; in the {_state_word(i)} row only the first {fmt(w)} s ({fmt(w * 1e3)} ms; its own time axis{why})"
 
 
 def _group_sentence(g, drawn, rows, results, number, h) -> str:
@@ -811,18 +828,18 @@ def _group_sentence(g, drawn, rows, results, number, h) -> str:
         starts = sorted({float(np.asarray(results[r.name].t)[np.argmax(np.asarray(results[r.name].S[i]) >= 1 - 1e-12)])
                          for r in drawn})
         entries = _funnel_entries(results, drawn, row)
-        when = [f"{'never' if entries[r.name] is None else _fmt(entries[r.name]) + ' s'} {_num(number[r.name])}"
+        when = [f"{'never' if entries[r.name] is None else fmt(entries[r.name]) + ' s'} {_num(number[r.name])}"
                 for r in drawn]
         parts.append(f"{_state_word(i)} lies inside its boundaries -L_{i + 1}, H_{i + 1} (dotted before they are "
-                     f"imposed at t = {_list([_fmt(v) for v in starts])} s) for good from t = {_list(when)} on")
+                     f"imposed at t = {_list([fmt(v) for v in starts])} s) for good from t = {_list(when)} on")
     if g.coincide:
         t_c = _coincide_time(results, drawn, rows)
         names = _list([{"y": "y", "u": "u"}.get(k) or _state_word(plotting._state_index(k)) for k in rows])
         if t_c is None:
             parts.append(f"the {_count(len(drawn))} runs do not coincide before the end")
         else:
-            parts.append(f"the {_count(len(drawn))} runs coincide from t = {_fmt(t_c)} s on (their {names} differ by "
-                         f"less than {_fmt(100 * COINCIDE)}% of the range of each)")
+            parts.append(f"the {_count(len(drawn))} runs coincide from t = {fmt(t_c)} s on (their {names} differ by "
+                         f"less than {fmt(100 * COINCIDE)}% of the range of each)")
     return f"{where}: " + "; ".join(parts) + "." if parts else ""
 
 
@@ -868,7 +885,7 @@ def _draw_stretching(figure, fig, heading=None, width=WIDTH):
         f"Fig. 1). The paper's text lists the interval ends as 't_s,1 = 2, t_s,1 = 3, t_s,2 = 5, t_s,2 = 6', read as "
         f"t_s,1 = 2, t_e,1 = 3, t_s,2 = 5, t_e,2 = 6 (it repeats them so).",
         "The paper: the smaller sigma, the faster S_i converges at the piecewise point. Measured: S_i reaches 1/2 at "
-        + ", ".join(f"{_fmt(d)} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
+        + ", ".join(f"{fmt(d)} s" for d in halves) + f" before t_s,1 = {ts:g} for sigma^i = "
         + ", ".join(f"{s:g}" for s in FIG1_SIGMAS) + " (in closed form (sigma ln 2)^(1/(2q))).",
     ])
     return FigureDrawing(figure.name, fig, cap, axes={"stretching": ax}, handles={"stretching": h})

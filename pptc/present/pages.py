@@ -12,16 +12,19 @@ figure once (:func:`pptc.figures.simulate_figure`) and pass the results here.
 * :func:`feasibility_story`: why a run cannot work as printed, with the numbers of
   :func:`pptc.feasibility.check_run` and how the simulated run ended;
   :func:`feasibility_numbers` flattens the check's numbers for glue.
-* Claim numbers measured on a result: :func:`alpha_outside_box` (Fig. 5: the virtual control
-  alpha_1 outside x_2's box while x_2 stays inside), :func:`funnel_entry` (Fig. 7: when e_1
-  enters its funnel and how far inside it stays), :func:`error_spread` (how much the errors of
-  several runs differ after T), :func:`stop_summary` (which state ended a run at its boundary).
 * The comparisons: :func:`ref47_gain_table` (the constants of the [47]-class law per run),
-  :func:`tradeoff_table` and :func:`plot_tradeoff` (|u(0)| against max |e_1| after T for both
-  laws over g_lower), :func:`verdict_list` (verdict sentences as a Markdown list).
+  :func:`tradeoff_table` (|u(0)| against max |e_1| after T for both laws over g_lower),
+  :func:`verdict_list` (verdict sentences as a Markdown list).
+* The book's glue: :func:`figure_parts`, :func:`render_figure`, :func:`glue_plot`, :func:`glue_figure`.
+
+Re-exported here for the pages (``pages.<name>``), their homes elsewhere: the measures of a run
+(:func:`alpha_outside_box`, :func:`funnel_entry`, :func:`error_spread`, :func:`peak_input_after`,
+:func:`stop_summary`) in :mod:`pptc.sim.measures`; :func:`escape_window` (a run's data against x_1's
+escape threshold) in :mod:`pptc.paper.escape`; the plot :func:`plot_tradeoff` in
+:mod:`pptc.present.comparisonplots`; :func:`fmt` in :mod:`pptc.core.text`.
 
 Every table of the book prints its numbers and marks the same way, through
-:mod:`pptc.comparisons` (:func:`fmt`: three significant digits; the header words of
+:mod:`pptc.comparisons` (:func:`fmt` of :mod:`pptc.core.text`: three significant digits; the header words of
 :data:`pptc.comparisons.HEADERS`; the marks of :data:`METRICS_LEGEND`): ``[v]`` a number taken over
 the part of a run that was integrated (the run stopped before its horizon); ``—`` not run
 (refused at t = 0, nothing integrated); ``none`` a quantity that does not exist for a complete
@@ -36,8 +39,11 @@ import numpy as np
 
 from ..paper.comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
                           status_cell, tracks_cell, u0_cell)
+from ..paper.escape import escape_window
 from ..paper.feasibility import check_run
+from ..sim.measures import alpha_outside_box, error_spread, funnel_entry, peak_input_after, stop_summary
 from ..sim.metrics import compute_metrics
+from .comparisonplots import plot_tradeoff
 from .report import markdown_table
 
 __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choices_table", "feasibility_story",
@@ -54,10 +60,6 @@ BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few f
 def md_escape(text: str) -> str:
     """``text`` with the characters Markdown reads as emphasis, code or escapes (``\\ ` * _``) escaped."""
     return re.sub(r"([\\`*_])", r"\\\1", str(text))
-
-
-def _state(i: int) -> str:
-    return "e_1" if i == 0 else f"x_{i + 1}"
 
 
 def run_row(run, result, number: int | None = None) -> dict:
@@ -214,152 +216,6 @@ def feasibility_numbers(run) -> dict:
     return out
 
 
-def escape_window(run, dt: float = 0.01) -> dict | None:
-    """When y_d goes below the escape threshold of x_1 while x_2 is constrained (Example 1's failure).
-
-    The threshold is :func:`pptc.feasibility.escape_threshold` for the largest H_2 while x_2 is
-    constrained: below it dx_1/dt < 0 for every admissible x_2, so x_1 cannot follow y_d down.
-    Returns None when x_2 is never constrained or there is no threshold; else ``threshold``,
-    ``h2_max``, ``t_first`` (the first sample, on a ``dt`` grid over the run's horizon, with x_2
-    constrained and y_d below the threshold; None if never), ``yd_min`` (the least y_d while x_2
-    is constrained) and ``fraction`` (the share of the constrained samples below the threshold).
-    """
-    from ..paper.feasibility import escape_threshold
-
-    if run.system.n < 2 or not run.constraints[1].active:
-        return None
-    con = run.constraints[1]
-    t = np.linspace(0.0, run.t_final, int(round(run.t_final / dt)) + 1)
-    active = np.zeros(t.size, bool)
-    for ts, te in con.intervals:
-        active |= (t >= ts) & (t <= te)
-    if not active.any():
-        return None
-    H = np.asarray(con.upper.values(t)[0], float)
-    h2 = float(H[active].max())
-    thr = escape_threshold(run.system, h2)
-    if thr is None:
-        return None
-    yd = np.asarray(run.reference.values(t)[0], float)
-    below = active & (yd < thr)
-    return {"threshold": thr, "h2_max": h2, "t_first": float(t[np.argmax(below)]) if below.any() else None,
-            "yd_min": float(yd[active].min()), "fraction": float(below.sum() / active.sum())}
-
-
-def _spans(t, mask):
-    """[(t_first, t_last)] of the runs of consecutive True samples of ``mask``."""
-    out, k = [], 0
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return out
-    start = prev = idx[0]
-    for k in idx[1:]:
-        if k != prev + 1:
-            out.append((float(t[start]), float(t[prev])))
-            start = k
-        prev = k
-    out.append((float(t[start]), float(t[prev])))
-    return out
-
-
-def alpha_outside_box(result, state: int = 2) -> dict:
-    """Where the virtual control alpha_{state-1} of (24) lies outside the box of x_state, and whether x_state stays in.
-
-    Only samples where x_state is constrained (S_state = 1) count. The box is (-L, H) of x_state
-    at each sample. Returns ``samples`` (how many constrained samples have alpha outside the box),
-    ``samples_constrained``, ``spans`` ([(t_first, t_last)] of those samples), ``t_last``,
-    ``largest_excursion`` (how far beyond its boundary alpha gets, >= 0), ``alpha_extreme``,
-    ``t_extreme`` and ``bound_at_extreme`` (the boundary it passes there, -L or H), ``x_inside``
-    (x_state strictly inside the box at every constrained sample) and ``x_min_margin``.
-    """
-    i = state - 1
-    t = np.asarray(result.t, float)
-    a = np.asarray(result.alpha[i - 1], float)
-    x = np.asarray(result.x[i], float)
-    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
-    on = (np.asarray(result.S[i], float) >= 1.0 - 1e-12) & np.isfinite(L) & np.isfinite(H)
-    below = on & np.isfinite(a) & (a <= -L)
-    above = on & np.isfinite(a) & (a >= H)
-    out = below | above
-    exc = np.where(below, -L - a, np.where(above, a - H, -np.inf))
-    k = int(np.argmax(exc)) if out.any() else None
-    xm = np.minimum(H - x, x + L)[on]
-    return {"samples": int(out.sum()), "samples_constrained": int(on.sum()), "spans": _spans(t, out),
-            "t_last": float(t[out][-1]) if out.any() else None,
-            "largest_excursion": float(exc[k]) if k is not None else 0.0,
-            "alpha_extreme": float(a[k]) if k is not None else None, "t_extreme": float(t[k]) if k is not None else None,
-            "bound_at_extreme": (float(-L[k]) if below[k] else float(H[k])) if k is not None else None,
-            "x_inside": bool(on.any() and np.all(xm > 0)), "x_min_margin": float(xm.min()) if on.any() else None}
-
-
-def funnel_entry(result, state: int = 1) -> dict:
-    """When e_1 (``state`` = 1) or x_state enters the band (-L, H) of its boundaries for good, and how far inside it stays.
-
-    The band is the raw boundary pair (-L_i(t), H_i(t)) at every sample, also before the constraint
-    starts (for a deferred funnel: does the state enter the funnel before it is imposed?).
-    Returns ``entry_time`` (the first sample time from which the state is strictly inside at every
-    later sample; None if it ends outside), ``t_constraint`` (the first sample with S_i = 1),
-    ``margin_constrained`` (the smallest margin over the samples with S_i = 1, negative: violated)
-    and ``initial`` (the state at t = 0) with ``initial_inside``.
-    """
-    i = state - 1
-    t = np.asarray(result.t, float)
-    xi = np.asarray(result.e1 if i == 0 else result.x[i], float)
-    L, H = np.asarray(result.L[i], float), np.asarray(result.H[i], float)
-    m = np.minimum(H - xi, xi + L)
-    inside = np.isfinite(m) & (m > 0)
-    bad = np.flatnonzero(~inside)
-    if bad.size == 0:
-        entry = float(t[0])
-    elif bad[-1] + 1 < t.size:
-        entry = float(t[bad[-1] + 1])
-    else:
-        entry = None
-    on = np.asarray(result.S[i], float) >= 1.0 - 1e-12
-    return {"entry_time": entry, "t_constraint": float(t[on][0]) if on.any() else None,
-            "margin_constrained": float(np.min(m[on])) if on.any() else None,
-            "initial": float(xi[0]), "initial_inside": bool(inside[0])}
-
-
-def error_spread(results, names, T: float) -> float:
-    """max over t >= T of (max_k e_1^k(t) - min_k e_1^k(t)) across the runs ``names`` of ``results``.
-
-    The other runs are interpolated linearly onto the sample times of the first one.
-    """
-    first = results[names[0]]
-    t = np.asarray(first.t, float)
-    keep = t >= T - 1e-12
-    tt = t[keep]
-    E = np.vstack([np.interp(tt, np.asarray(results[n].t, float), np.asarray(results[n].e1, float)) for n in names])
-    return float(np.max(E.max(axis=0) - E.min(axis=0)))
-
-
-def peak_input_after(result, t0: float) -> dict:
-    """The largest |u| on [t0, end]: ``t``, ``abs_u`` and ``u`` there (None when no sample after t0)."""
-    t = np.asarray(result.t, float)
-    u = np.asarray(result.u, float)
-    sel = (t >= t0 - 1e-12) & np.isfinite(u)
-    if not sel.any():
-        return {"t": None, "abs_u": None, "u": None}
-    k = np.flatnonzero(sel)[int(np.argmax(np.abs(u[sel])))]
-    return {"t": float(t[k]), "abs_u": float(abs(u[k])), "u": float(u[k])}
-
-
-def stop_summary(result) -> dict:
-    """Which state ended a run, where: ``status``, ``t_stop``, ``state`` (1-based: the smallest script-H_i at
-    the last sample, 0 on a boundary), ``signal`` ("e_1" or "x_i"), ``side`` ("upper"/"lower"), ``value``
-    (the state there) and ``bound`` (its stretched boundary there)."""
-    k = -1
-    Hm = np.asarray(result.Hm, float)[:, k]
-    Hm = np.where(np.isfinite(Hm), Hm, np.inf)
-    i = int(np.argmin(Hm))
-    xi = float((result.e1 if i == 0 else result.x[i])[k])
-    side = "upper" if xi > 0 else "lower"
-    bound = float((result.hi if side == "upper" else result.lo)[i][k])
-    return {"status": result.status, "t_stop": float(result.t_final), "state": i + 1, "signal": _state(i),
-            "side": side, "value": xi, "bound": bound, "script_H": float(Hm[i])}
-
-
 def _split_row(line: str) -> list:
     """The cells of one Markdown table row (``\\|`` inside a cell is kept)."""
     cells, cur, k = [], "", 1
@@ -461,71 +317,6 @@ def tradeoff_table(trades: dict, *, caption: str, name: str | None = None, toler
             HEADERS["abs_u0"], HEADERS["energy"]]
     opts = f":name: {name}\n" if name else ""
     return f":::{{table}} {caption}\n{opts}\n{markdown_table(head, rows)}\n:::"
-
-
-def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict | None = None, titles=None,
-                  fig=None) -> dict:
-    """|u(0)| against max |e_1| after T, both on log axes, one panel per figure of ``trades``.
-
-    Parameters
-    ----------
-    trades : dict
-        ``{figure name: pptc.comparisons.tradeoff(...)}``.
-    matched : dict, optional
-        ``{figure name: pptc.comparisons.matched_accuracy(trade)}``: each matched point is drawn as a
-        star on the proposed curve at [47]'s error, joined to [47]'s point by a vertical line.
-    tolerances : dict, optional
-        ``{figure name: tolerance}``, drawn as a dotted vertical line.
-    titles : dict, optional
-        ``{figure name: panel title}``.
-
-    Returns
-    -------
-    dict
-        ``figure`` and ``axes`` ({figure name: Axes}).
-    """
-    import matplotlib.pyplot as plt
-
-    names = list(trades)
-    if fig is None:
-        fig = plt.figure(figsize=(BOOK_FIGURE_WIDTH, 4.0), layout="constrained")
-    axs = np.atleast_1d(fig.subplots(1, len(names)))
-    axes = {}
-    styles = {"pptc": dict(color="C0", marker="o", label="proposed (unconstrained), over $\\underline{g}$"),
-              "ref47": dict(color="C3", marker="s", label="[47]-class law, over $\\underline{g}$")}
-    for ax, name in zip(axs, names):
-        for key in ("pptc", "ref47"):
-            pts = [r for r in trades[name][key] if r["status"] == "ok" and r["max_abs_e1_after_T"] and r["abs_u0"]]
-            if not pts:
-                continue
-            e = [r["max_abs_e1_after_T"] for r in pts]
-            u = [r["abs_u0"] for r in pts]
-            ax.plot(e, u, ls="-", lw=1.3, ms=6, **styles[key])
-            for r, ee, uu in zip(pts, e, u):
-                ax.annotate(f"{r['g_lower']:g}", (ee, uu), textcoords="offset points", xytext=(5, 4), fontsize=8,
-                            color=styles[key]["color"])
-        for m in (matched or {}).get(name, []):
-            ax.plot([m["max_abs_e1_after_T"]] * 2, [m["ref47_abs_u0"], m["pptc_abs_u0_interpolated"]], color="0.3",
-                    ls=":", lw=1.2)
-            ax.plot(m["max_abs_e1_after_T"], m["pptc_abs_u0_interpolated"], marker="*", ms=12, color="C0", mec="k",
-                    ls="none", label="proposed at [47]'s error (interpolated)")
-        if tolerances and name in tolerances:
-            ax.axvline(tolerances[name], color="0.5", ls="--", lw=1.0, label="tolerance (5% of max $|y_d|$)")
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        from matplotlib.ticker import NullFormatter
-
-        ax.xaxis.set_minor_formatter(NullFormatter())  # labelled minor ticks overlap on a short decade
-        ax.yaxis.set_minor_formatter(NullFormatter())
-        ax.grid(True, which="both", alpha=0.3)
-        ax.set_xlabel(r"$\max|e_1|$ after $T$ (log)")
-        ax.set_ylabel(r"$|u(0)|$ (log)")
-        ax.set_title((titles or {}).get(name, name), fontsize=10, loc="left")
-        axes[name] = ax
-    h, lab = axs[0].get_legend_handles_labels()
-    uniq = dict(zip(lab, h))
-    fig.legend(list(uniq.values()), list(uniq.keys()), loc="outside lower center", ncols=2, fontsize=9, frameon=False)
-    return {"figure": fig, "axes": axes}
 
 
 def figure_parts(name, results, width: float = BOOK_FIGURE_WIDTH):
