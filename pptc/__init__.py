@@ -3,12 +3,15 @@
 The package stands in floors, one folder each; a module imports only from its own floor and the floors below
 (tests/test_layers.py checks it):
 
-1. ``core/``      the paper's equations: functions, fuzzy, constraints, systems, controller, baselines/, notation
-2. ``sim/``       running a law: simulate, metrics, interop, plotting (drawing a result)
-3. ``paper/``     the paper's cases and arguments: scenarios, feasibility, derivations, analysis, comparisons, records
+1. ``core/``      the paper's equations: kernels (one per formula), functions, checks, text, fuzzy, constraints,
+                  systems, controller, baselines/, notation
+2. ``sim/``       running a law: simulate, measures, metrics, interop, plotting (drawing a result)
+3. ``paper/``     the paper's cases and arguments: scenarios, errata, feasibility, escape, derivations, analysis,
+                  comparisons, records
 4. ``studies/``   many runs: paramstudy (with the sensitivity plan), variants, sweeps, sweepstudy, semiglobal
 5. ``verdicts/``  the claims registry: claims
-6. ``present/``   what the book shows: figures, pages, paramplots, sweepplots, widgets, report
+6. ``present/``   what the book shows, the only floor that knows the book: claimspage, figures, pages,
+                  comparisonplots, paramplots, sweepplots, widgets, report, notation_check
 7. ``__main__.py`` the command line, ``python -m pptc``
 
 Equation numbers refer to the paper. The flat names of before the floors (``pptc.claims``,
@@ -24,8 +27,7 @@ import sys as _sys
 from .core.functions import (Psi, adaptive_rate, gain_Lambda, kappa, kappa_dot, kappa_log_rate, nmf,
                              nmf_inverse, nmf_mu_upsilon, nmf_product, odd_exponent, phi, spow, stretch, xi_lemma3)
 from .paper.errata import law_notes as _law_notes
-from .core import functions as _functions
-MISPRINTS = _functions.MISPRINTS = _law_notes()  # the law's notes of pptc.paper.errata, where the pages cite them
+MISPRINTS = _law_notes()  # the law's notes of pptc.paper.errata (the one table of the paper's errata), for the pages
 from .core.fuzzy import FuzzyBasis, basis, basis_norm2
 from .core.systems import (EXAMPLE1_REFERENCE, EXAMPLE2_REFERENCE, FunctionReference, HighOrderSystem,
                            PiecewiseReference, Reference, SumOfSines, example1, example2)

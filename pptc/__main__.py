@@ -542,7 +542,7 @@ def cmd_check(args) -> int:
 
 # --------------------------------------------------------------------------- sensitivity
 def sensitivity_markdown(rows) -> str:
-    """The rows of pptc.sensitivity as a Markdown table, the tracking verdict beside each status.
+    """The rows of the sensitivity plan (pptc.paramstudy) as a Markdown table, the tracking verdict beside each status.
 
     The cells read as every table of the book (pptc.comparisons: three significant digits, the
     same header words and marks): a metric of a run that did not reach its t_final is in brackets,
@@ -569,7 +569,7 @@ def sensitivity_markdown(rows) -> str:
 
 
 def cmd_sensitivity(args) -> int:
-    """The plan of pptc.sensitivity on Example 1 and Example 2, as JSON and a Markdown table."""
+    """The sensitivity plan (pptc.paramstudy.PLAN) on Example 1 and Example 2, as JSON and a Markdown table."""
     import json
 
     from .paper import records
@@ -582,7 +582,7 @@ def cmd_sensitivity(args) -> int:
     written = []
     n_sims = len(runs) * sum(len(v) for v in PLAN.values())
     print(_wrap(f"pptc sensitivity: {n_sims} simulations of {', '.join(r.name for r in runs)} (the plan of "
-                f"pptc.sensitivity.PLAN) and the g_lower rule; this takes a minute or more.", "    ", ""),
+                f"pptc.paramstudy.PLAN) and the g_lower rule; this takes a minute or more.", "    ", ""),
           file=sys.stderr, flush=True)
     try:
         rows = run_sensitivity(runs, PLAN)

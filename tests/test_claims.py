@@ -15,7 +15,7 @@ import pytest
 from pptc.verdicts import claims
 from pptc.present import claimspage as cp
 from pptc.studies import paramstudy as ps
-from pptc.core.functions import MISPRINTS as FUNCTION_MISPRINTS
+from pptc import MISPRINTS as FUNCTION_MISPRINTS
 from pptc.paper.scenarios import RUNS
 
 

@@ -248,13 +248,19 @@ def test_list_with_running_shows_statuses_and_wrapped_messages(capsys):
     assert all(len(ln) <= 110 for ln in text.splitlines())
 
 
-def test_list_is_quick():
-    import time
+def test_list_does_not_simulate(monkeypatch, capsys):
+    """``list`` reads the scenarios and simulates nothing (it simulated for about 10 s once); a simulation
+    started by it fails the test (its speed is not a test's to time: a timed test fails on a loaded machine)."""
+    from pptc.paper import scenarios
+    from pptc.sim import simulate as sim
 
-    start = time.perf_counter()
-    p = subprocess.run([sys.executable, "-m", "pptc", "list"], capture_output=True, text=True, timeout=60)
-    assert p.returncode == 0, p.stderr
-    assert time.perf_counter() - start < 8.0  # it simulated for about 10 s before; now ~1.5 s of it is start-up
+    def refuse(*a, **k):
+        raise AssertionError("`pptc list` started a simulation")
+
+    monkeypatch.setattr(scenarios.Run, "simulate", refuse)
+    monkeypatch.setattr(sim, "simulate", refuse)
+    assert main(["list"]) == 0
+    assert "fig3-variant" in capsys.readouterr().out
 
 
 def test_no_command_prints_help(capsys):

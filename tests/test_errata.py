@@ -276,13 +276,14 @@ def test_one_table_serves_every_list():
 
     # the registry's records are the table's; every list the code and the pages cite is a view of it
     assert claims.MISPRINTS is errata.MISPRINTS and claims.SLIPS is errata.SLIPS
-    assert pptc.MISPRINTS == functions.MISPRINTS == errata.law_notes() and "(9)" in pptc.MISPRINTS
+    assert pptc.MISPRINTS == errata.law_notes() and "(9)" in pptc.MISPRINTS
+    assert not hasattr(functions, "MISPRINTS")  # the core holds no copy of the table
     assert analysis.MISPRINTS_III == errata.proof_notes()
     assert list(analysis.MISPRINTS_III)[:3] == ["(12)", "(28)", "(31), (36)"]  # the proof's own order
     # every entry once: a key is in each list at most once, a record id is unique
     law = [n.key for r in errata.MISPRINTS + errata.SLIPS for n in r.notes if n.law]
     proof = [n.proof for r in errata.MISPRINTS + errata.SLIPS for n in r.notes if n.proof is not None]
-    assert len(law) == len(set(law)) == len(functions.MISPRINTS)
+    assert len(law) == len(set(law)) == len(pptc.MISPRINTS)
     assert sorted(proof) == list(range(len(analysis.MISPRINTS_III)))
     ids = [m.id for m in errata.MISPRINTS]
     assert len(ids) == len(set(ids)) and set(claims.MISPRINT_CHECKS) <= set(ids)
@@ -312,7 +313,7 @@ def rows():
 
 
 def test_no_registry_entry_falls_back_to_a_row_of_its_own(rows):
-    # every key of pptc.functions.MISPRINTS and pptc.analysis.MISPRINTS_III is covered by a record (or is a
+    # every key of pptc.MISPRINTS and pptc.analysis.MISPRINTS_III is covered by a record (or is a
     # slip or a claim): no row says "see the reason"
     assert [i for i, r in rows.items() if r["printed"] == "see the reason"] == []
 

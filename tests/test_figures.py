@@ -356,10 +356,15 @@ def test_draw_accepts_a_list_and_refuses_missing_runs(results):
         figures.draw("fig13")
 
 
-def test_drawing_is_fast(results):
-    import time
+def test_drawing_does_not_simulate(results, monkeypatch):
+    """Drawing a figure only draws the results it is given (its speed is benchmarks/bench_drawing.py's, not a
+    test's: a timed test fails on a loaded machine); a simulation started while drawing fails the test."""
+    from pptc.paper import scenarios
 
-    start = time.perf_counter()
+    def refuse(*a, **k):
+        raise AssertionError("figures.draw started a simulation")
+
+    monkeypatch.setattr(scenarios.Run, "simulate", refuse)
     d = figures.draw("fig9", results["fig9"])
     d.figure.canvas.draw()
-    assert time.perf_counter() - start < 6.0  # about 1 s on a quiet machine; generous for shared CI cores
+    assert d.runs_drawn

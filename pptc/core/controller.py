@@ -101,7 +101,7 @@ class PPTCParams:
     """Every design parameter of the PPTC law. Scalars apply to every step i.
 
     Printed in Section IV: T, eps, c_i, a_i, r_i, Theta_hat_i(0). Not printed (our choices,
-    each stated in the scenarios and measured by :mod:`pptc.sensitivity`): m, delta_i, nu_i,
+    each stated in the scenarios and measured by :mod:`pptc.paramstudy`): m, delta_i, nu_i,
     g_lower, the fuzzy basis, and the exponent h of (6) (printed there as n, the order).
 
     Every number may be given as any real type (int, float, NumPy scalar, Fraction, Decimal);

@@ -3,7 +3,7 @@
 Equation numbers refer to the paper ("A Novel Prescribed-Time Control Approach of
 State-Constrained High-Order Nonlinear Systems").  Nothing here has state.
 
-Misprints met on the way (each corrected here and listed in :data:`MISPRINTS`):
+Misprints met on the way (each corrected here and listed in the one misprint table, :data:`pptc.paper.errata.MISPRINTS`):
 
 * (18) prints ``(eta/H)`` without the exponent ``2m``; the derivative (22) uses ``H^{2m}``,
   so (18) is ``hbar_2 = 1 - Nbar (eta/H)^{2m}``.
@@ -44,8 +44,8 @@ __all__ = [
 
 # Every function of the library that implements a corrected form carries a marker comment "erratum: <id>"
 # naming its record in pptc.paper.errata.MISPRINTS, the one misprint table (tests/test_errata.py checks both
-# directions); the core does not import it (pptc.functions.MISPRINTS, the law's list of notes the pages cite,
-# is attached by pptc/__init__.py). This module's:
+# directions); the core does not import it (the law's list of notes the pages cite is pptc.MISPRINTS, built at the
+# package's top from that table). This module's:
 # erratum: eq6, eq9, lemma1-limit, lemma2, eq18, eq19, eq22-S, eq22-b12, eq22-b11, eq40, eq42, ex1-comma, ex2-P
 
 
@@ -201,7 +201,7 @@ def nmf(xi, S, L, H, m: int = 2):
 
     ``xi`` is e_1 for i = 1 and x_i for i >= 2. Only the branch selected by ``N_i`` enters:
     ``hbar_1 hbar_2 = 1 - (eta/B)^{2m}``, ``B = L`` for eta <= 0, ``B = H`` for eta > 0
-    (with the exponent 2m restored in (18), see MISPRINTS).
+    (with the exponent 2m restored in (18), see pptc.paper.errata).
 
     Returns ``chi``; ``inf`` with the sign of ``xi`` where ``eta`` lies on or beyond the bound.
     ValueError for S outside [0, 1], a non-positive or non-finite L or H, or m not a positive integer.
@@ -372,7 +372,7 @@ def _exponents(p, p_i):
 
 
 def Psi(theta_hat, pi_norm2, a):
-    """Psi_i of (29)/(35): ``sqrt(1 + Theta_hat^2 ||Pi||^2) / (4 a) + a`` (see MISPRINTS for (40))."""
+    """Psi_i of (29)/(35): ``sqrt(1 + Theta_hat^2 ||Pi||^2) / (4 a) + a`` (see pptc.paper.errata for (40))."""
     # erratum: eq40
     th, n2 = real_array(theta_hat, "theta_hat"), real_array(pi_norm2, "pi_norm2")
     a = _positive_array(a, "a")

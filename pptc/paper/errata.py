@@ -4,7 +4,7 @@ One table (issue 13): :data:`MISPRINTS` holds one :class:`Misprint` per misprint
 corrected, why, the library function that uses the corrected form) and :data:`SLIPS` one :class:`Slip` per
 figure-numbering or text slip. A record's notes (:class:`Note`) are its one-line statements under the keys by
 which the code's docstrings and the book cite them: the law's list (``law=True``; :func:`law_notes`, served as
-``pptc.functions.MISPRINTS``, keys '(9)', 'Lemma 2', ...) and the proof's list of Section III.B
+``pptc.MISPRINTS``, keys '(9)', 'Lemma 2', ...) and the proof's list of Section III.B
 (``proof=<place>``; :func:`proof_notes`, served as ``pptc.analysis.MISPRINTS_III``).
 
 The computed demonstrations (Evidence -> Verdict) attach to the records by id in :mod:`pptc.claims`
@@ -24,7 +24,7 @@ class Note:
 
     key: str
     text: str
-    law: bool = False  # in the law's list (pptc.functions.MISPRINTS: Sections II, III.A and IV)
+    law: bool = False  # in the law's list (pptc.MISPRINTS: Sections II, III.A and IV)
     proof: int | None = None  # its place in the proof's list (pptc.analysis.MISPRINTS_III: Section III.B)
 
 
@@ -260,7 +260,7 @@ MISPRINTS = (
 SLIPS = (
     Slip("fig8-for-fig7", "Section IV, before Remark 11", "The subgraph in Fig. 8 shows the simulation result under "
          "four initial conditions", "the lower subgraph of Fig. 7", "Fig. 8 is Example 2; the four initial states are "
-         "Fig. 7's deferred funnel (also in pptc.functions.MISPRINTS, 'Section IV, Fig. 7')",
+         "Fig. 7's deferred funnel (also in pptc.MISPRINTS, 'Section IV, Fig. 7')",
              notes=(Note('Section IV, Fig. 7',
                          "'The subgraph in Fig. 8' (four initial states) is the lower subgraph of Fig. 7;"
                          ' Fig. 8 is Example 2.', law=True),)),

@@ -4,13 +4,13 @@ Every run carries every number the paper prints and every choice it leaves out. 
 ``as_printed`` when it uses the printed data unchanged (choices only where nothing is
 printed); a variant lists each change against its as-printed twin in ``changes``.
 
-Choices common to all runs (the paper gives none of them; :mod:`pptc.sensitivity` measures them):
+Choices common to all runs (the paper gives none of them; :mod:`pptc.paramstudy` measures them):
 
 * NMF exponent m = n//2 + 1 (the smallest with 2m > n): m = 2 for n = 2 and n = 3;
 * delta_i = 1, nu_i = 1;
 * g_lower of (25): the largest value on the ladder 1, 0.5, 0.2, 0.1, 0.05 for which the example's
   unconstrained run ends ok with max |e_1| after T at most 5% of max |y_d| (the rule is
-  :func:`pptc.sensitivity.choose_g_lower`; a test re-derives it): 0.1 for Example 1, 0.5 for
+  :func:`pptc.paramstudy.choose_g_lower`; a test re-derives it): 0.1 for Example 1, 0.5 for
   Example 2. Any value in (0, inf g_i] = (0, 1] satisfies Assumption 2; smaller is more gain;
 * the fuzzy basis: 7 rules with centres at -3..3 on the diagonal, spreads 2, input
   Z_i = [x_1..x_i, y_d, dy_d/dt];
@@ -43,7 +43,7 @@ REL_TOL = 0.05  # settling tolerance and tracking criterion: 5% of max |y_d|
 COMMON_CHOICES = (
     "m = n//2 + 1 (smallest integer with 2m > n; not printed)",
     "delta_i = 1 and nu_i = 1 (not printed)",
-    "g_lower in (25) by the rule of pptc.sensitivity.choose_g_lower: 0.1 (Example 1), 0.5 (Example 2) (not printed)",
+    "g_lower in (25) by the rule of pptc.paramstudy.choose_g_lower: 0.1 (Example 1), 0.5 (Example 2) (not printed)",
     "settling tolerance 5% of max |y_d| (not printed)",
     "fuzzy basis: 7 rules, centres -3..3 on the diagonal, spreads 2; Z_i = [x_1..x_i, y_d, dy_d/dt] (not printed)",
     "exponent of (6) and half-exponent of (15) equal to the order n (printed as n)",
@@ -158,8 +158,8 @@ def x2_box(k: float, amp: float = 1.0, k_upper: float | None = None):
     """Variant boundaries of x_2: L_2 = k(1 + 0.2 sin(5+t)), H_2 = k_u(1 - amp 2^(-0.3t)).
 
     k = k_u = 1, amp = 1 is the printed pair; k_u defaults to k. Each variant uses the
-    smallest k on :data:`pptc.sensitivity.BOX_LADDER` with which its run ends ok
-    (:func:`pptc.sensitivity.box_ladder` measures it; the tests check that the chosen rung works
+    smallest k on :data:`pptc.paramstudy.BOX_LADDER` with which its run ends ok
+    (:func:`pptc.paramstudy.box_ladder` measures it; the tests check that the chosen rung works
     and the rung below does not).
     """
     ku = k if k_upper is None else k_upper

@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from ..core.text import fmt
+
 __all__ = ["compute_metrics", "settling_time", "constraint_margins", "margin_details", "tracking", "METRIC_KEYS"]
 
 METRIC_KEYS = ("settling_time", "tolerance", "max_abs_e1_after_T", "min_margin", "peak_abs_u",
@@ -213,10 +215,6 @@ def _energy(t, u):
     return float(np.sum(0.5 * (u[1:] ** 2 + u[:-1] ** 2) * np.diff(t)))
 
 
-def _fmt(v: float) -> str:
-    return f"{v:.3g}"
-
-
 REL_TOL = 0.05  # the tracking criterion of the book: 5% of max |y_d|
 
 
@@ -283,7 +281,7 @@ def tracking(result, tol: float | None = None, T: float | None = None):
             return None, f"infeasible: nothing integrated ({result.message})"
         if t_end <= 0.0:
             return None, f"{status} at t = 0 s: nothing integrated ({result.message})"
-        return None, f"{status} at t = {_fmt(t_end)} s; metrics over [0, {_fmt(t_end)}] s only"
+        return None, f"{status} at t = {fmt(t_end)} s; metrics over [0, {fmt(t_end)}] s only"
     t, e1 = result.t, result.e1
     after = t >= (T if T is not None else 0.0) - 1e-12
     e = np.abs(e1[after])
@@ -292,9 +290,9 @@ def tracking(result, tol: float | None = None, T: float | None = None):
     else:
         mx = float(e.max())
         if mx <= tol:
-            tracks, text = True, f"ok; tracks: max |e_1| after T = {_fmt(mx)} <= {_fmt(tol)}"
+            tracks, text = True, f"ok; tracks: max |e_1| after T = {fmt(mx)} <= {fmt(tol)}"
         else:
-            tracks, text = False, f"ok; does NOT track: max |e_1| after T = {_fmt(mx)} > {_fmt(tol)}"
+            tracks, text = False, f"ok; does NOT track: max |e_1| after T = {fmt(mx)} > {fmt(tol)}"
     w = list(getattr(result, "warnings", []) or [])
     if w:
         text += f"; warning: {w[0]}" + (f" (and {len(w) - 1} more)" if len(w) > 1 else "")

@@ -1785,7 +1785,7 @@ def _u_solver(ev):
 UNPRINTED = (
     Unprinted("g-lower", "g_lower (Assumption 2's bound on g_i)", "(25), every run", _choice("g_lower"),
               "the largest value on 1, 0.5, 0.2, 0.1, 0.05 whose unconstrained run ends ok and tracks within 5% "
-              "(pptc.sensitivity.choose_g_lower)", _p("g_lower", "verdict_g_lower")),
+              "(pptc.paramstudy.choose_g_lower)", _p("g_lower", "verdict_g_lower")),
     Unprinted("m", "m of (17)-(18)", "the mapping, every constrained run", _choice("m = "),
               "the smallest integer with 2m > n", _p("design", "verdict_design", "m")),
     Unprinted("delta", "delta_i of (29), (35), (40)", "phi_i in (25)", _choice("delta_i"), "1 (no scale preferred)",
