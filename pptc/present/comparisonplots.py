@@ -35,7 +35,7 @@ def plot_tradeoff(trades: dict, matched: dict | None = None, *, tolerances: dict
     import matplotlib.pyplot as plt
     from matplotlib.ticker import NullFormatter
 
-    from .pages import BOOK_FIGURE_WIDTH
+    from .figures import BOOK_FIGURE_WIDTH
 
     names = list(trades)
     if fig is None:

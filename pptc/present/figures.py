@@ -33,8 +33,10 @@ from ..sim import measures, plotting
 from ..sim.metrics import compute_metrics
 from ..paper.scenarios import COMMON_CHOICES, FIG1_INTERVALS, FIG1_Q, FIG1_SIGMAS, FIG1_T, FIGURES, RUNS, Figure, Run
 
-__all__ = ["FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw", "simulate_figure",
+__all__ = ["BOOK_FIGURE_WIDTH", "FigureDrawing", "Group", "Layout", "LAYOUTS", "STOPPED_EARLY", "draw", "simulate_figure",
            "simulate_run", "caption_markdown"]
+
+BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
 
 STOPPED_EARLY = 1e-3  # s: runs that stopped before this are named in the caption, not drawn as lines
 WIDTH = 10.0  # inches, the default width of a figure (the book may ask for less: draw(..., width=8))

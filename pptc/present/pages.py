@@ -37,6 +37,7 @@ import re
 
 import numpy as np
 
+from .figures import BOOK_FIGURE_WIDTH  # the book's figure width, re-exported
 from ..paper.comparisons import (HEADERS, LAW, MARK_LEGEND, NOT_RUN, fmt, horizon_cell, margin_header, metric_cell,
                           status_cell, tracks_cell, u0_cell)
 from ..paper.escape import escape_window
@@ -54,7 +55,6 @@ __all__ = ["NOT_RUN", "METRICS_LEGEND", "fmt", "run_row", "metrics_table", "choi
 
 METRICS_LEGEND = MARK_LEGEND  # the marks of every table of the book (pptc.comparisons.MARK_LEGEND)
 _CONTROLLER = LAW
-BOOK_FIGURE_WIDTH = 8.0  # inches: the book's column shows 700-780 px, too few for 10 inches of 8-point labels
 
 
 def md_escape(text: str) -> str:

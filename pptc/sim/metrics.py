@@ -268,12 +268,7 @@ def tracking(result, tol: float | None = None, T: float | None = None):
     An ``ok`` run with warnings (Assumption 2) appends ``"; warning: ..."``. ``tol`` defaults to
     :func:`default_tolerance`; ``T`` to ``result.T``, else 0.
     """
-    _check_result(result)
-    tol, T = _check_tol_T(tol, T)
-    if T is None:
-        T = result.T
-    if tol is None:
-        tol = default_tolerance(result)
+    tol, T = _judged_by(result, tol, T)
     status = result.status
     t_end = float(result.t_final)
     if status != "ok":
@@ -303,6 +298,13 @@ def _check_result(result):
     for k in ("t", "e1", "u", "x", "S", "L", "H", "status", "t_final", "T", "intervals"):
         if not hasattr(result, k):
             raise ValueError(f"`result` must be a pptc.SimulationResult (from pptc.simulate); got result={result!r}.")
+
+
+def _judged_by(result, tol, T):
+    """(tol, T) a result is judged by: the given ones, checked, else :func:`default_tolerance` and ``result.T``."""
+    _check_result(result)
+    tol, T = _check_tol_T(tol, T)
+    return (default_tolerance(result) if tol is None else tol), (result.T if T is None else T)
 
 
 def _check_tol_T(tol, T):
@@ -346,12 +348,7 @@ def compute_metrics(result, tol: float | None = None, T: float | None = None) ->
     ``energy`` and ``energy_after_T`` leave out the stop point itself, where u diverges (its value there
     depends on where the solver stopped, not on the run).
     """
-    _check_result(result)
-    tol, T = _check_tol_T(tol, T)
-    if T is None:
-        T = result.T
-    if tol is None:
-        tol = default_tolerance(result)
+    tol, T = _judged_by(result, tol, T)
     tracks, verdict = tracking(result, tol, T)
     full = result
     result = _finite_prefix(result) or result
