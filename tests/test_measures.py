@@ -23,14 +23,11 @@ def test_spans_end_at_the_last_sample_or_at_the_sample_back():
         measures.spans(t, mask[:3])
 
 
-def test_the_plotting_spans_are_the_same_spans():
-    from pptc.sim import plotting
+def test_spans_have_one_home():
+    """Plotting draws the constraint intervals with measures.spans itself: no copy of its own to drift."""
+    from pptc.sim import measures as m, plotting
 
-    rng = np.random.default_rng(1)
-    t = np.linspace(0.0, 1.0, 50)
-    for _ in range(20):
-        mask = rng.random(50) < 0.4
-        assert plotting._active_spans(t, mask) == measures.spans(t, mask)
+    assert plotting.mask_spans is m.spans and not hasattr(plotting, "_active_spans")
 
 
 def _result(alpha, x2, L, H, S=None, Hm=None):

@@ -29,6 +29,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .measures import spans as mask_spans  # the one home of "spans of a mask" (pptc.sim.measures)
+
 __all__ = ["plot_runs", "plot_result", "plot_input_log", "row_keys", "constrained_states", "choose_zoom",
            "transient_end", "wide_rows", "plot_stretching", "plot_block_diagram", "diagram_structure",
            "status_label", "short_message", "symlog_tick_label", "nice_width", "block_diagram_size", "ZOOM_LADDER"]
@@ -144,16 +146,6 @@ def _bounds(result, key):
     S = np.asarray(result.S[i], float)
     return (np.asarray(result.lo[i], float), np.asarray(result.hi[i], float), S >= _ON,
             np.asarray(result.L[i], float), np.asarray(result.H[i], float))
-
-
-def _active_spans(t, on):
-    """[(t0, t1), ...] of the runs of True in ``on``."""
-    on = np.asarray(on, bool)
-    if not on.any():
-        return []
-    d = np.diff(np.concatenate(([0], on.astype(int), [0])))
-    starts, ends = np.nonzero(d == 1)[0], np.nonzero(d == -1)[0] - 1
-    return [(float(t[a]), float(t[b])) for a, b in zip(starts, ends)]
 
 
 def _pending(result, bnd):
@@ -860,7 +852,7 @@ def _draw_spans(plan, row, col, ax, w1, out):
     """The constraint intervals (S_i = 1), shaded: grey when every run has the same, else each in its colour."""
     results, constrained, spans = plan.results, row.constrained, []
     if constrained:
-        per = {k: _active_spans(results[k].t, row.bnds[k][2]) for k in constrained}
+        per = {k: mask_spans(results[k].t, row.bnds[k][2]) for k in constrained}
         ref_k = max(constrained, key=lambda k: results[k].t[-1])
         same = all(_same_spans(per[k], per[ref_k], float(results[k].t[-1])) for k in constrained)
         if not same:
