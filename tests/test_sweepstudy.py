@@ -95,6 +95,21 @@ def test_a_real_failed_point_carries_its_culprit_into_its_row():
     assert _culprit_cells(crash.culprit)["culprit_kind"] == "raised"
 
 
+def test_an_overflow_keeps_its_value_through_the_table_file(tmp_path):
+    """A point of the settling sweep that escapes (x(0) = [-12, 5] at T = 4: f_1 overflows to -inf within
+    milliseconds) is written to a table file and read back with its culprit value -inf, so its reason is the
+    overflow; a culprit value dropped as a non-finite metric once made every such row read 'failed: ...'."""
+    from pptc.studies.sweeps import SweepSpec, read_table, run_sweep
+
+    spec = SweepSpec(ss.EXAMPLES["Example 1"]["base"], grid={"T": (4.0,)}, x0s=((-12.0, 5.0),), after_T=ss.AFTER_T,
+                     label="overflow-test")
+    run_sweep(spec, tmp_path / "t.csv", workers=1, progress=False)
+    (row,) = read_table(tmp_path / "t.csv").rows
+    assert row["status"] == "failed" and row["culprit_kind"] == "bad_value" and row["culprit_function"] == "f_1"
+    assert row["culprit_value"] == -math.inf
+    assert ss.reason(row).startswith("f_1 overflowed to -inf")
+
+
 def test_by_group_counts_and_quantiles():
     rows = [row(0, 1.0, settling=0.1, tracks=True, e1T=0.01, after=0.02),
             row(1, 1.0, settling=0.3, tracks=True, e1T=0.03, after=0.05),

@@ -466,7 +466,9 @@ def _culprit_cells(culprit=None, *, kind=None, function=None, error=None) -> dic
     if culprit is not None:
         kind, function, error = culprit.kind, culprit.function, culprit.error
     state = None if culprit is None else culprit.state
-    value = None if culprit is None else _fnum(culprit.value) if culprit.value is not None else None
+    # the culprit's value as it was: -inf from an overflowing f_1 is the finding (a table cell prints it as
+    # repr(float) and reads it back), so it is not dropped as a non-finite metric would be
+    value = None if culprit is None or culprit.value is None else float(culprit.value)
     return {"culprit_kind": kind or "", "culprit_state": state, "culprit_function": function or "",
             "culprit_value": value, "culprit_error": error or ""}  # "" as a str cell reads back
 
