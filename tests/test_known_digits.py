@@ -34,7 +34,7 @@ def test_below_states_noise_as_its_bound():
     assert _below(7.2e-14, 1e-12) == _below(6.2e-14, 1e-12) == "less than 1e-12"  # the two machines
     assert _below(-3e-13, 1e-12) == "less than 1e-12"
     assert _below(2e-12, 1e-12) == fmt(2e-12)  # not noise below the bound: the value itself
-    assert _below(None, 1e-12) == fmt(None)
+    assert _below(None, 1e-12) == "n/a"  # the claims page marks a missing value n/a (pptc.core.text.fmt, none="n/a")
 
 
 def test_checked_cells_counts_what_nbval_compares():
