@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 
 from ..core.text import fmt  # the book's one number formatter; pptc.comparisons.fmt and pptc.pages.fmt re-export it
+from ..core.text import verdict_lead as _lead  # the verdict word, one wording for the book
 from ..sim.metrics import compute_metrics
 
 __all__ = ["COMPARISON_FIGURES", "TABLE_KEYS", "comparison_table", "table_markdown", "table_legend", "verdicts",
@@ -184,13 +185,6 @@ def _ratio(a, b):
 def _times(r) -> str:
     """A ratio in words' precision: 0.13, 6.6, 41, 610."""
     return "n/a" if r is None else (f"{r:.0f}" if r >= 10 else f"{r:.2g}")
-
-
-def _lead(holds) -> str:
-    """The verdict word (one wording for the book: :func:`pptc.core.text.verdict_lead`)."""
-    from ..core.text import verdict_lead
-
-    return verdict_lead(holds)
 
 
 def verdict_sentence(v: dict) -> str:
