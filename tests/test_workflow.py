@@ -58,6 +58,7 @@ def test_workflow_runs_the_ci_script_and_publishes_the_build():
     assert "path: _build/html" in text                 # what tools/book.sh build writes
     assert "actions/deploy-pages@" in text and "pages: write" in text
     assert "debian:bookworm" in text and "chromium" in text  # Debian's chromium, as the browser check needs
+    assert "poppler-utils" in text                     # pdftotext/pdfinfo: tests/editions reads the PDF with them
     # no launch or repository button may point at a repository that does not exist
     config = (ROOT / "_config.yml").read_text()
     assert 'binderhub_url: ""' in config and 'colab_url: ""' in config and "use_repository_button: false" in config

@@ -9,6 +9,11 @@
 #   tools/book.sh nbval     every book notebook executed by nbval; checked outputs compared
 #   tools/book.sh browser   the browser check of _build/html (tools/check_site.py)
 #   tools/book.sh stored    every notebook holds exactly its checked outputs (tools/nbstore.py check)
+#   tools/book.sh pdf       the PDF edition _build/html/pptc-book.pdf from the html build (tools/pdf_edition.py:
+#                           Chromium prints the single-page build made from the same Sphinx environment)
+#   tools/book.sh bundle    the reproduction bundle _build/html/pptc-book-reproduction.zip (tools/bundle.py:
+#                           executed notebooks, figure data from out/, sweep tables, environment, manifest)
+#   tools/book.sh editions  the tests that read the PDF and the bundle (tests/editions)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=.venv/bin/python
@@ -34,19 +39,20 @@ apt_install() {  # apt_install PACKAGE...: quiet, with an index update only when
   fi
 }
 
+# npm vendors MathJax and the widget JavaScript; chromium prints the PDF edition (and, in the tests, runs the
+# browser check); with --test, shellcheck (actionlint's check of the workflow's scripts) and poppler-utils
+# (pdftotext and pdfinfo, with which the tests read the PDF).
 sysdeps() {
-  if ! command -v npm >/dev/null; then
-    say "installing npm (Debian) to vendor MathJax and the widget JavaScript ..."
-    apt_install npm
-  fi
+  local missing=()
+  command -v npm >/dev/null || missing+=(npm)
+  [ -x /usr/bin/chromium ] || missing+=(chromium)
   if [ "${1:-}" = "--test" ]; then
-    local missing=()
-    [ -x /usr/bin/chromium ] || missing+=(chromium)
     command -v shellcheck >/dev/null || missing+=(shellcheck)
-    if [ ${#missing[@]} -gt 0 ]; then
-      say "installing ${missing[*]} (Debian) for the browser check and the workflow lint ..."
-      apt_install "${missing[@]}"
-    fi
+    command -v pdftotext >/dev/null && command -v pdfinfo >/dev/null || missing+=(poppler-utils)
+  fi
+  if [ ${#missing[@]} -gt 0 ]; then
+    say "installing ${missing[*]} (Debian) ..."
+    apt_install "${missing[@]}"
   fi
 }
 
@@ -82,7 +88,13 @@ stored() { "$PY" tools/nbstore.py check; }
 
 sweeps() { "$PY" -m pptc.studies.sweepstudy; }
 
-stage=${1:?usage: tools/book.sh sysdeps|vendor|sweeps|build|nbval|browser|stored}
+pdf() { "$PY" tools/pdf_edition.py "$@"; }
+
+bundle() { "$PY" tools/bundle.py "$@"; }
+
+editions() { MPLBACKEND=Agg "$PY" -m pytest -q -p no:cacheprovider tests/editions "$@"; }
+
+stage=${1:?usage: tools/book.sh sysdeps|vendor|sweeps|build|nbval|browser|stored|pdf|bundle|editions}
 shift
 case "$stage" in
   sysdeps) sysdeps "$@" ;;
@@ -92,5 +104,8 @@ case "$stage" in
   nbval) nbval "$@" ;;
   browser) browser "$@" ;;
   stored) stored ;;
+  pdf) pdf "$@" ;;
+  bundle) bundle "$@" ;;
+  editions) editions "$@" ;;
   *) die "unknown stage '$stage'" ;;
 esac

@@ -1,5 +1,6 @@
 # Build the book with the same script CI runs here (.ci/run: set-up, unit tests, nbval, the book
-# build with -W and the browser check), then publish _build/html to GitHub Pages from main.
+# build with -W, the PDF edition and the reproduction bundle, the browser check), then publish _build/html,
+# which holds the PDF and the bundle beside the pages, to GitHub Pages from main.
 # The job runs in Debian (bookworm): its Python is 3.11 and its chromium is the Debian package the
 # browser check drives (Ubuntu's chromium is a snap). Linted by tests/test_workflow.py (actionlint).
 name: book
@@ -23,11 +24,11 @@ jobs:
     container: debian:bookworm
     timeout-minutes: 60
     steps:
-      - name: System packages (Python, npm, chromium)
+      - name: System packages (Python, npm, chromium, poppler-utils)
         run: |
           apt-get update -q
           DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends \
-            ca-certificates git python3 python3-venv python3-dev build-essential npm chromium
+            ca-certificates git python3 python3-venv python3-dev build-essential npm chromium poppler-utils
       - uses: actions/checkout@v5
       - name: Set up, test and build the book (.ci/run)
         run: bash .ci/run
