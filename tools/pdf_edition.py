@@ -22,7 +22,9 @@ Steps, each timed and printed:
    local request, a console error or a page error fails the run, as ``tools/check_site.py`` does);
    MathJax, the images and every widget view waited for; a title page (the book's title, the paper's
    title from ``book/references.bib``, the build stamp ``.pptc-stamp`` when the page has one) and the
-   contents (the book's navigation) put in front; printed with ``page.pdf`` on A4 with the book's
+   contents (the book's parts and chapters, linked) put in front; the tails of long verdicts and the
+   dropdowns (the claims page's errata and measured values) opened, as they are content; display
+   equations wider than the column set smaller until they fit; printed with ``page.pdf`` on A4 with the book's
    title and the page number in the margins, a PDF outline and tags. The print rules are the book's
    own ``pptc-print.css`` (it must be linked from the page: ``--inject-print-css`` adds it for
    development, before the extension registers it).
@@ -250,7 +252,7 @@ def bib_title(bib: str, key: str = "paper") -> str:
     m = re.search(r"@\w+\{\s*" + re.escape(key) + r"\s*,(.*?)\n\}", bib, re.S)
     if m is None:
         raise ValueError(f"references.bib has no entry {key!r}")
-    t = re.search(r"\btitle\s*=\s*\{(.*?)\},?\s*\n", m.group(1), re.S)
+    t = re.search(r"\btitle\s*=\s*\{(.*?)\},?\s*\n", m.group(1) + "\n", re.S)
     if t is None:
         raise ValueError(f"entry {key!r} of references.bib has no title")
     return re.sub(r"\s+", " ", t.group(1).replace("{", "").replace("}", "")).strip()
@@ -375,8 +377,9 @@ _FRONT_JS = r"""
   }
   art.prepend(toc);
   art.prepend(front);
-  // the tail of a long verdict is part of the verdict: open on paper
-  const more = document.querySelectorAll('details.pptc-more');
+  // the tail of a long verdict is part of the verdict, and the claims page's dropdowns (the misprints, the
+  // typesetting slips, the measured parameters, how each claim is checked) are its content: open on paper
+  const more = document.querySelectorAll('details.pptc-more, details.sd-dropdown');
   more.forEach(d => { d.open = true; });
   document.title = title;
   return {entries, verdict_tails_opened: more.length, stamp: stamp ? stamp.textContent.trim() : null};
@@ -544,7 +547,7 @@ def main(argv=None) -> int:
         fit = seen["math_fitted"]
         print(f"pdf_edition: printed in {time.perf_counter() - t:.0f} s ({seen['math']} equations, "
               f"{fit['n']} display equation(s) set smaller to fit the column (down to {fit['smallest']:.0%}), "
-              f"{seen['widget_views']} widget views, {seen['verdict_tails_opened']} folded verdict tails printed open, "
+              f"{seen['widget_views']} widget views, {seen['verdict_tails_opened']} folded verdict tails and dropdowns printed open, "
               f"{seen['entries']} contents entries; stamp: {seen['stamp'] or 'none'})")
         print(f"pdf_edition: {len(seen['whatifs'])} what-if sliders printed at their default position:")
         for w in seen["whatifs"]:
