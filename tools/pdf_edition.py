@@ -8,9 +8,10 @@ Steps, each timed and printed:
 
 1. ``jupyter-book build . --builder singlehtml`` into ``BUILD/singlehtml``. It reuses the html
    build's Sphinx environment (``BUILD/.doctrees``), so no notebook is executed again and the PDF
-   shows the numbers of the HTML edition. The build's log is read: a notebook executed again (the
-   environment was invalid: another source folder, a changed configuration, an edited page) is an
-   error, because the PDF would then hold another execution's numbers (``--allow-execute`` accepts it).
+   shows the numbers of the HTML edition. The build's output is read as it runs: a notebook executed
+   again (the environment was invalid: another source folder, a changed configuration, an edited page)
+   stops the build with an error, because the PDF would then hold another execution's numbers, after
+   minutes (``--allow-execute`` accepts it).
 2. The print page ``BUILD/singlehtml/pptc-book-print.html``, made from the single page
    (``book/intro.html``, named by the site's ``index.html``). Sphinx writes that page one folder down
    but with links relative to the site root, so it is written at the root, and its links to itself
@@ -40,8 +41,10 @@ import functools
 import html
 import http.server
 import json
+import os
 import re
 import shutil
+import signal
 import socketserver
 import subprocess
 import sys
@@ -292,22 +295,36 @@ def build_singlehtml(build: Path, allow_execute: bool) -> tuple[float, SphinxRun
     cmd = [str(jb), "build", str(ROOT), "--builder", "singlehtml", "--path-output", str(build.parent), "-W",
            "--keep-going"]
     start = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
+    # read as it runs: a notebook executed again is seen on its first line, and the build stopped there
+    # (executing every notebook again takes minutes, and its numbers would not be the HTML edition's)
+    lines: list[str] = []
+    # in a session of its own, so that stopping it stops the kernel it may have started too
+    proc = subprocess.Popen(cmd, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                            start_new_session=True)
+    stopped = None
+    for line in proc.stdout:
+        lines.append(line)
+        if not allow_execute and _EXECUTING.search(_ANSI.sub("", line)):
+            stopped = _ANSI.sub("", line).split(":")[0]
+            os.killpg(proc.pid, signal.SIGKILL)
+            break
+    proc.wait()
     seconds = time.perf_counter() - start
-    log = proc.stdout + proc.stderr
+    log = "".join(lines)
     (build / "singlehtml.log").write_text(log)
-    if proc.returncode != 0:
-        lines = [ln for ln in _ANSI.sub("", log).splitlines() if re.search(r"WARNING|ERROR|Error|Traceback", ln)]
-        raise EditionError("the single-page build failed (log: %s/singlehtml.log):\n  %s"
-                           % (build, "\n  ".join(lines[:20]) or log[-2000:]))
-    run = parse_sphinx_log(log)
-    if run.executed and not allow_execute:
+    if stopped is not None:
+        head = parse_sphinx_log(log) if _UPDATING.search(_ANSI.sub("", log)) else None
         raise EditionError(
-            f"the single-page build executed {len(run.executed)} notebook(s) again ({', '.join(run.executed[:4])}"
-            f"{', ...' if len(run.executed) > 4 else ''}): the html build's environment in {build}/.doctrees was not "
-            f"valid for it (built in another folder, with another configuration, or pages changed since), so the "
-            f"PDF would hold another execution's numbers. Run the html build and this tool in the same folder, "
-            f"one after the other (or pass --allow-execute).")
+            f"the single-page build began to execute the notebooks again ({stopped}"
+            + (f"; {head.reread} document(s) to read again" if head else "") + "): the html build's environment in "
+            f"{build}/.doctrees was not valid for it (built from another folder, with another configuration, or pages "
+            f"changed since), so the PDF would hold another execution's numbers; stopped. Run the html build and this "
+            f"tool in the same folder, one after the other (or pass --allow-execute).")
+    if proc.returncode != 0:
+        bad = [ln for ln in _ANSI.sub("", log).splitlines() if re.search(r"WARNING|ERROR|Error|Traceback", ln)]
+        raise EditionError("the single-page build failed (log: %s/singlehtml.log):\n  %s"
+                           % (build, "\n  ".join(bad[:20]) or log[-2000:]))
+    run = parse_sphinx_log(log)
     return seconds, run
 
 
