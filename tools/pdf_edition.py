@@ -364,9 +364,18 @@ _FRONT_JS = r"""
 ([title, paper]) => {
   const art = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
   const stamp = document.querySelector('.pptc-stamp');
+  // the single page nests every chapter (an h2) under the introduction's h1; on paper the introduction is a
+  // chapter like the others, so that the PDF's outline lists the chapters side by side
+  const introH1 = art.querySelector('section > h1');
+  if (introH1) {
+    const h2 = document.createElement('h2');
+    h2.className = 'pptc-pdf-chapter';
+    while (introH1.firstChild) h2.appendChild(introH1.firstChild);
+    introH1.replaceWith(h2);
+  }
   const front = document.createElement('section');
   front.className = 'pptc-pdf-title';
-  const h = document.createElement('h1'); h.textContent = title; front.appendChild(h);
+  const h = document.createElement('h2'); h.className = 'pptc-pdf-chapter'; h.textContent = title; front.appendChild(h);
   const p = document.createElement('p'); p.className = 'pptc-pdf-paper';
   p.innerHTML = 'A reproducible companion to the paper <em></em>'; p.querySelector('em').textContent = paper;
   front.appendChild(p);
@@ -379,7 +388,7 @@ _FRONT_JS = r"""
   if (stamp) { const s = stamp.cloneNode(true); meta.appendChild(s); }
   front.appendChild(meta);
   const toc = document.createElement('nav'); toc.className = 'pptc-pdf-contents';
-  const th = document.createElement('h1'); th.textContent = 'Contents'; toc.appendChild(th);
+  const th = document.createElement('h2'); th.className = 'pptc-pdf-chapter'; th.textContent = 'Contents'; toc.appendChild(th);
   // the theme's print contents (#jb-print-toc: the book's parts and chapters, linked) in front of the book
   const nav = document.querySelector('#jb-print-toc nav') || document.querySelector('#jb-print-toc');
   let entries = 0;

@@ -245,3 +245,52 @@ def test_whatifs_say_what_paper_cannot_do(pdf_pages, html_pages):
     want = _expect(note.get_text(" "))
     assert want in _fold("".join(pdf_pages)), f"the what-ifs' print note {want!r} is not in the PDF"
     assert note.get_text() and "default" in note.get_text(), "the print note does not say which state is shown"
+
+
+def _whatif_defaults(soup) -> list[str]:
+    """The label each precomputed what-if shows before a slider moves, read from the page's saved widget
+    state: a ``Stack`` of positions, linked (``jslink``) from its slider's ``index``, each position a box
+    holding an HTML label of class ``pptc-whatif-label``; the shown position is the slider's index."""
+    import html as _html
+
+    tag = soup.find("script", type="application/vnd.jupyter.widget-state+json")
+    if tag is None:
+        pytest.fail("book/whatifs.html holds no saved widget state")
+    state = json.loads(tag.string)["state"]
+    ref = lambda v: v.removeprefix("IPY_MODEL_") if isinstance(v, str) else None  # noqa: E731
+    linked = {}
+    for m in state.values():
+        if m["model_name"] == "LinkModel":
+            (src, src_attr), (dst, dst_attr) = m["state"]["source"], m["state"]["target"]
+            if dst_attr == "selected_index":
+                linked[ref(dst)] = state[ref(src)]["state"].get(src_attr)
+
+    def label(mid):
+        m = state[mid]
+        if "pptc-whatif-label" in (m["state"].get("_dom_classes") or []):
+            return m["state"]["value"]
+        for child in m["state"].get("children") or []:
+            found = label(ref(child))
+            if found:
+                return found
+        return None
+
+    out = []
+    for mid, m in state.items():
+        if m["model_name"] != "StackModel":
+            continue
+        index = linked.get(mid, m["state"].get("selected_index"))
+        text = label(ref(m["state"]["children"][int(index)]))
+        assert text, f"what-if stack {mid}: its shown position has no pptc-whatif-label"
+        out.append(re.sub(r"<[^>]+>", "", _html.unescape(text)).split("(grey")[0].split("(the base")[0].strip())
+    return out
+
+
+def test_each_whatif_prints_its_default_position(html_pages, pdf_folded):
+    soup = html_pages.get("whatifs")
+    if soup is None:
+        pytest.fail("the html build has no book/whatifs.html")
+    defaults = _whatif_defaults(soup)
+    assert len(defaults) >= 10, f"only {len(defaults)} precomputed what-ifs in book/whatifs.html"
+    missing = [d for d in defaults if _fold(d) not in pdf_folded]
+    assert not missing, "what-if default positions not printed in the PDF:\n" + "\n".join(missing)
