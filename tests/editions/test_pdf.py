@@ -194,10 +194,10 @@ def test_every_bibliography_entry(pdf_pages):
     bib = (ROOT / "book" / "references.bib").read_text()
     entries = re.findall(r"@\w+\{\s*([^,\s]+)\s*,(.*?)\n\}", bib, re.S)
     assert entries, "book/references.bib has no entries"
-    refs = [p for p in pdf_pages if "References" in p]
-    last = _fold(refs[-1] if refs else "")
-    # the list is on the last page(s) titled References: look there and on the page after
-    tail = _fold("".join(pdf_pages[max(0, len(pdf_pages) - 6):]))
+    # the list is the book's last chapter: from the last page that names it to the end
+    starts = [k for k, p in enumerate(pdf_pages) if "References" in p]
+    assert starts, "no page of the PDF is titled References"
+    tail = _fold("".join(pdf_pages[starts[-1]:]))
     missing = []
     for key, body in entries:
         short = re.search(r"shorthand\s*=\s*\{([^}]*)\}", body)
@@ -206,7 +206,6 @@ def test_every_bibliography_entry(pdf_pages):
         want = _fold(re.sub(r"[{}]", "", text.group(1)))[:40] if text else ""
         if label not in tail or want not in tail:
             missing.append(f"{key} {label}: {want!r}")
-    assert last, "no page of the PDF is titled References"
     assert not missing, "bibliography entries missing from the PDF:\n" + "\n".join(missing)
 
 
