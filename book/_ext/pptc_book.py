@@ -18,10 +18,25 @@
 * Citations: :class:`PaperStyle`, a pybtex style (``bibtex_default_style: pptc``) whose label is
   an entry's ``shorthand`` (the number in the paper's reference list, "Paper" for the paper),
   cited with ``bibtex_reference_style: label`` as [20], [47] and listed in that order.
+* Provenance (issue 15). :func:`provenance` reads, once per build, the commit (and whether the work
+  tree has uncommitted changes), the hash of the pptc source that computed every number
+  (:func:`pptc.studies.sweeps.source_hash`) and the UTC build date. Every page's footer gets the stamp
+  :func:`stamp_html` (``<p class="pptc-stamp">``, through the theme's ``extra_footer``), and the build
+  writes the same record as ``pptc-build.json`` beside the pages, which ``tools/bundle.py`` checks the
+  work tree against before it packs the reproduction bundle.
+* Every page's download menu (sphinx-book-theme's "download-buttons" group) gains the whole book's PDF
+  edition and the reproduction bundle (:data:`ARTIFACTS`, links relative to the page); the theme's own
+  ``window.print()`` entry, which prints the one page, is renamed "Print this page" so the two PDFs are
+  not confused. In the text, ``{artifact}`pptc-book.pdf``` links the same files relative to its page.
+* ``pptc-print.css`` (print-only and screen-only rules, tools/pdf_edition.py's) is registered here.
 """
 from __future__ import annotations
 
+import datetime as _dt
+import json
+import os
 import re
+import subprocess
 from pathlib import Path
 
 from docutils import nodes
@@ -34,6 +49,137 @@ from sphinx.util import logging
 LOG = logging.getLogger(__name__)
 
 STATIC = Path(__file__).resolve().parent.parent / "_static_src"
+ROOT = Path(__file__).resolve().parents[2]  # the repository (book/_ext/ is two levels below it)
+
+#: the whole-book files served beside the pages (paths relative to the site's root) and their menu entries
+ARTIFACTS = {
+    "pptc-book.pdf": {"text": "PDF edition (whole book)", "icon": "fas fa-book",
+                      "tooltip": "The whole book as one PDF", "label": "download-pdf-edition-button"},
+    "pptc-book-reproduction.zip": {"text": "Reproduction bundle (.zip)", "icon": "fas fa-file-archive",
+                                   "tooltip": "Executed notebooks, figure data, sweep tables, environment",
+                                   "label": "download-reproduction-bundle-button"},
+}
+BUILD_RECORD = "pptc-build.json"  # the provenance of a build, written beside its pages
+
+
+# --------------------------------------------------------------------------- provenance and the stamp
+def _git(root, *args):
+    """stdout of ``git -C root ARGS``, or None when git or the repository is not there."""
+    try:
+        done = subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True, timeout=60)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    return done.stdout if done.returncode == 0 else None
+
+
+def git_state(root=ROOT):
+    """``(commit, dirty)`` of the work tree at ``root``: the full hash of HEAD and whether ``git status``
+    lists any change (untracked files that .gitignore does not ignore included); ``(None, None)`` without
+    git or outside a repository (a tarball)."""
+    commit = _git(root, "rev-parse", "--verify", "HEAD")
+    if commit is None:
+        return None, None
+    status = _git(root, "status", "--porcelain")
+    return commit.strip(), (None if status is None else bool(status.strip()))
+
+
+def build_date(environ=None):
+    """The UTC date of the build, ``YYYY-MM-DD``: ``$SOURCE_DATE_EPOCH`` (the reproducible-builds convention)
+    when set, else today."""
+    environ = os.environ if environ is None else environ
+    epoch = environ.get("SOURCE_DATE_EPOCH")
+    if epoch:
+        try:
+            when = _dt.datetime.fromtimestamp(int(epoch), _dt.timezone.utc)
+        except (ValueError, OverflowError, OSError) as err:
+            raise ValueError(f"`SOURCE_DATE_EPOCH` must be a whole number of seconds; got {epoch!r}.") from err
+    else:
+        when = _dt.datetime.now(_dt.timezone.utc)
+    return when.date().isoformat()
+
+
+def provenance(root=ROOT, environ=None):
+    """What a build is made from: commit (None when unknown), dirty flag, pptc source hash, UTC date."""
+    from pptc.studies.sweeps import source_hash
+
+    commit, dirty = git_state(root)
+    return {"commit": commit, "dirty": dirty, "pptc_source_hash": source_hash(), "date": build_date(environ)}
+
+
+def stamp_html(prov):
+    """The page stamp: ``<p class="pptc-stamp">Built from commit <code>abc1234</code> (pptc source
+    <code>f8a288d12b9d</code>) on 2026-12-24</p>``; `` + uncommitted changes`` follows the commit when the
+    work tree was dirty, "commit unknown" stands for it without git."""
+    from html import escape
+
+    commit = prov.get("commit")
+    if commit:
+        what = f"commit <code>{escape(commit[:7])}</code>" + (" + uncommitted changes" if prov.get("dirty") else "")
+    else:
+        what = "commit unknown"
+    source = escape(str(prov["pptc_source_hash"])[:12])
+    return f'<p class="pptc-stamp">Built from {what} (pptc source <code>{source}</code>) on {escape(prov["date"])}</p>'
+
+
+def _read_provenance(app):
+    app.pptc_provenance = provenance(Path(app.srcdir))
+    if app.pptc_provenance["commit"] is None:
+        LOG.info("pptc_book: no git repository at %s: the page stamp says 'commit unknown'", app.srcdir)
+
+
+def _add_stamp(app, pagename, templatename, context, doctree):
+    """Append the stamp to the footer's ``extra_footer`` item (sphinx-book-theme's footer_content_items)."""
+    stamp = stamp_html(app.pptc_provenance)
+    context["theme_extra_footer"] = (context.get("theme_extra_footer") or "") + stamp
+
+
+def _write_record(app, exception):
+    if exception is None and app.builder.format == "html":
+        path = Path(app.outdir) / BUILD_RECORD
+        path.write_text(json.dumps(dict(app.pptc_provenance, builder=app.builder.name), indent=1) + "\n")
+
+
+# --------------------------------------------------------------------------- the download menu and links
+def _download_menu(app, pagename, templatename, context, doctree):
+    """The whole book's PDF and the bundle in the page's download menu; the theme's print entry renamed."""
+    group = next((b for b in context.get("header_buttons", ()) if b.get("label") == "download-buttons"), None)
+    if group is None:
+        return
+    buttons = group["buttons"]
+    for b in buttons:
+        if b.get("label") == "download-pdf-button":  # the theme's window.print() of this one page
+            b.update(text="Print this page", tooltip="Print this page, or save it as a PDF, from the browser")
+    for path, entry in ARTIFACTS.items():
+        buttons.append({"type": "link", "url": context["pathto"](path, 1), **entry})
+
+
+def artifact_role(name, rawtext, text, lineno, inliner, options=None, content=None):
+    """``{artifact}`pptc-book.pdf``` or ``{artifact}`the PDF <pptc-book.pdf>```: a link to a file of
+    :data:`ARTIFACTS`, relative to the page (resolved by :func:`_resolve_artifacts`)."""
+    from sphinx.util.nodes import split_explicit_title
+
+    has_title, title, target = split_explicit_title(text)
+    if target not in ARTIFACTS:
+        msg = inliner.reporter.error(f"{{artifact}} must name one of {', '.join(ARTIFACTS)}; got {target!r}.",
+                                     line=lineno)
+        return [inliner.problematic(rawtext, rawtext, msg)], [msg]
+    node = nodes.reference(rawtext, title if has_title else ARTIFACTS[target]["text"], refuri=target,
+                           classes=["pptc-artifact"])
+    node["pptc_artifact"] = target
+    return [node], []
+
+
+def _resolve_artifacts(app, doctree, docname):
+    from sphinx.util.osutil import relative_uri
+
+    for ref in doctree.findall(nodes.reference):
+        target = ref.get("pptc_artifact")
+        if target:
+            try:
+                here = app.builder.get_target_uri(docname)
+            except Exception:  # a builder without pages of its own (LaTeX): leave the bare name
+                continue
+            ref["refuri"] = relative_uri(here, target)
 
 
 def _drop_repeated_scripts(app, pagename, templatename, context, doctree):
@@ -130,4 +276,11 @@ def setup(app):
     app.add_js_file("mathjax2-shim.js", priority=100)
     app.add_css_file("pptc.css")
     app.connect("html-page-context", _drop_repeated_scripts, priority=1000)
+    app.add_css_file("pptc-print.css")
+    app.add_role("artifact", artifact_role)
+    app.connect("builder-inited", _read_provenance)
+    app.connect("html-page-context", _add_stamp)
+    app.connect("html-page-context", _download_menu, priority=900)  # after sphinx-book-theme's (501)
+    app.connect("doctree-resolved", _resolve_artifacts)
+    app.connect("build-finished", _write_record)
     return {"version": "1.0", "parallel_read_safe": True, "parallel_write_safe": True}
