@@ -62,8 +62,8 @@ def _load_extension():
 
 
 # --------------------------------------------------------------------------- inputs
-def toc_notebooks(root=ROOT) -> list[str]:
-    """The pages of ``_toc.yml`` that are notebooks, as names (``"intro"`` for ``book/intro``), in toc order."""
+def toc_pages(root=ROOT) -> list[str]:
+    """Every page of ``_toc.yml`` as a name (``"intro"`` for ``book/intro``), in toc order."""
     import yaml
 
     toc = yaml.safe_load((Path(root) / "_toc.yml").read_text())
@@ -81,12 +81,12 @@ def toc_notebooks(root=ROOT) -> list[str]:
                 walk(child)
 
     walk(toc)
-    names = []
-    for f in files:
-        stem = Path(f).with_suffix("")
-        if (Path(root) / stem).with_suffix(".ipynb").is_file():
-            names.append(stem.name)
-    return names
+    return [Path(f).with_suffix("").name for f in files]
+
+
+def toc_notebooks(root=ROOT) -> list[str]:
+    """The pages of ``_toc.yml`` that are notebooks (``book/<name>.ipynb``), in toc order."""
+    return [name for name in toc_pages(root) if (Path(root) / "book" / f"{name}.ipynb").is_file()]
 
 
 def notebook_files(build: Path, pages) -> dict[str, Path]:

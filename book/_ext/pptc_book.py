@@ -172,14 +172,12 @@ def artifact_role(name, rawtext, text, lineno, inliner, options=None, content=No
 def _resolve_artifacts(app, doctree, docname):
     from sphinx.util.osutil import relative_uri
 
+    if app.builder.format != "html" or app.builder.name == "singlehtml":
+        return  # one page at the root (singlehtml) or no pages (LaTeX): the bare name, relative to the root
     for ref in doctree.findall(nodes.reference):
         target = ref.get("pptc_artifact")
         if target:
-            try:
-                here = app.builder.get_target_uri(docname)
-            except Exception:  # a builder without pages of its own (LaTeX): leave the bare name
-                continue
-            ref["refuri"] = relative_uri(here, target)
+            ref["refuri"] = relative_uri(app.builder.get_target_uri(docname), target)
 
 
 def _drop_repeated_scripts(app, pagename, templatename, context, doctree):
