@@ -129,6 +129,22 @@ def test_the_artifact_role_refuses_an_unknown_file():
     assert msgs == [] and ref.astext() == "the PDF" and ref["pptc_artifact"] == "pptc-book.pdf"
 
 
+def test_stream_merging_leaves_the_notebooks_outputs_as_executed():
+    from myst_nb.core import render
+    from myst_nb.core.utils import coalesce_streams
+    from nbformat import from_dict
+
+    outputs = [from_dict({"output_type": "stream", "name": "stdout", "text": "a\n"}),
+               from_dict({"output_type": "stream", "name": "stdout", "text": "b\n"})]
+    merged = ext._merge_copies(coalesce_streams)(outputs)
+    assert [o["text"] for o in merged] == ["a\nb\n"]  # the page: one stream
+    assert [o["text"] for o in outputs] == ["a\n", "b\n"]  # the notebook: as executed
+    ext._patch_stream_merging()
+    ext._patch_stream_merging()  # once only
+    assert render.coalesce_streams.pptc_merges_copies
+    assert render.coalesce_streams(outputs)[0]["text"] == "a\nb\n" and outputs[0]["text"] == "a\n"
+
+
 # --------------------------------------------------------------------------- the tool's inputs
 def _notebook(cells):
     return {"cells": cells, "metadata": {}, "nbformat": 4, "nbformat_minor": 5}

@@ -29,6 +29,10 @@
   ``window.print()`` entry, which prints the one page, is renamed "Print this page" so the two PDFs are
   not confused. In the text, ``{artifact}`pptc-book.pdf``` links the same files relative to its page.
 * ``pptc-print.css`` (print-only and screen-only rules, tools/pdf_edition.py's) is registered here.
+* myst-nb 1.4 merges a cell's stream outputs for the page (``nb_merge_streams``) *in place*: the first
+  stream's text gains the later ones, which stay behind, and the executed notebook it then writes to
+  ``_build/jupyter_execute`` (the reproduction bundle's) shows those lines twice. :func:`_merge_copies`
+  makes it merge copies: the page is the same, the written notebook holds the outputs as executed.
 """
 from __future__ import annotations
 
@@ -137,6 +141,25 @@ def _write_record(app, exception):
     if exception is None and app.builder.format == "html":
         path = Path(app.outdir) / BUILD_RECORD
         path.write_text(json.dumps(dict(app.pptc_provenance, builder=app.builder.name), indent=1) + "\n")
+
+
+# --------------------------------------------------------------------------- myst-nb's stream merging
+def _merge_copies(coalesce):
+    """``coalesce`` (myst-nb's ``coalesce_streams``) applied to a copy of the outputs, leaving the notebook's own."""
+    import copy
+
+    def merged(outputs):
+        return coalesce(copy.deepcopy(outputs))
+
+    merged.pptc_merges_copies = True
+    return merged
+
+
+def _patch_stream_merging():
+    from myst_nb.core import render
+
+    if not getattr(render.coalesce_streams, "pptc_merges_copies", False):
+        render.coalesce_streams = _merge_copies(render.coalesce_streams)
 
 
 # --------------------------------------------------------------------------- the download menu and links
@@ -275,6 +298,7 @@ def setup(app):
     app.add_css_file("pptc.css")
     app.connect("html-page-context", _drop_repeated_scripts, priority=1000)
     app.add_css_file("pptc-print.css")
+    _patch_stream_merging()
     app.add_role("artifact", artifact_role)
     app.connect("builder-inited", _read_provenance)
     app.connect("html-page-context", _add_stamp)
