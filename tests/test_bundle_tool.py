@@ -6,6 +6,7 @@ import datetime as dt
 import hashlib
 import importlib.util
 import json
+import os
 import subprocess
 import sys
 import zipfile
@@ -252,7 +253,7 @@ def _fig3(tmp_path, printed_stop="17.8", t_last=17.84):
     figures = tmp_path / "figures"
     figures.mkdir(parents=True)
     rows = [(0.0, 5.0, 4.2), (4.0, 0.02, 0.5), (10.0, -0.0142, 0.7), (t_last, 0.001, 0.976)]
-    (figures / "fig3__fig3.csv").write_text("t,x1,x2,e1\n" + "".join(f"{t},0,{x2},{e}\n" for t, e, x2 in rows))
+    (figures / "fig3__fig3.csv").write_text("t,x1,x2,e1,hi2\n" + "".join(f"{t},0,{x2},{e},1\n" for t, e, x2 in rows))
     run = {"name": "fig3", "status": "boundary", "csv": "fig3__fig3.csv", "parameters": {"T": 4},
            "metrics": {"t_final": 17.84, "max_abs_e1_after_T": 0.02}}
     (figures / "fig3.json").write_text(json.dumps({"runs": [run]}))
@@ -292,6 +293,9 @@ def test_the_manifest_holds_every_members_size_and_sha256_and_the_archive_is_det
     bundle.write_archive(one, "top", members, "2026-12-24")
     bundle.write_archive(two, "top", dict(reversed(list(members.items()))), "2026-12-24")
     assert one.read_bytes() == two.read_bytes()
+    mask = os.umask(0o022)
+    os.umask(mask)
+    assert one.stat().st_mode & 0o777 == 0o666 & ~mask  # as any file written here, not mkstemp's 0600
     with zipfile.ZipFile(one) as z:
         assert z.namelist() == ["top/README.md", "top/a.json", "top/b/x.txt"]
         assert z.read("top/b/x.txt") == b"hello\n" and z.getinfo("top/a.json").date_time == (2026, 12, 24, 0, 0, 0)

@@ -294,7 +294,8 @@ def worked_example(notebook: Path, figures: Path) -> dict:
           "printed": text.rstrip("\n").split("\n")[:2], "record": "fig3.json", "csv": run["csv"],
           "status": run["status"], "T": T, "t_final": run["metrics"]["t_final"],
           "max_abs_e1_after_T": run["metrics"]["max_abs_e1_after_T"], "csv_rows": len(rows),
-          "csv_t_last": float(rows[-1]["t"]), "csv_x2_last": float(rows[-1]["x2"]), "csv_max_abs_e1": max(after)}
+          "csv_t_last": float(rows[-1]["t"]), "csv_x2_last": float(rows[-1]["x2"]),
+          "csv_hi2_last": float(rows[-1]["hi2"]), "csv_max_abs_e1": max(after)}
     if not (abs(ex["csv_t_last"] - ex["t_final"]) < 1e-9 and abs(ex["csv_max_abs_e1"] - ex["max_abs_e1_after_T"]) < 1e-12):
         raise BundleError(f"figures/{run['csv']} does not give fig3.json's numbers (stop {ex['csv_t_last']} vs "
                           f"{ex['t_final']}, max |e_1| {ex['csv_max_abs_e1']} vs {ex['max_abs_e1_after_T']})")
@@ -342,8 +343,8 @@ output with the one stored in the repository):
    `metrics.t_final` = {ex['t_final']!r} s and `metrics.max_abs_e1_after_T` = {ex['max_abs_e1_after_T']!r}
    (`parameters.T` = {ex['T']:g} s).
 3. **In the run's CSV**: `figures/{ex['csv']}` ({ex['csv_rows']} samples, one column per signal): its last row is
-   t = {ex['csv_t_last']!r} s with x2 = {ex['csv_x2_last']!r} (on its upper bound, column `hi2`), and the largest
-   |e1| over the rows with t >= {ex['T']:g} is {ex['csv_max_abs_e1']!r}:
+   t = {ex['csv_t_last']!r} s with x2 = {ex['csv_x2_last']!r} and its upper boundary hi2 = {ex['csv_hi2_last']!r},
+   and the largest |e1| over the rows with t >= {ex['T']:g} is {ex['csv_max_abs_e1']!r}:
 
    ```bash
    python -c "import csv; r=list(csv.DictReader(open('figures/{ex['csv']}'))); print(r[-1]['t'], max(abs(float(x['e1'])) for x in r if float(x['t']) >= {ex['T']:g}))"
@@ -391,6 +392,9 @@ def write_archive(path: Path, top: str, members: dict[str, bytes], date: str) ->
                 info.compress_type = zipfile.ZIP_DEFLATED
                 info.external_attr = 0o644 << 16
                 z.writestr(info, members[name])
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)  # mkstemp's 0600 would keep a web server from serving it
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
