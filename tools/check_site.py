@@ -553,12 +553,262 @@ def _check_controls(page, rep: PageReport, controls: list):
     rep.counts["controls_needing_jupyter"] = marked
 
 
+# ---- light and dark, accessibility, the editions (issue 15) -------------------------------------------------------
+MODES = ("light", "dark")  # the theme's two colour modes; light is the default (_config.yml: default_mode)
+AXE_JS = Path(__file__).resolve().parent / "js" / "vendor" / "axe.min.js"  # tools/vendor_js.sh puts it there
+AXE_FAILING = ("critical", "serious")  # an axe violation of these impacts fails the page; moderate/minor are counted
+AXE_IMPACTS = ("critical", "serious", "moderate", "minor")
+# Violations that come from code we do not write and cannot mend by CSS, excluded by exact selector (never by
+# rule): {rule id: ((CSS selector the offending element matches via closest(), reason), ...)}. Each exclusion
+# is counted in the report (``axe_excluded``), so that an exclusion that no longer matches anything is seen.
+AXE_EXCLUDE: dict = {
+    # pydata-sphinx-theme 0.17 puts the primary sidebar's top item (the book's logo/title block and the search
+    # button) outside any landmark; "region" is moderate, so it is reported anyway and does not fail.
+}
+TRANSPARENT_MAX = 0.01  # the largest share of an article image's pixels that may be (partly) transparent
+EDITIONS = ("pptc-book.pdf", "pptc-book-reproduction.zip")  # at the site's root (common.md: the shared contract)
+STAMP = re.compile(r"^Built from commit (?P<commit>[0-9a-f]{7,40})(?P<dirty> \+ uncommitted changes)? "
+                   r"\(pptc source (?P<source>[0-9a-f]{12})\) on (?P<date>\d{4}-\d{2}-\d{2})$")
+_IMAGE_FILE = re.compile(r"(^|/)[^/\s]+\.(png|jpe?g|gif|svg|webp|avif|bmp)$", re.I)
+
+
+def mode_script(mode: str) -> str:
+    """The init script that opens a page in ``mode`` as the theme's switch leaves it: pydata-sphinx-theme keeps
+    the chosen mode in localStorage ``mode`` and the resolved theme in ``theme``, and reads them before the page
+    paints (``html[data-mode]``, ``html[data-theme]``)."""
+    if mode not in MODES:
+        raise ValueError(f"mode must be one of {MODES}, got {mode!r}")
+    return f"localStorage.setItem('mode', '{mode}'); localStorage.setItem('theme', '{mode}');"
+
+
+def alt_problem(alt, title, src: str = "") -> str | None:
+    """What is wrong with an image's text alternative, or None: an image needs an ``alt`` (or, for a widget's image,
+    which has no alt, a ``title``) that says what it shows -- not empty, not a file name or path."""
+    text = (alt if alt is not None else title) or ""
+    text = text.strip()
+    if alt is None and not text:
+        return "no alt text (nor a title)"
+    if not text:
+        return "an empty alt text (the image is not decorative)"
+    base = src.split("?")[0].rsplit("/", 1)[-1]
+    if _IMAGE_FILE.search(text) or (base and base in text) or "_images/" in text:
+        return f"an alt text that is a file name ({text[:80]!r}): say what the image shows"
+    if len(text.split()) < 3:
+        return f"an alt text of {len(text.split())} word(s) ({text!r}): say what the image shows"
+    return None
+
+
+def background_problem(transparent: float, sampled: int, limit: float = TRANSPARENT_MAX) -> str | None:
+    """Whether an image's pixels show a transparent background (``transparent``: the share of ``sampled`` pixels
+    with alpha below 250), which is unreadable on a dark page; None when opaque enough."""
+    if sampled <= 0:
+        return "its pixels could not be read"
+    if transparent > limit:
+        return (f"a transparent background ({100 * transparent:.1f}% of its pixels, limit {100 * limit:g}%): "
+                "unreadable on a dark page; give the figure an opaque face colour")
+    return None
+
+
+def stamp_problem(stamps: list) -> str | None:
+    """The build stamp (``<p class="pptc-stamp">`` in the footer, common.md) judged: ``stamps`` is a list of
+    ``{"text", "codes", "in_footer"}``, one per stamp on the page; None when there is exactly one, well formed."""
+    if not stamps:
+        return "no build stamp (p.pptc-stamp in the footer)"
+    if len(stamps) > 1:
+        return f"{len(stamps)} build stamps (one expected)"
+    s = stamps[0]
+    text = " ".join(s["text"].split())
+    m = STAMP.match(text)
+    if not m:
+        return f"a build stamp that does not read 'Built from commit ... (pptc source ...) on YYYY-MM-DD': {text[:120]!r}"
+    if not s["in_footer"]:
+        return "a build stamp outside the page footer"
+    if s["codes"][:2] != [m["commit"], m["source"]]:
+        return f"a build stamp whose commit and source hash are not in <code> ({s['codes']!r})"
+    return None
+
+
+def editions_problems(links: list, root: Path, rel: str) -> list:
+    """What is missing of the editions on page ``rel``: its download menu (``links``: the hrefs in
+    ``.dropdown-download-buttons``) must link to each of :data:`EDITIONS` at the site's root, and the file must exist."""
+    out = []
+    depth = len(Path(rel).parts) - 1
+    for name in EDITIONS:
+        want = "../" * depth + name
+        if not any(h.split("#")[0].split("?")[0] == want for h in links):
+            out.append(f"the download menu has no link to {want} (links: {links[:4]})")
+        if not (root / name).is_file():
+            out.append(f"{name} is not in the site (the link would be dead): " +
+                       ("python tools/pdf_edition.py" if name.endswith(".pdf") else "python tools/bundle.py") + " makes it")
+    return out
+
+
+def judge_axe(violations: list, mode: str) -> tuple[list, dict]:
+    """(failures, counts) from axe's violations in ``mode``: each ``{"id", "impact", "help", "nodes": [{"target",
+    "excluded"}]}``; a node with ``excluded`` (a reason from :data:`AXE_EXCLUDE`) is counted apart; a violation of
+    impact in :data:`AXE_FAILING` fails, the others are counted per impact."""
+    failures, counts = [], {f"axe_{mode}_{i}": 0 for i in AXE_IMPACTS}
+    counts[f"axe_{mode}_excluded"] = 0
+    for v in violations:
+        if v.get("impact") not in AXE_IMPACTS:
+            raise ValueError(f"violations: an axe result of unknown impact {v.get('impact')!r} (rule {v.get('id')!r})")
+        nodes = [n for n in v["nodes"] if not n.get("excluded")]
+        counts[f"axe_{mode}_excluded"] += len(v["nodes"]) - len(nodes)
+        if not nodes:
+            continue
+        counts[f"axe_{mode}_{v['impact']}"] += len(nodes)
+        if v["impact"] in AXE_FAILING:
+            where = "; ".join(" ".join(n["target"])[-90:] for n in nodes[:2])
+            failures.append(f"axe {v['impact']} in {mode} mode: {v['id']} ({v['help']}) on {len(nodes)} element(s), "
+                            f"e.g. {where}")
+    return failures, counts
+
+
+# Every image of the article: its text alternative, and the share of (partly) transparent pixels among up to
+# 200 x 200 samples (a figure's own background: the theme paints some images' boxes, not what an image
+# downloaded or printed shows), and the page's build stamp and download menu.
+_MODE_STATE_JS = _js(r"""
+  const imgs = Array.from(ART.querySelectorAll('img')).map(i => {
+    const o = {src: (i.getAttribute('src') || '').slice(-120), alt: i.getAttribute('alt'), title: i.getAttribute('title'),
+               role: i.getAttribute('role') || '', hidden: i.getAttribute('aria-hidden') === 'true', transparent: 0, sampled: 0};
+    if (!(i.complete && i.naturalWidth)) return o;
+    const w = Math.min(i.naturalWidth, 200), h = Math.max(1, Math.round(i.naturalHeight * w / i.naturalWidth));
+    const c = document.createElement('canvas'); c.width = w; c.height = h;
+    const g = c.getContext('2d');
+    try { g.drawImage(i, 0, 0, w, h); const d = g.getImageData(0, 0, w, h).data; let t = 0;
+          for (let k = 3; k < d.length; k += 4) if (d[k] < 250) t++;
+          o.transparent = t / (w * h); o.sampled = w * h; } catch (e) { o.error = String(e); }
+    return o;
+  });
+  const stamps = Array.from(document.querySelectorAll('p.pptc-stamp')).map(p => ({
+    text: p.textContent, codes: Array.from(p.querySelectorAll('code')).map(c => c.textContent.trim()),
+    in_footer: !!p.closest('footer')}));
+  const links = Array.from(document.querySelectorAll('.dropdown-download-buttons a[href]')).map(a => a.getAttribute('href'));
+  const de = document.documentElement;
+  return {imgs, stamps, links, theme: de.dataset.theme || '', mode: de.dataset.mode || '',
+          background: getComputedStyle(document.body).backgroundColor};
+""")
+
+_AXE_RUN_JS = r"""
+async (exclude) => {
+  const r = await axe.run(document, {resultTypes: ['violations']});
+  return r.violations.map(v => ({id: v.id, impact: v.impact, help: v.help, nodes: v.nodes.map(n => {
+    let el = null;
+    try { el = document.querySelector(n.target[0]); } catch (e) { el = null; }
+    const ex = (exclude[v.id] || []).find(([sel, why]) => el && el.closest(sel));
+    return {target: n.target, excluded: ex ? ex[1] : '', summary: (n.failureSummary || '').slice(0, 300)};
+  })}));
+}
+"""
+
+
+def check_mode(page, rep: PageReport, mode: str, root: Path, editions: bool, axe: bool) -> None:
+    """The checks that depend on the colour mode (``page`` open in ``mode``): the theme's mode as set, every
+    article image's alt text and background, the build stamp and the editions' links, and axe."""
+    st = page.evaluate(_MODE_STATE_JS)
+    rep.counts[f"theme_{mode}"] = st["theme"]
+    if st["theme"] != mode:
+        rep.failures.append(f"opened in {mode} mode, the page shows data-theme={st['theme']!r}")
+    if mode == MODES[0]:  # alt texts, stamp and links do not change with the mode: judged once
+        bad_alt = 0
+        for im in st["imgs"]:
+            if im["hidden"] or im["role"] in ("presentation", "none"):
+                continue
+            why = alt_problem(im["alt"], im["title"], im["src"])
+            if why:
+                bad_alt += 1
+                rep.failures.append(f"image with {why}: {im['src'][-60:]}")
+        rep.counts["images_bad_alt"] = bad_alt
+        if editions:
+            why = stamp_problem(st["stamps"])
+            if why:
+                rep.failures.append(why)
+            if rep.page.startswith("book/"):
+                rep.failures.extend(editions_problems(st["links"], root, rep.page))
+    else:
+        transparent = 0
+        for im in st["imgs"]:
+            why = background_problem(im["transparent"], im["sampled"])
+            if why:
+                transparent += 1
+                rep.failures.append(f"image with {why} ({mode} mode): {im['src'][-60:]}")
+        rep.counts["images_transparent"] = transparent
+        rep.measures["images_transparent_share"] = [round(im["transparent"], 4) for im in st["imgs"]]
+    if axe:
+        t0 = time.perf_counter()
+        page.add_script_tag(path=str(AXE_JS))
+        exclude = {rule: [list(e) for e in sels] for rule, sels in AXE_EXCLUDE.items()}
+        violations = page.evaluate(_AXE_RUN_JS, exclude)
+        fails, counts = judge_axe(violations, mode)
+        rep.failures.extend(fails)
+        rep.counts.update(counts)
+        rep.measures[f"axe_{mode}"] = [{"id": v["id"], "impact": v["impact"], "help": v["help"],
+                                        "nodes": v["nodes"][:20], "count": len(v["nodes"])} for v in violations]
+        rep.measures[f"axe_{mode}_seconds"] = round(time.perf_counter() - t0, 2)
+
+
+_SWITCH_JS = r"""
+async () => {
+  const de = document.documentElement, seen = [[de.dataset.mode, de.dataset.theme]];
+  for (let k = 0; k < 3 && de.dataset.theme !== 'dark'; k++) {
+    const b = Array.from(document.querySelectorAll('.theme-switch-button')).find(b => b.offsetParent !== null)
+              || document.querySelector('.theme-switch-button');
+    if (!b) break;
+    b.click();
+    await new Promise(r => setTimeout(r, 50));
+    seen.push([de.dataset.mode, de.dataset.theme]);
+  }
+  return {seen, stored: [localStorage.getItem('mode'), localStorage.getItem('theme')],
+          background: getComputedStyle(document.body).backgroundColor};
+}
+"""
+
+
+def judge_switch(first: dict, after: dict) -> list:
+    """Failures of the theme switch: ``first`` is a first visit's ``{"mode", "theme"}`` (light expected: the default),
+    ``after`` what clicking the switch gave (``seen``: the (mode, theme) after each click, ``stored``,
+    ``background``, and ``background_before``)."""
+    out = []
+    if (first.get("mode"), first.get("theme")) != ("light", "light"):
+        out.append(f"a first visit shows mode={first.get('mode')!r} theme={first.get('theme')!r}, not light (the default)")
+    seen = after.get("seen", [])
+    if not seen or seen[-1][1] != "dark":
+        out.append(f"clicking the theme switch never reached the dark theme (mode, theme after each click: {seen})")
+    elif after.get("stored") != ["dark", "dark"]:
+        out.append(f"the switch set the dark theme but stored {after.get('stored')!r} (a reload would lose it)")
+    elif after.get("background") == after.get("background_before"):
+        out.append(f"the switch set data-theme=dark but the page background stayed {after.get('background')!r}")
+    return out
+
+
+def check_switch(browser, base: str, rel: str) -> dict:
+    """Open ``rel`` as a first visit (no stored mode) and click the theme's switch until it shows dark."""
+    ctx = browser.new_context(viewport={"width": WIDTHS[0], "height": 900})
+    try:
+        page = ctx.new_page()
+        page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(base) else r.abort())
+        page.goto(base + rel, wait_until="load", timeout=60_000)
+        first = page.evaluate("() => ({mode: document.documentElement.dataset.mode, theme: document.documentElement."
+                              "dataset.theme, background: getComputedStyle(document.body).backgroundColor})")
+        after = page.evaluate(_SWITCH_JS)
+        after["background_before"] = first["background"]
+        return {"page": rel, "first": first, "after": after, "failures": judge_switch(first, after)}
+    finally:
+        ctx.close()
+
+
 def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_ms: int = 400,
-               timeout_ms: int = 20_000, root: Path = Path("."), min_text_px: float = MIN_TEXT_PX) -> PageReport:
-    """Open one page and run every check on it."""
+               timeout_ms: int = 20_000, root: Path = Path("."), min_text_px: float = MIN_TEXT_PX,
+               mode: str = MODES[0], full: bool = True, editions: bool = True, axe: bool = True) -> PageReport:
+    """Open one page in colour ``mode`` and run every check on it (``full``) or, for a second mode, those that
+    can change with the mode: what loads and logs, the theme, the images' backgrounds and axe (:func:`check_mode`).
+    The first mode (light) opens as a first visit does, with nothing stored; another as the theme's switch
+    leaves it (:func:`mode_script`)."""
     rep = PageReport(rel)
     start = time.perf_counter()
     ctx = browser.new_context(viewport={"width": WIDTHS[0], "height": 900})
+    if mode != MODES[0]:
+        ctx.add_init_script(mode_script(mode))
     page = ctx.new_page()
     errors, external, failed = [], [], []
     page.on("console", lambda m: errors.append(f"console {m.type}: {m.text[:300]}") if m.type == "error" else None)
@@ -590,59 +840,70 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
         page.wait_for_function("() => Array.from(document.images).every(i => i.complete)", timeout=timeout_ms)
         page.wait_for_timeout(settle_ms)
         st = page.evaluate(_PAGE_STATE_JS)
-        rep.counts = {k: (v if isinstance(v, int) else len(v)) for k, v in st.items()}
-        if rel.startswith("book/"):  # every page of the book offers its source (.ipynb or .md) for download
-            srcs = [d for d in st["downloads"] if (root / Path(rel).parent / d.split("#")[0]).is_file()]
-            if not srcs:
-                rep.failures.append(f"no download button for the page's source (links: {st['downloads'][:3]})")
-        for m in st["math_untypeset"]:
-            rep.failures.append(f"equation not typeset: {m!r}")
-        for m in st["math_errors"]:
-            rep.failures.append(f"TeX error: {m!r}")
-        for m in st["raw_tex"]:
-            rep.failures.append(f"raw TeX in the text: {m!r}")
-        for m in st["images_broken"]:
-            rep.failures.append(f"image did not load: {m}")
-        for m in st["figures_without_image"]:
-            rep.failures.append(f"figure without a loaded image: {m}")
-        for m in st["widgets_unrendered"]:
-            rep.failures.append(f"widget not rendered: {m}")
-        if st["widget_views"] and not st["widget_state"]:
-            rep.failures.append("widget views without saved widget state")
-        rep.counts["paper_figure_ids"] = [f["id"] for f in st["paper_figures"]]
-        for f in st["paper_figures"]:
-            if not f["image"]:
-                rep.failures.append(f"paper figure {f['id']} has no loaded image")
-        # the page as the reader first sees it (folds closed): its length, long outputs, controls
-        lay = page.evaluate(_LAYOUT_JS, LONG_LISTING_LINES)
-        heights = {WIDTHS[0]: lay["height"]}
-        _judge_listings(rep, lay["listings"])
-        if shots is not None:
-            shots.mkdir(parents=True, exist_ok=True)
-            page.screenshot(path=str(shots / (rel.replace("/", "__") + ".png")), full_page=True)
-        # then every fold opened, as a reader may: tables and images measured where they would be shown
-        if page.evaluate(_OPEN_DETAILS_JS):
-            _settle(page, 100)
-            page.wait_for_function("() => Array.from(document.images).every(i => i.complete)", timeout=timeout_ms)
-        _judge_tables(rep, page.evaluate(_TABLES_JS), WIDTHS[0])
-        images = page.evaluate(_IMAGES_JS, None)
-        moves = 0
-        for k in range(st["whatifs"]):
-            moves += _move_sliders(page, k, rep, images)
-        rep.counts["slider_moves"] = moves
-        _judge_images(rep, images, min_text_px)
-        _check_controls(page, rep, lay["controls"])
-        for width in WIDTHS[1:]:  # the same page resized (not reloaded): its length, then its tables
-            page.evaluate(_CLOSE_DETAILS_JS)
-            page.set_viewport_size({"width": width, "height": 900})
-            _settle(page, 250)
-            heights[width] = page.evaluate("() => document.documentElement.scrollHeight")
-            page.evaluate(_OPEN_DETAILS_JS)
-            _settle(page, 100)
-            _judge_tables(rep, page.evaluate(_TABLES_JS), width)
-        rep.measures["height"] = {str(w): h for w, h in heights.items()}
-        for w, h in heights.items():
-            rep.counts[f"height_{w}"] = h
+        if not full:  # a second colour mode: what loads, and what the mode can change
+            for m in st["images_broken"]:
+                rep.failures.append(f"image did not load: {m}")
+            for m in st["widgets_unrendered"]:
+                rep.failures.append(f"widget not rendered: {m}")
+            check_mode(page, rep, mode, root, editions, axe)
+            if shots is not None:
+                shots.mkdir(parents=True, exist_ok=True)
+                page.screenshot(path=str(shots / (rel.replace("/", "__") + f".{mode}.png")), full_page=True)
+        else:  # the first mode: every check
+            rep.counts = {k: (v if isinstance(v, int) else len(v)) for k, v in st.items()}
+            if rel.startswith("book/"):  # every page of the book offers its source (.ipynb or .md) for download
+                srcs = [d for d in st["downloads"] if (root / Path(rel).parent / d.split("#")[0]).is_file()]
+                if not srcs:
+                    rep.failures.append(f"no download button for the page's source (links: {st['downloads'][:3]})")
+            for m in st["math_untypeset"]:
+                rep.failures.append(f"equation not typeset: {m!r}")
+            for m in st["math_errors"]:
+                rep.failures.append(f"TeX error: {m!r}")
+            for m in st["raw_tex"]:
+                rep.failures.append(f"raw TeX in the text: {m!r}")
+            for m in st["images_broken"]:
+                rep.failures.append(f"image did not load: {m}")
+            for m in st["figures_without_image"]:
+                rep.failures.append(f"figure without a loaded image: {m}")
+            for m in st["widgets_unrendered"]:
+                rep.failures.append(f"widget not rendered: {m}")
+            if st["widget_views"] and not st["widget_state"]:
+                rep.failures.append("widget views without saved widget state")
+            rep.counts["paper_figure_ids"] = [f["id"] for f in st["paper_figures"]]
+            for f in st["paper_figures"]:
+                if not f["image"]:
+                    rep.failures.append(f"paper figure {f['id']} has no loaded image")
+            check_mode(page, rep, mode, root, editions, axe)
+            # the page as the reader first sees it (folds closed): its length, long outputs, controls
+            lay = page.evaluate(_LAYOUT_JS, LONG_LISTING_LINES)
+            heights = {WIDTHS[0]: lay["height"]}
+            _judge_listings(rep, lay["listings"])
+            if shots is not None:
+                shots.mkdir(parents=True, exist_ok=True)
+                page.screenshot(path=str(shots / (rel.replace("/", "__") + ".png")), full_page=True)
+            # then every fold opened, as a reader may: tables and images measured where they would be shown
+            if page.evaluate(_OPEN_DETAILS_JS):
+                _settle(page, 100)
+                page.wait_for_function("() => Array.from(document.images).every(i => i.complete)", timeout=timeout_ms)
+            _judge_tables(rep, page.evaluate(_TABLES_JS), WIDTHS[0])
+            images = page.evaluate(_IMAGES_JS, None)
+            moves = 0
+            for k in range(st["whatifs"]):
+                moves += _move_sliders(page, k, rep, images)
+            rep.counts["slider_moves"] = moves
+            _judge_images(rep, images, min_text_px)
+            _check_controls(page, rep, lay["controls"])
+            for width in WIDTHS[1:]:  # the same page resized (not reloaded): its length, then its tables
+                page.evaluate(_CLOSE_DETAILS_JS)
+                page.set_viewport_size({"width": width, "height": 900})
+                _settle(page, 250)
+                heights[width] = page.evaluate("() => document.documentElement.scrollHeight")
+                page.evaluate(_OPEN_DETAILS_JS)
+                _settle(page, 100)
+                _judge_tables(rep, page.evaluate(_TABLES_JS), width)
+            rep.measures["height"] = {str(w): h for w, h in heights.items()}
+            for w, h in heights.items():
+                rep.counts[f"height_{w}"] = h
     except Exception as exc:  # noqa: BLE001 - any failure to load or evaluate is a failure of the page
         rep.failures.append(f"could not check the page: {type(exc).__name__}: {str(exc).splitlines()[0]}")
     finally:
@@ -671,19 +932,29 @@ def _matches(rel: str, want: str) -> bool:
 
 
 def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeout_ms: int = 20_000,
-               min_text_px: float = MIN_TEXT_PX) -> dict:
-    """Check every page of the site at ``root`` (or only the pages ``only`` names, see :func:`_matches`);
-    returns the report (``ok``, ``pages``, ``failures``, ``figures``).
+               min_text_px: float = MIN_TEXT_PX, modes=MODES, editions: bool = True, axe: bool = True,
+               switch_page: str | None = "book/intro.html") -> dict:
+    """Check every page of the site at ``root`` (or only the pages ``only`` names, see :func:`_matches`) in each of
+    ``modes`` (the first gets every check, the others :func:`check_mode`'s); with ``editions``, each page's build
+    stamp and its download links to the PDF and the bundle; with ``axe``, the accessibility audit; the theme's
+    switch is clicked on ``switch_page`` (when it is checked); returns the report (``ok``, ``pages``, ``failures``,
+    ``figures``, ``switch``).
 
     Raises
     ------
     ValueError
-        When ``min_text_px`` is not a positive number, or a name in ``only`` matches no page.
+        When ``min_text_px`` is not a positive number, a name in ``only`` matches no page, or ``modes`` is not a
+        sequence of :data:`MODES` starting with light.
     """
     from playwright.sync_api import sync_playwright
 
     if not (isinstance(min_text_px, (int, float)) and min_text_px > 0):
         raise ValueError(f"min_text_px must be a positive number of px, got {min_text_px!r}")
+    modes = tuple(modes)
+    if not modes or modes[0] != MODES[0] or any(m not in MODES for m in modes) or len(set(modes)) != len(modes):
+        raise ValueError(f"modes must be distinct modes of {MODES} starting with {MODES[0]!r}, got {modes!r}")
+    if axe and not AXE_JS.is_file():
+        raise SystemExit(f"check_site: {AXE_JS} is missing: run bash tools/vendor_js.sh (it vendors axe-core)")
     root = Path(root)
     if not (root / "index.html").exists() and not any(root.glob("*.html")):
         raise SystemExit(f"check_site: no HTML pages in {root} (build the book first)")
@@ -692,7 +963,7 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
         if unknown:
             raise ValueError(f"only: no page of {root} is named {unknown[0]!r}")
     srv, base = serve(root)
-    reports = []
+    reports, switch = [], None
     try:
         with sync_playwright() as p:
             browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
@@ -707,8 +978,20 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
                             rep.failures.append(f"redirects to {target}, which does not exist")
                         reports.append(rep)
                         continue
-                    reports.append(check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
-                                              root=root, min_text_px=min_text_px))
+                    rep = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
+                                     root=root, min_text_px=min_text_px, mode=modes[0], editions=editions, axe=axe)
+                    for mode in modes[1:]:  # the same page in the other mode(s), merged into its report
+                        other = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
+                                           root=root, min_text_px=min_text_px, mode=mode, full=False,
+                                           editions=editions, axe=axe)
+                        rep.failures += [f"({mode} mode) {f}" for f in other.failures]
+                        rep.counts.update({k: v for k, v in other.counts.items() if k not in rep.counts})
+                        rep.measures.update(other.measures)
+                        rep.measures[f"seconds_{mode}"] = round(other.seconds, 2)
+                        rep.seconds += other.seconds
+                    reports.append(rep)
+                if switch_page and "dark" in modes and any(r.page == switch_page for r in reports):
+                    switch = check_switch(browser, base, switch_page)
             finally:
                 browser.close()
     finally:
@@ -723,8 +1006,12 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
             site_failures.append(f"paper figure {fid} is on no page")
         elif len(where[fid]) > 1:
             site_failures.append(f"paper figure {fid} is on {len(where[fid])} pages: {where[fid]}")
+    if switch is not None:
+        site_failures += [f"theme switch on {switch['page']}: {f}" for f in switch["failures"]]
     failures = [f"{r.page}: {f}" for r in reports for f in r.failures] + [f"site: {f}" for f in site_failures]
     return {"ok": not failures, "failures": failures, "figures": where, "min_text_px": min_text_px,
+            "modes": list(modes), "editions": editions, "axe": axe, "switch": switch,
+            "axe_exclusions": {k: [list(e) for e in v] for k, v in AXE_EXCLUDE.items()},
             "max_visible_lines": MAX_VISIBLE_LINES, "widths": list(WIDTHS),
             "pages": [{"page": r.page, "failures": r.failures, "counts": r.counts, "measures": r.measures,
                        "seconds": round(r.seconds, 2)} for r in reports]}
@@ -751,6 +1038,20 @@ def _summary(rep: dict) -> list[str]:
                f"Jupyter, {tot('controls_live')} live outside the what-ifs)"
              + f"; {tot('whatif_height_changes')} what-if(s) changing height"
              + f"; {tot('long_listings')} visible output(s) over {LONG_LISTING_LINES} lines"]
+    modes = rep.get("modes", [MODES[0]])
+    if rep.get("axe"):
+        for mode in modes:
+            lines.append(f"axe ({mode} mode): " + ", ".join(f"{tot(f'axe_{mode}_{i}')} {i}" for i in AXE_IMPACTS)
+                         + f" violation(s) (elements; {' and '.join(AXE_FAILING)} fail), "
+                         f"{tot(f'axe_{mode}_excluded')} excluded by selector; "
+                         f"{sum(p['measures'].get(f'axe_{mode}_seconds', 0) for p in pg):.1f} s")
+    if len(modes) > 1:
+        lines.append(f"light and dark: {tot('images_bad_alt')} image(s) with an alt text that says nothing; "
+                     f"{tot('images_transparent')} image(s) with a transparent background in dark mode; "
+                     + "; ".join(f"{m} mode {sum(p['measures'].get(f'seconds_{m}', 0) for p in pg):.1f} s"
+                                 for m in modes[1:])
+                     + (f"; theme switch: {' -> '.join('/'.join(map(str, x)) for x in rep['switch']['after']['seen'])}"
+                        if rep.get("switch") else ""))
     head = f"{'page':<28}" + "".join(f"{str(w) + ' px':>10}" for w in WIDTHS) + \
         f"{'tables':>8}" + "".join(f"{'over@' + str(w):>10}" for w in WIDTHS) + f"{'min text':>10}{'long out':>10}"
     lines.append("page lengths (document scrollHeight, px) and the new measurements:")
@@ -775,13 +1076,21 @@ def main(argv=None) -> int:
                          "figures are then not required site-wide")
     ap.add_argument("--min-text-px", type=float, default=MIN_TEXT_PX,
                     help=f"the smallest text an image may show, in CSS px (default {MIN_TEXT_PX:g})")
+    ap.add_argument("--modes", default=",".join(MODES),
+                    help=f"the colour modes to check, comma-separated, light first (default {','.join(MODES)})")
+    ap.add_argument("--no-editions", action="store_true",
+                    help="do not require the build stamp and the download links to the PDF and the bundle (for sites "
+                         "built without them)")
+    ap.add_argument("--no-axe", action="store_true", help="skip the accessibility audit (axe-core)")
     args = ap.parse_args(argv)
     if not args.min_text_px > 0:
         ap.error(f"--min-text-px must be a positive number of px, got {args.min_text_px!r}")
     start = time.perf_counter()
     try:
         rep = check_site(args.site, args.screenshots, () if (args.no_figures or args.only) else PAPER_FIGURES,
-                         only=args.only, min_text_px=args.min_text_px)
+                         only=args.only, min_text_px=args.min_text_px,
+                         modes=tuple(m.strip() for m in args.modes.split(",") if m.strip()),
+                         editions=not args.no_editions, axe=not args.no_axe)
     except ValueError as exc:
         ap.error(str(exc))
     if args.report:

@@ -625,13 +625,19 @@ def _control_widgets(w, run: Run, ref: Controls, sl_style, sl_layout) -> dict:
     c["t_final"] = w.BoundedFloatText(value=ref.t_final, min=0.01, max=1e4, description="horizon (s)",
                                       continuous_update=False, style=sw, layout=w.Layout(width="200px"))
     cell = w.Layout(width="95%")
-    c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.x0]
+    # each cell of the per-state table is named by its column and state (a tooltip: the title a screen reader
+    # reads, as the cells have no visible label of their own)
+    c["x0"] = [w.FloatText(value=v, continuous_update=False, layout=cell, tooltip=f"x_{i + 1}(0)")
+               for i, v in enumerate(ref.x0)]
     opts = sorted(set(P_CHOICES) | set(ref.p), key=lambda s: Fraction(s) if _is_ratio(s) else 1e9)
-    c["p"] = [w.Dropdown(options=opts, value=v, layout=cell) for v in ref.p]
-    c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell) for v in ref.c]
+    c["p"] = [w.Dropdown(options=opts, value=v, layout=cell, tooltip=f"p_{i + 1}") for i, v in enumerate(ref.p)]
+    c["c"] = [w.FloatText(value=v, continuous_update=False, layout=cell, tooltip=f"c_{i + 1}")
+              for i, v in enumerate(ref.c)]
     c["intervals"] = [w.Text(value=format_intervals(v), continuous_update=False, layout=cell,
-                             placeholder="e.g. 8-18, 32-42 or none") for v in ref.intervals]
-    c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell) for _ in range(ref.n)]
+                             placeholder="e.g. 8-18, 32-42 or none", tooltip=f"constraint intervals of x_{i + 1} (s)")
+                      for i, v in enumerate(ref.intervals)]
+    c["scale"] = [w.FloatText(value=1.0, continuous_update=False, layout=cell, tooltip=f"boundary scale of x_{i + 1}")
+                  for i in range(ref.n)]
     return c
 
 
@@ -699,7 +705,9 @@ class _LiveWhatIf:
         self.status = w.HTML(layout=plain, style=html_style)
         self.status.add_class("pptc-live-status")
         self.notes = w.HTML(layout=plain, style=html_style)
-        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
+        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"),
+                             tooltip=f"The run's states and their constraints over time, as the controls above set "
+                                     f"them (base run {run.name})")
         self.fmt = fmt
         self.table = w.HTML(layout=plain, style=html_style)
         legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
@@ -970,11 +978,27 @@ def _values_text(controls: Controls, parameters) -> str:
     return ", ".join(parts)
 
 
+def image_alt(outcome: Outcome, parameters) -> str:
+    """The text alternative of a what-if position's image (its title in the page): what the image shows, for a
+    reader who cannot see it -- the values it was run with and the run's verdict, which its label also says."""
+    controls = controls_of(outcome.run) if outcome.run is not None else outcome.controls
+    vals = _values_text(controls, parameters)
+    if outcome.error is not None:
+        return f"No plot: with {vals} the scenario is not valid ({outcome.error})"
+    drawn = outcome.result is not None and np.asarray(outcome.result.t).size >= 2
+    if not drawn:
+        return f"No plot: with {vals} the run gave nothing to draw ({summary(outcome)['verdict']})"
+    s = summary(outcome)
+    head = f"{s['status']}, {s['tracks']}" if s["status"] == "ok" else s["verdict"]
+    return (f"Plot over time of the output y, the states and their constraints, and the input u of the run with "
+            f"{vals}: {head}")
+
+
 def _label_html(controls: Controls, parameters, outcome: Outcome, base: str = "") -> str:
     """The label above a position's figure; ``base``: "base" (this is the base run), "grey" (the figure draws
     the base run in grey beneath this one) or "" (neither is said)."""
     vals = html.escape(_values_text(controls, parameters)) + {
-        "base": " (the base run)", "grey": " <span style='color:#777'>(grey: the base run)</span>", "": ""}[base]
+        "base": " (the base run)", "grey": " <span style='color:#595959'>(grey: the base run)</span>", "": ""}[base]
     if outcome.error is not None:
         return f"<b>{vals}</b><br>not a valid scenario: {html.escape(outcome.error)}"
     s = summary(outcome)
@@ -1169,7 +1193,8 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
                                  base="base" if key == base_key else "grey" if drawn else ""),
                      layout=label_layout, style=label_style)
         lab.add_class("pptc-whatif-label")
-        img = w.Image(value=out.image, format=fmt, layout=img_layout)
+        # the image's text alternative (its title: an ipywidgets Image has no alt) says what it shows
+        img = w.Image(value=out.image, format=fmt, layout=img_layout, tooltip=image_alt(out, params))
         img.add_class(text_class)
         views[key] = w.VBox([lab, img], layout=box_layout)
     for p in params:
