@@ -691,7 +691,8 @@ _MODE_STATE_JS = _js(r"""
 
 _AXE_RUN_JS = r"""
 async (exclude) => {
-  const r = await axe.run(document, {resultTypes: ['violations']});
+  // preload off: axe's CSSOM preload re-fetches the theme's @import (basic.css) against the site root (a 404)
+  const r = await axe.run(document, {resultTypes: ['violations'], preload: false});
   return r.violations.map(v => ({id: v.id, impact: v.impact, help: v.help, nodes: v.nodes.map(n => {
     let el = null;
     try { el = document.querySelector(n.target[0]); } catch (e) { el = null; }
