@@ -24,6 +24,12 @@ check_site = importlib.util.module_from_spec(_spec)
 sys.modules["check_site"] = check_site  # dataclasses look their module up there
 _spec.loader.exec_module(check_site)
 
+# The checks of issues 1-14 are tested on pages without the theme, the stamp or the editions: in the light mode
+# alone and without axe (each of those has its own tests below).
+LIGHT_ONLY = {"modes": ("light",), "editions": False, "axe": False}
+LIGHT_ONLY_ARGS = ("--modes", "light", "--no-editions", "--no-axe")
+
+
 def _png(color="C0", record=True, height: float = 1.0) -> bytes:
     """A 100 px wide PNG (1 inch at 100 dpi) with tick labels; ``record=True`` writes the size of its
     smallest text (pptc.present.legibility.png_bytes), a string writes that record, False none."""
@@ -174,7 +180,7 @@ def _site(tmp: Path, vendored: Path, pages: dict, image: bool = True) -> Path:
 
 
 def _check(site: Path, figures=("fig-paper-1",)):
-    return check_site.check_site(site, require_figures=figures, timeout_ms=4000)
+    return check_site.check_site(site, require_figures=figures, timeout_ms=4000, **LIGHT_ONLY)
 
 
 def _without_state(html: str) -> str:
@@ -298,7 +304,7 @@ def _broken_pages():
 def broken(tmp_path_factory, vendored):
     pages = _broken_pages()
     site = _site(tmp_path_factory.mktemp("broken"), vendored, {k: v[0] for k, v in pages.items()})
-    rep = check_site.check_site(site, require_figures=(), timeout_ms=4000)
+    rep = check_site.check_site(site, require_figures=(), timeout_ms=4000, **LIGHT_ONLY)
     return rep, {k: v[1] for k, v in pages.items()}
 
 
@@ -346,7 +352,7 @@ def test_paper_figure_on_two_pages_fails(tmp_path, vendored):
 
 def test_command_line_exit_code(tmp_path, vendored):
     site = _site(tmp_path / "s", vendored, {"index.html": _page(GOOD_BODY + "<script>console.error('x')</script>")})
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "check_site.py"), str(site), "--no-figures"],
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "check_site.py"), str(site), "--no-figures", *LIGHT_ONLY_ARGS],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 1, r.stdout + r.stderr
     assert "FAIL index.html: console error: x" in r.stdout and "FAILED" in r.stdout
@@ -397,7 +403,7 @@ def test_min_text_px_option_and_bad_values(tmp_path, vendored):
     site = _site(tmp_path / "s", vendored, {"index.html": _page(GOOD_BODY + "<figure id='fig-small'><img "
                                                                 "src='small.png' style='width:50px'></figure>")})
     assert not _check(site)["ok"]
-    rep = check_site.check_site(site, require_figures=("fig-paper-1",), timeout_ms=4000, min_text_px=5.5)
+    rep = check_site.check_site(site, require_figures=("fig-paper-1",), timeout_ms=4000, min_text_px=5.5, **LIGHT_ONLY)
     assert rep["ok"], rep["failures"]
     with pytest.raises(ValueError, match="min_text_px must be a positive number of px, got 0"):
         check_site.check_site(site, min_text_px=0)
@@ -409,7 +415,7 @@ def test_only_checks_the_named_pages(tmp_path, vendored):
     site = _site(tmp_path / "s", vendored, {"index.html": _page(GOOD_BODY + "<script>console.error('x')</script>"),
                                             "good.html": _page(GOOD_BODY)})
     report = tmp_path / "r.json"
-    r = subprocess.run([sys.executable, str(ROOT / "tools" / "check_site.py"), str(site), "--only", "good",
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "check_site.py"), str(site), "--only", "good", *LIGHT_ONLY_ARGS,
                         "--report", str(report)], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stdout + r.stderr
     rep = json.loads(report.read_text())
@@ -419,3 +425,155 @@ def test_only_checks_the_named_pages(tmp_path, vendored):
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "check_site.py"), str(site), "--only", "nothere"],
                        capture_output=True, text=True, timeout=300)
     assert r.returncode == 2 and "no page of" in r.stderr and "'nothere'" in r.stderr, r.stdout + r.stderr
+
+
+# --------------------------------------------------------------------------- issue 15: light and dark, axe, editions
+def _opaque_png(alpha: bool = False) -> bytes:
+    """A small plot PNG on a white face, or (``alpha``) on a transparent one, as the inline backend can draw."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(1, 1), dpi=100)
+    ax.plot([0, 1], [0, 1])
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", transparent=alpha)
+    plt.close(fig)
+    return buf.getvalue()
+
+
+STAMP_HTML = ("<footer><p class='pptc-stamp'>Built from commit <code>abc1234</code> (pptc source "
+              "<code>f8a288d12b9d</code>) on 2026-12-24</p></footer>")
+
+
+def _themed_page(body: str, lang: bool = True, stamp: str = STAMP_HTML, links: bool = True) -> str:
+    """A page that sets its mode as pydata-sphinx-theme does (localStorage ``theme``, before it paints), with a
+    stamp and a download menu linking the editions (``links``)."""
+    menu = ("<div class='dropdown-download-buttons'><a href='../pptc-book.pdf'>PDF edition</a> "
+            "<a href='../pptc-book-reproduction.zip'>reproduction bundle</a> "
+            "<a href='../_sources/book/download.ipynb'>.ipynb</a></div>") if links else ""
+    return ("<!DOCTYPE html><html" + (" lang='en'" if lang else "") + "><head><meta charset='utf-8'><title>page</title>"
+            "<link rel='icon' href='data:,'><script>document.documentElement.dataset.theme = "
+            "localStorage.getItem('theme') || 'light';</script><style>html[data-theme=dark] body {background: #121212; "
+            "color: #ced6dd} html[data-theme=dark] a {color: #8ab4f8}</style></head><body><header>" + menu + "</header><main><article class='bd-article'>"
+            + body + "</article></main>" + stamp + "</body></html>")
+
+
+FIG = "<figure id='fig-x'><img src='../{src}' alt='{alt}' class='pptc-min-text-px-12_0'><figcaption>c</figcaption></figure>"
+GOOD_ALT = "A line rising from 0 to 1 over one second"
+
+
+@pytest.fixture(scope="module")
+def themed(tmp_path_factory, vendored):
+    site = tmp_path_factory.mktemp("themed")
+    (site / "opaque.png").write_bytes(_opaque_png())
+    (site / "clear.png").write_bytes(_opaque_png(alpha=True))
+    for name in check_site.EDITIONS:
+        (site / name).write_bytes(b"x")
+    pages = {
+        "index.html": _themed_page("<h1>Index</h1>", links=False),  # outside book/: no download menu needed
+        "book/good.html": _themed_page("<h1>Good</h1>" + FIG.format(src="opaque.png", alt=GOOD_ALT)),
+        "book/clear.html": _themed_page("<h1>Clear</h1>" + FIG.format(src="clear.png", alt=GOOD_ALT)),
+        "book/filename.html": _themed_page("<h1>File</h1>" + FIG.format(src="opaque.png", alt="../_images/opaque.png")),
+        "book/nolang.html": _themed_page("<h1>No lang</h1>", lang=False),
+        "book/nostamp.html": _themed_page("<h1>No stamp</h1>", stamp="<footer><p>built</p></footer>"),
+        "book/nolinks.html": _themed_page("<h1>No links</h1>", links=False),
+    }
+    _site(site, vendored, pages, image=False)
+    return check_site.check_site(site, require_figures=(), timeout_ms=4000, switch_page=None), site
+
+
+def _fails(rep, page):
+    return "\n".join(next(p for p in rep["pages"] if p["page"] == page)["failures"])
+
+
+def test_both_modes_axe_and_editions_on_a_small_site(themed):
+    rep, _ = themed
+    assert rep["modes"] == ["light", "dark"] and rep["axe"] and rep["editions"]
+    good = next(p for p in rep["pages"] if p["page"] == "book/good.html")
+    assert good["failures"] == [], good["failures"]
+    c = good["counts"]
+    assert (c["theme_light"], c["theme_dark"], c["images_bad_alt"], c["images_transparent"]) == ("light", "dark", 0, 0)
+    assert all(c[f"axe_{m}_{i}"] == 0 for m in ("light", "dark") for i in ("critical", "serious"))
+    assert "axe_light" in good["measures"] and "axe_dark" in good["measures"]
+    assert good["measures"]["images_transparent_share"] == [0.0]
+    clear = _fails(rep, "book/clear.html")
+    assert "(dark mode) image with a transparent background" in clear and "unreadable on a dark page" in clear
+    assert "transparent" not in _fails(rep, "book/good.html")
+    assert "an alt text that is a file name ('../_images/opaque.png')" in _fails(rep, "book/filename.html")
+    nolang = _fails(rep, "book/nolang.html")
+    assert "axe serious in light mode: html-has-lang" in nolang and "axe serious in dark mode: html-has-lang" in nolang
+    assert "no build stamp (p.pptc-stamp in the footer)" in _fails(rep, "book/nostamp.html")
+    nolinks = _fails(rep, "book/nolinks.html")
+    assert "the download menu has no link to ../pptc-book.pdf" in nolinks
+    assert "the download menu has no link to ../pptc-book-reproduction.zip" in nolinks
+
+
+def test_editions_missing_from_the_site_fail_and_no_editions_turns_them_off(themed, tmp_path):
+    _, site = themed
+    bare = tmp_path / "bare"
+    shutil.copytree(site, bare)
+    (bare / "pptc-book.pdf").unlink()
+    rep = check_site.check_site(bare, require_figures=(), timeout_ms=4000, only=["good"], modes=("light",), axe=False)
+    assert "pptc-book.pdf is not in the site (the link would be dead): python tools/pdf_edition.py makes it" in \
+        _fails(rep, "book/good.html")
+    rep = check_site.check_site(bare, require_figures=(), timeout_ms=4000, only=["nostamp"], modes=("light",),
+                                axe=False, editions=False)
+    assert rep["ok"], rep["failures"]
+
+
+def test_alt_text_judgement():
+    assert check_site.alt_problem(GOOD_ALT, None, "x.png") is None
+    assert check_site.alt_problem(None, "Plot over time of the output y", "blob:1") is None  # a widget's title
+    assert check_site.alt_problem(None, None, "x.png") == "no alt text (nor a title)"
+    assert "empty alt" in check_site.alt_problem("", None, "x.png")
+    assert "file name" in check_site.alt_problem("../_images/ab12.png", None, "../_images/ab12.png")
+    assert "file name" in check_site.alt_problem("figure ab12cd", None, "../_images/ab12cd")
+    assert "1 word(s)" in check_site.alt_problem("plot", None, "x.png")
+
+
+def test_background_and_stamp_judgement():
+    assert check_site.background_problem(0.0, 400) is None and check_site.background_problem(0.01, 400) is None
+    assert "transparent background (50.0% of its pixels" in check_site.background_problem(0.5, 400)
+    assert check_site.background_problem(0.0, 0) == "its pixels could not be read"
+    good = {"text": "Built from commit abc1234 (pptc source f8a288d12b9d) on 2026-12-24",
+            "codes": ["abc1234", "f8a288d12b9d"], "in_footer": True}
+    dirty = dict(good, text="Built from commit abc1234 + uncommitted changes (pptc source f8a288d12b9d) on 2026-12-24")
+    assert check_site.stamp_problem([good]) is None and check_site.stamp_problem([dirty]) is None
+    assert check_site.stamp_problem([]) == "no build stamp (p.pptc-stamp in the footer)"
+    assert "2 build stamps" in check_site.stamp_problem([good, good])
+    assert "does not read" in check_site.stamp_problem([dict(good, text="Built from commit abc (pptc source x) today")])
+    assert check_site.stamp_problem([dict(good, in_footer=False)]) == "a build stamp outside the page footer"
+    assert "not in <code>" in check_site.stamp_problem([dict(good, codes=[])])
+
+
+def test_axe_results_are_judged_by_impact():
+    v = [{"id": "image-alt", "impact": "critical", "help": "Images must have alternative text",
+          "nodes": [{"target": ["img"], "excluded": ""}]},
+         {"id": "color-contrast", "impact": "serious", "help": "contrast",
+          "nodes": [{"target": ["#a"], "excluded": "the theme's own"}]},
+         {"id": "heading-order", "impact": "moderate", "help": "order", "nodes": [{"target": ["h3"], "excluded": ""}] * 2},
+         {"id": "empty-table-header", "impact": "minor", "help": "th", "nodes": [{"target": ["th"], "excluded": ""}]}]
+    fails, counts = check_site.judge_axe(v, "dark")
+    assert len(fails) == 1 and fails[0].startswith("axe critical in dark mode: image-alt")  # the excluded one passes
+    assert counts == {"axe_dark_critical": 1, "axe_dark_serious": 0, "axe_dark_moderate": 2, "axe_dark_minor": 1,
+                      "axe_dark_excluded": 1}
+    with pytest.raises(ValueError, match="unknown impact 'severe'"):
+        check_site.judge_axe([{"id": "x", "impact": "severe", "nodes": []}], "light")
+
+
+def test_switch_judgement_and_modes():
+    ok_after = {"seen": [["light", "light"], ["auto", "light"], ["dark", "dark"]], "stored": ["dark", "dark"],
+                "background": "rgb(18, 18, 18)", "background_before": "rgb(255, 255, 255)"}
+    assert check_site.judge_switch({"mode": "light", "theme": "light"}, ok_after) == []
+    assert "not light (the default)" in check_site.judge_switch({"mode": "dark", "theme": "dark"}, ok_after)[0]
+    stuck = dict(ok_after, seen=[["light", "light"], ["auto", "light"]])
+    assert "never reached the dark theme" in check_site.judge_switch({"mode": "light", "theme": "light"}, stuck)[0]
+    same = dict(ok_after, background="rgb(255, 255, 255)")
+    assert "background stayed" in check_site.judge_switch({"mode": "light", "theme": "light"}, same)[0]
+    assert "'dark'" in check_site.mode_script("dark")
+    with pytest.raises(ValueError, match="mode must be one of"):
+        check_site.mode_script("sepia")
+    with pytest.raises(ValueError, match="modes must be distinct modes of"):
+        check_site.check_site(ROOT, modes=("dark",))

@@ -985,7 +985,7 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
                         other = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
                                            root=root, min_text_px=min_text_px, mode=mode, full=False,
                                            editions=editions, axe=axe)
-                        rep.failures += [f"({mode} mode) {f}" for f in other.failures]
+                        rep.failures += [f if f"in {mode} mode" in f else f"({mode} mode) {f}" for f in other.failures]
                         rep.counts.update({k: v for k, v in other.counts.items() if k not in rep.counts})
                         rep.measures.update(other.measures)
                         rep.measures[f"seconds_{mode}"] = round(other.seconds, 2)
