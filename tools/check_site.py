@@ -41,6 +41,28 @@ Chromium through Playwright and fails, loudly, when any of these breaks:
 * a visible cell output (``<pre>`` of a ``.cell_output``, not inside a collapsed ``<details>`` or a
   sphinx-togglebutton ``.toggle-hidden`` block) longer than :data:`MAX_VISIBLE_LINES` lines.
 
+Light and dark, accessibility, the editions (issue 15), in each colour mode (``--modes``, default light,dark):
+light opens as a first visit (nothing stored; the page must show ``data-theme="light"``, the default), dark as the
+theme's switch leaves it (localStorage ``mode``/``theme``, :func:`mode_script`); the first mode gets every check
+above, the second those the mode can change. In both, a failure is:
+
+* a page that shows another ``data-theme`` than the mode it was opened in;
+* an axe-core violation (axe injected by Playwright from ``tools/js/vendor/axe.min.js``, never served with the
+  book) of impact serious or critical; moderate and minor ones are counted (``axe_<mode>_<impact>``), and every
+  violation is in the report (``measures.axe_<mode>``). :data:`AXE_EXCLUDE` may exclude an exact selector for a
+  rule, with its reason (none is excluded today);
+* (dark) an article image whose pixels are more than :data:`TRANSPARENT_MAX` transparent (a transparent figure is
+  unreadable on a dark page);
+* (light; the same in both) an article image without a text alternative that says what it shows: no ``alt`` (for a
+  widget image, no ``title``), an empty one, a file name, or fewer than three words;
+* (``--no-editions`` turns these off) a page without exactly one well-formed build stamp ``p.pptc-stamp`` in its
+  footer (common contract: ``Built from commit <code>abc1234</code> (pptc source <code>f8a288d12b9d</code>) on
+  2026-12-24``), or a page of the book whose download menu lacks ``../pptc-book.pdf`` or
+  ``../pptc-book-reproduction.zip``, or either file missing from the site.
+
+The theme's switch is clicked on ``book/intro.html`` (a first visit) until it shows dark: it must start light, reach
+``data-theme="dark"``, store it and change the page's background.
+
 Measured and reported without failing (``--report`` has them all, per page under ``measures``):
 the page's length (``scrollHeight``) at 1280 and 768 px, printed as a table in the summary; the
 number of tables and the largest overflow at each width; the smallest displayed text per page;
@@ -50,6 +72,7 @@ Usage::
 
     python tools/check_site.py [SITE_DIR] [--report report.json] [--screenshots DIR]
                                [--only PAGE ...] [--min-text-px PX] [--no-figures]
+                               [--modes light,dark] [--no-editions] [--no-axe]
 
 ``--only PAGE`` (repeatable; ``book/claims.html``, ``book/claims`` or ``claims``) checks those pages
 alone, without requiring the paper's figures site-wide. Exit code 0 when every check passed, 1
@@ -562,8 +585,8 @@ AXE_IMPACTS = ("critical", "serious", "moderate", "minor")
 # rule): {rule id: ((CSS selector the offending element matches via closest(), reason), ...)}. Each exclusion
 # is counted in the report (``axe_excluded``), so that an exclusion that no longer matches anything is seen.
 AXE_EXCLUDE: dict = {
-    # pydata-sphinx-theme 0.17 puts the primary sidebar's top item (the book's logo/title block and the search
-    # button) outside any landmark; "region" is moderate, so it is reported anyway and does not fail.
+    # none today. (pydata-sphinx-theme 0.17 leaves the primary sidebar's first item outside any landmark: axe's
+    # "region", moderate, counted on every page and not excluded, as it does not fail.)
 }
 TRANSPARENT_MAX = 0.01  # the largest share of an article image's pixels that may be (partly) transparent
 EDITIONS = ("pptc-book.pdf", "pptc-book-reproduction.zip")  # at the site's root (common.md: the shared contract)
