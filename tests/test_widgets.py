@@ -360,25 +360,10 @@ def test_a_refused_position_says_why_in_its_label_and_image():
     assert [r["status"] for r in st.rows()] == ["ok", "refused"]
 
 
-def test_every_image_and_table_cell_of_the_what_ifs_has_a_text_alternative():
-    """issue 15: an ipywidgets Image has no alt, so its title (tooltip) says what it shows; the per-state cells
-    of the live widget, which have no visible label, are named by their tooltip."""
-    st = W.precomputed(short(t_final=6.0), {"start": (0.0, 2.0)}, dpi=30)
-    for k, (txt, controls, out) in enumerate(st.positions["start"]):
-        img = st.stacks["start"].children[k].children[1]
-        assert f"constraints from {txt}" in img.tooltip, img.tooltip
-        assert out.metrics["status"] in img.tooltip
-        drawn = out.result is not None and len(out.result.t) >= 2
-        assert img.tooltip.startswith("Plot over time of the output y" if drawn else "No plot: with constraints from")
-    assert [st.stacks["start"].children[k].children[1].tooltip.split(":")[0] for k in range(3)] == [
-        "No plot", "Plot over time of the output y, the states and their constraints, and the input u of the run with "
-        "constraints from 2 s", "Plot over time of the output y, the states and their constraints, and the input u of "
-        "the run with constraints from 8 s"]
-    refused = W.precomputed(short(t_final=6.0), {"g_lower": (2.0,)}, dpi=30)
-    tip = refused.stacks["g_lower"].children[1].children[1].tooltip
-    assert tip.startswith("No plot: with g_lower = 2") and "exceeds the known lower bound" in tip
+def test_every_table_cell_of_the_live_what_if_is_named():
+    """issue 15: the per-state cells of the live widget, which have no visible label of their own, are named by
+    their tooltip (book/_static_src/pptc-a11y.js makes it their aria-label)."""
     wi = W.whatif(short(), background=False)
-    assert wi.image.tooltip and "states and their constraints" in wi.image.tooltip
     n = len(wi.controls["x0"])
     assert [c.tooltip for c in wi.controls["x0"]] == [f"x_{i}(0)" for i in range(1, n + 1)]
     for name in ("p", "c", "intervals", "scale"):

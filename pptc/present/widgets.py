@@ -705,9 +705,7 @@ class _LiveWhatIf:
         self.status = w.HTML(layout=plain, style=html_style)
         self.status.add_class("pptc-live-status")
         self.notes = w.HTML(layout=plain, style=html_style)
-        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"),
-                             tooltip=f"The run's states and their constraints over time, as the controls above set "
-                                     f"them (base run {run.name})")
+        self.image = w.Image(format=fmt, layout=w.Layout(max_width="100%", align_self="flex-start"))
         self.fmt = fmt
         self.table = w.HTML(layout=plain, style=html_style)
         legend = w.HTML(f"<span style='font-size:85%;color:#555'>{html.escape(_LEGEND)}</span>", layout=plain,
@@ -978,22 +976,6 @@ def _values_text(controls: Controls, parameters) -> str:
     return ", ".join(parts)
 
 
-def image_alt(outcome: Outcome, parameters) -> str:
-    """The text alternative of a what-if position's image (its title in the page): what the image shows, for a
-    reader who cannot see it -- the values it was run with and the run's verdict, which its label also says."""
-    controls = controls_of(outcome.run) if outcome.run is not None else outcome.controls
-    vals = _values_text(controls, parameters)
-    if outcome.error is not None:
-        return f"No plot: with {vals} the scenario is not valid ({outcome.error})"
-    drawn = outcome.result is not None and np.asarray(outcome.result.t).size >= 2
-    if not drawn:
-        return f"No plot: with {vals} the run gave nothing to draw ({summary(outcome)['verdict']})"
-    s = summary(outcome)
-    head = f"{s['status']}, {s['tracks']}" if s["status"] == "ok" else s["verdict"]
-    return (f"Plot over time of the output y, the states and their constraints, and the input u of the run with "
-            f"{vals}: {head}")
-
-
 def _label_html(controls: Controls, parameters, outcome: Outcome, base: str = "") -> str:
     """The label above a position's figure; ``base``: "base" (this is the base run), "grey" (the figure draws
     the base run in grey beneath this one) or "" (neither is said)."""
@@ -1193,8 +1175,9 @@ def precomputed(base, grid: dict, *, dpi: int = STATIC_DPI, width: float = FIG_W
                                  base="base" if key == base_key else "grey" if drawn else ""),
                      layout=label_layout, style=label_style)
         lab.add_class("pptc-whatif-label")
-        # the image's text alternative (its title: an ipywidgets Image has no alt) says what it shows
-        img = w.Image(value=out.image, format=fmt, layout=img_layout, tooltip=image_alt(out, params))
+        # an ipywidgets Image has no alt, and a tooltip breaks its view in the HTML manager 1.0.15 (ImageView reads
+        # a description it does not have): book/_static_src/pptc-a11y.js gives the image its label's text as alt
+        img = w.Image(value=out.image, format=fmt, layout=img_layout)
         img.add_class(text_class)
         views[key] = w.VBox([lab, img], layout=box_layout)
     for p in params:
