@@ -49,8 +49,8 @@ above, the second those the mode can change. In both, a failure is:
 * a page that shows another ``data-theme`` than the mode it was opened in;
 * an axe-core violation (axe injected by Playwright from ``tools/js/vendor/axe.min.js``, never served with the
   book) of impact serious or critical; moderate and minor ones are counted (``axe_<mode>_<impact>``), and every
-  violation is in the report (``measures.axe_<mode>``). :data:`AXE_EXCLUDE` may exclude an exact selector for a
-  rule, with its reason (none is excluded today);
+  violation is in the report (``measures.axe_<mode>``). :data:`AXE_EXCLUDE` excludes an exact selector for a
+  rule, with its reason (one today: docutils' bibliography list, see there);
 * (dark) an article image whose pixels are more than :data:`TRANSPARENT_MAX` transparent (a transparent figure is
   unreadable on a dark page);
 * (light; the same in both) an article image without a text alternative that says what it shows: no ``alt`` (for a
@@ -585,8 +585,13 @@ AXE_IMPACTS = ("critical", "serious", "moderate", "minor")
 # rule): {rule id: ((CSS selector the offending element matches via closest(), reason), ...)}. Each exclusion
 # is counted in the report (``axe_excluded``), so that an exclusion that no longer matches anything is seen.
 AXE_EXCLUDE: dict = {
-    # none today. (pydata-sphinx-theme 0.17 leaves the primary sidebar's first item outside any landmark: axe's
-    # "region", moderate, counted on every page and not excluded, as it does not fail.)
+    # docutils' HTML5 writer (Sphinx 7.4) wraps the bibliography in <div role="list" class="citation-list"> whose
+    # children are <div role="doc-biblioentry"> entries, not role="listitem": the markup is the writer's, no CSS
+    # can give the entries another role, and each entry is still read as a bibliography entry.
+    "aria-required-children": ((".citation-list", "docutils writes the bibliography as role=list of "
+                                                  "doc-biblioentry items (not listitem)"),),
+    # (pydata-sphinx-theme 0.17 leaves the primary sidebar's first item outside any landmark: axe's "region",
+    # moderate, is counted on every page and not excluded, as it does not fail.)
 }
 TRANSPARENT_MAX = 0.01  # the largest share of an article image's pixels that may be (partly) transparent
 EDITIONS = ("pptc-book.pdf", "pptc-book-reproduction.zip")  # at the site's root (common.md: the shared contract)
