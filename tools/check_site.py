@@ -53,7 +53,7 @@ above, the second those the mode can change. In both, a failure is:
   rule, with its reason (one today: docutils' bibliography list, see there);
 * (dark) an article image whose pixels are more than :data:`TRANSPARENT_MAX` transparent (a transparent figure is
   unreadable on a dark page);
-* (light; the same in both) an article image without a text alternative that says what it shows: no ``alt`` (for a
+* (light; the same in both; with axe) an article image without a text alternative that says what it shows: no ``alt`` (for a
   widget image, no ``title``), an empty one, a file name, or fewer than three words;
 * (``--no-editions`` turns these off) a page without exactly one well-formed build stamp ``p.pptc-stamp`` in its
   footer (common contract: ``Built from commit <code>abc1234</code> (pptc source <code>f8a288d12b9d</code>) on
@@ -731,16 +731,17 @@ async (exclude) => {
 """
 
 
-def check_mode(page, rep: PageReport, mode: str, root: Path, editions: bool, axe: bool) -> None:
-    """The checks that depend on the colour mode (``page`` open in ``mode``): the theme's mode as set, every
-    article image's alt text and background, the build stamp and the editions' links, and axe."""
+def check_mode(page, rep: PageReport, mode: str, root: Path, editions: bool, axe: bool, themed: bool = True) -> None:
+    """The checks that depend on the colour mode (``page`` open in ``mode``): the theme's mode as set (``themed``:
+    when more than one mode is checked), every article image's background, the build stamp and the editions' links
+    (``editions``), and the accessibility audit (``axe``: axe-core and every article image's alt text)."""
     st = page.evaluate(_MODE_STATE_JS)
     rep.counts[f"theme_{mode}"] = st["theme"]
-    if st["theme"] != mode:
+    if themed and st["theme"] != mode:
         rep.failures.append(f"opened in {mode} mode, the page shows data-theme={st['theme']!r}")
     if mode == MODES[0]:  # alt texts, stamp and links do not change with the mode: judged once
         bad_alt = 0
-        for im in st["imgs"]:
+        for im in (st["imgs"] if axe else []):
             if im["hidden"] or im["role"] in ("presentation", "none"):
                 continue
             why = alt_problem(im["alt"], im["title"], im["src"])
@@ -828,7 +829,8 @@ def check_switch(browser, base: str, rel: str) -> dict:
 
 def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_ms: int = 400,
                timeout_ms: int = 20_000, root: Path = Path("."), min_text_px: float = MIN_TEXT_PX,
-               mode: str = MODES[0], full: bool = True, editions: bool = True, axe: bool = True) -> PageReport:
+               mode: str = MODES[0], full: bool = True, editions: bool = True, axe: bool = True,
+               themed: bool = True) -> PageReport:
     """Open one page in colour ``mode`` and run every check on it (``full``) or, for a second mode, those that
     can change with the mode: what loads and logs, the theme, the images' backgrounds and axe (:func:`check_mode`).
     The first mode (light) opens as a first visit does, with nothing stored; another as the theme's switch
@@ -874,7 +876,7 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
                 rep.failures.append(f"image did not load: {m}")
             for m in st["widgets_unrendered"]:
                 rep.failures.append(f"widget not rendered: {m}")
-            check_mode(page, rep, mode, root, editions, axe)
+            check_mode(page, rep, mode, root, editions, axe, themed)
             if shots is not None:
                 shots.mkdir(parents=True, exist_ok=True)
                 page.screenshot(path=str(shots / (rel.replace("/", "__") + f".{mode}.png")), full_page=True)
@@ -902,7 +904,7 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
             for f in st["paper_figures"]:
                 if not f["image"]:
                     rep.failures.append(f"paper figure {f['id']} has no loaded image")
-            check_mode(page, rep, mode, root, editions, axe)
+            check_mode(page, rep, mode, root, editions, axe, themed)
             # the page as the reader first sees it (folds closed): its length, long outputs, controls
             lay = page.evaluate(_LAYOUT_JS, LONG_LISTING_LINES)
             heights = {WIDTHS[0]: lay["height"]}
@@ -1008,11 +1010,12 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
                         reports.append(rep)
                         continue
                     rep = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
-                                     root=root, min_text_px=min_text_px, mode=modes[0], editions=editions, axe=axe)
+                                     root=root, min_text_px=min_text_px, mode=modes[0], editions=editions, axe=axe,
+                                     themed=len(modes) > 1)
                     for mode in modes[1:]:  # the same page in the other mode(s), merged into its report
                         other = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
                                            root=root, min_text_px=min_text_px, mode=mode, full=False,
-                                           editions=editions, axe=axe)
+                                           editions=editions, axe=axe, themed=True)
                         rep.failures += [f if f"in {mode} mode" in f else f"({mode} mode) {f}" for f in other.failures]
                         rep.counts.update({k: v for k, v in other.counts.items() if k not in rep.counts})
                         rep.measures.update(other.measures)
@@ -1110,7 +1113,8 @@ def main(argv=None) -> int:
     ap.add_argument("--no-editions", action="store_true",
                     help="do not require the build stamp and the download links to the PDF and the bundle (for sites "
                          "built without them)")
-    ap.add_argument("--no-axe", action="store_true", help="skip the accessibility audit (axe-core)")
+    ap.add_argument("--no-axe", action="store_true",
+                    help="skip the accessibility audit (axe-core and the images' alt texts)")
     args = ap.parse_args(argv)
     if not args.min_text_px > 0:
         ap.error(f"--min-text-px must be a positive number of px, got {args.min_text_px!r}")
