@@ -360,6 +360,17 @@ def test_a_refused_position_says_why_in_its_label_and_image():
     assert [r["status"] for r in st.rows()] == ["ok", "refused"]
 
 
+def test_every_table_cell_of_the_live_what_if_is_named():
+    """issue 15: the per-state cells of the live widget, which have no visible label of their own, are named by
+    their tooltip (book/_static_src/pptc-a11y.js makes it their aria-label)."""
+    wi = W.whatif(short(), background=False)
+    n = len(wi.controls["x0"])
+    assert [c.tooltip for c in wi.controls["x0"]] == [f"x_{i}(0)" for i in range(1, n + 1)]
+    for name in ("p", "c", "intervals", "scale"):
+        tips = [c.tooltip for c in wi.controls[name]]
+        assert len(set(tips)) == n and all(f"_{i + 1}" in t for i, t in enumerate(tips)), (name, tips)
+
+
 # --------------------------------------------------------------------------- issue 14: no dead controls, legible
 def test_the_live_widget_says_it_needs_jupyter_and_gives_the_command():
     wi = W.whatif(short(), background=False)
