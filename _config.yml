@@ -41,6 +41,7 @@ launch_buttons:
 sphinx:
   local_extensions:
     pptc_book: book/_ext
+    pptc_a11y: book/_ext
   extra_extensions: [sphinx_proof]
   config:
     # everything is served from the build: nothing on a CDN is reachable offline

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # pptc-book: one script, one job per first argument.
-#   ./run.sh                 set everything up, reproduce every figure of the paper into out/ and
-#                            build the book into _build/html
+#   ./run.sh                 set everything up, reproduce every figure of the paper into out/, build the
+#                            book into _build/html, and beside it the PDF edition (pptc-book.pdf) and the
+#                            reproduction bundle (pptc-book-reproduction.zip)
 #   ./run.sh reproduce       the same
 #   ./run.sh test [ARGS]     set everything up, then everything CI checks: the unit tests (ARGS go
 #                            to pytest), the stored notebook outputs, nbval over every notebook, the
-#                            book build (-W) and the browser check of the built book, with the perturbed
-#                            checks beside them (each simulating test at PPTC_TOL_SCALE=1.1 or 1.2, nbval at 1.1)
+#                            book build (-W), the PDF and the bundle, the browser check of the built book
+#                            (light and dark, with an accessibility check) and the tests that read the PDF
+#                            and the bundle, with the perturbed checks beside them (each simulating test at
+#                            PPTC_TOL_SCALE=1.1 or 1.2, nbval at 1.1)
 #   ./run.sh perturbed       every simulating test at both factors, and nbval at 1.1
 #   ./run.sh converged       nbval over every notebook at 1000x tighter solver tolerances
 #   ./run.sh lab             set up, then open the book's notebooks in JupyterLab (as root too)
@@ -15,8 +18,9 @@
 # total. Progress bars are left to terminals: a log that is not one gets the stage lines only.
 #
 # Besides Python, the book needs npm (to vendor MathJax and the widget JavaScript from the npm
-# registry: the built book loads nothing from a CDN) and the tests need Debian's chromium and the
-# shell linter shellcheck; they are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
+# registry: the built book loads nothing from a CDN) and Debian's chromium (it prints the PDF edition, and runs
+# the browser check); the tests need the shell linter shellcheck and poppler-utils (pdftotext, pdfinfo) too.
+# They are installed with apt-get when missing (as root, or with sudo). See tools/book.sh.
 #
 # Set-up: a local virtual environment .venv with the pinned requirements.txt and the library
 # installed editable, made with $PYTHON (default python3; Python >= 3.11 is needed, as numpy 2.4
@@ -53,9 +57,10 @@ trap total EXIT
 usage() {
   cat <<EOF
 usage: ./run.sh [reproduce | test [PYTEST ARGS] | perturbed | converged | lab [JUPYTER ARGS]]
-  reproduce   set up, write every figure of the paper into out/ and build the book (the default)
-  test        set up, then the unit tests, nbval, the book build, the browser check and the perturbed
-              stage (what CI runs)
+  reproduce   set up, write every figure of the paper into out/, build the book, its PDF and the
+              reproduction bundle (the default)
+  test        set up, then the unit tests, nbval, the book build, the PDF and the bundle, the browser
+              check, the tests of the PDF and the bundle, and the perturbed stage (what CI runs)
   perturbed   only the perturbed stage: the simulating unit tests at PPTC_TOL_SCALE=${PERTURB_SCALES[*]}, nbval at ${PERTURB_SCALES[0]}
   converged   every page's checked numbers at 1000x tighter solver tolerances (PPTC_TOL_SCALE=1e-3)
   lab         set up, then JupyterLab on book/ (with --allow-root when run as root, which Jupyter demands)
@@ -132,7 +137,7 @@ setup() {
 
 # The book's system packages (npm; chromium and shellcheck with --test) and the vendored JavaScript.
 setup_book() {
-  stage "set-up: system packages (npm${1:+; chromium and shellcheck for the tests}; installed with apt-get only when missing)"
+  stage "set-up: system packages (npm, chromium${1:+; shellcheck and poppler-utils for the tests}; installed with apt-get only when missing)"
   bash tools/book.sh sysdeps "$@"; stage_done
   stage "set-up: the book's JavaScript (MathJax, the widget manager) vendored from npm into book/_vendor"
   bash tools/book.sh vendor; stage_done
@@ -147,7 +152,33 @@ job_reproduce() {
   stage "the sweep pages' tables into _sweeps/ (6,918 runs, about 3 min on 2 cores the first time, read afterwards)"
   bash tools/book.sh sweeps; stage_done
   stage "build the book into _build/html"; bash tools/book.sh build; stage_done
-  say "open _build/html/index.html in a browser (everything it needs is in _build/html)"
+  job_editions
+  say "open _build/html/index.html in a browser (everything it needs is in _build/html, the PDF and the bundle too)"
+}
+
+# The two editions beside the HTML, made from the html build: the PDF (Chromium prints the single-page build
+# of the same Sphinx environment: no notebook runs again) and the reproduction bundle (the executed notebooks,
+# the figure data in out/, the sweep tables, the environment and a manifest).
+# With the argument 'figures', the figure data out/ that the bundle packs is written first, beside the PDF's printing
+# (./run.sh reproduce writes it before the build).
+job_editions() {
+  local pid=0 log failed=0
+  if [ "${1:-}" = figures ]; then
+    log=$(mktemp "${TMPDIR:-/tmp}/pptc-reproduce.XXXXXX.log")
+    .venv/bin/python -m pptc reproduce all --out out --no-progress >"$log" 2>&1 &
+    pid=$!
+  fi
+  stage "the PDF edition: _build/html/pptc-book.pdf${1:+ (and beside it Figs. 1-12 with their data into out/, for the bundle)}"
+  bash tools/book.sh pdf || failed=1
+  if [ "$pid" != 0 ]; then
+    if wait "$pid"; then say "   figures: $(tail -n 1 "$log")"
+    else failed=1; say "   reproducing the figures into out/ FAILED:"; tail -n 30 "$log" >&2
+    fi
+    rm -f "$log"
+  fi
+  [ "$failed" = 0 ] || die "the PDF edition or the figures failed: see above."
+  stage_done
+  stage "the reproduction bundle: _build/html/pptc-book-reproduction.zip"; bash tools/book.sh bundle; stage_done
 }
 
 # JupyterLab on the book's notebooks. Jupyter refuses to start as root without --allow-root ("Running as root
@@ -181,7 +212,9 @@ job_test() {
   stage "notebooks hold exactly their checked outputs"; bash tools/book.sh stored; stage_done
   stage "the sweep pages' tables into _sweeps/"; bash tools/book.sh sweeps; stage_done
   job_nbval_and_build perturbed
-  stage "browser check of the built book"; bash tools/book.sh browser; stage_done
+  job_editions figures
+  stage "browser check of the built book, in light and dark mode, with the accessibility check"; bash tools/book.sh browser; stage_done
+  stage "the PDF edition and the bundle hold what they promise (tests/editions)"; bash tools/book.sh editions; stage_done
 }
 
 # The unit tests (ARGS go to pytest) on one core and, beside them on the other, the simulating tests at perturbed
@@ -203,7 +236,7 @@ job_units_and_perturbed_units() {
     exit "$rc"
   ) >"$log" 2>&1 &
   pid=$!
-  MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q "$@" || failed=1
+  MPLBACKEND=Agg .venv/bin/python -m pytest tests/ -q --ignore=tests/editions "$@" || failed=1
   if wait "$pid"; then
     say "   perturbed: $(grep -E '^== |passed|failed' "$log" | tr '\n' ' ')"
   else
