@@ -72,7 +72,7 @@ Usage::
 
     python tools/check_site.py [SITE_DIR] [--report report.json] [--screenshots DIR]
                                [--only PAGE ...] [--min-text-px PX] [--no-figures]
-                               [--modes light,dark] [--no-editions] [--no-axe]
+                               [--modes light,dark] [--no-editions] [--no-axe] [--jobs N]
 
 ``--only PAGE`` (repeatable; ``book/claims.html``, ``book/claims`` or ``claims``) checks those pages
 alone, without requiring the paper's figures site-wide. Exit code 0 when every check passed, 1
@@ -962,13 +962,85 @@ def _matches(rel: str, want: str) -> bool:
     return want in (rel, stem) or want in (rel.rsplit("/", 1)[-1], stem.rsplit("/", 1)[-1])
 
 
+def _check_in_modes(browser, base: str, rel: str, *, root: Path, shots, timeout_ms, min_text_px, modes, editions,
+                    axe) -> PageReport:
+    """Check one page in each of ``modes`` (the first gets every check, the others :func:`check_mode`'s), merged
+    into one report; a redirect page only has its target checked for existence."""
+    target = _redirect_target(root, rel)
+    if target is not None:  # a redirect: its target must exist (and is checked itself)
+        rep = PageReport(rel, counts={"redirect": 1})
+        if not (root / target.split("#")[0]).is_file():
+            rep.failures.append(f"redirects to {target}, which does not exist")
+        return rep
+    rep = check_page(browser, base, rel, shots, timeout_ms=timeout_ms, root=root, min_text_px=min_text_px,
+                     mode=modes[0], editions=editions, axe=axe, themed=len(modes) > 1)
+    for mode in modes[1:]:  # the same page in the other mode(s), merged into its report
+        other = check_page(browser, base, rel, shots, timeout_ms=timeout_ms, root=root, min_text_px=min_text_px,
+                           mode=mode, full=False, editions=editions, axe=axe, themed=True)
+        rep.failures += [f if f"in {mode} mode" in f else f"({mode} mode) {f}" for f in other.failures]
+        rep.counts.update({k: v for k, v in other.counts.items() if k not in rep.counts})
+        rep.measures.update(other.measures)
+        rep.measures[f"seconds_{mode}"] = round(other.seconds, 2)
+        rep.seconds += other.seconds
+    return rep
+
+
+def _check_pages(todo: list, check, base: str, jobs: int) -> list:
+    """``check(browser, base, rel)`` for every page of ``todo``, in page order, by ``jobs`` browsers side by side:
+    each thread has its own Playwright and Chromium (Playwright's sync API is per thread) and takes the next page
+    from a shared queue, so a long page (the what-ifs, moving every slider) does not hold the others back. An
+    exception in a thread is raised here, after the others have stopped."""
+    import queue
+
+    from playwright.sync_api import sync_playwright
+
+    tasks: queue.Queue = queue.Queue()
+    for k, rel in enumerate(todo):
+        tasks.put((k, rel))
+    done: dict = {}
+    errors: list = []
+
+    def worker():
+        try:
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+                try:
+                    while not errors:
+                        try:
+                            k, rel = tasks.get_nowait()
+                        except queue.Empty:
+                            return
+                        done[k] = check(browser, base, rel)
+                finally:
+                    browser.close()
+        except BaseException as exc:  # noqa: BLE001 -- re-raised in the caller's thread
+            errors.append(exc)
+
+    threads = [threading.Thread(target=worker, daemon=True) for _ in range(max(1, min(jobs, len(todo))))]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    if errors:
+        raise errors[0]
+    return [done[k] for k in sorted(done)]
+
+
+def default_jobs() -> int:
+    """Browsers side by side: one per core, at most 2 (each Chromium takes about a core while it lays out)."""
+    import os
+
+    return max(1, min(2, os.cpu_count() or 1))
+
+
 def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeout_ms: int = 20_000,
                min_text_px: float = MIN_TEXT_PX, modes=MODES, editions: bool = True, axe: bool = True,
-               switch_page: str | None = "book/intro.html") -> dict:
+               switch_page: str | None = "book/intro.html", jobs: int | None = None) -> dict:
     """Check every page of the site at ``root`` (or only the pages ``only`` names, see :func:`_matches`) in each of
     ``modes`` (the first gets every check, the others :func:`check_mode`'s); with ``editions``, each page's build
     stamp and its download links to the PDF and the bundle; with ``axe``, the accessibility audit; the theme's
-    switch is clicked on ``switch_page`` (when it is checked); returns the report (``ok``, ``pages``, ``failures``,
+    switch is clicked on ``switch_page`` (when it is checked); ``jobs`` browsers check pages side by side (default
+    :func:`default_jobs`); returns the report (``ok``, ``pages``, ``failures``,
     ``figures``, ``switch``).
 
     Raises
@@ -984,6 +1056,9 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
     modes = tuple(modes)
     if not modes or modes[0] != MODES[0] or any(m not in MODES for m in modes) or len(set(modes)) != len(modes):
         raise ValueError(f"modes must be distinct modes of {MODES} starting with {MODES[0]!r}, got {modes!r}")
+    jobs = default_jobs() if jobs is None else jobs
+    if not (isinstance(jobs, int) and jobs >= 1):
+        raise ValueError(f"jobs must be a positive number of browsers, got {jobs!r}")
     if axe and not AXE_JS.is_file():
         raise SystemExit(f"check_site: {AXE_JS} is missing: run bash tools/vendor_js.sh (it vendors axe-core)")
     root = Path(root)
@@ -993,39 +1068,20 @@ def check_site(root, shots=None, require_figures=PAPER_FIGURES, only=None, timeo
         unknown = [o for o in only if not any(_matches(rel, o) for rel in pages(root))]
         if unknown:
             raise ValueError(f"only: no page of {root} is named {unknown[0]!r}")
+    todo = [rel for rel in pages(root) if not only or any(_matches(rel, o) for o in only)]
+    check = functools.partial(_check_in_modes, root=root, shots=Path(shots) if shots else None, timeout_ms=timeout_ms,
+                              min_text_px=min_text_px, modes=modes, editions=editions, axe=axe)
     srv, base = serve(root)
-    reports, switch = [], None
+    switch = None
     try:
-        with sync_playwright() as p:
-            browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-            try:
-                for rel in pages(root):
-                    if only and not any(_matches(rel, o) for o in only):
-                        continue
-                    target = _redirect_target(root, rel)
-                    if target is not None:  # a redirect: its target must exist (and is checked itself)
-                        rep = PageReport(rel, counts={"redirect": 1})
-                        if not (root / target.split("#")[0]).is_file():
-                            rep.failures.append(f"redirects to {target}, which does not exist")
-                        reports.append(rep)
-                        continue
-                    rep = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
-                                     root=root, min_text_px=min_text_px, mode=modes[0], editions=editions, axe=axe,
-                                     themed=len(modes) > 1)
-                    for mode in modes[1:]:  # the same page in the other mode(s), merged into its report
-                        other = check_page(browser, base, rel, Path(shots) if shots else None, timeout_ms=timeout_ms,
-                                           root=root, min_text_px=min_text_px, mode=mode, full=False,
-                                           editions=editions, axe=axe, themed=True)
-                        rep.failures += [f if f"in {mode} mode" in f else f"({mode} mode) {f}" for f in other.failures]
-                        rep.counts.update({k: v for k, v in other.counts.items() if k not in rep.counts})
-                        rep.measures.update(other.measures)
-                        rep.measures[f"seconds_{mode}"] = round(other.seconds, 2)
-                        rep.seconds += other.seconds
-                    reports.append(rep)
-                if switch_page and "dark" in modes and any(r.page == switch_page for r in reports):
+        reports = _check_pages(todo, check, base, jobs)
+        if switch_page and "dark" in modes and any(r.page == switch_page for r in reports):
+            with sync_playwright() as p:
+                browser = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+                try:
                     switch = check_switch(browser, base, switch_page)
-            finally:
-                browser.close()
+                finally:
+                    browser.close()
     finally:
         srv.shutdown()
     site_failures = []
@@ -1115,6 +1171,8 @@ def main(argv=None) -> int:
                          "built without them)")
     ap.add_argument("--no-axe", action="store_true",
                     help="skip the accessibility audit (axe-core and the images' alt texts)")
+    ap.add_argument("--jobs", type=int, default=None,
+                    help="browsers that check pages side by side (default: one per core, at most 2)")
     args = ap.parse_args(argv)
     if not args.min_text_px > 0:
         ap.error(f"--min-text-px must be a positive number of px, got {args.min_text_px!r}")
@@ -1123,7 +1181,7 @@ def main(argv=None) -> int:
         rep = check_site(args.site, args.screenshots, () if (args.no_figures or args.only) else PAPER_FIGURES,
                          only=args.only, min_text_px=args.min_text_px,
                          modes=tuple(m.strip() for m in args.modes.split(",") if m.strip()),
-                         editions=not args.no_editions, axe=not args.no_axe)
+                         editions=not args.no_editions, axe=not args.no_axe, jobs=args.jobs)
     except ValueError as exc:
         ap.error(str(exc))
     if args.report:
