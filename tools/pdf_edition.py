@@ -360,6 +360,25 @@ class _Server(socketserver.ThreadingMixIn, http.server.HTTPServer):
     allow_reuse_address = True
 
 
+# The links to the book's artifacts ({artifact} role, class pptc-artifact): relative to the site, which a PDF does not
+# have (Chromium would print them as links to the print server). On paper they name the file instead: the PDF is this
+# file, the bundle is published beside it.
+_ARTIFACT_LINKS_JS = r"""
+() => {
+  let n = 0;
+  for (const a of Array.from(document.querySelectorAll('a.pptc-artifact'))) {
+    const file = (a.getAttribute('href') || '').split('/').pop();
+    const span = document.createElement('span');
+    span.className = 'pptc-artifact';
+    span.textContent = a.textContent + (file === 'pptc-book.pdf' ? ' (this file)'
+                                        : ` (${file}, published beside this PDF and the HTML pages)`);
+    a.replaceWith(span);
+    n += 1;
+  }
+  return n;
+}
+"""
+
 _FRONT_JS = r"""
 ([title, paper]) => {
   const art = document.querySelector('article.bd-article') || document.querySelector('main') || document.body;
@@ -500,6 +519,7 @@ def print_pdf(site: Path, page_name: str, out: Path, title: str, paper: str, tim
                 page.wait_for_function(_WAIT_WIDGETS_JS, timeout=timeout_ms)
                 page.wait_for_timeout(500)
                 front = page.evaluate(_FRONT_JS, [title, paper])
+                page.evaluate(_ARTIFACT_LINKS_JS)
                 # laid out as on paper (print rules, the width inside the margins) before anything is measured
                 page.emulate_media(media="print")
                 page.set_viewport_size({"width": content_width_px(), "height": 1400})
