@@ -139,7 +139,7 @@ setup() {
 setup_book() {
   stage "set-up: system packages (npm, chromium${1:+; shellcheck and poppler-utils for the tests}; installed with apt-get only when missing)"
   bash tools/book.sh sysdeps "$@"; stage_done
-  stage "set-up: the book's JavaScript (MathJax, the widget manager) vendored from npm into book/_vendor"
+  stage "set-up: the JavaScript (MathJax and the widget manager into book/_vendor; axe-core, for the browser check, into tools/js/vendor) vendored from npm"
   bash tools/book.sh vendor; stage_done
 }
 
