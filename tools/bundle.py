@@ -44,7 +44,6 @@ ROOT = Path(__file__).resolve().parents[1]
 ARCHIVE = "pptc-book-reproduction.zip"
 FORMAT = "pptc-book-reproduction 1"
 FIGURES = tuple(f"fig{k}" for k in range(1, 13))  # the paper's Figs. 1-12
-MARK = "NBVAL_CHECK_OUTPUT"
 TOOLS = ("jupyter-book", "sphinx", "myst-nb", "sphinx-book-theme", "nbval", "numpy", "scipy", "matplotlib",
          "control", "ipywidgets", "pptc")
 

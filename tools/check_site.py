@@ -827,6 +827,17 @@ def check_switch(browser, base: str, rel: str) -> dict:
         ctx.close()
 
 
+# what the page script finds, each item one failure: (its key in the page state, the failure's text)
+_PAGE_PROBLEMS = (
+    ("math_untypeset", lambda m: f"equation not typeset: {m!r}"),
+    ("math_errors", lambda m: f"TeX error: {m!r}"),
+    ("raw_tex", lambda m: f"raw TeX in the text: {m!r}"),
+    ("images_broken", lambda m: f"image did not load: {m}"),
+    ("figures_without_image", lambda m: f"figure without a loaded image: {m}"),
+    ("widgets_unrendered", lambda m: f"widget not rendered: {m}"),
+)
+
+
 def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_ms: int = 400,
                timeout_ms: int = 20_000, root: Path = Path("."), min_text_px: float = MIN_TEXT_PX,
                mode: str = MODES[0], full: bool = True, editions: bool = True, axe: bool = True,
@@ -886,18 +897,8 @@ def check_page(browser, base: str, rel: str, shots: Path | None = None, settle_m
                 srcs = [d for d in st["downloads"] if (root / Path(rel).parent / d.split("#")[0]).is_file()]
                 if not srcs:
                     rep.failures.append(f"no download button for the page's source (links: {st['downloads'][:3]})")
-            for m in st["math_untypeset"]:
-                rep.failures.append(f"equation not typeset: {m!r}")
-            for m in st["math_errors"]:
-                rep.failures.append(f"TeX error: {m!r}")
-            for m in st["raw_tex"]:
-                rep.failures.append(f"raw TeX in the text: {m!r}")
-            for m in st["images_broken"]:
-                rep.failures.append(f"image did not load: {m}")
-            for m in st["figures_without_image"]:
-                rep.failures.append(f"figure without a loaded image: {m}")
-            for m in st["widgets_unrendered"]:
-                rep.failures.append(f"widget not rendered: {m}")
+            for key, say in _PAGE_PROBLEMS:
+                rep.failures += [say(m) for m in st[key]]
             if st["widget_views"] and not st["widget_state"]:
                 rep.failures.append("widget views without saved widget state")
             rep.counts["paper_figure_ids"] = [f["id"] for f in st["paper_figures"]]

@@ -10,7 +10,6 @@ from __future__ import annotations
 import hashlib
 import importlib.util
 import json
-import os
 import re
 import subprocess
 import zipfile
@@ -22,23 +21,11 @@ ROOT = Path(__file__).resolve().parents[2]
 _spec = importlib.util.spec_from_file_location("bundle", ROOT / "tools" / "bundle.py")
 bundle = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(bundle)
-MAKE = "python tools/bundle.py (after bash tools/book.sh build and python -m pptc reproduce all --out out)"
 
 
 @pytest.fixture(scope="module")
-def bundle_site() -> Path:
-    site = Path(os.environ.get("PPTC_BUILD_DIR", ROOT / "_build")) / "html"
-    if not site.is_dir():
-        pytest.fail(f"no built site {site}: make it with bash tools/book.sh build")
-    return site
-
-
-@pytest.fixture(scope="module")
-def archive(bundle_site):
-    path = bundle_site / bundle.ARCHIVE
-    if not path.is_file():
-        pytest.fail(f"no reproduction bundle {path}: make it with {MAKE}")
-    with zipfile.ZipFile(path) as z:
+def archive(bundle_path):
+    with zipfile.ZipFile(bundle_path) as z:
         names = z.namelist()
         tops = {n.split("/", 1)[0] for n in names}
         assert len(tops) == 1, f"the bundle must hold one folder on top; it holds {sorted(tops)}"
@@ -159,13 +146,13 @@ def test_the_bundles_checked_outputs_equal_the_stored_ones(archive):
     assert not differ, "checked outputs differ:\n" + "\n".join(differ)
 
 
-def test_every_page_carries_the_stamp_and_the_download_links(bundle_site, manifest):
+def test_every_page_carries_the_stamp_and_the_download_links(site_dir, manifest):
     from pptc.studies.sweeps import source_hash
 
     commit = _head()[:7] + (" + uncommitted changes" if manifest["dirty"] else "")
     want = (f'<p class="pptc-stamp">Built from commit <code>{commit.split()[0]}</code>'
             f'{commit[7:]} (pptc source <code>{source_hash()[:12]}</code>) on {manifest["build_date_utc"]}</p>')
-    pages = sorted((bundle_site / "book").glob("*.html"))
+    pages = sorted((site_dir / "book").glob("*.html"))
     assert {p.stem for p in pages} == set(bundle.toc_pages(ROOT)), "the built pages are not the toc's"
     bad = []
     for page in pages:

@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import importlib.util
 import json
-import os
 import re
 import shutil
 import subprocess
@@ -32,7 +31,6 @@ sys.modules["pdf_edition"] = pdf_edition
 _spec.loader.exec_module(pdf_edition)
 
 PREFIX = 60  # characters (whitespace removed) of an expected text that must appear in the PDF
-MAKE_PDF = "python tools/pdf_edition.py (after bash tools/book.sh build)"
 MAKE_HTML = "bash tools/book.sh build"
 #: a page per document (each chapter starts a page) plus the title page and the contents is the least a
 #: complete PDF can have; the book's 12 paper figures, its tables and listings need far more: fewer than
@@ -48,27 +46,19 @@ def _fold(text: str) -> str:
 
 
 # --------------------------------------------------------------------------- fixtures (module-scoped)
-@pytest.fixture(scope="module")
-def pdf_build_dir() -> Path:
-    return Path(os.environ.get("PPTC_BUILD_DIR", ROOT / "_build"))
-
-
-@pytest.fixture(scope="module")
-def pdf_path(pdf_build_dir) -> Path:
-    path = pdf_build_dir / "html" / pdf_edition.PDF_NAME
-    if not path.is_file():
-        pytest.fail(f"no PDF edition at {path}: make it with {MAKE_PDF}")
+# build_dir, site_dir and the built PDF's pdf_path (a missing one fails naming its maker) are tests/editions/conftest.py's
+@pytest.fixture(scope="module", autouse=True)
+def _poppler():
     for tool in ("pdftotext", "pdfinfo", "pdfimages"):
         if shutil.which(tool) is None:
             pytest.fail(f"{tool} is not installed: apt-get install poppler-utils")
-    return path
 
 
 @pytest.fixture(scope="module")
-def html_pages(pdf_build_dir) -> dict[str, "object"]:
+def html_pages(site_dir) -> dict[str, "object"]:
     from bs4 import BeautifulSoup
 
-    book = pdf_build_dir / "html" / "book"
+    book = site_dir / "book"
     pages = sorted(book.glob("*.html")) if book.is_dir() else []
     if not pages:
         pytest.fail(f"no html pages in {book}: make them with {MAKE_HTML}")
